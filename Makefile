@@ -1,0 +1,138 @@
+# lxguard: one plain Makefile for every build. Output goes under build/<board>/.
+#
+#   make                    host build: core library, the lxguard CLI, the test binaries
+#   make test               every test suite (host, ARM under qemu-arm, sanitizers, firmware,
+#                           emulator boot, ...); ends with "N passed, N failed"
+#   make firmware BOARD=sama5d3|zynq-qemu
+#   make demo | bench | clean
+#
+# New modules need no Makefile edits: src/*.cpp is the portable core, tests/test_*.cpp the
+# portable unit tests (host, ARM, sanitizers), tests/host/test_*.cpp the host-only tests
+# (OpenSSL, files, CLI), tools/lib/*.cpp host tool code shared by the CLI and host tests,
+# tools/lxguard/*.cpp the CLI itself.
+
+BOARD ?= host
+KNOWN_BOARDS := sama5d3 zynq-qemu
+
+BUILD := build
+SHELL := /bin/bash
+
+# ---------------------------------------------------------------------------------------------
+# Sources
+CORE_SRCS     := $(sort $(wildcard src/*.cpp))
+HOSTHAL_SRCS  := $(sort $(wildcard hal/host/*.cpp))
+TOOLLIB_SRCS  := $(sort $(wildcard tools/lib/*.cpp))
+CLI_SRCS      := $(sort $(wildcard tools/lxguard/*.cpp))
+UNIT_SRCS     := tests/main.cpp $(sort $(wildcard tests/test_*.cpp))
+HOSTTEST_SRCS := tests/main.cpp $(sort $(wildcard tests/host/test_*.cpp))
+
+# ---------------------------------------------------------------------------------------------
+# Flags
+CXXSTD   := -std=c++20
+WARN     := -Wall -Wextra -Wconversion -Wshadow -Werror
+TESTWARN := -Wall -Wextra -Werror -Wno-psabi
+INCS     := -Iinclude -I.
+DEVFLAGS := -fno-exceptions -fno-rtti
+OPT      ?= -O2 -g
+
+CXX       ?= g++
+ARM_CXX   := arm-linux-gnueabihf-g++
+ARM_FLAGS := -mcpu=cortex-a5 -mfpu=vfpv4-d16 -mfloat-abi=hard
+ARM_LD    := -static
+QEMU_ARM  := qemu-arm -cpu cortex-a7
+
+HOST_LIBS := -lpcap -lcrypto -lpthread
+
+# Compile rules for one flavour of build: $(1) = output dir, $(2) = compiler, $(3) = extra flags.
+# Device code (src/) gets the strict device flags; tests and tools get exceptions for Catch2.
+define flavour_rules
+$(1)/obj/src/%.o: src/%.cpp
+	@mkdir -p $$(@D)
+	$(2) $(CXXSTD) $(OPT) $(WARN) $(DEVFLAGS) $(INCS) $(3) -MMD -MP -c $$< -o $$@
+$(1)/obj/hal/%.o: hal/%.cpp
+	@mkdir -p $$(@D)
+	$(2) $(CXXSTD) $(OPT) $(WARN) $(INCS) $(3) -MMD -MP -c $$< -o $$@
+$(1)/obj/tools/%.o: tools/%.cpp
+	@mkdir -p $$(@D)
+	$(2) $(CXXSTD) $(OPT) $(TESTWARN) $(INCS) $(3) -MMD -MP -c $$< -o $$@
+$(1)/obj/tests/%.o: tests/%.cpp
+	@mkdir -p $$(@D)
+	$(2) $(CXXSTD) $(OPT) $(TESTWARN) $(INCS) $(3) -MMD -MP -c $$< -o $$@
+endef
+
+objs = $(patsubst %.cpp,$(1)/obj/%.o,$(2))
+
+# ---------------------------------------------------------------------------------------------
+# Host build
+HOST := $(BUILD)/host
+$(eval $(call flavour_rules,$(HOST),$(CXX),))
+
+HOST_CORE_OBJS := $(call objs,$(HOST),$(CORE_SRCS) $(HOSTHAL_SRCS))
+HOST_TOOL_OBJS := $(call objs,$(HOST),$(TOOLLIB_SRCS))
+
+$(HOST)/liblxguard.a: $(HOST_CORE_OBJS)
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+$(HOST)/liblxgtools.a: $(HOST_TOOL_OBJS)
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^ $(if $^,,&& ar rcs $@)
+
+$(HOST)/lxguard: $(call objs,$(HOST),$(CLI_SRCS)) $(HOST)/liblxgtools.a $(HOST)/liblxguard.a
+	$(CXX) $(OPT) $^ $(HOST_LIBS) -o $@
+$(HOST)/unit-tests: $(call objs,$(HOST),$(UNIT_SRCS)) $(HOST)/liblxguard.a
+	$(CXX) $(OPT) $^ -o $@
+$(HOST)/host-tests: $(call objs,$(HOST),$(HOSTTEST_SRCS)) $(HOST)/liblxgtools.a $(HOST)/liblxguard.a
+	$(CXX) $(OPT) $^ $(HOST_LIBS) -o $@
+
+# ---------------------------------------------------------------------------------------------
+# The same unit tests, cross-built for 32-bit ARM (unsigned char, 32-bit size_t) for qemu-arm.
+ARMT := $(BUILD)/arm-linux
+$(eval $(call flavour_rules,$(ARMT),$(ARM_CXX),$(ARM_FLAGS) -Wno-psabi))
+$(ARMT)/unit-tests: $(call objs,$(ARMT),$(UNIT_SRCS) $(CORE_SRCS) $(HOSTHAL_SRCS))
+	$(ARM_CXX) $(ARM_FLAGS) $(ARM_LD) $^ -o $@
+
+# ---------------------------------------------------------------------------------------------
+# The same unit tests with AddressSanitizer and UndefinedBehaviorSanitizer.
+ASAN := $(BUILD)/asan
+SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+# GCC 12 reports false maybe-uninitialized warnings inside libstdc++ under the sanitizers.
+$(eval $(call flavour_rules,$(ASAN),$(CXX),$(SANFLAGS) -Wno-maybe-uninitialized))
+$(ASAN)/unit-tests: $(call objs,$(ASAN),$(UNIT_SRCS) $(CORE_SRCS) $(HOSTHAL_SRCS))
+	$(CXX) $(SANFLAGS) $^ -o $@
+
+# ---------------------------------------------------------------------------------------------
+# Firmware: make firmware BOARD=sama5d3|zynq-qemu (rules in boards/firmware.mk)
+include boards/firmware.mk
+
+# ---------------------------------------------------------------------------------------------
+# Top-level targets
+.PHONY: all host deps test test-build demo bench clean firmware
+
+all: host
+host: $(HOST)/lxguard $(HOST)/unit-tests $(HOST)/host-tests
+
+deps:
+	@tools/install-deps
+
+# Everything `make test` runs, built first (in parallel where make -j allows).
+test-build: host $(ARMT)/unit-tests $(ASAN)/unit-tests
+	@true # firmware: added with the boards
+
+# Each suite is run by tools/run-suite, which records its counts; the last line totals them.
+# Suites are listed in tests/suites.txt (one "name  command" per line) so that later work adds
+# a suite by adding a line, and every suite runs even when an earlier one fails.
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+test: deps
+	@$(MAKE) --no-print-directory -j$(JOBS) test-build
+	@tools/run-suites tests/suites.txt
+
+demo: deps host
+	@tools/demo
+
+bench: deps host
+	@tools/bench
+
+clean:
+	rm -rf $(BUILD)
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -1,0 +1,83 @@
+// The CLI's outward contract: --help, --version, unknown commands and options.
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include "lxguard/version.h"
+#include "tools/lib/args.h"
+
+namespace {
+struct Ran {
+  int status;
+  std::string out;
+};
+Ran run(const std::string& cmd) {
+  Ran r{-1, {}};
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+}  // namespace
+
+TEST_CASE("cli: --version and --help") {
+  auto v = run("build/host/lxguard --version");
+  CHECK(v.status == 0);
+  CHECK(v.out == std::string("lxguard ") + lxg::kVersion + "\n");
+  auto h = run("build/host/lxguard --help");
+  CHECK(h.status == 0);
+  CHECK(h.out.find("decode") != std::string::npos);
+  CHECK(h.out.find("listen") != std::string::npos);
+}
+
+TEST_CASE("cli: unknown command and no command fail with a reason") {
+  auto u = run("build/host/lxguard frobnicate");
+  CHECK(u.status == 2);
+  CHECK(u.out.find("unknown command 'frobnicate'") != std::string::npos);
+  auto n = run("build/host/lxguard");
+  CHECK(n.status == 2);
+}
+
+TEST_CASE("args: options, values, errors naming the option") {
+  using lxg::tools::Args;
+  std::vector<lxg::tools::OptionSpec> specs = {{"pcap", "F", "input"}, {"summary", nullptr, "s"},
+                                                {"t", "T", "threshold"}};
+  std::string err;
+  {
+    const char* argv[] = {"decode", "--pcap", "a.pcap", "--summary", "--t=12"};
+    auto a = Args::parse(5, const_cast<char**>(argv), specs, &err);
+    REQUIRE(a);
+    CHECK(a->get("pcap") == "a.pcap");
+    CHECK(a->has("summary"));
+    CHECK(*a->get_int("t", 9, 0, 255, &err) == 12);
+    CHECK(*a->get_int("missing", 9, 0, 255, &err) == 9);
+  }
+  {
+    const char* argv[] = {"decode", "--t", "300"};
+    auto a = Args::parse(3, const_cast<char**>(argv), specs, &err);
+    REQUIRE(a);
+    CHECK_FALSE(a->get_int("t", 9, 0, 255, &err));
+    CHECK(err.find("--t") != std::string::npos);
+  }
+  {
+    const char* argv[] = {"decode", "--bogus"};
+    CHECK_FALSE(Args::parse(2, const_cast<char**>(argv), specs, &err));
+    CHECK(err.find("--bogus") != std::string::npos);
+  }
+  {
+    const char* argv[] = {"decode", "--pcap"};
+    CHECK_FALSE(Args::parse(2, const_cast<char**>(argv), specs, &err));
+    CHECK(err.find("needs a value") != std::string::npos);
+  }
+  {
+    const char* argv[] = {"decode", "--pcap", "a", "--pcap", "b"};
+    CHECK_FALSE(Args::parse(5, const_cast<char**>(argv), specs, &err));
+    CHECK(err.find("twice") != std::string::npos);
+  }
+}
