@@ -14,7 +14,7 @@
 BOARD ?= host
 KNOWN_BOARDS := sama5d3 zynq-qemu
 
-BUILD := build
+BUILD ?= build
 SHELL := /bin/bash
 
 # ---------------------------------------------------------------------------------------------
@@ -57,7 +57,7 @@ $(1)/obj/tools/%.o: tools/%.cpp
 	$(2) $(CXXSTD) $(OPT) $(TESTWARN) $(INCS) $(3) -MMD -MP -c $$< -o $$@
 $(1)/obj/tests/%.o: tests/%.cpp
 	@mkdir -p $$(@D)
-	$(2) $(CXXSTD) $(OPT) $(TESTWARN) $(INCS) $(3) -MMD -MP -c $$< -o $$@
+	$(2) $(CXXSTD) $(OPT) $(TESTWARN) $(INCS) $(3) -DLXG_BUILD_DIR='"$(BUILD)"' -MMD -MP -c $$< -o $$@
 endef
 
 objs = $(patsubst %.cpp,$(1)/obj/%.o,$(2))
@@ -124,7 +124,7 @@ test-build: host $(ARMT)/unit-tests $(ASAN)/unit-tests
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) test-build
-	@tools/run-suites tests/suites.txt
+	@BUILD=$(BUILD) tools/run-suites tests/suites.txt
 
 demo: deps host
 	@tools/demo

@@ -9,6 +9,7 @@
 #include "tools/lib/args.h"
 
 namespace {
+const std::string kLxguard = std::string(LXG_BUILD_DIR) + "/host/lxguard";
 struct Ran {
   int status;
   std::string out;
@@ -27,20 +28,20 @@ Ran run(const std::string& cmd) {
 }  // namespace
 
 TEST_CASE("cli: --version and --help") {
-  auto v = run("build/host/lxguard --version");
+  auto v = run(kLxguard + " --version");
   CHECK(v.status == 0);
   CHECK(v.out == std::string("lxguard ") + lxg::kVersion + "\n");
-  auto h = run("build/host/lxguard --help");
+  auto h = run(kLxguard + " --help");
   CHECK(h.status == 0);
   CHECK(h.out.find("decode") != std::string::npos);
   CHECK(h.out.find("listen") != std::string::npos);
 }
 
 TEST_CASE("cli: unknown command and no command fail with a reason") {
-  auto u = run("build/host/lxguard frobnicate");
+  auto u = run(kLxguard + " frobnicate");
   CHECK(u.status == 2);
   CHECK(u.out.find("unknown command 'frobnicate'") != std::string::npos);
-  auto n = run("build/host/lxguard");
+  auto n = run(kLxguard + "");
   CHECK(n.status == 2);
 }
 

@@ -1,0 +1,23 @@
+// One lidar return after decoding, in millimetres in the sensor frame (after the mounting pose
+// when one is configured). Produced by vlp16 + geom, consumed by raster, objects and tools.
+#pragma once
+
+#include <cstdint>
+
+namespace lxg {
+
+enum class ReturnKind : std::uint8_t { kStrongest = 0, kLast = 1, kSecond = 2 };
+
+struct Point {
+  std::int32_t x_mm = 0;
+  std::int32_t y_mm = 0;
+  std::int32_t z_mm = 0;
+  std::uint32_t distance_mm = 0;
+  std::uint32_t t_us = 0;           // lidar time of this firing, microseconds past the hour
+  std::uint16_t azimuth_cdeg = 0;   // interpolated, 0..35999
+  std::uint8_t laser = 0;           // 0..15
+  std::uint8_t reflectivity = 0;
+  ReturnKind return_kind = ReturnKind::kStrongest;
+};
+
+}  // namespace lxg
