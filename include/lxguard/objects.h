@@ -1,0 +1,78 @@
+// Objects: the 3D measurements of each kept component (REFERENCE.md section 4).
+//
+// A component is kept when its area, by the selected measure, EXCEEDS params.min_area (strictly
+// greater, as the paper's "area exceeds the min box limit"):
+//   kContour  contourArea (OpenCV-compatible, default): area_x2 > 2 * min_area
+//   kPixels   foreground pixel count:                  pixels  > min_area
+//   kBox      bounding-box area:                       w * h   > min_area
+// For each kept component, the CR points whose pixel (map_point, the rasteriser's own mapping)
+// lies inside its box give bbox_mm, size_mm, centroid_mm and the count. Boxes may overlap: a
+// point inside two boxes counts for both.
+//
+// A kept box with no point inside (the difference image also lights up where background points
+// have vanished, e.g. the shadow of something that blocks the view) is still an object, since
+// something changed there: points == 0, x and z extents are the whole mm range the box's pixels
+// cover (inverse of map_point), y is unknown and reported as 0 (bbox y 0..0, length 0,
+// centroid y 0). Consumers tell the two cases apart by `points`.
+//
+// Order: kept components in the order of the input span (ccl's documented order), so the
+// output is deterministic. At most kMaxObjects are kept; later kept components are counted in
+// out->dropped() and the call returns kResourceExhausted with the first kMaxObjects measured.
+//
+// Cost: one pass over the components, one over the image width and height (per-column and
+// per-row bitmasks of the boxes covering them, built with a toggle-and-prefix-XOR), and one
+// pass over the points: map_point, two loads and an AND for a point inside no box.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "lxguard/component.h"
+#include "lxguard/limits.h"
+#include "lxguard/point.h"
+#include "lxguard/raster_map.h"
+#include "lxguard/span.h"
+#include "lxguard/static_vector.h"
+#include "lxguard/status.h"
+
+namespace lxg {
+
+enum class AreaMeasure : std::uint8_t { kContour = 0, kPixels = 1, kBox = 2 };
+
+// "contour", "pixels", "box" (the config file's detect.area_measure values).
+const char* area_measure_name(AreaMeasure measure);
+// Parses one of the names above (exact, lower case); false leaves *out unchanged.
+bool parse_area_measure(const char* name, AreaMeasure* out);
+
+struct ObjectParams {
+  std::uint32_t min_area = 1100;                 // px^2 (paper: 1100); kept when area > this
+  AreaMeasure area_measure = AreaMeasure::kContour;
+};
+
+struct Object {
+  // Box in pixels (the component's bounding rectangle): top-left column, row, width, height.
+  std::uint16_t box_x = 0;
+  std::uint16_t box_y = 0;
+  std::uint16_t box_w = 0;
+  std::uint16_t box_h = 0;
+  std::uint16_t component = 0;  // index of the component in the input span
+  std::uint32_t points = 0;     // CR points inside the box (0: see the header comment)
+  std::array<std::int32_t, 6> bbox_mm{};      // x_min, y_min, z_min, x_max, y_max, z_max
+  std::array<std::int32_t, 3> size_mm{};      // width (x), length (y), height (z) extents
+  std::array<std::int32_t, 3> centroid_mm{};  // mean of the points, rounded half away from 0
+};
+
+using ObjectList = StaticVector<Object, kMaxObjects>;
+
+// True when the component's area by params.area_measure exceeds params.min_area.
+bool component_kept(const Component& c, const ObjectParams& params);
+
+// Measures the kept components into *out (cleared first).
+// Returns kInvalidArgument for an invalid map, a map larger than kMaxImageWidth x
+// kMaxImageHeight, or a component box that is empty or leaves the map's image (nothing is
+// measured then); kResourceExhausted when more than kMaxObjects components were kept (the
+// first kMaxObjects are measured, out->dropped() counts the rest); ok otherwise.
+Status measure_objects(Span<const Component> components, Span<const Point> points,
+                       const RasterMap& map, const ObjectParams& params, ObjectList* out);
+
+}  // namespace lxg

@@ -1,0 +1,184 @@
+// Objects: see include/lxguard/objects.h for the contract.
+#include "lxguard/objects.h"
+
+#include <bit>
+#include <cstring>
+#include <limits>
+#include <type_traits>
+
+namespace lxg {
+namespace {
+
+// One bit per kept object: which boxes cover a given column (or row).
+static_assert(kMaxObjects <= 64, "objects: box masks hold at most 64 objects");
+using BoxMask = std::conditional_t<(kMaxObjects <= 32), std::uint32_t, std::uint64_t>;
+
+// Rounded quotient, half away from zero (centroids of x and -x round alike). den > 0.
+constexpr std::int64_t div_round(std::int64_t num, std::int64_t den) {
+  return num >= 0 ? (2 * num + den) / (2 * den) : -((-2 * num + den) / (2 * den));
+}
+// ceil(a / b) for a >= 0, b > 0.
+constexpr std::int64_t div_ceil(std::int64_t a, std::int64_t b) { return (a + b - 1) / b; }
+
+// The mm range whose points map_point sends into pixel columns [c0, c0 + n) (or rows): the
+// exact inverse of map_point's floor, with the last pixel also holding the far edge.
+struct Range {
+  std::int32_t lo;
+  std::int32_t hi;
+};
+Range columns_mm(const RasterMap& m, std::uint32_t c0, std::uint32_t n) {
+  const std::int64_t span = std::int64_t{m.x_max_mm} - m.x_min_mm;
+  const std::int64_t lo = m.x_min_mm + div_ceil(std::int64_t{c0} * span, m.width);
+  std::int64_t hi = c0 + n >= m.width ? m.x_max_mm
+                                      : m.x_min_mm + div_ceil(std::int64_t{c0 + n} * span, m.width) - 1;
+  if (hi < lo) hi = lo;  // only when the map has more pixels than mm
+  return {static_cast<std::int32_t>(lo), static_cast<std::int32_t>(hi)};
+}
+Range rows_mm(const RasterMap& m, std::uint32_t r0, std::uint32_t n) {
+  const std::int64_t span = std::int64_t{m.z_max_mm} - m.z_min_mm;
+  const std::int64_t hi = m.z_max_mm - div_ceil(std::int64_t{r0} * span, m.height);
+  std::int64_t lo = r0 + n >= m.height ? m.z_min_mm
+                                       : m.z_max_mm - div_ceil(std::int64_t{r0 + n} * span, m.height) + 1;
+  if (lo > hi) lo = hi;
+  return {static_cast<std::int32_t>(lo), static_cast<std::int32_t>(hi)};
+}
+
+// Per-object running sums while the points are scanned.
+struct Accumulator {
+  std::int32_t min[3];
+  std::int32_t max[3];
+  std::int64_t sum[3];  // 131072 points x 2^31 mm fits easily
+};
+
+}  // namespace
+
+const char* area_measure_name(AreaMeasure measure) {
+  switch (measure) {
+    case AreaMeasure::kContour: return "contour";
+    case AreaMeasure::kPixels: return "pixels";
+    case AreaMeasure::kBox: return "box";
+  }
+  return "unknown";
+}
+
+bool parse_area_measure(const char* name, AreaMeasure* out) {
+  if (name == nullptr) return false;
+  for (AreaMeasure m : {AreaMeasure::kContour, AreaMeasure::kPixels, AreaMeasure::kBox}) {
+    if (std::strcmp(name, area_measure_name(m)) == 0) {
+      *out = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool component_kept(const Component& c, const ObjectParams& params) {
+  const std::uint64_t limit = params.min_area;
+  switch (params.area_measure) {
+    case AreaMeasure::kContour: return std::uint64_t{c.area_x2} > 2 * limit;
+    case AreaMeasure::kPixels: return std::uint64_t{c.pixels} > limit;
+    case AreaMeasure::kBox: return std::uint64_t{c.w} * c.h > limit;
+  }
+  return true;  // an unknown measure keeps everything rather than hiding an obstacle
+}
+
+Status measure_objects(Span<const Component> components, Span<const Point> points,
+                       const RasterMap& map, const ObjectParams& params, ObjectList* out) {
+  out->clear();
+  if (!map.valid()) return Status(StatusCode::kInvalidArgument, "objects: invalid raster map");
+  if (map.width > kMaxImageWidth || map.height > kMaxImageHeight)
+    return Status(StatusCode::kInvalidArgument, "objects: raster map larger than kMaxImage*");
+  for (const Component& c : components) {
+    if (c.w == 0 || c.h == 0 || std::uint32_t{c.x} + c.w > map.width ||
+        std::uint32_t{c.y} + c.h > map.height)
+      return Status(StatusCode::kInvalidArgument, "objects: component box outside the image");
+  }
+
+  for (std::size_t i = 0; i < components.size(); ++i) {
+    const Component& c = components[i];
+    if (!component_kept(c, params)) continue;
+    Object o;
+    o.box_x = c.x;
+    o.box_y = c.y;
+    o.box_w = c.w;
+    o.box_h = c.h;
+    o.component = static_cast<std::uint16_t>(i < 0xFFFF ? i : 0xFFFF);
+    out->push_back(o).ignore();  // a refusal is counted in out->dropped()
+  }
+  const std::size_t n = out->size();
+
+  // Column and row masks: toggle an object's bit where its box starts and one past where it
+  // ends, then a running XOR leaves the bit set exactly over the box.
+  BoxMask col_mask[kMaxImageWidth + 1] = {};
+  BoxMask row_mask[kMaxImageHeight + 1] = {};
+  for (std::size_t k = 0; k < n; ++k) {
+    const Object& o = (*out)[k];
+    const BoxMask bit = BoxMask{1} << k;
+    col_mask[o.box_x] ^= bit;
+    col_mask[o.box_x + o.box_w] ^= bit;
+    row_mask[o.box_y] ^= bit;
+    row_mask[o.box_y + o.box_h] ^= bit;
+  }
+  for (std::size_t c = 1; c < map.width; ++c) col_mask[c] ^= col_mask[c - 1];
+  for (std::size_t r = 1; r < map.height; ++r) row_mask[r] ^= row_mask[r - 1];
+
+  Accumulator acc[kMaxObjects];
+  for (std::size_t k = 0; k < n; ++k) {
+    for (int a = 0; a < 3; ++a) {
+      acc[k].min[a] = std::numeric_limits<std::int32_t>::max();
+      acc[k].max[a] = std::numeric_limits<std::int32_t>::min();
+      acc[k].sum[a] = 0;
+    }
+  }
+  if (n > 0) {
+    for (const Point& p : points) {
+      Pixel px;
+      if (!map_point(map, p.x_mm, p.z_mm, &px)) continue;
+      BoxMask mask = col_mask[px.col] & row_mask[px.row];
+      const std::int32_t v[3] = {p.x_mm, p.y_mm, p.z_mm};
+      while (mask != 0) {
+        const int k = std::countr_zero(mask);
+        mask &= mask - 1;
+        Accumulator& a = acc[k];
+        for (int j = 0; j < 3; ++j) {
+          if (v[j] < a.min[j]) a.min[j] = v[j];
+          if (v[j] > a.max[j]) a.max[j] = v[j];
+          a.sum[j] += v[j];
+        }
+        ++(*out)[static_cast<std::size_t>(k)].points;
+      }
+    }
+  }
+
+  for (std::size_t k = 0; k < n; ++k) {
+    Object& o = (*out)[k];
+    const Accumulator& a = acc[k];
+    if (o.points > 0) {
+      for (int j = 0; j < 3; ++j) {
+        o.bbox_mm[static_cast<std::size_t>(j)] = a.min[j];
+        o.bbox_mm[static_cast<std::size_t>(j + 3)] = a.max[j];
+        o.centroid_mm[static_cast<std::size_t>(j)] =
+            static_cast<std::int32_t>(div_round(a.sum[j], o.points));
+      }
+    } else {
+      const Range x = columns_mm(map, o.box_x, o.box_w);
+      const Range z = rows_mm(map, o.box_y, o.box_h);
+      o.bbox_mm = {x.lo, 0, z.lo, x.hi, 0, z.hi};
+      o.centroid_mm = {static_cast<std::int32_t>(div_round(std::int64_t{x.lo} + x.hi, 2)), 0,
+                       static_cast<std::int32_t>(div_round(std::int64_t{z.lo} + z.hi, 2))};
+    }
+    for (std::size_t j = 0; j < 3; ++j) {
+      // Extents of int32 coordinates can exceed int32; saturate rather than wrap.
+      const std::int64_t e = std::int64_t{o.bbox_mm[j + 3]} - o.bbox_mm[j];
+      o.size_mm[j] = e > std::numeric_limits<std::int32_t>::max()
+                         ? std::numeric_limits<std::int32_t>::max()
+                         : static_cast<std::int32_t>(e);
+    }
+  }
+
+  if (out->dropped() > 0)
+    return Status(StatusCode::kResourceExhausted, "objects: more kept components than kMaxObjects");
+  return Status::ok();
+}
+
+}  // namespace lxg
