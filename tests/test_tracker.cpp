@@ -1,0 +1,480 @@
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "lxguard/fixed.h"
+#include "lxguard/lidar_time.h"
+#include "lxguard/tracker.h"
+
+using namespace lxg;
+
+namespace {
+
+Object obj(std::int32_t x, std::int32_t y, std::int32_t z, std::uint32_t points = 10) {
+  Object o;
+  o.centroid_mm = {x, y, z};
+  o.points = points;
+  return o;
+}
+
+Tracker make_tracker(std::uint32_t max_disappeared = 5, std::uint32_t gate_mm = 3000) {
+  Tracker t;
+  TrackerParams p;
+  p.max_disappeared = max_disappeared;
+  p.gate_mm = gate_mm;
+  REQUIRE(t.configure(p).is_ok());
+  return t;
+}
+
+void step(Tracker& t, const std::vector<Object>& objects, std::uint32_t t_us, bool ok = true) {
+  REQUIRE(t.update({objects.data(), objects.size()}, t_us, ok).is_ok());
+}
+
+const Track* find(const Tracker& t, std::uint32_t id) {
+  for (const Track& tr : t.tracks())
+    if (tr.id == id) return &tr;
+  return nullptr;
+}
+
+std::uint32_t lcg(std::uint32_t& s) {
+  s = s * 1664525u + 1013904223u;
+  return s >> 8;
+}
+
+constexpr std::uint32_t kFrameUs = 100'000;  // 10 Hz
+
+}  // namespace
+
+TEST_CASE("tracker: parameters are validated by name") {
+  Tracker t;
+  TrackerParams p;
+  p.gate_mm = 0;
+  Status s = t.configure(p);
+  CHECK(s.code() == StatusCode::kInvalidArgument);
+  CHECK(std::string(s.reason()).find("tracker.gate_mm") != std::string::npos);
+  p.gate_mm = kMaxGateMm + 1;
+  CHECK_FALSE(t.configure(p).is_ok());
+  p = TrackerParams{};
+  p.alpha_q15 = 0;
+  CHECK(std::string(t.configure(p).reason()).find("alpha") != std::string::npos);
+  p = TrackerParams{};
+  p.beta_q15 = kOneQ15 + 1;
+  CHECK(std::string(t.configure(p).reason()).find("beta") != std::string::npos);
+  p = TrackerParams{};
+  p.max_gap_us = kLidarHourUs;
+  CHECK(std::string(t.configure(p).reason()).find("max_gap_us") != std::string::npos);
+  CHECK(t.configure(TrackerParams{}).is_ok());
+  CHECK(t.params().gate_mm == 3000);
+}
+
+TEST_CASE("tracker: new objects get fresh IDs in object order") {
+  Tracker t = make_tracker();
+  step(t, {obj(0, 5000, 0), obj(8000, 5000, 0), obj(-8000, 5000, 0)}, 1000);
+  REQUIRE(t.tracks().size() == 3);
+  CHECK(t.object_ids()[0] == 1);
+  CHECK(t.object_ids()[1] == 2);
+  CHECK(t.object_ids()[2] == 3);
+  for (std::size_t i = 0; i < 3; ++i) {
+    CHECK(t.tracks()[i].id == i + 1);
+    CHECK(t.tracks()[i].object == static_cast<std::int32_t>(i));
+    CHECK(t.tracks()[i].frames_seen == 1);
+    CHECK(t.tracks()[i].dwell_us == 0);
+    CHECK(t.tracks()[i].velocity_mm_s == std::array<std::int32_t, 3>{0, 0, 0});
+  }
+  CHECK(t.tracks()[1].position_mm == std::array<std::int32_t, 3>{8000, 5000, 0});
+}
+
+TEST_CASE("tracker: crossing paths where greedy matching would swap the IDs") {
+  // Tracks A at x = 0 and B at x = 6000. Next frame: objects p at 5000 and q at 12000.
+  // Greedy takes the closest pair first (B-p, 1000) and is left with A-q (12000): total 13000.
+  // The optimal assignment is A-p (5000) + B-q (6000) = 11000: each keeps moving right.
+  Tracker t = make_tracker(5, 13000);
+  step(t, {obj(0, 8000, 0), obj(6000, 8000, 0)}, 0);
+  step(t, {obj(12000, 8000, 0), obj(5000, 8000, 0)}, kFrameUs);
+  REQUIRE(t.tracks().size() == 2);
+  CHECK(t.object_ids()[0] == 2);  // q belongs to B
+  CHECK(t.object_ids()[1] == 1);  // p belongs to A
+  CHECK(t.tracks()[0].velocity_mm_s[0] == 50'000);
+  CHECK(t.tracks()[1].velocity_mm_s[0] == 60'000);
+}
+
+TEST_CASE("tracker: assignment is optimal against brute force on random scenes") {
+  // Two frames: n tracks made from frame 1, m objects in frame 2. The tracker's matches must
+  // have the most in-gate pairs possible and, among those, the least total distance (rounded
+  // to mm as the tracker's costs are); checked by enumerating every partial matching.
+  std::uint32_t seed = 777;
+  const std::uint32_t gate = 3000;
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::size_t n = lcg(seed) % 7;
+    const std::size_t m = lcg(seed) % 7;
+    std::vector<Object> a, b;
+    auto rnd = [&](int span) { return static_cast<std::int32_t>(lcg(seed) % (2 * span + 1)) - span; };
+    for (std::size_t i = 0; i < n; ++i) a.push_back(obj(rnd(4000), 8000 + rnd(1000), rnd(1000)));
+    for (std::size_t j = 0; j < m; ++j) b.push_back(obj(rnd(4000), 8000 + rnd(1000), rnd(1000)));
+    Tracker t = make_tracker(5, gate);
+    step(t, a, 0);
+    step(t, b, kFrameUs);
+
+    auto dist = [&](std::size_t i, std::size_t j) {
+      double d2 = 0;
+      for (int k = 0; k < 3; ++k) {
+        const double d = double(b[j].centroid_mm[k]) - a[i].centroid_mm[k];
+        d2 += d * d;
+      }
+      return d2;
+    };
+    // Brute force over every injective partial map from tracks to objects.
+    int best_count = -1;
+    long best_sum = 0;
+    std::vector<int> chosen(n, -1);
+    std::vector<bool> used(m, false);
+    auto recurse = [&](auto&& self, std::size_t i, int count, long sum) -> void {
+      if (i == n) {
+        if (count > best_count || (count == best_count && sum < best_sum)) {
+          best_count = count;
+          best_sum = sum;
+        }
+        return;
+      }
+      self(self, i + 1, count, sum);
+      for (std::size_t j = 0; j < m; ++j) {
+        if (used[j] || dist(i, j) > double(gate) * gate) continue;
+        used[j] = true;
+        self(self, i + 1, count + 1, sum + std::lround(std::sqrt(dist(i, j))));
+        used[j] = false;
+      }
+    };
+    recurse(recurse, 0, 0, 0);
+
+    int count = 0;
+    long sum = 0;
+    std::vector<bool> track_used(n, false);
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::uint32_t id = t.object_ids()[j];
+      REQUIRE(id != 0);
+      if (id > n) continue;  // a new track
+      REQUIRE_FALSE(track_used[id - 1]);
+      track_used[id - 1] = true;
+      REQUIRE(dist(id - 1, j) <= double(gate) * gate);
+      ++count;
+      sum += std::lround(std::sqrt(dist(id - 1, j)));
+    }
+    INFO("trial " << trial << " n " << n << " m " << m);
+    CHECK(count == best_count);
+    CHECK(sum == best_sum);
+    CHECK(t.tracks().size() == n + m - static_cast<std::size_t>(count));
+  }
+}
+
+TEST_CASE("tracker: the gate refuses pairs beyond it and accepts one exactly at it") {
+  Tracker t = make_tracker(5, 3000);
+  step(t, {obj(0, 8000, 0)}, 0);
+  step(t, {obj(1800, 10400, 0)}, kFrameUs);  // 3000 mm away (a 3-4-5 triangle)
+  CHECK(t.object_ids()[0] == 1);
+
+  Tracker u = make_tracker(5, 3000);
+  step(u, {obj(0, 8000, 0)}, 0);
+  step(u, {obj(1800, 10401, 0)}, kFrameUs);  // just beyond
+  CHECK(u.object_ids()[0] == 2);
+  REQUIRE(u.tracks().size() == 2);
+  CHECK(u.tracks()[0].object == -1);
+  CHECK(u.tracks()[0].missed == 1);
+  // Even when it is the only candidate, a far object never takes over a track.
+  Tracker v = make_tracker(5, 3000);
+  step(v, {obj(0, 8000, 0)}, 0);
+  step(v, {obj(20000, 8000, 0)}, kFrameUs);
+  CHECK(v.object_ids()[0] == 2);
+}
+
+TEST_CASE("tracker: velocity magnitude and sign for constant motion, regular and jittered frames") {
+  for (int dir : {+1, -1}) {
+    Tracker t = make_tracker();
+    std::uint32_t now = 0;
+    std::uint32_t seed = 5;
+    for (int f = 0; f < 30; ++f) {
+      const double s = now / 1e6;
+      step(t, {obj(static_cast<std::int32_t>(dir * (-5000 + 1500 * s)), 8000,
+                   static_cast<std::int32_t>(300 - 200 * s))},
+           now);
+      now += 90'000 + lcg(seed) % 20'001;  // 90..110 ms, as a VLP-16 at 10 Hz wanders
+    }
+    const Track& tr = t.tracks()[0];
+    CHECK(t.tracks().size() == 1);
+    CHECK(tr.id == 1);
+    CHECK(std::abs(tr.velocity_mm_s[0] - dir * 1500) <= 15);
+    CHECK(std::abs(tr.velocity_mm_s[1]) <= 15);
+    CHECK(std::abs(tr.velocity_mm_s[2] + 200) <= 15);
+  }
+}
+
+TEST_CASE("tracker: velocity under centroid noise stays within tolerance") {
+  Tracker t = make_tracker();
+  std::uint32_t seed = 99;
+  std::vector<int> errors;
+  for (int f = 0; f < 100; ++f) {
+    const std::int32_t noise = static_cast<std::int32_t>(lcg(seed) % 61) - 30;  // +-30 mm
+    step(t, {obj(-6000 + 120 * f + noise, 8000, 0)}, static_cast<std::uint32_t>(f) * kFrameUs);
+    if (f >= 20) errors.push_back(std::abs(t.tracks()[0].velocity_mm_s[0] - 1200));
+  }
+  CHECK(t.tracks()[0].id == 1);
+  CHECK(*std::max_element(errors.begin(), errors.end()) < 150);  // 12% of the speed
+  double mean = 0;
+  for (int e : errors) mean += e;
+  CHECK(mean / errors.size() < 50);
+}
+
+TEST_CASE("tracker: time stamps across the top of the hour") {
+  Tracker t = make_tracker();
+  std::uint32_t now = kLidarHourUs - 250'000;
+  for (int f = 0; f < 8; ++f) {
+    step(t, {obj(1000 * f, 8000, 0)}, now);  // 1000 mm per 100 ms = 10 m/s
+    now = (now + kFrameUs) % kLidarHourUs;
+  }
+  REQUIRE(t.tracks().size() == 1);
+  CHECK(t.tracks()[0].velocity_mm_s[0] == 10'000);
+  CHECK(t.tracks()[0].dwell_us == 700'000);
+  CHECK(t.tracks()[0].first_seen_t_us == kLidarHourUs - 250'000);
+
+  // A stamp that is not a time past the hour is refused and changes nothing.
+  std::vector<Object> none;
+  CHECK(t.update({none.data(), 0}, kLidarHourUs, true).code() == StatusCode::kInvalidArgument);
+  CHECK(t.tracks()[0].object == 0);
+  CHECK(t.tracks()[0].missed == 0);
+}
+
+TEST_CASE("tracker: dwell keeps counting past an hour") {
+  Tracker t = make_tracker();
+  std::uint32_t now = 1234;
+  for (int f = 0; f < 40'000; ++f) {  // 4000 s
+    step(t, {obj(0, 8000, 0)}, now);
+    now = (now + kFrameUs) % kLidarHourUs;
+  }
+  REQUIRE(t.tracks().size() == 1);
+  CHECK(t.tracks()[0].id == 1);
+  CHECK(t.tracks()[0].dwell_us == 39'999ull * kFrameUs);
+  CHECK(t.tracks()[0].frames_seen == 40'000);
+}
+
+TEST_CASE("tracker: occlusion for a few frames, then the same ID at the predicted place") {
+  // Two pedestrians; the faster one is hidden for 4 frames (max_disappeared 5) and walks on.
+  Tracker t = make_tracker(5, 1500);
+  std::uint32_t now = 0;
+  auto walker = [](int f) { return -4000 + 400 * f; };  // 4 m/s
+  for (int f = 0; f < 20; ++f) {
+    std::vector<Object> frame = {obj(3000, 9000, 0)};
+    const bool hidden = f >= 8 && f < 12;
+    if (!hidden) frame.push_back(obj(walker(f), 7000, 0));
+    step(t, frame, now);
+    REQUIRE(t.tracks().size() == 2);
+    const Track* w = find(t, 2);
+    REQUIRE(w != nullptr);
+    if (hidden) {
+      CHECK(w->object == -1);
+      CHECK(w->missed == static_cast<std::uint32_t>(f - 7));
+      // While coasting it is reported at its predicted place.
+      CHECK(std::abs(w->position_mm[0] - walker(f)) < 50);
+    } else {
+      CHECK(w->object == 1);
+      CHECK(t.object_ids()[1] == 2);
+      CHECK(w->missed == 0);
+    }
+    CHECK(t.object_ids()[0] == 1);
+    now += kFrameUs;
+  }
+  // 1.6 m moved while hidden: matched only because the prediction moved with it (gate 1.5 m).
+  CHECK(std::abs(find(t, 2)->velocity_mm_s[0] - 4000) < 100);
+}
+
+TEST_CASE("tracker: a track unseen for more than max_disappeared frames is dropped, its ID never reused") {
+  Tracker t = make_tracker(3);
+  std::uint32_t now = 0;
+  step(t, {obj(0, 8000, 0)}, now);
+  for (int f = 1; f <= 3; ++f) {
+    step(t, {}, now += kFrameUs);
+    REQUIRE(t.tracks().size() == 1);
+    CHECK(t.tracks()[0].missed == static_cast<std::uint32_t>(f));
+  }
+  step(t, {}, now += kFrameUs);  // 4th miss > 3
+  CHECK(t.tracks().empty());
+  step(t, {obj(0, 8000, 0)}, now += kFrameUs);
+  CHECK(t.object_ids()[0] == 2);
+
+  // max_disappeared 0: gone on the first miss.
+  Tracker u = make_tracker(0);
+  step(u, {obj(0, 8000, 0)}, 0);
+  step(u, {}, kFrameUs);
+  CHECK(u.tracks().empty());
+}
+
+TEST_CASE("tracker: frames not fully seen never count as misses") {
+  Tracker t = make_tracker(2);
+  std::uint32_t now = 0;
+  step(t, {obj(0, 8000, 0)}, now);
+  for (int f = 0; f < 10; ++f) step(t, {}, now += kFrameUs, false);
+  REQUIRE(t.tracks().size() == 1);
+  CHECK(t.tracks()[0].missed == 0);
+  CHECK(t.tracks()[0].object == -1);
+  // Objects in a partial frame still match and still create tracks.
+  step(t, {obj(100, 8000, 0), obj(-9000, 8000, 0)}, now += kFrameUs, false);
+  CHECK(t.object_ids()[0] == 1);
+  CHECK(t.object_ids()[1] == 2);
+}
+
+TEST_CASE("tracker: stop and go keeps the ID, the stopped car stays reported") {
+  Tracker t = make_tracker();
+  std::uint32_t now = 0;
+  std::int32_t x = -8000;
+  auto run = [&](int frames, std::int32_t step_mm) {
+    for (int f = 0; f < frames; ++f) {
+      x += step_mm;
+      step(t, {obj(x, 6000, -200)}, now += kFrameUs);
+      REQUIRE(t.tracks().size() == 1);
+      CHECK(t.tracks()[0].id == 1);
+      CHECK(t.tracks()[0].object == 0);
+      CHECK(t.object_ids()[0] == 1);
+    }
+  };
+  run(15, 500);  // 5 m/s
+  CHECK(std::abs(t.tracks()[0].velocity_mm_s[0] - 5000) < 50);
+  run(300, 0);   // stalled on the track for 30 s
+  CHECK(std::abs(t.tracks()[0].velocity_mm_s[0]) < 5);
+  CHECK(t.tracks()[0].position_mm[0] == x);
+  run(20, -300);  // backs off at 3 m/s: negative, towards -x
+  CHECK(std::abs(t.tracks()[0].velocity_mm_s[0] + 3000) < 50);
+  CHECK(t.tracks()[0].frames_seen == 335);
+  CHECK(t.tracks()[0].dwell_us == 334ull * kFrameUs);
+}
+
+TEST_CASE("tracker: objects entering and leaving") {
+  // Three cars cross from left to right one after another, 2 m/s, 2 s apart.
+  Tracker t = make_tracker(3, 2000);
+  std::uint32_t now = 0;
+  std::vector<std::uint32_t> seen_ids;
+  for (int f = 0; f < 200; ++f) {
+    std::vector<Object> frame;
+    for (int car = 0; car < 3; ++car) {
+      const int x = -12000 + 200 * (f - 20 * car);
+      if (x >= -12000 && x <= 12000) frame.push_back(obj(x, 5000 + 2000 * car, 0));
+    }
+    step(t, frame, now += kFrameUs);
+    for (std::size_t j = 0; j < frame.size(); ++j) {
+      const std::uint32_t id = t.object_ids()[j];
+      REQUIRE(id != 0);
+      if (std::find(seen_ids.begin(), seen_ids.end(), id) == seen_ids.end()) seen_ids.push_back(id);
+    }
+  }
+  CHECK(seen_ids == std::vector<std::uint32_t>{1, 2, 3});  // one ID per car, in order
+  CHECK(t.tracks().empty());                               // all left and were dropped
+}
+
+TEST_CASE("tracker: more objects than capacity are reported untracked, tracks never evicted") {
+  Tracker t = make_tracker(5, 1000);
+  std::vector<Object> many;
+  for (std::size_t i = 0; i < kMaxTracks; ++i) many.push_back(obj(-12000 + 700 * static_cast<std::int32_t>(i), 8000, 0));
+  step(t, many, 0);
+  REQUIRE(t.tracks().size() == kMaxTracks);
+  CHECK(t.untracked() == 0);
+
+  // All 32 hidden, three new objects far from them: no free slot.
+  std::vector<Object> fresh = {obj(0, 20000, 0), obj(5000, 20000, 0), obj(-5000, 20000, 0)};
+  step(t, fresh, kFrameUs);
+  CHECK(t.tracks().size() == kMaxTracks);
+  CHECK(t.untracked() == 3);
+  CHECK(t.untracked_total() == 3);
+  for (std::size_t j = 0; j < 3; ++j) CHECK(t.object_ids()[j] == 0);
+  for (std::size_t i = 0; i < kMaxTracks; ++i) {
+    CHECK(t.tracks()[i].id == i + 1);
+    CHECK(t.tracks()[i].missed == 1);
+  }
+  // One of the hidden ones comes back while the new ones stay: it keeps its ID.
+  fresh.push_back(many[7]);
+  step(t, fresh, 2 * kFrameUs);
+  CHECK(t.object_ids()[3] == 8);
+  CHECK(t.untracked() == 3);
+  CHECK(t.untracked_total() == 6);
+
+  // Once the hidden ones are dropped, the new objects get tracks.
+  for (int f = 3; f < 8; ++f) step(t, {fresh[0], fresh[1], fresh[2], many[7]}, static_cast<std::uint32_t>(f) * kFrameUs);
+  CHECK(t.tracks().size() == 4);
+  CHECK(t.object_ids()[3] == 8);
+  CHECK(t.object_ids()[0] == kMaxTracks + 1);
+  CHECK(t.object_ids()[1] == kMaxTracks + 2);
+  CHECK(t.object_ids()[2] == kMaxTracks + 3);
+
+  // A span longer than kMaxObjects: the rest are counted untracked, nothing is overrun.
+  Tracker u = make_tracker(5, 1000);
+  std::vector<Object> too_many;
+  for (int i = 0; i < 40; ++i) too_many.push_back(obj(-20000 + 1000 * i, 8000, 0));
+  step(u, too_many, 0);
+  CHECK(u.tracks().size() == kMaxObjects);
+  CHECK(u.untracked() == 40 - kMaxObjects);
+  CHECK(u.object_ids().size() == kMaxObjects);
+}
+
+TEST_CASE("tracker: IDs are never reused; exhausting them refuses new tracks") {
+  Tracker t(0xFFFF'FFFEu);
+  REQUIRE(t.configure(TrackerParams{}).is_ok());
+  step(t, {obj(0, 8000, 0), obj(5000, 8000, 0), obj(-5000, 8000, 0)}, 0);
+  CHECK(t.object_ids()[0] == 0xFFFF'FFFEu);
+  CHECK(t.object_ids()[1] == 0xFFFF'FFFFu);
+  CHECK(t.object_ids()[2] == 0);
+  CHECK(t.ids_exhausted());
+  CHECK(t.untracked() == 1);
+  // The tracks that have IDs keep being tracked.
+  step(t, {obj(100, 8000, 0), obj(5100, 8000, 0)}, kFrameUs);
+  CHECK(t.object_ids()[0] == 0xFFFF'FFFEu);
+  CHECK(t.object_ids()[1] == 0xFFFF'FFFFu);
+
+  // reset() drops the tracks but not the ID counter.
+  Tracker u;
+  REQUIRE(u.configure(TrackerParams{}).is_ok());
+  step(u, {obj(0, 8000, 0), obj(5000, 8000, 0)}, 0);
+  u.reset();
+  CHECK(u.tracks().empty());
+  step(u, {obj(0, 8000, 0)}, kFrameUs);
+  CHECK(u.object_ids()[0] == 3);
+  CHECK(u.tracks()[0].dwell_us == 0);
+  CHECK(u.next_id() == 4);
+}
+
+TEST_CASE("tracker: objects without points are matched on x and z, y kept") {
+  Tracker t = make_tracker(5, 1000);
+  step(t, {obj(0, 8000, 500)}, 0);
+  // A point-less box (y reported 0) near the track in x and z: same track, y untouched.
+  step(t, {obj(100, 0, 500, 0)}, kFrameUs);
+  REQUIRE(t.tracks().size() == 1);
+  CHECK(t.object_ids()[0] == 1);
+  CHECK(t.tracks()[0].position_mm[1] == 8000);
+  CHECK(t.tracks()[0].velocity_mm_s[0] == 1000);
+  CHECK(t.tracks()[0].velocity_mm_s[1] == 0);
+  // A track born without y takes the first y it sees, and y does not enter its distance before.
+  Tracker u = make_tracker(5, 1000);
+  step(u, {obj(0, 0, 0, 0)}, 0);
+  CHECK_FALSE(u.tracks()[0].y_known);
+  step(u, {obj(50, 12000, 0)}, kFrameUs);
+  CHECK(u.object_ids()[0] == 1);
+  CHECK(u.tracks()[0].y_known);
+  CHECK(u.tracks()[0].position_mm[1] == 12000);
+  CHECK(u.tracks()[0].velocity_mm_s[1] == 0);
+}
+
+TEST_CASE("tracker: long gaps restart the velocity instead of inventing one") {
+  Tracker t = make_tracker(5, 3000);
+  step(t, {obj(0, 8000, 0)}, 0);
+  step(t, {obj(100, 8000, 0)}, kFrameUs);
+  CHECK(t.tracks()[0].velocity_mm_s[0] == 1000);
+  step(t, {obj(2000, 8000, 0)}, kFrameUs + 2'500'000, false);  // 2.5 s later (> max_gap_us)
+  REQUIRE(t.object_ids()[0] == 1);
+  CHECK(t.tracks()[0].velocity_mm_s[0] == 0);
+  CHECK(t.tracks()[0].position_mm[0] == 2000);
+  step(t, {obj(2150, 8000, 0)}, 2 * kFrameUs + 2'500'000);
+  CHECK(t.tracks()[0].velocity_mm_s[0] == 1500);
+  // Two frames with the same stamp: no division by zero, the position restarts.
+  step(t, {obj(2160, 8000, 0)}, 2 * kFrameUs + 2'500'000);
+  CHECK(t.tracks()[0].position_mm[0] == 2160);
+}
