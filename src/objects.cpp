@@ -1,6 +1,8 @@
 // Objects: see include/lxguard/objects.h for the contract.
 #include "lxguard/objects.h"
 
+#include "lxguard/pixel_mapper.h"
+
 #include <bit>
 #include <cstring>
 #include <limits>
@@ -49,6 +51,28 @@ struct Accumulator {
   std::int32_t max[3];
   std::int64_t sum[3];  // 131072 points x 2^31 mm fits easily
 };
+
+// The one pass over the points. `mask_of(point)` gives the boxes holding the point's pixel
+// (map_point's pixel); it is a template parameter so that the hot loop holds no fallback.
+template <typename MaskOf>
+void scan_points(Span<const Point> points, Accumulator* acc, ObjectList* out, const MaskOf& mask_of) {
+  for (const Point& p : points) {
+    BoxMask mask = mask_of(p);
+    if (mask == 0) continue;  // the common case: a point in no box
+    const std::int32_t v[3] = {p.x_mm, p.y_mm, p.z_mm};
+    do {
+      const int k = std::countr_zero(mask);
+      mask &= mask - 1;
+      Accumulator& a = acc[k];
+      for (int j = 0; j < 3; ++j) {
+        if (v[j] < a.min[j]) a.min[j] = v[j];
+        if (v[j] > a.max[j]) a.max[j] = v[j];
+        a.sum[j] += v[j];
+      }
+      ++(*out)[static_cast<std::size_t>(k)].points;
+    } while (mask != 0);
+  }
+}
 
 }  // namespace
 
@@ -131,22 +155,22 @@ Status measure_objects(Span<const Component> components, Span<const Point> point
     }
   }
   if (n > 0) {
-    for (const Point& p : points) {
-      Pixel px;
-      if (!map_point(map, p.x_mm, p.z_mm, &px)) continue;
-      BoxMask mask = col_mask[px.col] & row_mask[px.row];
-      const std::int32_t v[3] = {p.x_mm, p.y_mm, p.z_mm};
-      while (mask != 0) {
-        const int k = std::countr_zero(mask);
-        mask &= mask - 1;
-        Accumulator& a = acc[k];
-        for (int j = 0; j < 3; ++j) {
-          if (v[j] < a.min[j]) a.min[j] = v[j];
-          if (v[j] > a.max[j]) a.max[j] = v[j];
-          a.sum[j] += v[j];
-        }
-        ++(*out)[static_cast<std::size_t>(k)].points;
-      }
+    const PixelMapper mapper(map);  // map_point's results without its 64-bit divisions
+    if (mapper.fast()) {
+      // Column first: most points lie in no box's columns and skip the row entirely.
+      scan_points(points, acc, out, [&](const Point& p) -> BoxMask {
+        const std::int32_t col = mapper.col_fast(p.x_mm);
+        if (col < 0) return 0;
+        const BoxMask m = col_mask[col];
+        if (m == 0) return 0;
+        const std::int32_t row = mapper.row_fast(p.z_mm);
+        return row < 0 ? 0 : m & row_mask[row];
+      });
+    } else {
+      scan_points(points, acc, out, [&](const Point& p) -> BoxMask {
+        Pixel px;
+        return map_point(map, p.x_mm, p.z_mm, &px) ? col_mask[px.col] & row_mask[px.row] : 0;
+      });
     }
   }
 

@@ -1,6 +1,7 @@
 // Tracker: see include/lxguard/tracker.h for the contract.
 #include "lxguard/tracker.h"
 
+#include <bit>
 #include <limits>
 
 #include "lxguard/fixed.h"
@@ -40,9 +41,10 @@ static_assert(std::int64_t{kMaxGateMm} * kMaxObjects * (kMaxObjects + 1) <
 
 // floor(sqrt(v)) for v >= 0, bit by bit (no floating point in the device core).
 constexpr std::uint64_t isqrt(std::uint64_t v) {
+  if (v == 0) return 0;
   std::uint64_t root = 0;
-  std::uint64_t bit = std::uint64_t{1} << 62;
-  while (bit > v) bit >>= 2;
+  // Start at the highest even bit position not above v's top bit.
+  std::uint64_t bit = std::uint64_t{1} << ((63 - std::countl_zero(v)) & ~1);
   while (bit != 0) {
     if (v >= root + bit) {
       v -= root + bit;

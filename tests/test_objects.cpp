@@ -279,7 +279,9 @@ TEST_CASE("objects: bad boxes and maps are refused with nothing measured") {
 TEST_CASE("objects: agrees with a naive per-box reference on random scenes") {
   std::uint32_t seed = 12345;
   const RasterMap maps[] = {RasterMap{}, RasterMap{-12500, 12500, -1700, 2300, 173, 151},
-                            RasterMap{-2000, 3001, 100, 907, 17, 255}};
+                            RasterMap{-2000, 3001, 100, 907, 17, 255},
+                            // span x width over 2^32: measure_objects falls back to map_point
+                            RasterMap{-8'000'000, 8'500'000, -1700, 2300, 256, 160}};
   for (const RasterMap& m : maps) {
     for (int trial = 0; trial < 40; ++trial) {
       std::vector<Component> cs;
@@ -289,7 +291,9 @@ TEST_CASE("objects: agrees with a naive per-box reference on random scenes") {
         const std::uint16_t y = static_cast<std::uint16_t>(lcg(seed) % m.height);
         const std::uint16_t w = static_cast<std::uint16_t>(1 + lcg(seed) % (m.width - x));
         const std::uint16_t h = static_cast<std::uint16_t>(1 + lcg(seed) % (m.height - y));
-        cs.push_back(comp(x, y, w, h, lcg(seed) % 3000, lcg(seed) % 3000));
+        const std::uint32_t area_x2 = lcg(seed) % 3000;  // separate statements: a fixed order
+        const std::uint32_t pixels = lcg(seed) % 3000;
+        cs.push_back(comp(x, y, w, h, area_x2, pixels));
       }
       std::vector<Point> pts;
       const int np = static_cast<int>(lcg(seed) % 2000);

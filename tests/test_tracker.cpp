@@ -114,8 +114,13 @@ TEST_CASE("tracker: assignment is optimal against brute force on random scenes")
     const std::size_t m = lcg(seed) % 7;
     std::vector<Object> a, b;
     auto rnd = [&](int span) { return static_cast<std::int32_t>(lcg(seed) % (2 * span + 1)) - span; };
-    for (std::size_t i = 0; i < n; ++i) a.push_back(obj(rnd(4000), 8000 + rnd(1000), rnd(1000)));
-    for (std::size_t j = 0; j < m; ++j) b.push_back(obj(rnd(4000), 8000 + rnd(1000), rnd(1000)));
+    auto random_object = [&] {
+      const std::int32_t x = rnd(4000);  // separate statements: the same scenes on every target
+      const std::int32_t y = 8000 + rnd(1000);
+      return obj(x, y, rnd(1000));
+    };
+    for (std::size_t i = 0; i < n; ++i) a.push_back(random_object());
+    for (std::size_t j = 0; j < m; ++j) b.push_back(random_object());
     Tracker t = make_tracker(5, gate);
     step(t, a, 0);
     step(t, b, kFrameUs);
