@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -482,4 +483,40 @@ TEST_CASE("tracker: long gaps restart the velocity instead of inventing one") {
   // Two frames with the same stamp: no division by zero, the position restarts.
   step(t, {obj(2160, 8000, 0)}, 2 * kFrameUs + 2'500'000);
   CHECK(t.tracks()[0].position_mm[0] == 2160);
+}
+
+TEST_CASE("tracker: velocity from a real VLP-16's packet time stamps, also shifted across the hour") {
+  // recording.bin: 1000 real 1206-byte payloads; the time stamp is the u32 LE at byte 1200.
+  // A frame every 75 packets (~0.1 s) gives the real timing jitter; the motion is synthetic.
+  std::FILE* f = std::fopen("../shared/data/vlp16/vlp16-go/recording.bin", "rb");
+  REQUIRE(f != nullptr);
+  std::vector<std::uint8_t> bytes(1000 * 1206);
+  const std::size_t got = std::fread(bytes.data(), 1, bytes.size(), f);
+  std::fclose(f);
+  REQUIRE(got == bytes.size());
+  std::vector<std::uint32_t> stamps;
+  for (std::size_t p = 0; p < 1000; p += 75) stamps.push_back(load_le32(&bytes[p * 1206 + 1200]));
+  REQUIRE(stamps.size() == 14);
+  REQUIRE(stamps.front() == 2'666'163'099u);
+
+  for (std::uint32_t shift : {0u, kLidarHourUs - 2'666'163'099u - 500'000u}) {
+    Tracker t = make_tracker();
+    bool wrapped = false;
+    std::uint32_t prev = 0;
+    for (std::size_t k = 0; k < stamps.size(); ++k) {
+      const std::uint32_t now = static_cast<std::uint32_t>((std::uint64_t{stamps[k]} + shift) % kLidarHourUs);
+      if (k > 0 && now < prev) wrapped = true;
+      prev = now;
+      const double s = (stamps[k] - stamps[0]) / 1e6;
+      step(t, {obj(static_cast<std::int32_t>(std::lround(-3000 + 2345 * s)),
+                   static_cast<std::int32_t>(std::lround(9000 - 500 * s)), 100)},
+           now);
+    }
+    CHECK(wrapped == (shift != 0));
+    REQUIRE(t.tracks().size() == 1);
+    CHECK(std::abs(t.tracks()[0].velocity_mm_s[0] - 2345) <= 3);
+    CHECK(std::abs(t.tracks()[0].velocity_mm_s[1] + 500) <= 3);
+    CHECK(t.tracks()[0].velocity_mm_s[2] == 0);
+    CHECK(t.tracks()[0].dwell_us == stamps.back() - stamps.front());
+  }
 }
