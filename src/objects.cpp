@@ -1,12 +1,12 @@
 // Objects: see include/lxguard/objects.h for the contract.
 #include "lxguard/objects.h"
 
-#include "lxguard/pixel_mapper.h"
-
 #include <bit>
 #include <cstring>
 #include <limits>
 #include <type_traits>
+
+#include "lxguard/pixel_mapper.h"
 
 namespace lxg {
 namespace {

@@ -21,7 +21,10 @@
 //
 // Cost: one pass over the components, one over the image width and height (per-column and
 // per-row bitmasks of the boxes covering them, built with a toggle-and-prefix-XOR), and one
-// pass over the points: map_point, two loads and an AND for a point inside no box.
+// pass over the points with map_point's exact pixels (through PixelMapper, pixel_mapper.h):
+// a point in no box's columns costs its column and one load (~25 ARM instructions), a point
+// inside boxes its row too and the sums. Measured under qemu-arm: 5000 points with 3 boxes
+// over half the columns, ~235k instructions.
 #pragma once
 
 #include <array>

@@ -73,7 +73,8 @@ struct Track {
   std::uint32_t frames_seen = 0;     // frames in which an object matched (or created) it
   std::uint32_t missed = 0;          // consecutive fully-seen frames unmatched; 0 when matched
   std::int32_t object = -1;          // index of its object in this frame, -1 while coasting
-  bool y_known = false;              // some matched object had points (objects.h)
+  bool y_known = false;              // some matched object had points (objects.h); until
+                                     // then position and velocity y are 0
 };
 
 class Tracker {
