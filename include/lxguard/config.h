@@ -1,0 +1,199 @@
+// The node's settings: one struct for the whole pipeline, its validation, and the firmware's
+// binary blob.
+//
+// The host reads the JSON config of ARCHITECTURE.md (tools/lib/config_json.h); the firmware
+// reads the same settings as a blob that `lxguard config --blob` writes. Both paths end in
+// validate(), so a setting the host accepts is exactly a setting the board accepts. Defaults
+// are the paper's chosen values (Wisultschew et al. 2021, section VII.A: threshold 9, 13
+// dilations, point colour 34, min box 1100 px^2, 160 x 160 image, background frame 5).
+//
+// Field names follow the JSON ("detect.threshold"); validate() names the field it refuses.
+// Units are in the member names. Angles in 0.01 deg (the JSON's rotation_deg is converted to
+// centidegrees, rounded half away from zero).
+//
+// Firmware blob, version 1 (little-endian, 116 bytes, layout defined once in config.cpp):
+//
+// | offset | size | field                                   |
+// |--------|------|-----------------------------------------|
+// | 0      | 4    | magic "LXGC" (4C 58 47 43)              |
+// | 4      | 2    | version = 1                             |
+// | 6      | 2    | reserved, 0                             |
+// | 8      | 4    | total length in bytes = 116             |
+// | 12     | 4    | lidar.source_ip (a.b.c.d as a<<24 ...)  |
+// | 16     | 2    | lidar.data_port                         |
+// | 18     | 2    | lidar.position_port                     |
+// | 20     | 12   | pose.translation_mm x, y, z (i32)       |
+// | 32     | 12   | pose.rotation_cdeg x, y, z (i32)        |
+// | 44     | 2    | fov.start_cdeg                          |
+// | 46     | 2    | fov.end_cdeg                            |
+// | 48     | 24   | cr x min, x max, y min, y max, z min, z max (i32, mm) |
+// | 72     | 2    | image.width                             |
+// | 74     | 2    | image.height                            |
+// | 76     | 1    | image.point_colour                      |
+// | 77     | 1    | detect.threshold                        |
+// | 78     | 2    | detect.dilate_iterations                |
+// | 80     | 4    | detect.min_area                         |
+// | 84     | 1    | detect.area_measure (0 contour, 1 pixels, 2 box) |
+// | 85     | 1    | reserved, 0                             |
+// | 86     | 2    | tracker.max_disappeared                 |
+// | 88     | 4    | tracker.gate_mm                         |
+// | 92     | 4    | background.frame                        |
+// | 96     | 2    | alarm.hold_off_frames                   |
+// | 98     | 2    | uplink.port                             |
+// | 100    | 4    | node.id                                 |
+// | 104    | 4    | uplink.dest_ip                          |
+// | 108    | 2    | uplink.heartbeat_ms                     |
+// | 110    | 2    | reserved, 0                             |
+// | 112    | 4    | CRC-32 (crc32.h) of bytes 0..111        |
+//
+// node.key_file is a host path and is not in the blob: the node's key is provisioned into the
+// board's key storage separately, never next to settings that are copied around freely.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "lxguard/span.h"
+#include "lxguard/status.h"
+
+namespace lxg {
+
+enum class AreaMeasure : std::uint8_t {
+  kContour = 0,  // OpenCV contourArea (REFERENCE.md section 3): the paper's measure
+  kPixels = 1,   // foreground pixel count
+  kBox = 2,      // bounding box w x h
+};
+inline constexpr std::uint8_t kAreaMeasureCount = 3;
+const char* area_measure_name(AreaMeasure m);  // "contour", "pixels", "box"; "unknown"
+
+constexpr std::uint32_t ipv4(std::uint8_t a, std::uint8_t b, std::uint8_t c, std::uint8_t d) {
+  return (std::uint32_t{a} << 24) | (std::uint32_t{b} << 16) | (std::uint32_t{c} << 8) | d;
+}
+
+// Bounds validate() enforces (beyond the obvious ones stated with each field).
+inline constexpr std::int32_t kMaxCoordinateMm = 100000;   // the VLP-16's 100 m range
+inline constexpr std::int32_t kMaxRotationCdeg = 18000;    // +-180 deg
+inline constexpr std::uint16_t kMaxDilateIterations = 255;
+inline constexpr std::uint16_t kMaxDisappearedFrames = 1000;
+inline constexpr std::uint16_t kMaxHoldOffFrames = 1000;
+inline constexpr std::uint32_t kMaxBackgroundFrame = 1000000;
+inline constexpr std::uint16_t kMinHeartbeatMs = 20;
+inline constexpr std::size_t kMaxKeyFilePathBytes = 256;  // including the terminating NUL
+
+struct LidarConfig {
+  std::uint32_t source_ip = ipv4(192, 168, 1, 201);  // 0.0.0.0 accepts any source
+  std::uint16_t data_port = 2368;
+  std::uint16_t position_port = 8308;
+  bool operator==(const LidarConfig&) const = default;
+};
+
+// The lidar's mounting pose; cr_mm and every output coordinate are in the frame after it.
+// The order in which the three rotations apply is geom's contract.
+struct PoseConfig {
+  std::int32_t translation_mm[3] = {0, 0, 0};
+  std::int32_t rotation_cdeg[3] = {0, 0, 0};  // about x, y, z
+  bool operator==(const PoseConfig&) const = default;
+};
+
+// [start, end) azimuth in 0.01 deg, crossing 0 when start > end. end may be 36000 ([0, 36000)
+// is the full circle); start == end is refused as ambiguous.
+struct FovConfig {
+  std::uint16_t start_cdeg = 27000;
+  std::uint16_t end_cdeg = 9000;
+  bool operator==(const FovConfig&) const = default;
+};
+
+struct RangeMm {
+  std::int32_t min_mm = 0;
+  std::int32_t max_mm = 0;
+  bool operator==(const RangeMm&) const = default;
+};
+
+// The critical region: an axis-aligned box, both ends inclusive (raster_map.h).
+struct CrConfig {
+  RangeMm x{-12500, 12500};
+  RangeMm y{3000, 14000};
+  RangeMm z{-1700, 2300};
+  bool operator==(const CrConfig&) const = default;
+};
+
+struct ImageConfig {
+  std::uint16_t width = 160;
+  std::uint16_t height = 160;
+  std::uint8_t point_colour = 34;
+  bool operator==(const ImageConfig&) const = default;
+};
+
+struct DetectConfig {
+  std::uint8_t threshold = 9;           // pixel kept when |diff| > threshold
+  std::uint16_t dilate_iterations = 13; // one (2N+1) x (2N+1) dilation
+  std::uint32_t min_area = 1100;        // px^2; an object is kept when its area exceeds it
+  AreaMeasure area_measure = AreaMeasure::kContour;
+  bool operator==(const DetectConfig&) const = default;
+};
+
+struct BackgroundConfig {
+  std::uint32_t frame = 5;  // golden background: this frame of the input, counted from 0
+  bool operator==(const BackgroundConfig&) const = default;
+};
+
+struct TrackerConfig {
+  std::uint16_t max_disappeared = 5;  // frames a track survives unseen
+  std::uint32_t gate_mm = 3000;       // no association beyond this centroid distance
+  bool operator==(const TrackerConfig&) const = default;
+};
+
+struct AlarmConfig {
+  std::uint16_t hold_off_frames = 3;  // empty frames needed before an alarm clears
+  bool operator==(const AlarmConfig&) const = default;
+};
+
+struct NodeConfig {
+  std::uint32_t id = 1;  // 1..2^32-1 (0 is never a node)
+  char key_file[kMaxKeyFilePathBytes] = "node.key";  // host only; NUL-terminated, NUL-padded
+  bool operator==(const NodeConfig&) const = default;
+};
+
+// Where and how often the node sends its alerts (message.h). The destination is site-specific:
+// the default is a placeholder on a private network, not a promise.
+struct UplinkConfig {
+  std::uint32_t dest_ip = ipv4(192, 168, 2, 1);
+  std::uint16_t port = 47800;
+  std::uint16_t heartbeat_ms = 250;  // kMinHeartbeatMs..1000 (message.h kMaxHeartbeatMs)
+  bool operator==(const UplinkConfig&) const = default;
+};
+
+struct Config {
+  LidarConfig lidar;
+  PoseConfig pose;
+  FovConfig fov;
+  CrConfig cr;
+  ImageConfig image;
+  DetectConfig detect;
+  BackgroundConfig background;
+  TrackerConfig tracker;
+  AlarmConfig alarm;
+  NodeConfig node;
+  UplinkConfig uplink;
+  bool operator==(const Config&) const = default;
+};
+
+// Ok, or the first impossible setting with its field name: "detect.threshold: must be 0..254".
+Status validate(const Config& c);
+
+// Copies `path` into c->node.key_file (NUL-padded). Refuses an empty path or one that does not
+// fit (kMaxKeyFilePathBytes - 1 bytes), leaving the old value.
+Status set_key_file(Config* c, const char* path, std::size_t length);
+
+inline constexpr std::uint8_t kConfigBlobMagic[4] = {'L', 'X', 'G', 'C'};
+inline constexpr std::uint16_t kConfigBlobVersion = 1;
+inline constexpr std::size_t kConfigBlobBytes = 116;
+
+// Writes the blob of a valid config; returns its size (kConfigBlobBytes).
+Result<std::size_t> encode_config_blob(const Config& c, MutableByteSpan out);
+// Parses and checks a blob: size, magic, version, length, CRC, reserved bytes, then validate().
+// On error the reason names what is wrong ("config blob: bad CRC", "image.width: must be ...").
+// node.key_file keeps its default (it is not in the blob).
+Status decode_config_blob(ByteSpan blob, Config* out);
+
+}  // namespace lxg

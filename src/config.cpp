@@ -1,0 +1,215 @@
+#include "lxguard/config.h"
+
+#include <cstring>
+#include <initializer_list>
+
+#include "lxguard/byte_io.h"
+#include "lxguard/crc32.h"
+#include "lxguard/limits.h"
+#include "lxguard/message.h"
+
+namespace lxg {
+namespace {
+
+Status bad(const char* reason) { return Status(StatusCode::kInvalidArgument, reason); }
+
+bool within(std::int32_t v, std::int32_t limit) { return v >= -limit && v <= limit; }
+
+Status check_range(const RangeMm& r, const char* not_ordered, const char* too_far) {
+  if (!within(r.min_mm, kMaxCoordinateMm) || !within(r.max_mm, kMaxCoordinateMm)) return bad(too_far);
+  if (r.min_mm >= r.max_mm) return bad(not_ordered);
+  return Status::ok();
+}
+
+// The one description of the blob layout (config.h table), used for writing and for reading:
+// `Io` is a writer taking values or a reader filling references. Reserved fields go through
+// `reserved` so the reader can insist on zeros.
+template <typename Io, typename C>
+void blob_fields(Io& io, C& c) {
+  io.u32(c.lidar.source_ip);
+  io.u16(c.lidar.data_port);
+  io.u16(c.lidar.position_port);
+  for (auto& v : c.pose.translation_mm) io.i32(v);
+  for (auto& v : c.pose.rotation_cdeg) io.i32(v);
+  io.u16(c.fov.start_cdeg);
+  io.u16(c.fov.end_cdeg);
+  for (auto* r : {&c.cr.x, &c.cr.y, &c.cr.z}) {
+    io.i32(r->min_mm);
+    io.i32(r->max_mm);
+  }
+  io.u16(c.image.width);
+  io.u16(c.image.height);
+  io.u8(c.image.point_colour);
+  io.u8(c.detect.threshold);
+  io.u16(c.detect.dilate_iterations);
+  io.u32(c.detect.min_area);
+  io.area(c.detect.area_measure);
+  io.reserved8();
+  io.u16(c.tracker.max_disappeared);
+  io.u32(c.tracker.gate_mm);
+  io.u32(c.background.frame);
+  io.u16(c.alarm.hold_off_frames);
+  io.u16(c.uplink.port);
+  io.u32(c.node.id);
+  io.u32(c.uplink.dest_ip);
+  io.u16(c.uplink.heartbeat_ms);
+  io.reserved16();
+}
+
+struct BlobWriter {
+  ByteWriter w;
+  void u8(std::uint8_t v) { w.u8(v); }
+  void u16(std::uint16_t v) { w.u16(v); }
+  void u32(std::uint32_t v) { w.u32(v); }
+  void i32(std::int32_t v) { w.i32(v); }
+  void area(AreaMeasure m) { w.u8(static_cast<std::uint8_t>(m)); }
+  void reserved8() { w.u8(0); }
+  void reserved16() { w.u16(0); }
+};
+
+struct BlobReader {
+  ByteReader r;
+  bool reserved_clear = true;
+  void u8(std::uint8_t& v) { v = r.u8(); }
+  void u16(std::uint16_t& v) { v = r.u16(); }
+  void u32(std::uint32_t& v) { v = r.u32(); }
+  void i32(std::int32_t& v) { v = r.i32(); }
+  void area(AreaMeasure& m) { m = static_cast<AreaMeasure>(r.u8()); }  // validate() judges it
+  // Read first, then fold in: a short-circuit would skip the read and shift every later field.
+  void reserved8() {
+    const bool zero = r.u8() == 0;
+    reserved_clear = reserved_clear && zero;
+  }
+  void reserved16() {
+    const bool zero = r.u16() == 0;
+    reserved_clear = reserved_clear && zero;
+  }
+};
+
+constexpr std::size_t kBlobHeaderBytes = 12;
+constexpr std::size_t kBlobCrcBytes = 4;
+
+}  // namespace
+
+const char* area_measure_name(AreaMeasure m) {
+  switch (m) {
+    case AreaMeasure::kContour: return "contour";
+    case AreaMeasure::kPixels: return "pixels";
+    case AreaMeasure::kBox: return "box";
+  }
+  return "unknown";
+}
+
+Status validate(const Config& c) {
+  if (c.lidar.data_port == 0) return bad("lidar.data_port: must be 1..65535");
+  if (c.lidar.position_port == 0) return bad("lidar.position_port: must be 1..65535");
+  if (c.lidar.position_port == c.lidar.data_port)
+    return bad("lidar.position_port: must differ from lidar.data_port");
+
+  for (std::int32_t v : c.pose.translation_mm)
+    if (!within(v, kMaxCoordinateMm)) return bad("pose.translation_mm: each must be within +-100000 mm");
+  for (std::int32_t v : c.pose.rotation_cdeg)
+    if (!within(v, kMaxRotationCdeg)) return bad("pose.rotation_deg: each must be within +-180 deg");
+
+  if (c.fov.start_cdeg > 35999) return bad("fov_cdeg: start must be 0..35999");
+  if (c.fov.end_cdeg > 36000) return bad("fov_cdeg: end must be 0..36000");
+  if (c.fov.start_cdeg == c.fov.end_cdeg)
+    return bad("fov_cdeg: start and end must differ ([0, 36000] is the full circle)");
+
+  LXG_TRY(check_range(c.cr.x, "cr_mm.x: min must be below max", "cr_mm.x: must be within +-100000 mm"));
+  LXG_TRY(check_range(c.cr.y, "cr_mm.y: min must be below max", "cr_mm.y: must be within +-100000 mm"));
+  LXG_TRY(check_range(c.cr.z, "cr_mm.z: min must be below max", "cr_mm.z: must be within +-100000 mm"));
+
+  if (c.image.width == 0 || c.image.width > kMaxImageWidth) return bad("image.width: must be 1..256");
+  if (c.image.height == 0 || c.image.height > kMaxImageHeight) return bad("image.height: must be 1..256");
+  static_assert(kMaxImageWidth == 256 && kMaxImageHeight == 256, "update the messages above");
+  if (c.image.point_colour == 0) return bad("image.point_colour: must be 1..255 (0 draws nothing)");
+
+  if (c.detect.threshold == 255)
+    return bad("detect.threshold: must be 0..254 (nothing is above 255)");
+  if (c.detect.dilate_iterations > kMaxDilateIterations)
+    return bad("detect.dilate_iterations: must be 0..255");
+  if (static_cast<std::uint8_t>(c.detect.area_measure) >= kAreaMeasureCount)
+    return bad("detect.area_measure: must be contour, pixels or box");
+  // An object is kept when its area exceeds min_area: a limit at or above the largest area the
+  // image can produce would make every crossing look empty.
+  const std::uint32_t w = c.image.width, h = c.image.height;
+  const std::uint32_t largest = c.detect.area_measure == AreaMeasure::kContour ? (w - 1) * (h - 1) : w * h;
+  if (c.detect.min_area >= largest)
+    return bad("detect.min_area: must be below the largest area the image allows");
+
+  if (c.background.frame > kMaxBackgroundFrame) return bad("background.frame: must be 0..1000000");
+  if (c.tracker.max_disappeared > kMaxDisappearedFrames)
+    return bad("tracker.max_disappeared: must be 0..1000");
+  if (c.tracker.gate_mm == 0 || c.tracker.gate_mm > 2u * kMaxCoordinateMm)
+    return bad("tracker.gate_mm: must be 1..200000");
+  if (c.alarm.hold_off_frames > kMaxHoldOffFrames) return bad("alarm.hold_off_frames: must be 0..1000");
+
+  if (c.node.id == 0) return bad("node.id: must be 1..4294967295");
+  if (c.node.key_file[0] == '\0' || std::memchr(c.node.key_file, 0, kMaxKeyFilePathBytes) == nullptr)
+    return bad("node.key_file: must be a non-empty path");
+
+  if (c.uplink.dest_ip == 0) return bad("uplink.dest_ip: must not be 0.0.0.0");
+  if (c.uplink.port == 0) return bad("uplink.port: must be 1..65535");
+  if (c.uplink.heartbeat_ms < kMinHeartbeatMs || c.uplink.heartbeat_ms > kMaxHeartbeatMs)
+    return bad("uplink.heartbeat_ms: must be 20..1000");
+  return Status::ok();
+}
+
+Status set_key_file(Config* c, const char* path, std::size_t length) {
+  if (length == 0) return bad("node.key_file: must be a non-empty path");
+  if (length >= kMaxKeyFilePathBytes) return bad("node.key_file: longer than 255 bytes");
+  if (std::memchr(path, 0, length) != nullptr) return bad("node.key_file: contains a NUL byte");
+  std::memset(c->node.key_file, 0, kMaxKeyFilePathBytes);
+  std::memcpy(c->node.key_file, path, length);
+  return Status::ok();
+}
+
+Result<std::size_t> encode_config_blob(const Config& c, MutableByteSpan out) {
+  LXG_TRY(validate(c));
+  if (out.size() < kConfigBlobBytes)
+    return Status(StatusCode::kResourceExhausted, "config blob: output buffer too small");
+  BlobWriter io{ByteWriter(out)};
+  io.w.bytes(kConfigBlobMagic, sizeof(kConfigBlobMagic));
+  io.w.u16(kConfigBlobVersion);
+  io.w.u16(0);
+  io.w.u32(static_cast<std::uint32_t>(kConfigBlobBytes));
+  blob_fields(io, c);
+  const std::size_t body = kConfigBlobBytes - kBlobCrcBytes;
+  if (!io.w.ok() || io.w.size() != body)
+    return Status(StatusCode::kInternal, "config blob: layout mismatch");
+  io.w.u32(crc32(ByteSpan(out.data(), body)));
+  return kConfigBlobBytes;
+}
+
+Status decode_config_blob(ByteSpan blob, Config* out) {
+  if (blob.size() < kBlobHeaderBytes + kBlobCrcBytes)
+    return Status(StatusCode::kMalformed, "config blob: truncated header");
+  if (std::memcmp(blob.data(), kConfigBlobMagic, sizeof(kConfigBlobMagic)) != 0)
+    return Status(StatusCode::kMalformed, "config blob: bad magic (not an lxguard config)");
+  const std::uint16_t version = load_le16(blob.data() + 4);
+  if (version != kConfigBlobVersion)
+    return Status(StatusCode::kUnsupported, "config blob: unsupported version");
+  if (load_le16(blob.data() + 6) != 0)
+    return Status(StatusCode::kMalformed, "config blob: reserved header bytes not zero");
+  const std::uint32_t length = load_le32(blob.data() + 8);
+  if (length != blob.size())
+    return Status(StatusCode::kMalformed, "config blob: length field disagrees with the blob size");
+  if (length != kConfigBlobBytes)
+    return Status(StatusCode::kMalformed, "config blob: wrong length for version 1");
+  const std::size_t body = kConfigBlobBytes - kBlobCrcBytes;
+  if (crc32(blob.first(body)) != load_le32(blob.data() + body))
+    return Status(StatusCode::kDataLoss, "config blob: bad CRC (corrupted)");
+
+  Config c;  // defaults, for the fields the blob does not carry (node.key_file)
+  BlobReader io{ByteReader(blob.subspan(kBlobHeaderBytes, body - kBlobHeaderBytes))};
+  blob_fields(io, c);
+  if (!io.r.ok() || io.r.remaining() != 0)
+    return Status(StatusCode::kInternal, "config blob: layout mismatch");
+  if (!io.reserved_clear) return Status(StatusCode::kMalformed, "config blob: reserved bytes not zero");
+  LXG_TRY(validate(c));
+  *out = c;
+  return Status::ok();
+}
+
+}  // namespace lxg

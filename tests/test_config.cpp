@@ -1,0 +1,318 @@
+// Config: the paper's defaults, every validation rule naming its field, and the firmware blob
+// (layout, round trip, every corruption refused with a reason).
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "lxguard/config.h"
+#include "lxguard/crc32.h"
+#include "lxguard/fixed.h"
+
+using lxg::Config;
+
+namespace {
+
+std::string reason(const Config& c) { return lxg::validate(c).reason(); }
+
+// A config with every field away from its default (and still valid).
+Config unusual() {
+  Config c;
+  c.lidar = {lxg::ipv4(10, 0, 0, 7), 2370, 8310};
+  c.pose.translation_mm[0] = -1500;
+  c.pose.translation_mm[2] = 4200;
+  c.pose.rotation_cdeg[0] = -250;
+  c.pose.rotation_cdeg[1] = 17999;
+  c.pose.rotation_cdeg[2] = 1;
+  c.fov = {100, 36000};
+  c.cr.x = {-20000, 9000};
+  c.cr.y = {-5000, 30000};
+  c.cr.z = {-3000, -100};
+  c.image = {200, 150, 40};
+  c.detect = {11, 8, 900, lxg::AreaMeasure::kBox};
+  c.background.frame = 23;
+  c.tracker = {7, 2500};
+  c.alarm.hold_off_frames = 10;
+  c.node.id = 0xDEADBEEFu;
+  c.uplink = {lxg::ipv4(172, 16, 1, 2), 5600, 100};
+  return c;
+}
+
+std::vector<std::uint8_t> blob_of(const Config& c) {
+  std::vector<std::uint8_t> b(lxg::kConfigBlobBytes);
+  auto n = lxg::encode_config_blob(c, lxg::MutableByteSpan(b.data(), b.size()));
+  REQUIRE(n.is_ok());
+  REQUIRE(*n == lxg::kConfigBlobBytes);
+  return b;
+}
+
+std::string decode_reason(const std::vector<std::uint8_t>& b, Config* out = nullptr) {
+  Config scratch;
+  return lxg::decode_config_blob(lxg::ByteSpan(b.data(), b.size()), out ? out : &scratch).reason();
+}
+
+void fix_crc(std::vector<std::uint8_t>& b) {
+  lxg::store_le32(b.data() + 112, lxg::crc32(lxg::ByteSpan(b.data(), 112)));
+}
+
+}  // namespace
+
+TEST_CASE("config: defaults are the paper's values and valid") {
+  const Config c;
+  CHECK(c.lidar.source_ip == lxg::ipv4(192, 168, 1, 201));
+  CHECK(c.lidar.data_port == 2368);
+  CHECK(c.lidar.position_port == 8308);
+  CHECK(c.fov.start_cdeg == 27000);
+  CHECK(c.fov.end_cdeg == 9000);
+  CHECK(c.cr.x == lxg::RangeMm{-12500, 12500});
+  CHECK(c.cr.y == lxg::RangeMm{3000, 14000});
+  CHECK(c.cr.z == lxg::RangeMm{-1700, 2300});
+  CHECK(c.image.width == 160);
+  CHECK(c.image.height == 160);
+  CHECK(c.image.point_colour == 34);
+  CHECK(c.detect.threshold == 9);
+  CHECK(c.detect.dilate_iterations == 13);
+  CHECK(c.detect.min_area == 1100);
+  CHECK(c.detect.area_measure == lxg::AreaMeasure::kContour);
+  CHECK(c.background.frame == 5);
+  CHECK(c.tracker.max_disappeared == 5);
+  CHECK(c.tracker.gate_mm == 3000);
+  CHECK(c.alarm.hold_off_frames == 3);
+  CHECK(c.node.id == 1);
+  CHECK(std::string(c.node.key_file) == "node.key");
+  CHECK(c.uplink.heartbeat_ms == 250);
+  CHECK(lxg::validate(c).is_ok());
+  CHECK(lxg::validate(unusual()).is_ok());
+  CHECK(std::string(lxg::area_measure_name(lxg::AreaMeasure::kPixels)) == "pixels");
+}
+
+TEST_CASE("config: every impossible setting is refused with its field's name") {
+  struct Rule {
+    std::function<void(Config&)> edit;
+    const char* reason;
+  };
+  const Rule rules[] = {
+      {[](Config& c) { c.lidar.data_port = 0; }, "lidar.data_port: must be 1..65535"},
+      {[](Config& c) { c.lidar.position_port = 0; }, "lidar.position_port: must be 1..65535"},
+      {[](Config& c) { c.lidar.position_port = c.lidar.data_port; },
+       "lidar.position_port: must differ from lidar.data_port"},
+      {[](Config& c) { c.pose.translation_mm[1] = 100001; },
+       "pose.translation_mm: each must be within +-100000 mm"},
+      {[](Config& c) { c.pose.rotation_cdeg[2] = -18001; },
+       "pose.rotation_deg: each must be within +-180 deg"},
+      {[](Config& c) { c.fov.start_cdeg = 36000; }, "fov_cdeg: start must be 0..35999"},
+      {[](Config& c) { c.fov.end_cdeg = 36001; }, "fov_cdeg: end must be 0..36000"},
+      {[](Config& c) { c.fov.end_cdeg = c.fov.start_cdeg; },
+       "fov_cdeg: start and end must differ ([0, 36000] is the full circle)"},
+      {[](Config& c) { c.cr.x = {100, 100}; }, "cr_mm.x: min must be below max"},
+      {[](Config& c) { c.cr.y = {5000, 4000}; }, "cr_mm.y: min must be below max"},
+      {[](Config& c) { c.cr.z.max_mm = c.cr.z.min_mm; }, "cr_mm.z: min must be below max"},
+      {[](Config& c) { c.cr.x.min_mm = -100001; }, "cr_mm.x: must be within +-100000 mm"},
+      {[](Config& c) { c.cr.z.max_mm = 200000; }, "cr_mm.z: must be within +-100000 mm"},
+      {[](Config& c) { c.image.width = 0; }, "image.width: must be 1..256"},
+      {[](Config& c) { c.image.width = 257; }, "image.width: must be 1..256"},
+      {[](Config& c) { c.image.height = 0; }, "image.height: must be 1..256"},
+      {[](Config& c) { c.image.height = 1000; }, "image.height: must be 1..256"},
+      {[](Config& c) { c.image.point_colour = 0; }, "image.point_colour: must be 1..255 (0 draws nothing)"},
+      {[](Config& c) { c.detect.threshold = 255; }, "detect.threshold: must be 0..254 (nothing is above 255)"},
+      {[](Config& c) { c.detect.dilate_iterations = 256; }, "detect.dilate_iterations: must be 0..255"},
+      {[](Config& c) { c.detect.area_measure = static_cast<lxg::AreaMeasure>(3); },
+       "detect.area_measure: must be contour, pixels or box"},
+      {[](Config& c) { c.detect.min_area = 159 * 159; },
+       "detect.min_area: must be below the largest area the image allows"},
+      {[](Config& c) {
+         c.detect.area_measure = lxg::AreaMeasure::kPixels;
+         c.detect.min_area = 160 * 160;
+       },
+       "detect.min_area: must be below the largest area the image allows"},
+      {[](Config& c) { c.background.frame = 1000001; }, "background.frame: must be 0..1000000"},
+      {[](Config& c) { c.tracker.max_disappeared = 1001; }, "tracker.max_disappeared: must be 0..1000"},
+      {[](Config& c) { c.tracker.gate_mm = 0; }, "tracker.gate_mm: must be 1..200000"},
+      {[](Config& c) { c.tracker.gate_mm = 200001; }, "tracker.gate_mm: must be 1..200000"},
+      {[](Config& c) { c.alarm.hold_off_frames = 1001; }, "alarm.hold_off_frames: must be 0..1000"},
+      {[](Config& c) { c.node.id = 0; }, "node.id: must be 1..4294967295"},
+      {[](Config& c) { c.node.key_file[0] = '\0'; }, "node.key_file: must be a non-empty path"},
+      {[](Config& c) { std::memset(c.node.key_file, 'k', sizeof(c.node.key_file)); },
+       "node.key_file: must be a non-empty path"},
+      {[](Config& c) { c.uplink.dest_ip = 0; }, "uplink.dest_ip: must not be 0.0.0.0"},
+      {[](Config& c) { c.uplink.port = 0; }, "uplink.port: must be 1..65535"},
+      {[](Config& c) { c.uplink.heartbeat_ms = 19; }, "uplink.heartbeat_ms: must be 20..1000"},
+      {[](Config& c) { c.uplink.heartbeat_ms = 1001; }, "uplink.heartbeat_ms: must be 20..1000"},
+  };
+  for (const auto& r : rules) {
+    Config c;
+    r.edit(c);
+    CHECK(reason(c) == r.reason);
+    CHECK(lxg::validate(c).code() == lxg::StatusCode::kInvalidArgument);
+  }
+}
+
+TEST_CASE("config: the limits themselves are accepted") {
+  Config c;
+  c.detect.threshold = 254;
+  c.detect.dilate_iterations = 255;
+  c.image = {256, 256, 255};
+  c.detect.min_area = 255 * 255 - 1;  // the largest contour area of 256 x 256, minus one
+  c.fov = {0, 36000};
+  c.cr.x = {-100000, 100000};
+  c.pose.rotation_cdeg[0] = -18000;
+  c.tracker = {1000, 200000};
+  c.alarm.hold_off_frames = 0;
+  c.uplink.heartbeat_ms = 1000;
+  c.lidar.source_ip = 0;  // any source
+  CHECK(reason(c) == "ok");
+  // A one-pixel-wide image cannot hold any contour area, but pixel counts still work.
+  c.image = {1, 256, 34};
+  c.detect.min_area = 0;
+  CHECK(reason(c) == "detect.min_area: must be below the largest area the image allows");
+  c.detect.area_measure = lxg::AreaMeasure::kPixels;
+  CHECK(reason(c) == "ok");
+}
+
+TEST_CASE("config: set_key_file copies, pads and refuses what does not fit") {
+  Config c;
+  REQUIRE(lxg::set_key_file(&c, "keys/node7.key", 14));
+  CHECK(std::string(c.node.key_file) == "keys/node7.key");
+  CHECK(c.node.key_file[14] == '\0');
+  CHECK(c.node.key_file[lxg::kMaxKeyFilePathBytes - 1] == '\0');
+  const std::string longest(lxg::kMaxKeyFilePathBytes - 1, 'p');
+  CHECK(lxg::set_key_file(&c, longest.data(), longest.size()).is_ok());
+  CHECK(lxg::validate(c).is_ok());
+  const std::string too_long(lxg::kMaxKeyFilePathBytes, 'p');
+  CHECK(std::string(lxg::set_key_file(&c, too_long.data(), too_long.size()).reason()) ==
+        "node.key_file: longer than 255 bytes");
+  CHECK_FALSE(lxg::set_key_file(&c, "", 0).is_ok());
+  CHECK_FALSE(lxg::set_key_file(&c, "a\0b", 3).is_ok());
+  CHECK(std::string(c.node.key_file) == longest);  // refusals leave the old value
+}
+
+TEST_CASE("config blob: layout at the documented offsets") {
+  const Config c = unusual();
+  const auto b = blob_of(c);
+  CHECK(std::memcmp(b.data(), "LXGC", 4) == 0);
+  CHECK(lxg::load_le16(b.data() + 4) == 1);
+  CHECK(lxg::load_le16(b.data() + 6) == 0);
+  CHECK(lxg::load_le32(b.data() + 8) == 116);
+  CHECK(lxg::load_le32(b.data() + 12) == lxg::ipv4(10, 0, 0, 7));
+  CHECK(lxg::load_le16(b.data() + 16) == 2370);
+  CHECK(lxg::load_le16(b.data() + 18) == 8310);
+  CHECK(static_cast<std::int32_t>(lxg::load_le32(b.data() + 20)) == -1500);
+  CHECK(static_cast<std::int32_t>(lxg::load_le32(b.data() + 32)) == -250);
+  CHECK(lxg::load_le16(b.data() + 44) == 100);
+  CHECK(lxg::load_le16(b.data() + 46) == 36000);
+  CHECK(static_cast<std::int32_t>(lxg::load_le32(b.data() + 48)) == -20000);
+  CHECK(static_cast<std::int32_t>(lxg::load_le32(b.data() + 68)) == -100);
+  CHECK(lxg::load_le16(b.data() + 72) == 200);
+  CHECK(lxg::load_le16(b.data() + 74) == 150);
+  CHECK(b[76] == 40);
+  CHECK(b[77] == 11);
+  CHECK(lxg::load_le16(b.data() + 78) == 8);
+  CHECK(lxg::load_le32(b.data() + 80) == 900);
+  CHECK(b[84] == 2);
+  CHECK(b[85] == 0);
+  CHECK(lxg::load_le16(b.data() + 86) == 7);
+  CHECK(lxg::load_le32(b.data() + 88) == 2500);
+  CHECK(lxg::load_le32(b.data() + 92) == 23);
+  CHECK(lxg::load_le16(b.data() + 96) == 10);
+  CHECK(lxg::load_le16(b.data() + 98) == 5600);
+  CHECK(lxg::load_le32(b.data() + 100) == 0xDEADBEEFu);
+  CHECK(lxg::load_le32(b.data() + 104) == lxg::ipv4(172, 16, 1, 2));
+  CHECK(lxg::load_le16(b.data() + 108) == 100);
+  CHECK(lxg::load_le16(b.data() + 110) == 0);
+  CHECK(lxg::load_le32(b.data() + 112) == lxg::crc32(lxg::ByteSpan(b.data(), 112)));
+}
+
+TEST_CASE("config blob: round trips default and unusual configs") {
+  for (const Config& c : {Config(), unusual()}) {
+    Config got;
+    got.detect.threshold = 77;  // overwritten by a successful decode
+    REQUIRE(decode_reason(blob_of(c), &got) == "ok");
+    CHECK(got == c);  // key_file is not in the blob: both keep the default
+  }
+  // Nothing else is in it either: two configs that differ only in key_file share a blob.
+  Config a, b;
+  REQUIRE(lxg::set_key_file(&b, "other.key", 9));
+  CHECK(blob_of(a) == blob_of(b));
+}
+
+TEST_CASE("config blob: encode refuses an invalid config or a small buffer") {
+  Config c;
+  c.image.width = 0;
+  std::vector<std::uint8_t> b(lxg::kConfigBlobBytes);
+  auto n = lxg::encode_config_blob(c, lxg::MutableByteSpan(b.data(), b.size()));
+  REQUIRE_FALSE(n.is_ok());
+  CHECK(std::string(n.status().reason()) == "image.width: must be 1..256");
+  auto small = lxg::encode_config_blob(Config(), lxg::MutableByteSpan(b.data(), b.size() - 1));
+  REQUIRE_FALSE(small.is_ok());
+  CHECK(std::string(small.status().reason()) == "config blob: output buffer too small");
+}
+
+TEST_CASE("config blob: every corruption is refused and named") {
+  const auto good = blob_of(unusual());
+  Config out = unusual();
+  out.detect.threshold = 3;
+  const Config before = out;
+
+  // Cut at every length, or one byte too many.
+  for (std::size_t n = 0; n < good.size(); ++n) {
+    std::vector<std::uint8_t> cut(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n));
+    REQUIRE(decode_reason(cut, &out) != "ok");
+  }
+  CHECK(decode_reason(std::vector<std::uint8_t>(good.begin(), good.begin() + 15)) ==
+        "config blob: truncated header");
+  CHECK(decode_reason(std::vector<std::uint8_t>(good.begin(), good.end() - 1)) ==
+        "config blob: length field disagrees with the blob size");
+  auto longer = good;
+  longer.push_back(0);
+  CHECK(decode_reason(longer) == "config blob: length field disagrees with the blob size");
+
+  auto b = good;
+  b[0] = 'X';
+  CHECK(decode_reason(b) == "config blob: bad magic (not an lxguard config)");
+  b = good;
+  b[4] = 2;
+  CHECK(decode_reason(b) == "config blob: unsupported version");
+  b = good;
+  b[6] = 1;
+  CHECK(decode_reason(b) == "config blob: reserved header bytes not zero");
+  b = good;
+  b.push_back(0);
+  lxg::store_le32(b.data() + 8, static_cast<std::uint32_t>(b.size()));
+  CHECK(decode_reason(b) == "config blob: wrong length for version 1");
+
+  // Every single-bit flip in the body or CRC is caught.
+  b = good;
+  for (std::size_t i = 12; i < b.size(); ++i) {
+    for (int bit = 0; bit < 8; ++bit) {
+      b[i] = static_cast<std::uint8_t>(b[i] ^ (1u << bit));
+      REQUIRE(decode_reason(b, &out) == "config blob: bad CRC (corrupted)");
+      b[i] = good[i];
+    }
+  }
+  CHECK(out == before);  // no failed decode touched the output
+
+  // A correct CRC over bad contents: reserved bytes, then fields validate() refuses by name.
+  b = good;
+  b[85] = 1;
+  fix_crc(b);
+  CHECK(decode_reason(b) == "config blob: reserved bytes not zero");
+  b = good;
+  b[111] = 1;
+  fix_crc(b);
+  CHECK(decode_reason(b) == "config blob: reserved bytes not zero");
+  b = good;
+  b[77] = 255;
+  fix_crc(b);
+  CHECK(decode_reason(b) == "detect.threshold: must be 0..254 (nothing is above 255)");
+  b = good;
+  b[84] = 7;
+  fix_crc(b);
+  CHECK(decode_reason(b) == "detect.area_measure: must be contour, pixels or box");
+  b = good;
+  lxg::store_le32(b.data() + 100, 0);
+  fix_crc(b);
+  CHECK(decode_reason(b, &out) == "node.id: must be 1..4294967295");
+  CHECK(out == before);
+}
