@@ -27,7 +27,7 @@ bool UdpSender::open(const Ipv4Endpoint& to, std::string* error) {
   return true;
 }
 
-bool UdpSender::open(const std::string& host_port, std::string* error) {
+bool UdpSender::open_host_port(const std::string& host_port, std::string* error) {
   Ipv4Endpoint to;
   return parse_endpoint(host_port, &to, error) && open(to, error);
 }

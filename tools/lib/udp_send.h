@@ -19,8 +19,8 @@ class UdpSender {
 
   // Opens a socket for `to` (a broadcast address is allowed). False with *error on failure.
   bool open(const Ipv4Endpoint& to, std::string* error);
-  // Same, from "HOST:PORT".
-  bool open(const std::string& host_port, std::string* error);
+  // Same, from "HOST:PORT" (the --send argument).
+  bool open_host_port(const std::string& host_port, std::string* error);
   // Sends one datagram; false with *error when the kernel refuses it or sends it short.
   bool send(const std::uint8_t* data, std::size_t size, std::string* error);
   const Ipv4Endpoint& destination() const { return to_; }
