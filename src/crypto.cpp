@@ -39,6 +39,18 @@ inline void store_be(std::uint8_t* p, std::uint32_t v) {
 constexpr std::uint8_t kIpad = 0x36;
 constexpr std::uint8_t kOpad = 0x5c;
 
+// One round of section 6.2.2 step 3 with the eight working variables renamed instead of moved:
+// the caller rotates the argument order, so no round shuffles registers (h = g, g = f, ...).
+inline void round(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t& d,
+                  std::uint32_t e, std::uint32_t f, std::uint32_t g, std::uint32_t& h,
+                  std::uint32_t k_plus_w) {
+  const std::uint32_t t1 =
+      h + (rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25)) + ((e & f) ^ (~e & g)) + k_plus_w;
+  const std::uint32_t t2 = (rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22)) + ((a & b) ^ (a & c) ^ (b & c));
+  d += t1;
+  h = t1 + t2;
+}
+
 }  // namespace
 
 void Sha256::reset() {
@@ -48,39 +60,27 @@ void Sha256::reset() {
   std::memset(buffer_, 0, sizeof(buffer_));
 }
 
-// Section 6.2.2. The schedule is kept as a rolling window of 16 words (W[t] only needs
-// W[t-2], W[t-7], W[t-15], W[t-16]): 64 bytes of stack instead of 256.
+// Section 6.2.2. The whole schedule W[0..63] first (256 bytes of stack), then the rounds eight
+// at a time, so that the variable renaming above repeats exactly.
 void Sha256::compress(const std::uint8_t* block) {
-  std::uint32_t w[16];
+  std::uint32_t w[64];
   for (int t = 0; t < 16; ++t) w[t] = load_be(block + 4 * t);
+  for (int t = 16; t < 64; ++t) {
+    const std::uint32_t s0 = rotr(w[t - 15], 7) ^ rotr(w[t - 15], 18) ^ (w[t - 15] >> 3);
+    const std::uint32_t s1 = rotr(w[t - 2], 17) ^ rotr(w[t - 2], 19) ^ (w[t - 2] >> 10);
+    w[t] = w[t - 16] + s0 + w[t - 7] + s1;
+  }
   std::uint32_t a = state_[0], b = state_[1], c = state_[2], d = state_[3];
   std::uint32_t e = state_[4], f = state_[5], g = state_[6], h = state_[7];
-  for (int t = 0; t < 64; ++t) {
-    std::uint32_t wt;
-    if (t < 16) {
-      wt = w[t];
-    } else {
-      const std::uint32_t w15 = w[(t - 15) & 15];
-      const std::uint32_t w2 = w[(t - 2) & 15];
-      const std::uint32_t s0 = rotr(w15, 7) ^ rotr(w15, 18) ^ (w15 >> 3);
-      const std::uint32_t s1 = rotr(w2, 17) ^ rotr(w2, 19) ^ (w2 >> 10);
-      wt = w[t & 15] + s0 + w[(t - 7) & 15] + s1;
-      w[t & 15] = wt;
-    }
-    const std::uint32_t big_s1 = rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25);
-    const std::uint32_t ch = (e & f) ^ (~e & g);
-    const std::uint32_t t1 = h + big_s1 + ch + kRound[t] + wt;
-    const std::uint32_t big_s0 = rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22);
-    const std::uint32_t maj = (a & b) ^ (a & c) ^ (b & c);
-    const std::uint32_t t2 = big_s0 + maj;
-    h = g;
-    g = f;
-    f = e;
-    e = d + t1;
-    d = c;
-    c = b;
-    b = a;
-    a = t1 + t2;
+  for (int t = 0; t < 64; t += 8) {
+    round(a, b, c, d, e, f, g, h, kRound[t + 0] + w[t + 0]);
+    round(h, a, b, c, d, e, f, g, kRound[t + 1] + w[t + 1]);
+    round(g, h, a, b, c, d, e, f, kRound[t + 2] + w[t + 2]);
+    round(f, g, h, a, b, c, d, e, kRound[t + 3] + w[t + 3]);
+    round(e, f, g, h, a, b, c, d, kRound[t + 4] + w[t + 4]);
+    round(d, e, f, g, h, a, b, c, kRound[t + 5] + w[t + 5]);
+    round(c, d, e, f, g, h, a, b, kRound[t + 6] + w[t + 6]);
+    round(b, c, d, e, f, g, h, a, kRound[t + 7] + w[t + 7]);
   }
   state_[0] += a;
   state_[1] += b;

@@ -294,22 +294,25 @@ TEST_CASE("config blob: every corruption is refused and named") {
   CHECK(out == before);  // no failed decode touched the output
 
   // A correct CRC over bad contents: reserved bytes, then fields validate() refuses by name.
-  b = good;
-  b[85] = 1;
-  fix_crc(b);
-  CHECK(decode_reason(b) == "config blob: reserved bytes not zero");
-  b = good;
-  b[111] = 1;
-  fix_crc(b);
-  CHECK(decode_reason(b) == "config blob: reserved bytes not zero");
-  b = good;
-  b[77] = 255;
-  fix_crc(b);
-  CHECK(decode_reason(b) == "detect.threshold: must be 0..254 (nothing is above 255)");
-  b = good;
-  b[84] = 7;
-  fix_crc(b);
-  CHECK(decode_reason(b) == "detect.area_measure: must be contour, pixels or box");
+  struct Edit {
+    std::size_t offset;
+    std::uint8_t value;
+    const char* reason;
+  };
+  const Edit edits[] = {
+      {85, 1, "config blob: reserved bytes not zero"},
+      {111, 1, "config blob: reserved bytes not zero"},
+      {77, 255, "detect.threshold: must be 0..254 (nothing is above 255)"},
+      {84, 7, "detect.area_measure: must be contour, pixels or box"},
+      {72, 0, "image.width: must be 1..256"},  // with byte 73 also cleared below: width 0
+  };
+  for (const Edit& e : edits) {
+    b = good;
+    b[e.offset] = e.value;
+    if (e.offset == 72) b[73] = 0;
+    fix_crc(b);
+    CHECK(decode_reason(b, &out) == e.reason);
+  }
   b = good;
   lxg::store_le32(b.data() + 100, 0);
   fix_crc(b);

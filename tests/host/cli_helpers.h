@@ -1,12 +1,15 @@
-// Running the lxguard CLI from host tests: one-shot commands, and a child whose output is read
-// line by line while the test talks to it (lxguard listen).
+// Helpers for host tests: running the lxguard CLI (one-shot commands, and a child whose output
+// is read line by line while the test talks to it), and scratch directories.
 #pragma once
 
+#include <stdlib.h>
 #include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <stdexcept>
 #include <string>
 
 namespace lxg::test {
@@ -65,6 +68,30 @@ class Child {
  private:
   FILE* p_;
   int status_ = -1;
+};
+
+// A fresh directory under /tmp, removed with everything in it at the end of the scope.
+class TempDir {
+ public:
+  TempDir() {
+    char tmpl[] = "/tmp/lxg-host-test-XXXXXX";
+    if (!mkdtemp(tmpl)) throw std::runtime_error("mkdtemp failed");
+    path_ = tmpl;
+  }
+  ~TempDir() { std::system(("rm -rf '" + path_ + "'").c_str()); }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+
+  const std::string& path() const { return path_; }
+  // Writes `content` to path()/name and returns that path.
+  std::string write(const std::string& name, const std::string& content) const {
+    const std::string p = path_ + "/" + name;
+    std::ofstream(p, std::ios::binary) << content;
+    return p;
+  }
+
+ private:
+  std::string path_;
 };
 
 }  // namespace lxg::test

@@ -2,8 +2,6 @@
 // --show-blob, through the real binary.
 #include <catch2/catch.hpp>
 
-#include <stdlib.h>
-
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -17,19 +15,7 @@ using lxg::test::kLxguard;
 using lxg::test::run;
 
 namespace {
-struct Dir {
-  std::string path;
-  Dir() {
-    char tmpl[] = "/tmp/lxg-config-cli-XXXXXX";
-    REQUIRE(mkdtemp(tmpl) != nullptr);
-    path = tmpl;
-  }
-  ~Dir() { std::system(("rm -rf '" + path + "'").c_str()); }
-  std::string write(const std::string& name, const std::string& content) const {
-    std::ofstream(path + "/" + name, std::ios::binary) << content;
-    return path + "/" + name;
-  }
-};
+using Dir = lxg::test::TempDir;
 std::vector<std::uint8_t> slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), {});
@@ -63,7 +49,7 @@ TEST_CASE("config cli: --check prints the effective config or one line naming th
   const auto u = run(kLxguard + " config --check " + d.write("u.json", R"({"tracker": {"gate": 5}})"));
   CHECK(u.status == 2);
   CHECK(u.out.find("tracker.gate: unknown field\n") != std::string::npos);
-  const auto missing = run(kLxguard + " config --check " + d.path + "/none.json");
+  const auto missing = run(kLxguard + " config --check " + d.path() + "/none.json");
   CHECK(missing.status == 2);
   CHECK(missing.out.find("none.json: cannot read") != std::string::npos);
 }
@@ -72,7 +58,7 @@ TEST_CASE("config cli: --blob writes the firmware blob, --show-blob reads it bac
   Dir d;
   const std::string cfg = d.write("site.json", R"({"image": {"width": 180, "height": 170},
       "detect": {"min_area": 1300, "area_measure": "pixels"}, "node": {"id": 12}})");
-  const std::string out = d.path + "/site.blob";
+  const std::string out = d.path() + "/site.blob";
   const auto w = run(kLxguard + " config --blob " + cfg + " " + out);
   REQUIRE(w.status == 0);
   CHECK(w.out.find("116 bytes") != std::string::npos);
@@ -92,17 +78,17 @@ TEST_CASE("config cli: --blob writes the firmware blob, --show-blob reads it bac
   // A corrupted blob is refused with the reason.
   auto broken = blob;
   broken[80] ^= 4;
-  std::ofstream(d.path + "/broken.blob", std::ios::binary)
+  std::ofstream(d.path() + "/broken.blob", std::ios::binary)
       .write(reinterpret_cast<const char*>(broken.data()), static_cast<std::streamsize>(broken.size()));
-  const auto b = run(kLxguard + " config --show-blob " + d.path + "/broken.blob");
+  const auto b = run(kLxguard + " config --show-blob " + d.path() + "/broken.blob");
   CHECK(b.status == 2);
-  CHECK(b.out == "lxguard config: " + d.path + "/broken.blob: config blob: bad CRC (corrupted)\n");
+  CHECK(b.out == "lxguard config: " + d.path() + "/broken.blob: config blob: bad CRC (corrupted)\n");
   // An invalid config writes no blob.
   const auto inv = run(kLxguard + " config --blob " + d.write("inv.json", R"({"node": {"id": 0}})") + " " +
-                       d.path + "/inv.blob");
+                       d.path() + "/inv.blob");
   CHECK(inv.status == 2);
   CHECK(inv.out.find("node.id: must be 1..4294967295") != std::string::npos);
-  CHECK(slurp(d.path + "/inv.blob").empty());
+  CHECK(slurp(d.path() + "/inv.blob").empty());
 }
 
 TEST_CASE("config cli: usage errors") {

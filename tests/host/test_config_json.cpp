@@ -2,9 +2,6 @@
 // named; key files; IPv4 parsing.
 #include <catch2/catch.hpp>
 
-#include <stdlib.h>
-#include <unistd.h>
-
 #include <fstream>
 #include <string>
 #include <vector>
@@ -12,6 +9,7 @@
 #include "lxguard/config.h"
 #include "tools/lib/config_json.h"
 #include "tools/lib/ipv4_addr.h"
+#include "tests/host/cli_helpers.h"
 
 using lxg::Config;
 
@@ -32,21 +30,7 @@ Config parse_ok(const std::string& text) {
   return c;
 }
 
-// A fresh directory under /tmp for files a test writes.
-struct TempDir {
-  std::string path;
-  TempDir() {
-    char tmpl[] = "/tmp/lxg-config-test-XXXXXX";
-    REQUIRE(mkdtemp(tmpl) != nullptr);
-    path = tmpl;
-  }
-  ~TempDir() { std::system(("rm -rf '" + path + "'").c_str()); }
-  std::string write(const std::string& name, const std::string& content) const {
-    const std::string p = path + "/" + name;
-    std::ofstream(p, std::ios::binary) << content;
-    return p;
-  }
-};
+using TempDir = lxg::test::TempDir;
 
 }  // namespace
 
@@ -215,7 +199,7 @@ TEST_CASE("config json: files, and key paths relative to the config") {
   const std::string good = dir.write("site.json", R"({"node": {"id": 9, "key_file": "keys/n9.key"}})");
   REQUIRE(lxg::tools::load_config_file(good, &c, &error));
   CHECK(c.node.id == 9);
-  CHECK(lxg::tools::resolve_key_file(good, c) == dir.path + "/keys/n9.key");
+  CHECK(lxg::tools::resolve_key_file(good, c) == dir.path() + "/keys/n9.key");
   CHECK(lxg::tools::resolve_key_file("site.json", c) == "keys/n9.key");
   REQUIRE(lxg::set_key_file(&c, "/abs/n9.key", 11));
   CHECK(lxg::tools::resolve_key_file(good, c) == "/abs/n9.key");
@@ -223,8 +207,8 @@ TEST_CASE("config json: files, and key paths relative to the config") {
   const std::string bad = dir.write("bad.json", R"({"tracker": {"gate_mm": -1}})");
   CHECK_FALSE(lxg::tools::load_config_file(bad, &c, &error));
   CHECK(error == bad + ": tracker.gate_mm: expected an integer in 0..4294967295");
-  CHECK_FALSE(lxg::tools::load_config_file(dir.path + "/missing.json", &c, &error));
-  CHECK(error == dir.path + "/missing.json: cannot read: No such file or directory");
+  CHECK_FALSE(lxg::tools::load_config_file(dir.path() + "/missing.json", &c, &error));
+  CHECK(error == dir.path() + "/missing.json: cannot read: No such file or directory");
 }
 
 TEST_CASE("key files: raw bytes or hex, short and degenerate keys refused") {
@@ -252,19 +236,19 @@ TEST_CASE("key files: raw bytes or hex, short and degenerate keys refused") {
   CHECK(key[16] == 0xaf);  // "A" then "f"
 
   CHECK_FALSE(read("short.key", raw.substr(0, 31)));
-  CHECK(error == "key file " + dir.path + "/short.key: 31 bytes, need at least 32 (or 64 hex digits)");
+  CHECK(error == "key file " + dir.path() + "/short.key: 31 bytes, need at least 32 (or 64 hex digits)");
   CHECK_FALSE(read("shorthex.key", hex.substr(0, 62) + "\n"));
-  CHECK(error == "key file " + dir.path + "/shorthex.key: 62 hex digits, need at least 64 (32 bytes)");
+  CHECK(error == "key file " + dir.path() + "/shorthex.key: 62 hex digits, need at least 64 (32 bytes)");
   CHECK_FALSE(read("odd.key", hex + "a"));
-  CHECK(error == "key file " + dir.path + "/odd.key: odd number of hex digits");
+  CHECK(error == "key file " + dir.path() + "/odd.key: odd number of hex digits");
   CHECK_FALSE(read("zeros.key", std::string(32, '\0')));
-  CHECK(error == "key file " + dir.path + "/zeros.key: every byte is the same (not a random key)");
+  CHECK(error == "key file " + dir.path() + "/zeros.key: every byte is the same (not a random key)");
   CHECK_FALSE(read("zeroshex.key", std::string(64, '0')));
-  CHECK(error == "key file " + dir.path + "/zeroshex.key: every byte is the same (not a random key)");
+  CHECK(error == "key file " + dir.path() + "/zeroshex.key: every byte is the same (not a random key)");
   CHECK_FALSE(read("big.key", std::string(4097, 'x')));
-  CHECK(error == "key file " + dir.path + "/big.key: larger than 4096 bytes (not a key file?)");
-  CHECK_FALSE(lxg::tools::read_key_file(dir.path + "/none.key", &key, &error));
-  CHECK(error == "key file " + dir.path + "/none.key: cannot read: No such file or directory");
+  CHECK(error == "key file " + dir.path() + "/big.key: larger than 4096 bytes (not a key file?)");
+  CHECK_FALSE(lxg::tools::read_key_file(dir.path() + "/none.key", &key, &error));
+  CHECK(error == "key file " + dir.path() + "/none.key: cannot read: No such file or directory");
   CHECK(key.size() == 32);  // failures leave the last good key alone
 }
 

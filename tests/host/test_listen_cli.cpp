@@ -2,9 +2,6 @@
 // counted and named, silence reported as an alarm. Every wait is bounded by --timeout-ms.
 #include <catch2/catch.hpp>
 
-#include <stdlib.h>
-#include <unistd.h>
-
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -31,18 +28,16 @@ constexpr std::uint64_t kEpoch = std::uint64_t{9} << 32;
 
 // The key file as hex, the form an engineer would paste.
 struct KeyFile {
+  lxg::test::TempDir dir;
   std::string path;
   KeyFile() {
-    char tmpl[] = "/tmp/lxg-listen-key-XXXXXX";
-    const int fd = mkstemp(tmpl);
-    REQUIRE(fd >= 0);
-    close(fd);
-    path = tmpl;
-    std::ofstream out(path);
-    for (std::uint8_t b : kKey) out << "0123456789abcdef"[b >> 4] << "0123456789abcdef"[b & 15];
-    out << "\n";
+    std::string hex;
+    for (std::uint8_t b : kKey) {
+      hex += "0123456789abcdef"[b >> 4];
+      hex += "0123456789abcdef"[b & 15];
+    }
+    path = dir.write("node.key", hex + "\n");
   }
-  ~KeyFile() { std::remove(path.c_str()); }
 };
 
 // A message with any sequence and node time (the node's sender would refuse to go backwards;
@@ -86,27 +81,34 @@ json next_json(lxg::test::Child& child) {
   return j;
 }
 
-// Starts a listener on a free port and returns its port from the "listening" line.
-std::uint16_t started(lxg::test::Child& child) {
-  const json hello = next_json(child);
-  REQUIRE(hello["event"] == "listening");
-  REQUIRE(hello["address"] == "127.0.0.1");
-  const int port = hello["port"].get<int>();
-  REQUIRE(port > 0);
-  return static_cast<std::uint16_t>(port);
-}
+// A listener on a free loopback port (learnt from its "listening" line) and a sender aimed at it.
+struct Session {
+  KeyFile key;
+  lxg::test::Child child;
+  lxg::tools::UdpSender udp;
+
+  explicit Session(const std::string& options)
+      : child(lxg::test::kLxguard + " listen --udp 0 --key " + key.path + " " + options) {
+    const json hello = next();
+    REQUIRE(hello["event"] == "listening");
+    REQUIRE(hello["address"] == "127.0.0.1");
+    const int port = hello["port"].get<int>();
+    REQUIRE(port > 0);
+    std::string error;
+    REQUIRE(udp.open_host_port("127.0.0.1:" + std::to_string(port), &error));
+  }
+  void send(const std::vector<std::uint8_t>& d) {
+    std::string error;
+    REQUIRE(udp.send(d.data(), d.size(), &error));
+  }
+  json next() { return next_json(child); }
+};
 
 }  // namespace
 
 TEST_CASE("listen: valid alerts printed, every bad datagram rejected by name and counted") {
-  KeyFile key;
-  lxg::test::Child child(lxg::test::kLxguard + " listen --udp 0 --key " + key.path +
-                         " --node 7 --count 11 --timeout-ms 20000 --silence-ms 60000");
-  const std::uint16_t port = started(child);
-  lxg::tools::UdpSender udp;
-  std::string error;
-  REQUIRE(udp.open({lxg::ipv4(127, 0, 0, 1), port}, &error));
-  auto send = [&](const std::vector<std::uint8_t>& d) { REQUIRE(udp.send(d.data(), d.size(), &error)); };
+  Session s("--node 7 --count 11 --timeout-ms 20000 --silence-ms 60000");
+  auto send = [&](const std::vector<std::uint8_t>& d) { s.send(d); };
 
   const auto first = message(kEpoch | 1, 20000000, 7, kKey, 2);
   send(first);                                           // accepted
@@ -129,7 +131,7 @@ TEST_CASE("listen: valid alerts printed, every bad datagram rejected by name and
   count[7] = 1;
   send(count);                                           // count inconsistent with length
 
-  const json a1 = next_json(child);
+  const json a1 = s.next();
   CHECK(a1["event"] == "alert");
   CHECK(a1["node"] == 7);
   CHECK(a1["epoch"] == 9);
@@ -148,23 +150,23 @@ TEST_CASE("listen: valid alerts printed, every bad datagram rejected by name and
 
   const char* expected[] = {"replayed", "bad_mac", "wrong_node", "truncated", "oversized", "stale"};
   for (const char* reason : expected) {
-    const json r = next_json(child);
+    const json r = s.next();
     CHECK(r["event"] == "reject");
     CHECK(r["reason"] == reason);
     CHECK(r["detail"].get<std::string>().size() > 5);
     CHECK(r["from"].get<std::string>().rfind("127.0.0.1:", 0) == 0);
   }
-  const json a2 = next_json(child);
+  const json a2 = s.next();
   CHECK(a2["event"] == "alert");
   CHECK(a2["counter"] == 5);
   CHECK(a2["objects"].empty());
   for (const char* reason : {"old_sequence", "bad_magic", "count_mismatch"}) {
-    const json r = next_json(child);
+    const json r = s.next();
     CHECK(r["event"] == "reject");
     CHECK(r["reason"] == reason);
   }
 
-  const json c = next_json(child);
+  const json c = s.next();
   REQUIRE(c["event"] == "counters");
   CHECK(c["datagrams"] == 11);
   CHECK(c["accepted"] == 2);
@@ -176,26 +178,19 @@ TEST_CASE("listen: valid alerts printed, every bad datagram rejected by name and
   CHECK(c["sequence_gaps"] == 3);
   CHECK(c["silences"] == 0);
   std::string rest;
-  CHECK_FALSE(child.line(&rest));
-  CHECK(child.finish() == 0);
+  CHECK_FALSE(s.child.line(&rest));
+  CHECK(s.child.finish() == 0);
 }
 
 TEST_CASE("listen: silence is an alarm, and a valid message ends it") {
-  KeyFile key;
-  lxg::test::Child child(lxg::test::kLxguard + " listen --udp 0 --key " + key.path +
-                         " --count 2 --timeout-ms 10000 --silence-ms 150");
-  const std::uint16_t port = started(child);
-  lxg::tools::UdpSender udp;
-  std::string error;
-  REQUIRE(udp.open_host_port("127.0.0.1:" + std::to_string(port), &error));
-  const auto m1 = message(kEpoch | 1, 1000000);
-  REQUIRE(udp.send(m1.data(), m1.size(), &error));
+  Session s("--count 2 --timeout-ms 10000 --silence-ms 150");
+  s.send(message(kEpoch | 1, 1000000));
 
   // The first alert, then (after 150 ms of nothing) a silence line. A silence before the first
   // alert is possible on a loaded machine and allowed.
   bool alert = false, silence_after_alert = false;
   while (!silence_after_alert) {
-    const json j = next_json(child);
+    const json j = s.next();
     REQUIRE(j["event"] != "counters");  // the listener must not end before reporting silence
     if (j["event"] == "alert") alert = true;
     if (j["event"] == "silence") {
@@ -204,35 +199,28 @@ TEST_CASE("listen: silence is an alarm, and a valid message ends it") {
       silence_after_alert = alert;
     }
   }
-  const auto m2 = message(kEpoch | 2, 1300000);
-  REQUIRE(udp.send(m2.data(), m2.size(), &error));
-  CHECK(next_json(child)["event"] == "resumed");
-  const json a2 = next_json(child);
+  s.send(message(kEpoch | 2, 1300000));
+  CHECK(s.next()["event"] == "resumed");
+  const json a2 = s.next();
   CHECK(a2["event"] == "alert");
   CHECK(a2["counter"] == 2);
-  const json c = next_json(child);
+  const json c = s.next();
   REQUIRE(c["event"] == "counters");
   CHECK(c["accepted"] == 2);
   CHECK(c["silences"].get<int>() >= 1);
-  CHECK(child.finish() == 0);
+  CHECK(s.child.finish() == 0);
 }
 
 TEST_CASE("listen: without --node it locks onto the first node that authenticates") {
-  KeyFile key;
-  lxg::test::Child child(lxg::test::kLxguard + " listen --udp 0 --key " + key.path +
-                         " --count 3 --timeout-ms 10000");
-  const std::uint16_t port = started(child);
-  lxg::tools::UdpSender udp;
-  std::string error;
-  REQUIRE(udp.open({lxg::ipv4(127, 0, 0, 1), port}, &error));
-  for (const auto& m : {message(kEpoch | 1, 1000, 4, key_bytes(6)),  // wrong key: locks nothing
-                        message(kEpoch | 1, 1000, 3), message(kEpoch | 2, 2000, 4)})
-    REQUIRE(udp.send(m.data(), m.size(), &error));
-  CHECK(next_json(child)["reason"] == "bad_mac");
-  CHECK(next_json(child)["node"] == 3);
-  CHECK(next_json(child)["reason"] == "wrong_node");
-  CHECK(next_json(child)["event"] == "counters");
-  CHECK(child.finish() == 0);
+  Session s("--count 3 --timeout-ms 10000");
+  s.send(message(kEpoch | 1, 1000, 4, key_bytes(6)));  // wrong key: locks nothing
+  s.send(message(kEpoch | 1, 1000, 3));
+  s.send(message(kEpoch | 2, 2000, 4));
+  CHECK(s.next()["reason"] == "bad_mac");
+  CHECK(s.next()["node"] == 3);
+  CHECK(s.next()["reason"] == "wrong_node");
+  CHECK(s.next()["event"] == "counters");
+  CHECK(s.child.finish() == 0);
 }
 
 TEST_CASE("listen: bad usage fails with a one-line reason") {
