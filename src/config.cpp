@@ -45,15 +45,18 @@ void blob_fields(Io& io, C& c) {
   io.u32(c.detect.min_area);
   io.area(c.detect.area_measure);
   io.reserved8();
-  io.u16(c.tracker.max_disappeared);
-  io.u32(c.tracker.gate_mm);
+  io.reserved16();
   io.u32(c.background.frame);
-  io.u16(c.alarm.hold_off_frames);
-  io.u16(c.uplink.port);
+  io.u32(c.tracker.max_disappeared);
+  io.u32(c.tracker.gate_mm);
+  io.i32(c.tracker.alpha_q15);
+  io.i32(c.tracker.beta_q15);
+  io.u32(c.tracker.max_gap_us);
+  io.u32(c.alarm.hold_off_frames);
   io.u32(c.node.id);
   io.u32(c.uplink.dest_ip);
+  io.u16(c.uplink.port);
   io.u16(c.uplink.heartbeat_ms);
-  io.reserved16();
 }
 
 struct BlobWriter {
@@ -91,15 +94,6 @@ constexpr std::size_t kBlobCrcBytes = 4;
 
 }  // namespace
 
-const char* area_measure_name(AreaMeasure m) {
-  switch (m) {
-    case AreaMeasure::kContour: return "contour";
-    case AreaMeasure::kPixels: return "pixels";
-    case AreaMeasure::kBox: return "box";
-  }
-  return "unknown";
-}
-
 Status validate(const Config& c) {
   if (c.lidar.data_port == 0) return bad("lidar.data_port: must be 1..65535");
   if (c.lidar.position_port == 0) return bad("lidar.position_port: must be 1..65535");
@@ -129,7 +123,8 @@ Status validate(const Config& c) {
     return bad("detect.threshold: must be 0..254 (nothing is above 255)");
   if (c.detect.dilate_iterations > kMaxDilateIterations)
     return bad("detect.dilate_iterations: must be 0..255");
-  if (static_cast<std::uint8_t>(c.detect.area_measure) >= kAreaMeasureCount)
+  if (c.detect.area_measure != AreaMeasure::kContour && c.detect.area_measure != AreaMeasure::kPixels &&
+      c.detect.area_measure != AreaMeasure::kBox)
     return bad("detect.area_measure: must be contour, pixels or box");
   // An object is kept when its area exceeds min_area: a limit at or above the largest area the
   // image can produce would make every crossing look empty.
@@ -141,8 +136,7 @@ Status validate(const Config& c) {
   if (c.background.frame > kMaxBackgroundFrame) return bad("background.frame: must be 0..1000000");
   if (c.tracker.max_disappeared > kMaxDisappearedFrames)
     return bad("tracker.max_disappeared: must be 0..1000");
-  if (c.tracker.gate_mm == 0 || c.tracker.gate_mm > 2u * kMaxCoordinateMm)
-    return bad("tracker.gate_mm: must be 1..200000");
+  LXG_TRY(validate(tracker_params(c)));  // gate, gains, gap: the tracker's own rules
   if (c.alarm.hold_off_frames > kMaxHoldOffFrames) return bad("alarm.hold_off_frames: must be 0..1000");
 
   if (c.node.id == 0) return bad("node.id: must be 1..4294967295");

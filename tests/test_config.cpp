@@ -33,7 +33,7 @@ Config unusual() {
   c.image = {200, 150, 40};
   c.detect = {11, 8, 900, lxg::AreaMeasure::kBox};
   c.background.frame = 23;
-  c.tracker = {7, 2500};
+  c.tracker = {7, 2500, 20000, 9000, 1500000};
   c.alarm.hold_off_frames = 10;
   c.node.id = 0xDEADBEEFu;
   c.uplink = {lxg::ipv4(172, 16, 1, 2), 5600, 100};
@@ -54,7 +54,7 @@ std::string decode_reason(const std::vector<std::uint8_t>& b, Config* out = null
 }
 
 void fix_crc(std::vector<std::uint8_t>& b) {
-  lxg::store_le32(b.data() + 112, lxg::crc32(lxg::ByteSpan(b.data(), 112)));
+  lxg::store_le32(b.data() + 128, lxg::crc32(lxg::ByteSpan(b.data(), 128)));
 }
 
 }  // namespace
@@ -79,7 +79,16 @@ TEST_CASE("config: defaults are the paper's values and valid") {
   CHECK(c.background.frame == 5);
   CHECK(c.tracker.max_disappeared == 5);
   CHECK(c.tracker.gate_mm == 3000);
+  // The tracker's and the alarm's own defaults, whatever they are: one source of truth.
+  const lxg::TrackerParams tp = lxg::tracker_params(c);
+  CHECK(tp.alpha_q15 == lxg::TrackerParams{}.alpha_q15);
+  CHECK(tp.beta_q15 == lxg::TrackerParams{}.beta_q15);
+  CHECK(tp.max_gap_us == lxg::TrackerParams{}.max_gap_us);
+  CHECK(lxg::validate(tp).is_ok());
   CHECK(c.alarm.hold_off_frames == 3);
+  CHECK(lxg::alarm_params(c).hold_off_frames == 3);
+  CHECK(lxg::object_params(c).min_area == 1100);
+  CHECK(lxg::object_params(c).area_measure == lxg::AreaMeasure::kContour);
   CHECK(c.node.id == 1);
   CHECK(std::string(c.node.key_file) == "node.key");
   CHECK(c.uplink.heartbeat_ms == 250);
@@ -129,8 +138,11 @@ TEST_CASE("config: every impossible setting is refused with its field's name") {
        "detect.min_area: must be below the largest area the image allows"},
       {[](Config& c) { c.background.frame = 1000001; }, "background.frame: must be 0..1000000"},
       {[](Config& c) { c.tracker.max_disappeared = 1001; }, "tracker.max_disappeared: must be 0..1000"},
-      {[](Config& c) { c.tracker.gate_mm = 0; }, "tracker.gate_mm: must be 1..200000"},
-      {[](Config& c) { c.tracker.gate_mm = 200001; }, "tracker.gate_mm: must be 1..200000"},
+      {[](Config& c) { c.tracker.gate_mm = 0; }, "tracker.gate_mm: must be 1..100000"},
+      {[](Config& c) { c.tracker.gate_mm = 100001; }, "tracker.gate_mm: must be 1..100000"},
+      {[](Config& c) { c.tracker.alpha_q15 = 0; }, "tracker.alpha_q15: must be 1..32768"},
+      {[](Config& c) { c.tracker.beta_q15 = 32769; }, "tracker.beta_q15: must be 1..32768"},
+      {[](Config& c) { c.tracker.max_gap_us = 0; }, "tracker.max_gap_us: must be 1 us..1 h"},
       {[](Config& c) { c.alarm.hold_off_frames = 1001; }, "alarm.hold_off_frames: must be 0..1000"},
       {[](Config& c) { c.node.id = 0; }, "node.id: must be 1..4294967295"},
       {[](Config& c) { c.node.key_file[0] = '\0'; }, "node.key_file: must be a non-empty path"},
@@ -158,7 +170,7 @@ TEST_CASE("config: the limits themselves are accepted") {
   c.fov = {0, 36000};
   c.cr.x = {-100000, 100000};
   c.pose.rotation_cdeg[0] = -18000;
-  c.tracker = {1000, 200000};
+  c.tracker = {1000, 100000, 32768, 1, 3599999999u};
   c.alarm.hold_off_frames = 0;
   c.uplink.heartbeat_ms = 1000;
   c.lidar.source_ip = 0;  // any source
@@ -194,7 +206,7 @@ TEST_CASE("config blob: layout at the documented offsets") {
   CHECK(std::memcmp(b.data(), "LXGC", 4) == 0);
   CHECK(lxg::load_le16(b.data() + 4) == 1);
   CHECK(lxg::load_le16(b.data() + 6) == 0);
-  CHECK(lxg::load_le32(b.data() + 8) == 116);
+  CHECK(lxg::load_le32(b.data() + 8) == 132);
   CHECK(lxg::load_le32(b.data() + 12) == lxg::ipv4(10, 0, 0, 7));
   CHECK(lxg::load_le16(b.data() + 16) == 2370);
   CHECK(lxg::load_le16(b.data() + 18) == 8310);
@@ -212,16 +224,20 @@ TEST_CASE("config blob: layout at the documented offsets") {
   CHECK(lxg::load_le32(b.data() + 80) == 900);
   CHECK(b[84] == 2);
   CHECK(b[85] == 0);
-  CHECK(lxg::load_le16(b.data() + 86) == 7);
-  CHECK(lxg::load_le32(b.data() + 88) == 2500);
-  CHECK(lxg::load_le32(b.data() + 92) == 23);
-  CHECK(lxg::load_le16(b.data() + 96) == 10);
-  CHECK(lxg::load_le16(b.data() + 98) == 5600);
-  CHECK(lxg::load_le32(b.data() + 100) == 0xDEADBEEFu);
-  CHECK(lxg::load_le32(b.data() + 104) == lxg::ipv4(172, 16, 1, 2));
-  CHECK(lxg::load_le16(b.data() + 108) == 100);
-  CHECK(lxg::load_le16(b.data() + 110) == 0);
-  CHECK(lxg::load_le32(b.data() + 112) == lxg::crc32(lxg::ByteSpan(b.data(), 112)));
+  CHECK(b[86] == 0);
+  CHECK(b[87] == 0);
+  CHECK(lxg::load_le32(b.data() + 88) == 23);
+  CHECK(lxg::load_le32(b.data() + 92) == 7);
+  CHECK(lxg::load_le32(b.data() + 96) == 2500);
+  CHECK(lxg::load_le32(b.data() + 100) == 20000);
+  CHECK(lxg::load_le32(b.data() + 104) == 9000);
+  CHECK(lxg::load_le32(b.data() + 108) == 1500000);
+  CHECK(lxg::load_le32(b.data() + 112) == 10);
+  CHECK(lxg::load_le32(b.data() + 116) == 0xDEADBEEFu);
+  CHECK(lxg::load_le32(b.data() + 120) == lxg::ipv4(172, 16, 1, 2));
+  CHECK(lxg::load_le16(b.data() + 124) == 5600);
+  CHECK(lxg::load_le16(b.data() + 126) == 100);
+  CHECK(lxg::load_le32(b.data() + 128) == lxg::crc32(lxg::ByteSpan(b.data(), 128)));
 }
 
 TEST_CASE("config blob: round trips default and unusual configs") {
@@ -301,7 +317,7 @@ TEST_CASE("config blob: every corruption is refused and named") {
   };
   const Edit edits[] = {
       {85, 1, "config blob: reserved bytes not zero"},
-      {111, 1, "config blob: reserved bytes not zero"},
+      {87, 1, "config blob: reserved bytes not zero"},
       {77, 255, "detect.threshold: must be 0..254 (nothing is above 255)"},
       {84, 7, "detect.area_measure: must be contour, pixels or box"},
       {72, 0, "image.width: must be 1..256"},  // with byte 73 also cleared below: width 0
@@ -314,8 +330,12 @@ TEST_CASE("config blob: every corruption is refused and named") {
     CHECK(decode_reason(b, &out) == e.reason);
   }
   b = good;
-  lxg::store_le32(b.data() + 100, 0);
+  lxg::store_le32(b.data() + 116, 0);
   fix_crc(b);
   CHECK(decode_reason(b, &out) == "node.id: must be 1..4294967295");
+  b = good;
+  lxg::store_le32(b.data() + 100, 0);  // the tracker's own rules apply to a blob too
+  fix_crc(b);
+  CHECK(decode_reason(b, &out) == "tracker.alpha_q15: must be 1..32768");
   CHECK(out == before);
 }

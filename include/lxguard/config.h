@@ -11,40 +11,42 @@
 // Units are in the member names. Angles in 0.01 deg (the JSON's rotation_deg is converted to
 // centidegrees, rounded half away from zero).
 //
-// Firmware blob, version 1 (little-endian, 116 bytes, layout defined once in config.cpp):
+// Firmware blob, version 1 (little-endian, 132 bytes, layout defined once in config.cpp):
 //
-// | offset | size | field                                   |
-// |--------|------|-----------------------------------------|
-// | 0      | 4    | magic "LXGC" (4C 58 47 43)              |
-// | 4      | 2    | version = 1                             |
-// | 6      | 2    | reserved, 0                             |
-// | 8      | 4    | total length in bytes = 116             |
-// | 12     | 4    | lidar.source_ip (a.b.c.d as a<<24 ...)  |
-// | 16     | 2    | lidar.data_port                         |
-// | 18     | 2    | lidar.position_port                     |
-// | 20     | 12   | pose.translation_mm x, y, z (i32)       |
-// | 32     | 12   | pose.rotation_cdeg x, y, z (i32)        |
-// | 44     | 2    | fov.start_cdeg                          |
-// | 46     | 2    | fov.end_cdeg                            |
+// | offset | size | field                                                 |
+// |--------|------|-------------------------------------------------------|
+// | 0      | 4    | magic "LXGC" (4C 58 47 43)                            |
+// | 4      | 2    | version = 1                                           |
+// | 6      | 2    | reserved, 0                                           |
+// | 8      | 4    | total length in bytes = 132                           |
+// | 12     | 4    | lidar.source_ip (a.b.c.d as a << 24 | b << 16 ...)    |
+// | 16     | 2    | lidar.data_port                                       |
+// | 18     | 2    | lidar.position_port                                   |
+// | 20     | 12   | pose.translation_mm x, y, z (i32)                     |
+// | 32     | 12   | pose.rotation_cdeg x, y, z (i32)                      |
+// | 44     | 2    | fov.start_cdeg                                        |
+// | 46     | 2    | fov.end_cdeg                                          |
 // | 48     | 24   | cr x min, x max, y min, y max, z min, z max (i32, mm) |
-// | 72     | 2    | image.width                             |
-// | 74     | 2    | image.height                            |
-// | 76     | 1    | image.point_colour                      |
-// | 77     | 1    | detect.threshold                        |
-// | 78     | 2    | detect.dilate_iterations                |
-// | 80     | 4    | detect.min_area                         |
-// | 84     | 1    | detect.area_measure (0 contour, 1 pixels, 2 box) |
-// | 85     | 1    | reserved, 0                             |
-// | 86     | 2    | tracker.max_disappeared                 |
-// | 88     | 4    | tracker.gate_mm                         |
-// | 92     | 4    | background.frame                        |
-// | 96     | 2    | alarm.hold_off_frames                   |
-// | 98     | 2    | uplink.port                             |
-// | 100    | 4    | node.id                                 |
-// | 104    | 4    | uplink.dest_ip                          |
-// | 108    | 2    | uplink.heartbeat_ms                     |
-// | 110    | 2    | reserved, 0                             |
-// | 112    | 4    | CRC-32 (crc32.h) of bytes 0..111        |
+// | 72     | 2    | image.width                                           |
+// | 74     | 2    | image.height                                          |
+// | 76     | 1    | image.point_colour                                    |
+// | 77     | 1    | detect.threshold                                      |
+// | 78     | 2    | detect.dilate_iterations                              |
+// | 80     | 4    | detect.min_area                                       |
+// | 84     | 1    | detect.area_measure (0 contour, 1 pixels, 2 box)      |
+// | 85     | 3    | reserved, 0                                           |
+// | 88     | 4    | background.frame                                      |
+// | 92     | 4    | tracker.max_disappeared                               |
+// | 96     | 4    | tracker.gate_mm                                       |
+// | 100    | 4    | tracker.alpha_q15 (i32)                               |
+// | 104    | 4    | tracker.beta_q15 (i32)                                |
+// | 108    | 4    | tracker.max_gap_us                                    |
+// | 112    | 4    | alarm.hold_off_frames                                 |
+// | 116    | 4    | node.id                                               |
+// | 120    | 4    | uplink.dest_ip                                        |
+// | 124    | 2    | uplink.port                                           |
+// | 126    | 2    | uplink.heartbeat_ms                                   |
+// | 128    | 4    | CRC-32 (crc32.h) of bytes 0..127                      |
 //
 // node.key_file is a host path and is not in the blob: the node's key is provisioned into the
 // board's key storage separately, never next to settings that are copied around freely.
@@ -53,18 +55,13 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lxguard/alarm.h"
+#include "lxguard/objects.h"
 #include "lxguard/span.h"
 #include "lxguard/status.h"
+#include "lxguard/tracker.h"
 
 namespace lxg {
-
-enum class AreaMeasure : std::uint8_t {
-  kContour = 0,  // OpenCV contourArea (REFERENCE.md section 3): the paper's measure
-  kPixels = 1,   // foreground pixel count
-  kBox = 2,      // bounding box w x h
-};
-inline constexpr std::uint8_t kAreaMeasureCount = 3;
-const char* area_measure_name(AreaMeasure m);  // "contour", "pixels", "box"; "unknown"
 
 constexpr std::uint32_t ipv4(std::uint8_t a, std::uint8_t b, std::uint8_t c, std::uint8_t d) {
   return (std::uint32_t{a} << 24) | (std::uint32_t{b} << 16) | (std::uint32_t{c} << 8) | d;
@@ -74,8 +71,9 @@ constexpr std::uint32_t ipv4(std::uint8_t a, std::uint8_t b, std::uint8_t c, std
 inline constexpr std::int32_t kMaxCoordinateMm = 100000;   // the VLP-16's 100 m range
 inline constexpr std::int32_t kMaxRotationCdeg = 18000;    // +-180 deg
 inline constexpr std::uint16_t kMaxDilateIterations = 255;
-inline constexpr std::uint16_t kMaxDisappearedFrames = 1000;
-inline constexpr std::uint16_t kMaxHoldOffFrames = 1000;
+// Sanity bounds that catch typos (at 10 Hz, 1000 frames are 100 s); the modules accept more.
+inline constexpr std::uint32_t kMaxDisappearedFrames = 1000;
+inline constexpr std::uint32_t kMaxHoldOffFrames = 1000;
 inline constexpr std::uint32_t kMaxBackgroundFrame = 1000000;
 inline constexpr std::uint16_t kMinHeartbeatMs = 20;
 inline constexpr std::size_t kMaxKeyFilePathBytes = 256;  // including the terminating NUL
@@ -124,6 +122,7 @@ struct ImageConfig {
   bool operator==(const ImageConfig&) const = default;
 };
 
+// detect.min_area and area_measure are objects.h's ObjectParams (see object_params()).
 struct DetectConfig {
   std::uint8_t threshold = 9;           // pixel kept when |diff| > threshold
   std::uint16_t dilate_iterations = 13; // one (2N+1) x (2N+1) dilation
@@ -137,14 +136,19 @@ struct BackgroundConfig {
   bool operator==(const BackgroundConfig&) const = default;
 };
 
+// tracker.h's TrackerParams, field for field (tracker_params()); defaults are the tracker's.
 struct TrackerConfig {
-  std::uint16_t max_disappeared = 5;  // frames a track survives unseen
-  std::uint32_t gate_mm = 3000;       // no association beyond this centroid distance
+  std::uint32_t max_disappeared = TrackerParams{}.max_disappeared;  // frames unseen, 0..1000
+  std::uint32_t gate_mm = TrackerParams{}.gate_mm;                  // 1..kMaxGateMm
+  std::int32_t alpha_q15 = TrackerParams{}.alpha_q15;
+  std::int32_t beta_q15 = TrackerParams{}.beta_q15;
+  std::uint32_t max_gap_us = TrackerParams{}.max_gap_us;
   bool operator==(const TrackerConfig&) const = default;
 };
 
+// alarm.h's AlarmParams (alarm_params()).
 struct AlarmConfig {
-  std::uint16_t hold_off_frames = 3;  // empty frames needed before an alarm clears
+  std::uint32_t hold_off_frames = AlarmParams{}.hold_off_frames;  // 0..1000
   bool operator==(const AlarmConfig&) const = default;
 };
 
@@ -179,7 +183,30 @@ struct Config {
 };
 
 // Ok, or the first impossible setting with its field name: "detect.threshold: must be 0..254".
+// Includes the tracker's own validate(TrackerParams).
 Status validate(const Config& c);
+
+// The settings each module takes, from one config.
+inline ObjectParams object_params(const Config& c) {
+  ObjectParams p;
+  p.min_area = c.detect.min_area;
+  p.area_measure = c.detect.area_measure;
+  return p;
+}
+inline TrackerParams tracker_params(const Config& c) {
+  TrackerParams p;
+  p.max_disappeared = c.tracker.max_disappeared;
+  p.gate_mm = c.tracker.gate_mm;
+  p.alpha_q15 = c.tracker.alpha_q15;
+  p.beta_q15 = c.tracker.beta_q15;
+  p.max_gap_us = c.tracker.max_gap_us;
+  return p;
+}
+inline AlarmParams alarm_params(const Config& c) {
+  AlarmParams p;
+  p.hold_off_frames = c.alarm.hold_off_frames;
+  return p;
+}
 
 // Copies `path` into c->node.key_file (NUL-padded). Refuses an empty path or one that does not
 // fit (kMaxKeyFilePathBytes - 1 bytes), leaving the old value.
@@ -187,7 +214,7 @@ Status set_key_file(Config* c, const char* path, std::size_t length);
 
 inline constexpr std::uint8_t kConfigBlobMagic[4] = {'L', 'X', 'G', 'C'};
 inline constexpr std::uint16_t kConfigBlobVersion = 1;
-inline constexpr std::size_t kConfigBlobBytes = 116;
+inline constexpr std::size_t kConfigBlobBytes = 132;
 
 // Writes the blob of a valid config; returns its size (kConfigBlobBytes).
 Result<std::size_t> encode_config_blob(const Config& c, MutableByteSpan out);

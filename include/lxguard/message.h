@@ -66,6 +66,7 @@
 #include <cstdint>
 
 #include "lxguard/crypto.h"
+#include "lxguard/lidar_time.h"
 #include "lxguard/limits.h"
 #include "lxguard/span.h"
 #include "lxguard/static_vector.h"
@@ -87,7 +88,6 @@ static_assert(kMaxMessageObjects <= 255, "the object count is one byte");
 // Keys shorter than the hash output would weaken HMAC-SHA256 below its 256-bit design strength.
 inline constexpr std::size_t kMinKeyBytes = 32;
 
-inline constexpr std::uint32_t kLidarHourUs = 3600000000u;  // lidar time wraps at the hour
 inline constexpr std::uint32_t kDefaultHeartbeatMs = 250;
 inline constexpr std::uint32_t kMaxHeartbeatMs = 1000;
 inline constexpr std::uint64_t kDefaultSilenceUs = 1000000;

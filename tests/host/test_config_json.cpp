@@ -61,7 +61,8 @@ TEST_CASE("config json: every field is read, and the printed config reads back t
     "image": {"width": 200, "height": 150, "point_colour": 40},
     "detect": {"threshold": 11, "dilate_iterations": 8, "min_area": 900, "area_measure": "box"},
     "background": {"frame": 23},
-    "tracker": {"max_disappeared": 7, "gate_mm": 2500},
+    "tracker": {"max_disappeared": 7, "gate_mm": 2500, "alpha_q15": 20000, "beta_q15": 9000,
+                "max_gap_us": 1500000},
     "alarm": {"hold_off_frames": 10},
     "node": {"id": 3735928559, "key_file": "/etc/lxguard/node7.key"},
     "uplink": {"dest_ip": "172.16.1.2", "port": 5600, "heartbeat_ms": 100}
@@ -89,6 +90,9 @@ TEST_CASE("config json: every field is read, and the printed config reads back t
   CHECK(c.background.frame == 23);
   CHECK(c.tracker.max_disappeared == 7);
   CHECK(c.tracker.gate_mm == 2500);
+  CHECK(c.tracker.alpha_q15 == 20000);
+  CHECK(c.tracker.beta_q15 == 9000);
+  CHECK(c.tracker.max_gap_us == 1500000);
   CHECK(c.alarm.hold_off_frames == 10);
   CHECK(c.node.id == 3735928559u);
   CHECK(std::string(c.node.key_file) == "/etc/lxguard/node7.key");
@@ -157,9 +161,13 @@ TEST_CASE("config json: errors name the field") {
       {R"({"image": {"height": 300}})", "image.height: must be 1..256"},
       {R"({"image": {"point_colour": 0}})", "image.point_colour: must be 1..255 (0 draws nothing)"},
       {R"({"background": {"frame": -5}})", "background.frame: expected an integer in 0..4294967295"},
-      {R"({"tracker": {"gate_mm": 0}})", "tracker.gate_mm: must be 1..200000"},
+      {R"({"tracker": {"gate_mm": 0}})", "tracker.gate_mm: must be 1..100000"},
+      {R"({"tracker": {"alpha_q15": 40000}})", "tracker.alpha_q15: must be 1..32768"},
+      {R"({"tracker": {"beta_q15": -1}})", "tracker.beta_q15: must be 1..32768"},
+      {R"({"tracker": {"max_gap_us": 3600000000}})", "tracker.max_gap_us: must be 1 us..1 h"},
+      {R"({"tracker": {"max_gap_us": -1}})", "tracker.max_gap_us: expected an integer in 0..4294967295"},
       {R"({"tracker": {"max_disappeared": 5000}})", "tracker.max_disappeared: must be 0..1000"},
-      {R"({"alarm": {"hold_off_frames": 1.0}})", "alarm.hold_off_frames: expected an integer in 0..65535"},
+      {R"({"alarm": {"hold_off_frames": 1.0}})", "alarm.hold_off_frames: expected an integer in 0..4294967295"},
       {R"({"node": {"id": 0}})", "node.id: must be 1..4294967295"},
       {R"({"node": {"id": 4294967296}})", "node.id: expected an integer in 0..4294967295"},
       {R"({"node": {"key_file": ""}})", "node.key_file: must be a non-empty path"},

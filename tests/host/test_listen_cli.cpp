@@ -107,7 +107,9 @@ struct Session {
 }  // namespace
 
 TEST_CASE("listen: valid alerts printed, every bad datagram rejected by name and counted") {
-  Session s("--node 7 --count 11 --timeout-ms 20000 --silence-ms 60000");
+  // A wide freshness window: only the message held back by 15 s may be stale, however slow
+  // this machine is today.
+  Session s("--node 7 --count 11 --timeout-ms 20000 --silence-ms 60000 --freshness-ms 5000");
   auto send = [&](const std::vector<std::uint8_t>& d) { s.send(d); };
 
   const auto first = message(kEpoch | 1, 20000000, 7, kKey, 2);
@@ -183,7 +185,7 @@ TEST_CASE("listen: valid alerts printed, every bad datagram rejected by name and
 }
 
 TEST_CASE("listen: silence is an alarm, and a valid message ends it") {
-  Session s("--count 2 --timeout-ms 10000 --silence-ms 150");
+  Session s("--count 2 --timeout-ms 10000 --silence-ms 150 --freshness-ms 60000");
   s.send(message(kEpoch | 1, 1000000));
 
   // The first alert, then (after 150 ms of nothing) a silence line. A silence before the first

@@ -137,26 +137,22 @@ void read_config(const json& root, Config* c) {
         if (k == "threshold") read_int(f, join(p, k), &c->detect.threshold);
         if (k == "dilate_iterations") read_int(f, join(p, k), &c->detect.dilate_iterations);
         if (k == "min_area") read_int(f, join(p, k), &c->detect.min_area);
-        if (k == "area_measure") {
-          bool found = false;
-          for (std::uint8_t m = 0; m < kAreaMeasureCount; ++m) {
-            const auto measure = static_cast<AreaMeasure>(m);
-            if (f.is_string() && f.get<std::string>() == area_measure_name(measure)) {
-              c->detect.area_measure = measure;
-              found = true;
-            }
-          }
-          if (!found) fail(join(p, k), "expected \"contour\", \"pixels\" or \"box\"");
-        }
+        if (k == "area_measure" &&
+            !(f.is_string() && parse_area_measure(f.get<std::string>().c_str(), &c->detect.area_measure)))
+          fail(join(p, k), "expected \"contour\", \"pixels\" or \"box\"");
       });
     } else if (section == "background") {
       walk(v, p, {"frame"}, [&](const std::string& k, const json& f) {
         read_int(f, join(p, k), &c->background.frame);
       });
     } else if (section == "tracker") {
-      walk(v, p, {"max_disappeared", "gate_mm"}, [&](const std::string& k, const json& f) {
+      walk(v, p, {"max_disappeared", "gate_mm", "alpha_q15", "beta_q15", "max_gap_us"},
+           [&](const std::string& k, const json& f) {
         if (k == "max_disappeared") read_int(f, join(p, k), &c->tracker.max_disappeared);
         if (k == "gate_mm") read_int(f, join(p, k), &c->tracker.gate_mm);
+        if (k == "alpha_q15") read_int(f, join(p, k), &c->tracker.alpha_q15);
+        if (k == "beta_q15") read_int(f, join(p, k), &c->tracker.beta_q15);
+        if (k == "max_gap_us") read_int(f, join(p, k), &c->tracker.max_gap_us);
       });
     } else if (section == "alarm") {
       walk(v, p, {"hold_off_frames"}, [&](const std::string& k, const json& f) {
@@ -335,7 +331,11 @@ std::string config_to_json(const Config& c, int indent) {
                   {"min_area", c.detect.min_area},
                   {"area_measure", area_measure_name(c.detect.area_measure)}}},
       {"background", {{"frame", c.background.frame}}},
-      {"tracker", {{"max_disappeared", c.tracker.max_disappeared}, {"gate_mm", c.tracker.gate_mm}}},
+      {"tracker", {{"max_disappeared", c.tracker.max_disappeared},
+                   {"gate_mm", c.tracker.gate_mm},
+                   {"alpha_q15", c.tracker.alpha_q15},
+                   {"beta_q15", c.tracker.beta_q15},
+                   {"max_gap_us", c.tracker.max_gap_us}}},
       {"alarm", {{"hold_off_frames", c.alarm.hold_off_frames}}},
       {"node", {{"id", c.node.id}, {"key_file", std::string(c.node.key_file)}}},
       {"uplink", {{"dest_ip", format_ipv4(c.uplink.dest_ip)},

@@ -6,6 +6,8 @@
 // whatever validate() refuses ("detect.threshold: must be 0..254 ..."). A config that loads here
 // is therefore one the board accepts. IPv4 addresses are dotted-quad strings; rotation_deg takes
 // any numbers (rounded to the nearest 0.01 deg); area_measure is "contour", "pixels" or "box".
+// Beyond ARCHITECTURE.md's fields: tracker.alpha_q15, beta_q15, max_gap_us (tracker.h) and
+// uplink.dest_ip, port, heartbeat_ms (config.h, message.h).
 //
 // Key file (node.key_file, `lxguard listen --key`): either
 //   - hex text: only hex digits, optionally surrounded by whitespace (a trailing newline), at

@@ -39,7 +39,7 @@ int write_blob(const std::string& config_path, const std::string& out_path) {
 int show_blob(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return fail(path + ": cannot read");
-  // A blob is 116 bytes; read a little more so that an oversized file is named as such.
+  // A blob is kConfigBlobBytes; read a little more so that an oversized file is named as such.
   std::vector<char> data(4096);
   in.read(data.data(), static_cast<std::streamsize>(data.size()));
   data.resize(static_cast<std::size_t>(in.gcount()));
