@@ -116,7 +116,8 @@ deps:
 
 # Everything `make test` runs, built first (in parallel where make -j allows).
 test-build: host $(ARMT)/unit-tests $(ASAN)/unit-tests
-	@true # firmware: added with the boards
+	@$(MAKE) --no-print-directory firmware BOARD=sama5d3
+	@$(MAKE) --no-print-directory firmware BOARD=zynq-qemu
 
 # Each suite is run by tools/run-suite, which records its counts; the last line totals them.
 # Suites are listed in tests/suites.txt (one "name  command" per line) so that later work adds

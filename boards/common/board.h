@@ -1,0 +1,39 @@
+// What the shared firmware (boards/common) needs from each board, and what it offers them.
+//
+// Each board implements the hal/*.h functions it supports plus the three hooks below; the
+// startup (startup.S) calls lxg_board_early_init before the static constructors and
+// lxg_board_exit with main's status.
+#pragma once
+
+#include <cstdint>
+
+namespace lxg::fw {
+class SelfCheck;
+}
+
+extern "C" {
+// Brings up what everything else needs: MMU and caches (lxg::arm::mmu_enable with the board's
+// memory map), the console, the clock. Runs before static constructors: use no objects that
+// need one.
+void lxg_board_early_init();
+// Never returns. zynq-qemu: exits QEMU with `status` through semihosting. sama5d3: prints the
+// status and halts (there is nobody to return to; the watchdog, if started, resets the board).
+[[noreturn]] void lxg_board_exit(int status);
+}
+
+namespace lxg::fw {
+
+// The board's name as printed in the banner ("sama5d3", "zynq-qemu").
+const char* board_name();
+// Board-specific lines after the banner and board-specific self-checks (clock rate, chip id).
+void board_self_checks(SelfCheck& checks);
+
+#if defined(LXG_FW_FAULT_INJECTION)
+// Test builds only (FW_EXTRA_DEFS=-DLXG_FW_FAULT_INJECTION=1, zynq-qemu): the word after
+// "inject=" in the firmware's command line (QEMU -append, read through semihosting), or "".
+// tests/firmware/test-qemu-boot-test uses it to make the firmware fail in each way the boot
+// test must catch.
+const char* board_test_injection();
+#endif
+
+}  // namespace lxg::fw

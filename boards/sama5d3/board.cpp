@@ -1,0 +1,65 @@
+// The SAMA5D3 node: bring-up after AT91Bootstrap, halt on exit, board self-checks.
+//
+// AT91Bootstrap has set up the clocks (PLLA, MCK), the DDR controller and the DBGU, loaded this
+// image to 0x20000000 and jumped to it in SVC mode with the MMU and caches off (BOARDS.md). The
+// firmware keeps the bootstrap's clock tree and reads MCK back from the PMC.
+//
+// This board makes no semihosting calls (BOARDS.md): on real hardware an SVC 0x123456 with no
+// debugger attached is just an exception. tools/check-firmware-symbols --no-semihosting checks.
+#include <cstdint>
+
+#include "boards/common/board.h"
+#include "boards/common/mmu.h"
+#include "boards/common/print.h"
+#include "boards/sama5d3/sama5d3.h"
+
+extern "C" void lxg_board_early_init() {
+  using namespace lxg::sama5d3;
+  const lxg::arm::MemRegion regions[] = {
+      lxg::arm::linked_ram_region(),
+      lxg::arm::dma_window_region(),
+      // Internal SRAM, uncached: the standby core runs there with DDR in self-refresh.
+      {kSramBase, lxg::arm::kSectionBytes, lxg::arm::MemType::kNormalUncached},
+      {kPeripheralBase, kPeripheralSize, lxg::arm::MemType::kDevice},
+  };
+  lxg::arm::mmu_enable(regions);
+  const std::uint32_t mck = mck_hz();
+  dbgu_init(mck);
+  pit_init(mck);
+  power_init();
+}
+
+extern "C" [[noreturn]] void lxg_board_exit(int status) {
+  static volatile bool exiting = false;
+  if (!exiting) {
+    exiting = true;
+    lxg::fw::print("firmware stopped, status ");
+    lxg::fw::print_i32(status);
+    lxg::fw::print("; halted\n");
+    lxg::sama5d3::dbgu_drain();
+  }
+  // Nothing enabled in the AIC: wfi sleeps until reset (or the watchdog, if it was started).
+  for (;;) asm volatile("wfi");
+}
+
+namespace lxg::fw {
+
+const char* board_name() { return "sama5d3"; }
+
+void board_self_checks(SelfCheck& checks) {
+  using namespace lxg::sama5d3;
+  const std::uint32_t cidr = reg(kDbgu + kDbguCidr);
+  const std::uint32_t mck = mck_hz();
+  print("sama5d3: chip id ");
+  print_hex32(cidr);
+  print(", MCK ");
+  print_u32(mck);
+  print(" Hz\n");
+  checks.expect(((cidr >> 20) & 0xFFu) == 0xA5u, "sama5d3: DBGU_CIDR says SAMA5 family");
+  // The SAMA5D3's MCK is at most 166 MHz; AT91Bootstrap normally sets 132 MHz.
+  checks.expect(mck >= 1'000'000u && mck <= 166'000'000u, "sama5d3: MCK from the PMC in range");
+  checks.expect((reg(kPit + kPitMr) & (kPitEnable | kPitPivMax)) == (kPitEnable | kPitPivMax),
+                "sama5d3: PIT free-running");
+}
+
+}  // namespace lxg::fw

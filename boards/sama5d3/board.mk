@@ -1,0 +1,6 @@
+# sama5d3: the real node, a Microchip SAMA5D3 (Cortex-A5, VFPv4-D16, no NEON), booted by
+# AT91Bootstrap from the SD card, which loads firmware.bin to 0x20000000 (README, BOARDS.md).
+BOARD_SRCS     := $(sort $(wildcard boards/sama5d3/*.cpp boards/sama5d3/*.S))
+BOARD_CPUFLAGS := -mcpu=cortex-a5 -mfpu=vfpv4-d16 -mfloat-abi=hard -marm
+BOARD_DEFS     := -DLXG_BOARD_SAMA5D3=1
+BOARD_LDSCRIPT := linker/sama5d3.ld

@@ -1,0 +1,123 @@
+// The emulated board: QEMU 7.2 `-M xilinx-zynq-a9` (BOARDS.md). Bring-up, exit through
+// semihosting, and the HAL parts that have no hardware behind them in the emulator.
+//
+// What QEMU's machine does not model is stated per function below; nothing pretends: the
+// watchdog reports kUnavailable, and the emulated crossing always has a train approaching, so
+// the node stays awake and processes the frames a test sends it. Ethernet (GEM0) and the
+// uplink are the Cadence GEM driver's issue; until it lands, using them is a link error.
+#include <cstdint>
+#include <cstring>
+
+#include "boards/common/board.h"
+#include "boards/common/mmu.h"
+#include "boards/common/print.h"
+#include "boards/zynq-qemu/zynq.h"
+#include "hal/clock.h"
+#include "hal/power.h"
+#include "hal/watchdog.h"
+
+extern "C" void lxg_board_early_init() {
+  const lxg::arm::MemRegion regions[] = {
+      lxg::arm::linked_ram_region(),
+      lxg::arm::dma_window_region(),
+      {lxg::zynq::kPeripheralBase, lxg::zynq::kPeripheralSize, lxg::arm::MemType::kDevice},
+  };
+  lxg::arm::mmu_enable(regions);
+  lxg::zynq::uart_init();
+  lxg::zynq::timer_init();
+}
+
+// Semihosting (Arm "Semihosting for AArch32 and AArch64"): SVC 0x123456 in A32 state with
+// r0 = operation, r1 = parameter block. SYS_EXIT_EXTENDED (0x20) takes {reason, subcode};
+// reason ADP_Stopped_ApplicationExit (0x20026) makes QEMU exit with subcode as its status.
+// Only this board makes semihosting calls (the SAMA5D3 build must not: BOARDS.md).
+extern "C" [[noreturn]] void lxg_board_exit(int status) {
+  static volatile bool exiting = false;
+  if (!exiting) {
+    exiting = true;  // without -semihosting the SVC below faults back here: do not loop on it
+    const std::uint32_t block[2] = {0x20026u, static_cast<std::uint32_t>(status)};
+    asm volatile(
+        "mov r0, #0x20\n"
+        "mov r1, %0\n"
+        "svc 0x123456\n" ::"r"(block)
+        : "r0", "r1", "memory");
+  }
+  for (;;) asm volatile("wfi");
+}
+
+namespace lxg::fw {
+
+const char* board_name() { return "zynq-qemu"; }
+
+#if defined(LXG_FW_FAULT_INJECTION)
+const char* board_test_injection() {
+  // SYS_GET_CMDLINE (0x15): {buffer, size} in, the length written back into the block.
+  static char cmdline[128];
+  std::uint32_t block[2] = {static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(cmdline)), sizeof cmdline - 1};
+  std::uint32_t result;
+  asm volatile(
+      "mov r0, #0x15\n"
+      "mov r1, %1\n"
+      "svc 0x123456\n"
+      "mov %0, r0\n"
+      : "=r"(result)
+      : "r"(block)
+      : "r0", "r1", "memory");
+  if (result != 0) return "";
+  cmdline[block[1] < sizeof cmdline ? block[1] : sizeof cmdline - 1] = '\0';
+  const char* found = std::strstr(cmdline, "inject=");
+  if (found == nullptr) return "";
+  char* word = const_cast<char*>(found) + 7;
+  for (char* p = word; *p != '\0'; ++p)
+    if (*p == ' ') *p = '\0';
+  return word;
+}
+#endif
+
+void board_self_checks(SelfCheck& checks) {
+  checks.expect(zynq::timer_running(), "zynq: private timer configured at 1 MHz");
+  const std::uint32_t before = zynq::reg(zynq::kPrivateTimer + zynq::kTimerCounter);
+  hal::clock_delay_us(100);
+  const std::uint32_t after = zynq::reg(zynq::kPrivateTimer + zynq::kTimerCounter);
+  checks.expect(after != before, "zynq: private timer counting");
+}
+
+}  // namespace lxg::fw
+
+namespace hal {
+namespace {
+bool g_lidar_on = false;
+// QEMU's xilinx-zynq-a9 offers no input a test could drive; the emulated crossing always has
+// a train approaching (see the file comment).
+constexpr bool kTrainApproachEmulated = true;
+}  // namespace
+
+// No supply switch on the emulated board: the state is recorded so the node logic runs as on
+// the SAMA5D3.
+Status power_lidar(bool on) {
+  g_lidar_on = on;
+  return Status::ok();
+}
+
+bool power_lidar_is_on() { return g_lidar_on; }
+
+bool power_train_approach() { return kTrainApproachEmulated; }
+
+// No low-power state worth emulating: waits (awake) for the input or the deadline.
+Status power_standby_until_wake(std::uint64_t wake_at_us, WakeReason* reason) {
+  if (reason == nullptr) return Status(StatusCode::kInvalidArgument, "power: reason is null");
+  if (g_lidar_on) return Status(StatusCode::kFailedPrecondition, "power: lidar still powered, not entering standby");
+  while (!power_train_approach() && clock_now_us() < wake_at_us) {
+  }
+  *reason = power_train_approach() ? WakeReason::kTrainApproach : WakeReason::kDeadline;
+  return Status::ok();
+}
+
+// QEMU 7.2 models neither the Zynq SWDT nor the watchdog mode of the A9 private watchdog.
+Status watchdog_start(std::uint32_t) {
+  return Status(StatusCode::kUnavailable, "watchdog: not modelled by QEMU's xilinx-zynq-a9");
+}
+
+void watchdog_feed() {}
+
+}  // namespace hal

@@ -1,0 +1,104 @@
+/* Output sections shared by both ARMv7-A boards; included by linker/<board>.ld after it has
+ * defined the RAM memory region.
+ *
+ * One RAM region holds everything: the loader (AT91Bootstrap, QEMU -kernel) copies the whole
+ * image into it, so .data needs no copy. No heap: there is no `end`/`_end` symbol and no heap
+ * region; the firmware's _sbrk refuses (boards/common/syscalls.cpp). */
+
+/* Stack per processor mode. main runs on the SVC stack; the pipeline's buffers are static, so
+ * it needs little (the firmware prints its high-water mark). Faults print from ABT/UND. */
+__svc_stack_size = 64K;
+__irq_stack_size = 4K;
+__fiq_stack_size = 1K;
+__abt_stack_size = 4K;
+__und_stack_size = 4K;
+__sys_stack_size = 4K;
+
+SECTIONS
+{
+  .text : ALIGN(32)
+  {
+    __image_start = .;
+    KEEP(*(.vectors))                    /* first word = reset: where the loader jumps */
+    *(.text .text.* .gnu.linkonce.t.*)
+    *(.glue_7 .glue_7t .vfp11_veneer .v4_bx)
+  } > RAM
+
+  .rodata : ALIGN(8)
+  {
+    *(.rodata .rodata.* .gnu.linkonce.r.*)
+  } > RAM
+
+  /* Unwind tables: empty with -fno-exceptions -fno-unwind-tables; kept (not discarded) so that
+   * a library object that has them still links and tools/check-firmware-symbols can name it. */
+  .ARM.extab : { *(.ARM.extab* .gnu.linkonce.armextab.*) } > RAM
+  .ARM.exidx : { __exidx_start = .; *(.ARM.exidx* .gnu.linkonce.armexidx.*) __exidx_end = .; } > RAM
+
+  /* Static constructors, run by startup.S from __preinit_array_start to __init_array_end. */
+  .init_array : ALIGN(4)
+  {
+    __preinit_array_start = .;
+    KEEP(*(.preinit_array))
+    __init_array_start = .;
+    KEEP(*(SORT_BY_INIT_PRIORITY(.init_array.*) SORT_BY_INIT_PRIORITY(.ctors.*)))
+    KEEP(*(.init_array .ctors))
+    __init_array_end = .;
+  } > RAM
+
+  .data : ALIGN(8)
+  {
+    __data_start = .;
+    *(.data .data.* .gnu.linkonce.d.*)
+    . = ALIGN(8);
+    __data_end = .;
+  } > RAM
+  __data_load = LOADADDR(.data);
+
+  .bss (NOLOAD) : ALIGN(8)
+  {
+    __bss_start = .;
+    *(.bss .bss.* .gnu.linkonce.b.*)
+    *(COMMON)
+    . = ALIGN(8);
+    __bss_end = .;
+  } > RAM
+
+  /* One stack per processor mode (startup.S); the SVC stack runs main. */
+  .stacks (NOLOAD) : ALIGN(16)
+  {
+    __svc_stack_bottom = .;
+    . += __svc_stack_size;
+    __svc_stack_top = .;
+    . += __irq_stack_size;
+    __irq_stack_top = .;
+    . += __fiq_stack_size;
+    __fiq_stack_top = .;
+    . += __abt_stack_size;
+    __abt_stack_top = .;
+    . += __und_stack_size;
+    __und_stack_top = .;
+    . += __sys_stack_size;
+    __sys_stack_top = .;
+  } > RAM
+
+  /* DMA window: whole 1 MiB sections that the MMU maps uncached (boards/common/mmu.h,
+   * LXG_DMA_BUFFER). Empty until a DMA driver places buffers here. */
+  .dma (NOLOAD) : ALIGN(0x100000)
+  {
+    __dma_start = .;
+    *(.dma .dma.*)
+    . = ALIGN(0x100000);
+    __dma_end = .;
+  } > RAM
+
+  /* The MMU's translation table (boards/common/mmu.cpp): 16 KiB, 16 KiB aligned, which the
+   * 1 MiB-aligned end of the DMA window gives without padding. */
+  .mmu_table (NOLOAD) : ALIGN(16384) { *(.mmu_table) } > RAM
+
+  __image_end = .;
+  __ram_start = ORIGIN(RAM);
+  __ram_end = ORIGIN(RAM) + LENGTH(RAM);
+
+  /* Destructors never run (the firmware does not return through exit()). */
+  /DISCARD/ : { *(.fini_array*) *(.dtors*) *(.note.GNU-stack) }
+}
