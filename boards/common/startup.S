@@ -53,18 +53,16 @@ lxg_reset:
 
         // One stack per mode (tops from the linker script). Faults run on their own stacks so
         // that a blown SVC stack is still reported.
-        cps     #MODE_FIQ
-        ldr     sp, =__fiq_stack_top
-        cps     #MODE_IRQ
-        ldr     sp, =__irq_stack_top
-        cps     #MODE_ABT
-        ldr     sp, =__abt_stack_top
-        cps     #MODE_UND
-        ldr     sp, =__und_stack_top
-        cps     #MODE_SYS
-        ldr     sp, =__sys_stack_top
-        cps     #MODE_SVC
-        ldr     sp, =__svc_stack_top
+        .macro  mode_stack mode, top
+        cps     #\mode
+        ldr     sp, =\top
+        .endm
+        mode_stack MODE_FIQ, __fiq_stack_top
+        mode_stack MODE_IRQ, __irq_stack_top
+        mode_stack MODE_ABT, __abt_stack_top
+        mode_stack MODE_UND, __und_stack_top
+        mode_stack MODE_SYS, __sys_stack_top
+        mode_stack MODE_SVC, __svc_stack_top  // last: main runs in SVC mode
 
         // FPU (BOARDS.md): CPACR |= 0xF << 20 grants CP10/CP11 full access, then FPEXC.EN.
         mrc     p15, 0, r0, c1, c0, 2

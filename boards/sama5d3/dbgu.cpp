@@ -4,6 +4,7 @@
 // its own messages; the firmware keeps that configuration and only programs the baud rate if
 // nobody did (BRGR.CD = 0, e.g. an image loaded over JTAG).
 #include "boards/sama5d3/sama5d3.h"
+#include "boards/common/serial.h"
 #include "hal/console.h"
 
 namespace lxg::sama5d3 {
@@ -35,11 +36,6 @@ void dbgu_put(char c) {
 
 namespace hal {
 
-void console_write(const char* text, std::size_t len) {
-  for (std::size_t i = 0; i < len; ++i) {
-    if (text[i] == '\n') lxg::sama5d3::dbgu_put('\r');
-    lxg::sama5d3::dbgu_put(text[i]);
-  }
-}
+void console_write(const char* text, std::size_t len) { lxg::fw::write_crlf(text, len, lxg::sama5d3::dbgu_put); }
 
 }  // namespace hal

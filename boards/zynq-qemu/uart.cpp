@@ -1,5 +1,6 @@
 // hal/console.h on the Cadence UART0, polled.
 #include "boards/zynq-qemu/zynq.h"
+#include "boards/common/serial.h"
 #include "hal/console.h"
 
 namespace lxg::zynq {
@@ -21,11 +22,6 @@ void uart_put(char c) {
 
 namespace hal {
 
-void console_write(const char* text, std::size_t len) {
-  for (std::size_t i = 0; i < len; ++i) {
-    if (text[i] == '\n') lxg::zynq::uart_put('\r');
-    lxg::zynq::uart_put(text[i]);
-  }
-}
+void console_write(const char* text, std::size_t len) { lxg::fw::write_crlf(text, len, lxg::zynq::uart_put); }
 
 }  // namespace hal
