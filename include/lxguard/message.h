@@ -36,7 +36,8 @@
 // | 60     | 2    | unseen frames u16: 0 when detected in this sweep, else sweeps held |
 // | 62     | 2    | object flags u16: bit 0 inside the CR; bits 1..15 zero             |
 //
-// Sizes: 72 bytes with no object, kMaxMessageBytes (1096) with 16, below the 1232 bytes of UDP
+// Sizes: 72 bytes with no object, kMaxMessageBytes (1096) with 16: within hal::kMaxUplinkBytes
+// (1472) and even below the 1232 bytes of UDP
 // payload an IPv6-minimum (1280) path carries unfragmented, so one lost fragment never costs a
 // whole alert and tunnels on the Wi-Fi side cannot push it over the MTU.
 //
