@@ -37,9 +37,8 @@
 // | 62     | 2    | object flags u16: bit 0 inside the CR; bits 1..15 zero             |
 //
 // Sizes: 72 bytes with no object, kMaxMessageBytes (1096) with 16: within hal::kMaxUplinkBytes
-// (1472) and even below the 1232 bytes of UDP
-// payload an IPv6-minimum (1280) path carries unfragmented, so one lost fragment never costs a
-// whole alert and tunnels on the Wi-Fi side cannot push it over the MTU.
+// (1472), and below even the 1232 bytes of UDP payload an IPv6-minimum (1280) path carries
+// unfragmented, so a tunnel on the Wi-Fi side cannot push an alert into fragments.
 //
 // Sequence numbers: the high 32 bits are a boot epoch the node keeps in non-volatile memory and
 // increments at every boot; the low 32 bits count messages since that boot. The number thus only
