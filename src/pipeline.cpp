@@ -1,0 +1,202 @@
+#include "lxguard/pipeline.h"
+
+namespace lxg {
+
+Status pipeline_settings(const Config& c, PipelineSettings* out) {
+  LXG_TRY(validate(c));
+  PipelineSettings s;
+  s.net.source_ip = c.lidar.source_ip;
+  s.net.data_port = c.lidar.data_port;
+  s.net.position_port = c.lidar.position_port;
+
+  double rotation_deg[3];
+  for (int i = 0; i < 3; ++i) rotation_deg[i] = c.pose.rotation_cdeg[i] / 100.0;
+  auto pose = make_pose(rotation_deg, c.pose.translation_mm);
+  if (!pose.is_ok()) return pose.status();
+  s.sweep.pose = *pose;
+  // Config: [start, end) with end 36000 allowed; the sweep's window takes end modulo a turn
+  // (start == end there means the full circle, which the config spells [0, 36000)).
+  s.sweep.fov.start_cdeg = c.fov.start_cdeg;
+  s.sweep.fov.end_cdeg = static_cast<std::uint16_t>(c.fov.end_cdeg % kFullTurnCdeg);
+  s.sweep.crop = CropBox{c.cr.x.min_mm, c.cr.x.max_mm, c.cr.y.min_mm,
+                         c.cr.y.max_mm, c.cr.z.min_mm, c.cr.z.max_mm};
+  s.map = RasterMap{c.cr.x.min_mm, c.cr.x.max_mm, c.cr.z.min_mm,
+                    c.cr.z.max_mm, c.image.width,  c.image.height};
+  s.point_colour = c.image.point_colour;
+  s.detect.threshold = c.detect.threshold;
+  s.detect.dilate_iterations = c.detect.dilate_iterations;
+  s.objects = object_params(c);
+  s.tracker = tracker_params(c);
+  s.alarm = alarm_params(c);
+  s.background_frame = c.background.frame;
+  *out = s;
+  return Status::ok();
+}
+
+Status Pipeline::configure(const PipelineSettings& s) {
+  configured_ = false;
+  if (!s.map.valid() || s.map.width > kMaxImageWidth || s.map.height > kMaxImageHeight)
+    return Status(StatusCode::kInvalidArgument, "image: size must be 1..256 x 1..256");
+  if (s.min_coverage_pct > 100)
+    return Status(StatusCode::kInvalidArgument, "min_coverage_pct: must be 0..100");
+  LXG_TRY(sweep_.configure(s.sweep, Span<Point>(points_, kMaxFramePoints)));
+  LXG_TRY(tracker_.configure(s.tracker));
+  LXG_TRY(alarm_.configure(s.alarm));
+  settings_ = s;
+  net_counters_ = NetCounters{};
+  background_ = Background{};
+  background_given_ = false;
+  tracker_.reset();
+  alarm_.reset();
+  frames_ = 0;
+  last_points_ = {};
+  configured_ = true;
+  return Status::ok();
+}
+
+Status Pipeline::set_background_raw(ConstImageView raw) {
+  if (raw.width != settings_.map.width || raw.height != settings_.map.height)
+    return Status(StatusCode::kInvalidArgument, "background: size differs from image.width x height");
+  LXG_TRY(background_from_raw(raw, &background_, &scratch_.gaussian));
+  background_given_ = true;
+  return Status::ok();
+}
+
+Status Pipeline::set_background_smoothed(ConstImageView smoothed) {
+  if (smoothed.width != settings_.map.width || smoothed.height != settings_.map.height)
+    return Status(StatusCode::kInvalidArgument, "background: size differs from image.width x height");
+  LXG_TRY(background_from_smoothed(smoothed, &background_));
+  background_given_ = true;
+  return Status::ok();
+}
+
+ConstImageView Pipeline::last_raw() const {
+  return ConstImageView(raw_, settings_.map.width, settings_.map.height, settings_.map.width);
+}
+
+const FrameReport* Pipeline::on_ethernet_frame(ByteSpan frame) {
+  if (!configured_) return nullptr;
+  UdpDatagram d;
+  if (!parse_frame(frame, settings_.net, &net_counters_, &d).is_ok()) return nullptr;
+  return on_datagram(d.kind, d.payload);
+}
+
+const FrameReport* Pipeline::on_datagram(PayloadKind kind, ByteSpan payload) {
+  if (!configured_) return nullptr;
+  if (kind == PayloadKind::kPosition) {
+    PositionPacket p;
+    sweep_.feed_position(payload, &p).ignore();  // counted by the sweep; timing only
+    return nullptr;
+  }
+  const FeedResult r = sweep_.feed(payload);
+  return r.frame ? process(*r.frame) : nullptr;
+}
+
+const FrameReport* Pipeline::flush() {
+  if (!configured_) return nullptr;
+  const Frame* f = sweep_.flush();
+  return f ? process(*f) : nullptr;
+}
+
+const FrameReport* Pipeline::process(const Frame& frame) {
+  FrameReport& r = report_;
+  r = FrameReport{};
+  r.frame = frames_++;
+  r.t_us = frame.stats.t_us;
+  r.sweep = frame.stats;
+  last_points_ = frame.points;
+
+  // What makes a frame not fully seen, most specific reason first.
+  if (frame.stats.points_dropped > 0) {
+    r.fault = FaultCode::kOverload;
+    r.fault_reason = "frame: more CR points than the frame buffer holds";
+  } else if (frame.stats.coverage_pct < settings_.min_coverage_pct) {
+    r.fault = FaultCode::kFovCoverage;
+    r.fault_reason = "frame: the sweep covered too little of the field of view";
+  }
+
+  const ImageView raw{raw_, settings_.map.width, settings_.map.height, settings_.map.width};
+  raster_points(frame.points, settings_.map, settings_.point_colour, raw).ignore();  // sizes checked in configure
+
+  if (!background_.valid()) {
+    // The paper's golden background: one chosen frame of the input (a full one only).
+    if (r.fault == FaultCode::kNone && !background_given_ && r.frame >= settings_.background_frame) {
+      if (!background_from_raw(raw, &background_, &scratch_.gaussian).is_ok()) {
+        r.fault = FaultCode::kBackground;
+        r.fault_reason = "background: could not be built";
+      }
+    }
+    r.state = r.fault == FaultCode::kNone ? NodeState::kCalibrating : NodeState::kFault;
+    r.alarm_status = alarm_.status();
+    return &r;
+  }
+
+  DetectStats ds;
+  const Status det = detect_components(raw, &background_, settings_.detect, &scratch_, &components_, &ds);
+  r.components = ds.ccl.external;
+  if (!det.is_ok() && r.fault == FaultCode::kNone) {
+    r.fault = det.code() == StatusCode::kResourceExhausted ? FaultCode::kOverload : FaultCode::kInternal;
+    r.fault_reason = det.reason();
+  }
+  const Status obj = measure_objects(components_.span(), frame.points, settings_.map, settings_.objects, &objects_);
+  if (!obj.is_ok() && obj.code() != StatusCode::kResourceExhausted && r.fault == FaultCode::kNone) {
+    r.fault = FaultCode::kInternal;
+    r.fault_reason = obj.reason();
+  }
+  r.objects_dropped = objects_.dropped();
+  const bool frame_ok = r.fault == FaultCode::kNone;
+  if (!tracker_.update(objects_.span(), frame.stats.t_us, frame_ok).is_ok() && frame_ok) {
+    r.fault = FaultCode::kInternal;
+    r.fault_reason = "tracker: invalid lidar timestamp";
+  }
+  const std::uint32_t detections = static_cast<std::uint32_t>(objects_.size()) + objects_.dropped();
+  r.alarm_status = alarm_.update(r.fault == FaultCode::kNone, frame.stats.t_us, detections, tracker_.tracks());
+  r.alarm = r.alarm_status.alarm;
+  r.objects = objects_.span();
+  r.object_ids = tracker_.object_ids();
+  r.tracks = tracker_.tracks();
+  r.state = r.fault == FaultCode::kNone ? NodeState::kMonitor : NodeState::kFault;
+  return &r;
+}
+
+void fill_alert(const FrameReport& r, Alert* a) {
+  a->lidar_t_us = r.t_us;
+  a->lidar_time_valid = true;
+  a->frame = r.frame;
+  a->state = r.state;
+  a->alarm = r.alarm;
+  a->fault = r.fault;
+  a->objects.clear();
+  a->objects_truncated = r.objects_dropped > 0;
+  // Tracks first (they carry velocity and dwell, and include coasting ones: an object that
+  // vanished for a frame is still reported), then objects no track could take.
+  for (const Track& t : r.tracks) {
+    AlertObject o;
+    o.id = t.id;
+    o.centroid_mm = t.position_mm;
+    o.velocity_mm_s = t.velocity_mm_s;
+    o.dwell_ms = static_cast<std::uint32_t>(t.dwell_us / 1000u > UINT32_MAX ? UINT32_MAX : t.dwell_us / 1000u);
+    o.unseen_frames = static_cast<std::uint16_t>(t.missed > 0xFFFFu ? 0xFFFFu : t.missed);
+    o.in_cr = true;  // tracks only ever come from CR points
+    if (t.object >= 0 && static_cast<std::size_t>(t.object) < r.objects.size()) {
+      const Object& ob = r.objects[static_cast<std::size_t>(t.object)];
+      o.points = ob.points;
+      o.bbox_mm = ob.bbox_mm;
+    } else {
+      o.bbox_mm = {t.position_mm[0], t.position_mm[1], t.position_mm[2],
+                   t.position_mm[0], t.position_mm[1], t.position_mm[2]};
+    }
+    if (!a->objects.push_back(o).is_ok()) a->objects_truncated = true;
+  }
+  for (std::size_t i = 0; i < r.objects.size(); ++i) {
+    if (i < r.object_ids.size() && r.object_ids[i] != 0) continue;
+    AlertObject o;
+    o.points = r.objects[i].points;
+    o.bbox_mm = r.objects[i].bbox_mm;
+    o.centroid_mm = r.objects[i].centroid_mm;
+    o.in_cr = true;
+    if (!a->objects.push_back(o).is_ok()) a->objects_truncated = true;
+  }
+}
+
+}  // namespace lxg
