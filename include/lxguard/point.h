@@ -6,7 +6,8 @@
 
 namespace lxg {
 
-enum class ReturnKind : std::uint8_t { kStrongest = 0, kLast = 1, kSecond = 2 };
+// kLastAndStrongest: dual-return mode where both blocks hold the same record (the only return).
+enum class ReturnKind : std::uint8_t { kStrongest = 0, kLast = 1, kSecond = 2, kLastAndStrongest = 3 };
 
 struct Point {
   std::int32_t x_mm = 0;
