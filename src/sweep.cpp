@@ -24,6 +24,8 @@ Status Sweep::configure(const SweepConfig& config, Span<Point> buffer) {
   config_ = config;
   width_cdeg_ = static_cast<std::int32_t>(config.fov.width_cdeg());
   buffer_ = buffer;
+  counters_ = Vlp16Counters{};
+  events_.clear();
   reset();
   return Status::ok();
 }

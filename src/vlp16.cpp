@@ -17,10 +17,8 @@ Status drop(Vlp16Counters* c, Vlp16Drop reason, const char* text) {
 
 constexpr FiringTables make_firing_tables() {
   FiringTables t{};
-  for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch) {
-    const std::uint64_t ns = (ch >> 4) * kSequenceNs + (ch & 15) * kFiringNs;
-    t.fraction_q16[ch] = static_cast<std::uint16_t>((ns * 65536u + kBlockNs / 2) / kBlockNs);
-  }
+  for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch)
+    t.slot[ch] = static_cast<std::uint8_t>((ch >> 4) * (kSequenceNs / kFiringNs) + (ch & 15));
   for (std::size_t seq = 0; seq < 2 * kBlocksPerPacket; ++seq)
     for (std::size_t laser = 0; laser < kLasers; ++laser)
       t.offset_us[seq][laser] = static_cast<std::uint16_t>((seq * kSequenceNs + laser * kFiringNs + 500) / 1000);
@@ -36,7 +34,8 @@ constexpr bool near(std::uint32_t a, std::uint32_t b, std::uint32_t tol) {
 
 constexpr FiringTables kFiringTablesValue = make_firing_tables();
 const FiringTables kFiringTables = kFiringTablesValue;
-static_assert(kFiringTablesValue.fraction_q16[31] == 53248, "channel 31 fires at 13/16 of a block");
+static_assert(kSequenceNs == 24 * kFiringNs && kBlockNs == kSlotsPerBlock * kFiringNs);
+static_assert(kFiringTablesValue.slot[31] == 39, "channel 31 fires in slot 24 + 15 of 48");
 static_assert(kFiringTablesValue.offset_us[23][15] == 1306, "last firing 1306 us after the first");
 
 const char* model_name(Model m) {

@@ -96,7 +96,8 @@ class Sweep {
   Sweep(const Sweep&) = delete;
   Sweep& operator=(const Sweep&) = delete;
 
-  // Sets the window, crop and pose and the caller's frame buffer (static; not owned), and resets.
+  // Sets the window, crop and pose and the caller's frame buffer (static; not owned), clears the
+  // counters and resets.
   Status configure(const SweepConfig& config, Span<Point> buffer);
   // Forgets the stream (model, rotation, open frame); keeps configuration and counters.
   void reset();

@@ -149,10 +149,12 @@ void layout_agreement(const DataPacket& p, std::uint32_t* agree, std::uint32_t* 
 
 // --- Walking the returns ----------------------------------------------------------------------
 
-// Per-channel fraction of the block duration at which the channel fires, Q16:
-// (sequence * 55.296 + laser * 2.304) / 110.592.
+// A block lasts 48 firing slots of 2.304 us (two sequences of 24: 16 firings + 8 idle). Channel
+// c fires in slot (c / 16) * 24 + c % 16; its azimuth is interpolated over that fraction of the
+// block's advance.
+inline constexpr std::uint32_t kSlotsPerBlock = 48;
 struct FiringTables {
-  std::uint16_t fraction_q16[kChannelsPerBlock];
+  std::uint8_t slot[kChannelsPerBlock];
   // Firing time offset from the packet timestamp (us, rounded), per firing sequence and laser.
   std::uint16_t offset_us[2 * kBlocksPerPacket][kLasers];
 };
@@ -174,10 +176,11 @@ struct Return {
   std::uint32_t t_us;          // firing time, microseconds past the hour (wrapped)
 };
 
-// Interpolated azimuth offset of `channel` within a block advancing `step_cdeg` (rounded).
+// Interpolated azimuth offset of `channel` within a block advancing `step_cdeg`: the exact
+// step * slot / 48, rounded half up (an integer division by a constant: a multiply and a shift).
 inline std::uint16_t interpolate_delta_cdeg(std::uint16_t step_cdeg, std::size_t channel) {
   return static_cast<std::uint16_t>(
-      (static_cast<std::uint32_t>(step_cdeg) * kFiringTables.fraction_q16[channel] + 32768u) >> 16);
+      (static_cast<std::uint32_t>(step_cdeg) * kFiringTables.slot[channel] + kSlotsPerBlock / 2) / kSlotsPerBlock);
 }
 
 // Calls on_return(const Return&) for each non-zero return of block `b` (dual mode: of the pair
