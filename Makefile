@@ -101,6 +101,31 @@ $(ASAN)/unit-tests: $(call objs,$(ASAN),$(UNIT_SRCS) $(CORE_SRCS) $(HOSTHAL_SRCS
 	$(CXX) $(SANFLAGS) $^ -o $@
 
 # ---------------------------------------------------------------------------------------------
+# OpenCV reference (tools/opencv-ref): host only, and only where libopencv-dev is installed
+# (tools/install-deps --opencv). Nothing else in the build needs OpenCV: the golden files it
+# writes are committed, so `make test` checks bit-exactness without it.
+#   make opencv-ref    build/host/opencv-ref: golden DIR | verify [CASES] | bench [FRAMES]
+#   make golden        rewrite tests/data/golden/*.gold from OpenCV
+OPENCV_REF_SRCS := $(sort $(wildcard tools/opencv-ref/*.cpp))
+ifeq ($(shell pkg-config --exists opencv4 2>/dev/null && echo yes),yes)
+OPENCV_FLAGS := $(patsubst -I%,-isystem %,$(shell pkg-config --cflags opencv4))
+OPENCV_LIBS  := $(shell pkg-config --libs-only-L opencv4) -lopencv_imgproc -lopencv_core
+$(HOST)/obj/opencv-ref/%.o: tools/opencv-ref/%.cpp
+	@mkdir -p $(@D)
+	$(CXX) $(CXXSTD) $(OPT) $(TESTWARN) $(INCS) $(OPENCV_FLAGS) -MMD -MP -c $< -o $@
+$(HOST)/opencv-ref: $(patsubst tools/opencv-ref/%.cpp,$(HOST)/obj/opencv-ref/%.o,$(OPENCV_REF_SRCS)) $(HOST)/liblxguard.a
+	$(CXX) $(OPT) $^ $(OPENCV_LIBS) -o $@
+opencv-ref: $(HOST)/opencv-ref
+golden: $(HOST)/opencv-ref
+	@mkdir -p tests/data/golden
+	$(HOST)/opencv-ref golden tests/data/golden
+else
+opencv-ref golden:
+	@echo "opencv-ref: OpenCV 4 is not installed here (tools/install-deps --opencv)" >&2; exit 1
+endif
+.PHONY: opencv-ref golden
+
+# ---------------------------------------------------------------------------------------------
 # Firmware: make firmware BOARD=sama5d3|zynq-qemu (rules in boards/firmware.mk)
 include boards/firmware.mk
 

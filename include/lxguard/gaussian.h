@@ -1,0 +1,117 @@
+// 11 x 11 Gaussian smoothing, bit-exact to cv::GaussianBlur(src, dst, Size(11, 11), 0) on CV_8U
+// (OpenCV 4.x, whose 8-bit path is exact integer arithmetic; REFERENCE.md section 3):
+//   K = [2, 7, 17, 31, 45, 52, 45, 31, 17, 7, 2] (sigma 2.0 in 8 fractional bits, sum 256),
+//   H[y][x] = sum_j K[j] src[y][refl(x + j - 5)]        exact, <= 65280 (u16)
+//   V[y][x] = sum_i K[i] H[refl(y + i - 5)][x]          exact, <= 16711680 (u32)
+//   dst = (V + 32768) >> 16                              round half up, never above 255
+// with BORDER_REFLECT_101 (refl(-p) = p, refl(n - 1 + p) = n - 1 - p, repeated for tiny images,
+// everything to 0 when n == 1: a dimension of size 1 gets the weight 256 on its only pixel).
+//
+// Sparse by construction, and still exact: reflection never moves a tap further than 5 pixels
+// from the output (the fold is 1-Lipschitz), so V[y][x] != 0 only where a nonzero source pixel
+// lies within 5 rows and 5 columns. The horizontal pass computes only the 8-column blocks that
+// can be nonzero and skips all-zero rows; the vertical pass skips every zero row, and output
+// blocks with no nonzero tap are written without arithmetic. Both passes work on fixed
+// 8-column blocks, which compilers vectorise. A frame of a few hundred lidar points costs a
+// fraction of a dense pass.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "lxguard/image.h"
+#include "lxguard/limits.h"
+#include "lxguard/status.h"
+
+namespace lxg {
+
+inline constexpr int kGaussianRadius = 5;
+inline constexpr int kGaussianTaps = 2 * kGaussianRadius + 1;
+inline constexpr std::uint16_t kGaussianKernel[kGaussianTaps] = {2,  7,  17, 31, 45, 52,
+                                                                  45, 31, 17, 7,  2};
+inline constexpr int kGaussianBlock = 8;  // columns per block of the sparse vertical pass
+inline constexpr std::size_t kGaussianBlocks = (kMaxImageWidth + kGaussianBlock - 1) / kGaussianBlock;
+static_assert(kGaussianBlocks <= 32, "one 32-bit block mask per row");
+static_assert(kGaussianRadius < kGaussianBlock, "a source block feeds only its two neighbours");
+static_assert(255u * 256u <= 0xFFFFu, "horizontal sums fit u16");
+static_assert(255u * 256u * 256u + 32768u <= 0xFFFFFFFFu, "vertical sums fit u32");
+
+// BORDER_REFLECT_101 index into [0, n) (OpenCV's borderInterpolate).
+constexpr int reflect101(int p, int n) {
+  if (n == 1) return 0;
+  while (p < 0 || p >= n) p = p < 0 ? -p : 2 * (n - 1) - p;
+  return p;
+}
+
+// Caller-owned working memory (about 9 KB): a ring of horizontal-pass rows. One per concurrent
+// caller; nothing is kept between calls.
+struct GaussianScratch {
+  static constexpr std::size_t kRing = 16;  // > 11 rows live at once; power of two
+  static constexpr std::size_t kRowLen = kGaussianBlocks * kGaussianBlock;
+  // A source row with 5 reflected pixels each side, and room for the last block's taps.
+  static constexpr std::size_t kPaddedLen = kRowLen + 2 * kGaussianBlock;
+  std::uint16_t h[kRing][kRowLen];  // H rows; row r in slot r % kRing
+  std::uint32_t hmask[kRing];       // nonzero blocks of each slot's row; 0 = row all zero
+  std::uint8_t padded[kPaddedLen];
+  std::uint32_t acc[kRowLen];       // V of the output row being produced
+};
+
+// The vertical taps of one output row: distinct source rows of the horizontal pass with their
+// summed weights (rows repeat near the borders of small images), and their block masks.
+struct GaussianTaps {
+  const std::uint16_t* row[kGaussianTaps];  // H values, index 0 = column 0
+  std::uint32_t mask[kGaussianTaps];
+  std::uint16_t weight[kGaussianTaps];  // <= 256
+  int count = 0;
+  std::uint32_t any = 0;  // OR of the masks: the blocks of this output row that may be nonzero
+};
+
+// Drives the two passes row by row. Usage: begin(), then for y = 0 .. height-1 in order:
+// taps(y), vertical(taps, scratch->acc), then V of the blocks set in taps.any is in acc
+// (columns past the width hold garbage); V of every other column is 0. Columns of
+// blocks not in taps.any have V == 0 exactly. Output row y may overwrite source row y: source
+// rows are read at most 5 ahead of the row being produced, and each only once.
+class GaussianRows {
+ public:
+  Status begin(ConstImageView src, GaussianScratch* scratch);
+  const GaussianTaps& taps(int y);
+
+  // acc[x] = V[y][x] for every column of the blocks in t.any (other entries untouched).
+  // Tap-major: each tap row adds only its own nonzero blocks, 8 fixed lanes at a time (a 16 x 16
+  // -> 32 bit product the compiler vectorises); acc is a row of the scratch.
+  static inline void vertical(const GaussianTaps& t, std::uint32_t* acc) {
+    for (std::uint32_t bm = t.any; bm != 0; bm &= bm - 1) {
+      std::uint32_t* a = acc + __builtin_ctz(bm) * kGaussianBlock;
+      for (int l = 0; l < kGaussianBlock; ++l) a[l] = 0;
+    }
+    for (int i = 0; i < t.count; ++i) {
+      const std::uint16_t w = t.weight[i];
+      for (std::uint32_t bm = t.mask[i]; bm != 0; bm &= bm - 1) {
+        const int x = __builtin_ctz(bm) * kGaussianBlock;
+        const std::uint16_t* h = t.row[i] + x;
+        std::uint32_t* a = acc + x;
+        for (int l = 0; l < kGaussianBlock; ++l) a[l] += static_cast<std::uint32_t>(w) * h[l];
+      }
+    }
+  }
+  // Calls f(x) with the first column of each block set in `blocks`, left to right.
+  template <typename F>
+  static inline void for_each_block(std::uint32_t blocks, F&& f) {
+    for (; blocks != 0; blocks &= blocks - 1)
+      f(static_cast<unsigned>(__builtin_ctz(blocks)) * kGaussianBlock);
+  }
+
+ private:
+  void compute_row(int r);
+
+  ConstImageView src_;
+  GaussianScratch* s_ = nullptr;
+  int next_row_ = 0;  // next source row whose horizontal pass is still to do
+  GaussianTaps taps_;
+};
+
+// dst = GaussianBlur(src, 11x11, sigma 0). Same size, 1x1 .. the compile-time max; dst may be
+// src itself (the very same view), but no other overlap.
+Status gaussian11(ConstImageView src, ImageView dst, GaussianScratch* scratch);
+
+}  // namespace lxg

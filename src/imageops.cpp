@@ -1,0 +1,159 @@
+#include "lxguard/imageops.h"
+
+#include <cstring>
+
+namespace lxg {
+namespace {
+
+inline std::uint8_t absdiff_u8(std::uint8_t a, std::uint8_t b) {
+  return static_cast<std::uint8_t>(a > b ? a - b : b - a);
+}
+inline std::uint8_t binary(bool set) { return static_cast<std::uint8_t>(set ? 255u : 0u); }
+
+bool same_size(ConstImageView a, ConstImageView b) {
+  return a.width == b.width && a.height == b.height;
+}
+
+Status check_pair(ConstImageView a, ConstImageView b, const char* reason) {
+  LXG_TRY(check_view(a, reason));
+  LXG_TRY(check_view(b, reason));
+  if (!same_size(a, b)) return Status(StatusCode::kInvalidArgument, reason);
+  return Status::ok();
+}
+
+// Bit l of the result: |round(V[l]) - background[l]| > t, for the 8 lanes of a block (V the
+// vertical sums of gaussian.h). Lanes are computed as bytes (vectorisable), then packed: the
+// multiplier moves byte k's low bit to bit 56 + k, and no two partial products collide.
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "byte k of the lanes is bits 8k..8k+7");
+inline std::uint32_t lane_bits(const std::uint32_t v[kGaussianBlock], const std::uint8_t* bg,
+                               std::uint8_t t) {
+  std::uint8_t set[kGaussianBlock];
+  for (int l = 0; l < kGaussianBlock; ++l) {
+    const std::uint32_t g = (v[l] + 32768u) >> 16, b = bg[l];
+    const std::uint32_t d = g > b ? g - b : b - g;
+    set[l] = static_cast<std::uint8_t>(d > t);
+  }
+  std::uint64_t lanes;
+  std::memcpy(&lanes, set, sizeof lanes);
+  return static_cast<std::uint32_t>((lanes * 0x0102040810204080ull) >> 56);
+}
+
+// The same for the n <= 8 lanes of a block that exist (the last block of a row may be partial:
+// the background row is never read past its end).
+inline std::uint32_t block_bits(const std::uint32_t v[kGaussianBlock], const std::uint8_t* bg,
+                                unsigned n, std::uint8_t t) {
+  if (n == kGaussianBlock) return lane_bits(v, bg, t);
+  std::uint8_t part[kGaussianBlock] = {};
+  std::memcpy(part, bg, n);
+  return lane_bits(v, part, t) & ((1u << n) - 1u);
+}
+
+}  // namespace
+
+Status absdiff(ConstImageView a, ConstImageView b, ImageView dst) {
+  LXG_TRY(check_pair(a, b, "absdiff: bad or mismatched input images"));
+  LXG_TRY(check_pair(a, dst, "absdiff: bad or mismatched destination image"));
+  for (std::size_t y = 0; y < a.height; ++y) {
+    const std::uint8_t* pa = a.row(y);
+    const std::uint8_t* pb = b.row(y);
+    std::uint8_t* d = dst.row(y);
+    for (std::size_t x = 0; x < a.width; ++x) d[x] = absdiff_u8(pa[x], pb[x]);
+  }
+  return Status::ok();
+}
+
+Status threshold(ConstImageView src, std::uint8_t t, ImageView dst) {
+  LXG_TRY(check_pair(src, dst, "threshold: bad or mismatched images"));
+  for (std::size_t y = 0; y < src.height; ++y) {
+    const std::uint8_t* s = src.row(y);
+    std::uint8_t* d = dst.row(y);
+    for (std::size_t x = 0; x < src.width; ++x) d[x] = binary(s[x] > t);
+  }
+  return Status::ok();
+}
+
+Status absdiff_threshold(ConstImageView a, ConstImageView b, std::uint8_t t, ImageView dst) {
+  LXG_TRY(check_pair(a, b, "absdiff_threshold: bad or mismatched input images"));
+  LXG_TRY(check_pair(a, dst, "absdiff_threshold: bad or mismatched destination image"));
+  for (std::size_t y = 0; y < a.height; ++y) {
+    const std::uint8_t* pa = a.row(y);
+    const std::uint8_t* pb = b.row(y);
+    std::uint8_t* d = dst.row(y);
+    for (std::size_t x = 0; x < a.width; ++x) d[x] = binary(absdiff_u8(pa[x], pb[x]) > t);
+  }
+  return Status::ok();
+}
+
+Status threshold_bits(ConstImageView src, std::uint8_t t, BitImage* dst) {
+  LXG_TRY(check_view(src, "threshold_bits: bad source image"));
+  LXG_TRY(bit_image_reset(dst, src.width, src.height));
+  for (std::size_t y = 0; y < src.height; ++y) {
+    const std::uint8_t* s = src.row(y);
+    std::uint32_t* d = dst->row(y);
+    for (std::size_t x0 = 0; x0 < src.width; x0 += 32) {
+      const std::size_t n = src.width - x0 < 32 ? src.width - x0 : 32;
+      std::uint32_t w = 0;
+      for (std::size_t i = 0; i < n; ++i) w |= static_cast<std::uint32_t>(s[x0 + i] > t) << i;
+      d[x0 >> 5] = w;
+    }
+  }
+  return Status::ok();
+}
+
+Status gaussian_absdiff_threshold(ConstImageView raw, ConstImageView background_smoothed,
+                                  std::uint8_t t, ImageView dst, GaussianScratch* scratch) {
+  LXG_TRY(check_pair(raw, background_smoothed,
+                     "gaussian_absdiff_threshold: bad or mismatched input images"));
+  LXG_TRY(check_pair(raw, dst, "gaussian_absdiff_threshold: bad or mismatched destination"));
+  GaussianRows rows;
+  LXG_TRY(rows.begin(raw, scratch));
+  const unsigned width = raw.width;
+  for (int y = 0; y < raw.height; ++y) {
+    const GaussianTaps& tp = rows.taps(y);
+    const std::uint8_t* bg = background_smoothed.row(static_cast<std::size_t>(y));
+    std::uint8_t* d = dst.row(static_cast<std::size_t>(y));
+    for (unsigned x = 0; x < width; ++x) d[x] = binary(bg[x] > t);  // smoothed frame 0 here
+    GaussianRows::vertical(tp, scratch->acc);
+    GaussianRows::for_each_block(tp.any, [&](unsigned x) {
+      const std::uint32_t* acc = scratch->acc + x;
+      const unsigned n = width - x < kGaussianBlock ? width - x : kGaussianBlock;
+      const std::uint32_t bits = block_bits(acc, bg + x, n, t);
+      for (unsigned l = 0; l < n; ++l) d[x + l] = binary((bits >> l) & 1u);
+    });
+  }
+  return Status::ok();
+}
+
+Status gaussian_absdiff_threshold_bits(ConstImageView raw, ConstImageView background_smoothed,
+                                       const BitImage& background_above_t, std::uint8_t t,
+                                       BitImage* dst, GaussianScratch* scratch) {
+  LXG_TRY(check_pair(raw, background_smoothed,
+                     "gaussian_absdiff_threshold: bad or mismatched input images"));
+  if (background_above_t.width != raw.width || background_above_t.height != raw.height)
+    return Status(StatusCode::kInvalidArgument,
+                  "gaussian_absdiff_threshold: background mask size differs");
+  if (dst == nullptr) return Status(StatusCode::kInvalidArgument, "gaussian_absdiff_threshold: no output");
+  GaussianRows rows;
+  LXG_TRY(rows.begin(raw, scratch));
+  dst->width = raw.width;
+  dst->height = raw.height;
+  const unsigned width = raw.width;
+  const std::size_t nwords = bit_words_per_row(width);
+  for (int y = 0; y < raw.height; ++y) {
+    const GaussianTaps& tp = rows.taps(y);
+    const std::uint8_t* bg = background_smoothed.row(static_cast<std::size_t>(y));
+    std::uint32_t* d = dst->row(static_cast<std::size_t>(y));
+    std::memcpy(d, background_above_t.row(static_cast<std::size_t>(y)), nwords * 4);
+    GaussianRows::vertical(tp, scratch->acc);
+    GaussianRows::for_each_block(tp.any, [&](unsigned x) {
+      const std::uint32_t* acc = scratch->acc + x;
+      const unsigned n = width - x < kGaussianBlock ? width - x : kGaussianBlock;
+      const std::uint32_t bits = block_bits(acc, bg + x, n, t);
+      const unsigned shift = x & 31u;  // a block is one byte of a row word
+      d[x >> 5] = (d[x >> 5] & ~(0xFFu << shift)) | (bits << shift);
+    });
+  }
+  return Status::ok();
+}
+
+}  // namespace lxg
