@@ -31,7 +31,15 @@ void GaussianRows::compute_row(int r) {
   // H[x] != 0 exactly where a nonzero pixel lies within 5 columns (reflected taps never reach
   // further), so its blocks are those meeting [first - 5, last + 5] of each source block.
   std::uint32_t m = 0;
-  for (int x0 = 0; x0 < width; x0 += kGaussianBlock) {
+  std::uint64_t any = 0;  // most rows are empty: one OR pass tells
+  int x = 0;
+  for (; x + 8 <= width; x += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, s + x, sizeof w);
+    any |= w;
+  }
+  for (; x < width; ++x) any |= s[x];
+  for (int x0 = 0; any != 0 && x0 < width; x0 += kGaussianBlock) {
     const int n = width - x0 < kGaussianBlock ? width - x0 : kGaussianBlock;
     if (n == kGaussianBlock) {
       std::uint64_t w;

@@ -22,16 +22,17 @@ Status check_pair(ConstImageView a, ConstImageView b, const char* reason) {
 }
 
 // Bit l of the result: |round(V[l]) - background[l]| > t, for the 8 lanes of a block (V the
-// vertical sums of gaussian.h). Lanes are computed as bytes (vectorisable), then packed: the
-// multiplier moves byte k's low bit to bit 56 + k, and no two partial products collide.
+// vertical sums of gaussian.h). Lanes are computed as bytes with max - min for the difference
+// (branch-free; compilers vectorise it), then packed: the multiplier moves byte k's low bit to
+// bit 56 + k, and no two partial products land on the same bit.
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "byte k of the lanes is bits 8k..8k+7");
 inline std::uint32_t lane_bits(const std::uint32_t v[kGaussianBlock], const std::uint8_t* bg,
                                std::uint8_t t) {
-  std::uint8_t set[kGaussianBlock];
+  std::uint8_t g[kGaussianBlock], set[kGaussianBlock];
+  for (int l = 0; l < kGaussianBlock; ++l) g[l] = static_cast<std::uint8_t>((v[l] + 32768u) >> 16);
   for (int l = 0; l < kGaussianBlock; ++l) {
-    const std::uint32_t g = (v[l] + 32768u) >> 16, b = bg[l];
-    const std::uint32_t d = g > b ? g - b : b - g;
-    set[l] = static_cast<std::uint8_t>(d > t);
+    const std::uint8_t hi = g[l] > bg[l] ? g[l] : bg[l], lo = g[l] > bg[l] ? bg[l] : g[l];
+    set[l] = static_cast<std::uint8_t>(static_cast<std::uint8_t>(hi - lo) > t);
   }
   std::uint64_t lanes;
   std::memcpy(&lanes, set, sizeof lanes);

@@ -20,9 +20,9 @@ enum class Kind : std::uint8_t {
   kDilate = 4,     // params: n; images: in, out
   kContours = 5,   // images: in; components
   kRaster = 6,     // params: x_min, x_max, z_min, z_max, width, height, colour; points; images: out
-  kChain = 7,      // params: as raster, then threshold, dilate n; points: background then frame
-                   // (params[9] = number of background points); images: background raster,
-                   // smoothed background, frame raster, thresholded, dilated; components
+  kChain = 7,      // params: as raster, then threshold, dilate n, number of background points;
+                   // points: background then frame; images: smoothed background, thresholded,
+                   // dilated; components
 };
 
 struct Image {

@@ -310,7 +310,7 @@ std::vector<Case> chain_cases() {
   std::mt19937 rng(2021);
   const RasterParams p;
   const auto bg_pts = to_xz(scan_scene(background_scene(), rng));
-  const cv::Mat bg = raster_mat(bg_pts, p), bg_s = ocv_gaussian(bg);
+  const cv::Mat bg_s = ocv_gaussian(raster_mat(bg_pts, p));
   struct Frame {
     const char* name;
     int pedestrians, cars;
@@ -319,17 +319,20 @@ std::vector<Case> chain_cases() {
   for (const auto& f : frames) {
     const auto pts = to_xz(scan_scene(crossing_scene(rng, f.pedestrians, f.cars), rng));
     const cv::Mat raw = raster_mat(pts, p);
-    cv::Mat diff;
-    cv::absdiff(ocv_gaussian(raw), bg_s, diff);
-    const cv::Mat bin = ocv_threshold(diff, 9), dil = ocv_dilate(bin, 13);
-    Case c = image_case(Kind::kChain, f.name,
-                        {p.x_min_mm, p.x_max_mm, p.z_min_mm, p.z_max_mm, p.width, p.height, p.colour, 9, 13,
-                         static_cast<std::int32_t>(bg_pts.size())},
-                        {bg, bg_s, raw, bin, dil});
-    c.points = bg_pts;
-    c.points.insert(c.points.end(), pts.begin(), pts.end());
-    c.comps = ocv_contours(dil);
-    v.push_back(c);
+    // The paper's settings, and a small dilation that keeps objects apart.
+    for (const auto& [t, n] : {std::pair{9, 13}, std::pair{7, 2}}) {
+      cv::Mat diff;
+      cv::absdiff(ocv_gaussian(raw), bg_s, diff);
+      const cv::Mat bin = ocv_threshold(diff, t), dil = ocv_dilate(bin, n);
+      Case c = image_case(Kind::kChain, std::string(f.name) + " t " + std::to_string(t) + " n " + std::to_string(n),
+                          {p.x_min_mm, p.x_max_mm, p.z_min_mm, p.z_max_mm, p.width, p.height, p.colour, t, n,
+                           static_cast<std::int32_t>(bg_pts.size())},
+                          {bg_s, bin, dil});
+      c.points = bg_pts;
+      c.points.insert(c.points.end(), pts.begin(), pts.end());
+      c.comps = ocv_contours(dil);
+      v.push_back(c);
+    }
   }
   return v;
 }
@@ -469,47 +472,47 @@ int cmd_bench(int nframes) {
     comps += got.size();
   }
 
-  auto time_ours = [&](int reps) {
-    double best = 1e30;
-    for (int r = 0; r < reps; ++r) {
-      const double t0 = now_us();
-      for (const auto& f : frames) {
-        (void)raster_points(Span<const Point>(f.data(), f.size()), map, 34, raw_view);
-        ComponentList got;
-        (void)detect_components(ConstImageView(raw_view), &bg, params, &scratch, &got);
-      }
-      best = std::min(best, (now_us() - t0) / static_cast<double>(frames.size()));
+  auto run_ours = [&] {
+    const double t0 = now_us();
+    for (const auto& f : frames) {
+      (void)raster_points(Span<const Point>(f.data(), f.size()), map, 34, raw_view);
+      ComponentList got;
+      (void)detect_components(ConstImageView(raw_view), &bg, params, &scratch, &got);
     }
-    return best;
+    return (now_us() - t0) / static_cast<double>(frames.size());
   };
   // The paper's chain: the same raster, then the OpenCV calls (background smoothed once).
-  auto time_opencv = [&](int reps) {
-    double best = 1e30;
-    cv::Mat sm, diff, bin, dil;
-    std::vector<std::vector<cv::Point>> contours;
-    for (int r = 0; r < reps; ++r) {
-      const double t0 = now_us();
-      for (const auto& f : frames) {
-        (void)raster_points(Span<const Point>(f.data(), f.size()), map, 34, raw_view);
-        cv::Mat m(160, 160, CV_8U, raw);
-        cv::GaussianBlur(m, sm, cv::Size(11, 11), 0);
-        cv::absdiff(sm, bg_s, diff);
-        cv::threshold(diff, bin, params.threshold, 255, cv::THRESH_BINARY);
-        cv::dilate(bin, dil, cv::Mat(), cv::Point(-1, -1), params.dilate_iterations);
-        cv::findContours(dil, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-        double sink = 0;
-        for (const auto& c : contours) sink += cv::contourArea(c) + cv::boundingRect(c).width;
-        if (sink < 0) std::puts("");
-      }
-      best = std::min(best, (now_us() - t0) / static_cast<double>(frames.size()));
+  cv::Mat sm, diff, bin, dil;
+  std::vector<std::vector<cv::Point>> contours;
+  auto run_opencv = [&] {
+    const double t0 = now_us();
+    for (const auto& f : frames) {
+      (void)raster_points(Span<const Point>(f.data(), f.size()), map, 34, raw_view);
+      cv::Mat m(160, 160, CV_8U, raw);
+      cv::GaussianBlur(m, sm, cv::Size(11, 11), 0);
+      cv::absdiff(sm, bg_s, diff);
+      cv::threshold(diff, bin, params.threshold, 255, cv::THRESH_BINARY);
+      cv::dilate(bin, dil, cv::Mat(), cv::Point(-1, -1), params.dilate_iterations);
+      cv::findContours(dil, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+      double sink = 0;
+      for (const auto& c : contours) sink += cv::contourArea(c) + cv::boundingRect(c).width;
+      if (sink < 0) std::puts("");
     }
-    return best;
+    return (now_us() - t0) / static_cast<double>(frames.size());
   };
-  const double ours = time_ours(20);
+  // Alternate the contenders and keep each one's best pass: on a shared machine both then see
+  // the same conditions, and the best pass is the one least disturbed.
+  // (The thread count is set once per phase: changing it rebuilds OpenCV's thread pool.)
   const int threads = cv::getNumThreads();
-  const double ocv_default = time_opencv(20);
-  cv::setNumThreads(1);
-  const double ocv_single = time_opencv(20);
+  double ours = 1e30, ocv_default = 1e30, ocv_single = 1e30;
+  for (int phase = 0; phase < 2; ++phase) {
+    cv::setNumThreads(phase == 0 ? threads : 1);
+    double& ocv = phase == 0 ? ocv_default : ocv_single;
+    for (int r = 0; r < 25; ++r) {
+      ours = std::min(ours, run_ours());
+      ocv = std::min(ocv, run_opencv());
+    }
+  }
   std::printf("frames %zu, mean CR points %.0f, mean components %.2f, result mismatches %d\n",
               frames.size(), static_cast<double>(total_points) / static_cast<double>(frames.size()),
               static_cast<double>(comps) / static_cast<double>(frames.size()), mismatched);
