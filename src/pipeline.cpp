@@ -92,6 +92,15 @@ const FrameReport* Pipeline::on_datagram(PayloadKind kind, ByteSpan payload) {
   return r.frame ? process(*r.frame) : nullptr;
 }
 
+const FrameReport* Pipeline::on_received_datagram(std::uint32_t source_ip,
+                                                  std::uint16_t destination_port, ByteSpan payload) {
+  if (!configured_) return nullptr;
+  PayloadKind kind;
+  if (!classify_datagram(settings_.net, source_ip, destination_port, &net_counters_, &kind).is_ok())
+    return nullptr;
+  return on_datagram(kind, payload);
+}
+
 const FrameReport* Pipeline::flush() {
   if (!configured_) return nullptr;
   const Frame* f = sweep_.flush();

@@ -25,6 +25,7 @@
 #include "lxguard/message.h"
 #include "lxguard/net.h"
 #include "lxguard/objects.h"
+#include "lxguard/raster.h"
 #include "lxguard/raster_map.h"
 #include "lxguard/span.h"
 #include "lxguard/status.h"
@@ -85,6 +86,10 @@ class Pipeline {
   const FrameReport* on_ethernet_frame(ByteSpan frame);
   // One UDP payload already received by the OS (host live input, pcap replay).
   const FrameReport* on_datagram(PayloadKind kind, ByteSpan payload);
+  // One UDP payload received by the OS, filtered here by source address and destination port
+  // like a frame from the wire (counted in net_counters()).
+  const FrameReport* on_received_datagram(std::uint32_t source_ip, std::uint16_t destination_port,
+                                          ByteSpan payload);
   // End of input: the frame being collected, if any (reported as a fault when incomplete).
   const FrameReport* flush();
 

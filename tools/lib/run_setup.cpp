@@ -1,0 +1,41 @@
+#include "tools/lib/run_setup.h"
+
+#include "tools/lib/config_json.h"
+#include "tools/lib/pgm.h"
+
+namespace lxg::tools {
+namespace {
+Pipeline g_pipeline;  // static: several MB, like on the board
+}  // namespace
+
+std::optional<RunSetup> RunSetup::create(const std::string& config_path,
+                                         const std::string& background_path, std::string* error,
+                                         void (*override_config)(Config*)) {
+  RunSetup s;
+  if (!config_path.empty() && !load_config_file(config_path, &s.config_, error)) return std::nullopt;
+  if (override_config) override_config(&s.config_);
+  PipelineSettings settings;
+  Status st = pipeline_settings(s.config_, &settings);
+  if (st.is_ok()) st = g_pipeline.configure(settings);
+  if (!st.is_ok()) {
+    *error = (config_path.empty() ? std::string("config") : config_path) + ": " + st.reason();
+    return std::nullopt;
+  }
+  s.pipeline_ = &g_pipeline;
+  if (!background_path.empty() && !load_background(background_path, s.pipeline_, error))
+    return std::nullopt;
+  return s;
+}
+
+bool load_background(const std::string& path, Pipeline* pipeline, std::string* error) {
+  PgmImage img;
+  if (!read_pgm(path, &img, error)) return false;
+  const Status st = pipeline->set_background_raw(img.view());
+  if (!st.is_ok()) {
+    *error = path + ": " + st.reason();
+    return false;
+  }
+  return true;
+}
+
+}  // namespace lxg::tools

@@ -1,0 +1,33 @@
+// What every pipeline-driving subcommand (run, eval, render, calibrate, explore) sets up the
+// same way: the config (file or defaults), a configured Pipeline (one static instance: it holds
+// several MB of buffers), and the golden background from a file when one is given.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "lxguard/config.h"
+#include "lxguard/pipeline.h"
+
+namespace lxg::tools {
+
+class RunSetup {
+ public:
+  // config_path "" = the defaults; background_path "" = take it from the input. A config
+  // override may be applied to the loaded config before the pipeline is configured.
+  static std::optional<RunSetup> create(const std::string& config_path,
+                                        const std::string& background_path, std::string* error,
+                                        void (*override_config)(Config*) = nullptr);
+  const Config& config() const { return config_; }
+  Pipeline& pipeline() const { return *pipeline_; }
+
+ private:
+  Config config_;
+  Pipeline* pipeline_ = nullptr;
+};
+
+// Loads a golden background file into a configured pipeline: a calibration file written by
+// `lxguard calibrate`, or a PGM of a raw raster the size of the configured image.
+bool load_background(const std::string& path, Pipeline* pipeline, std::string* error);
+
+}  // namespace lxg::tools
