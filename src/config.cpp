@@ -57,6 +57,18 @@ void blob_fields(Io& io, C& c) {
   io.u32(c.uplink.dest_ip);
   io.u16(c.uplink.port);
   io.u16(c.uplink.heartbeat_ms);
+  io.mode(c.background.mode);
+  io.u8(c.background.tolerance_px[0]);
+  io.u8(c.background.tolerance_px[1]);
+  io.flag(c.background.update);
+  io.u16(c.background.calibration_frames);
+  io.u16(c.background.spread_gain_pct);
+  io.u8(c.background.min_returns_pct);
+  io.u8(c.background.max_unstable_pct);
+  io.u8(c.background.update_step);
+  io.reserved8();
+  io.u32(c.background.update_quiet_s);
+  io.u32(c.background.update_interval_s);
 }
 
 struct BlobWriter {
@@ -66,6 +78,8 @@ struct BlobWriter {
   void u32(std::uint32_t v) { w.u32(v); }
   void i32(std::int32_t v) { w.i32(v); }
   void area(AreaMeasure m) { w.u8(static_cast<std::uint8_t>(m)); }
+  void mode(BackgroundMode m) { w.u8(static_cast<std::uint8_t>(m)); }
+  void flag(bool v) { w.u8(v ? 1 : 0); }
   void reserved8() { w.u8(0); }
   void reserved16() { w.u16(0); }
 };
@@ -73,11 +87,18 @@ struct BlobWriter {
 struct BlobReader {
   ByteReader r;
   bool reserved_clear = true;
+  bool flags_clear = true;  // booleans are 0 or 1
   void u8(std::uint8_t& v) { v = r.u8(); }
   void u16(std::uint16_t& v) { v = r.u16(); }
   void u32(std::uint32_t& v) { v = r.u32(); }
   void i32(std::int32_t& v) { v = r.i32(); }
   void area(AreaMeasure& m) { m = static_cast<AreaMeasure>(r.u8()); }  // validate() judges it
+  void mode(BackgroundMode& m) { m = static_cast<BackgroundMode>(r.u8()); }  // so does this
+  void flag(bool& v) {
+    const std::uint8_t b = r.u8();
+    v = b != 0;
+    flags_clear = flags_clear && b <= 1;
+  }
   // Read first, then fold in: a short-circuit would skip the read and shift every later field.
   void reserved8() {
     const bool zero = r.u8() == 0;
@@ -134,6 +155,8 @@ Status validate(const Config& c) {
     return bad("detect.min_area: must be below the largest area the image allows");
 
   if (c.background.frame > kMaxBackgroundFrame) return bad("background.frame: must be 0..1000000");
+  LXG_TRY(validate(calibration_params(c)));  // mode, calibration_frames, tolerance_px, ...
+  LXG_TRY(validate(update_params(c)));
   if (c.tracker.max_disappeared > kMaxDisappearedFrames)
     return bad("tracker.max_disappeared: must be 0..1000");
   LXG_TRY(validate(tracker_params(c)));  // gate, gains, gap: the tracker's own rules
@@ -190,7 +213,7 @@ Status decode_config_blob(ByteSpan blob, Config* out) {
   if (length != blob.size())
     return Status(StatusCode::kMalformed, "config blob: length field disagrees with the blob size");
   if (length != kConfigBlobBytes)
-    return Status(StatusCode::kMalformed, "config blob: wrong length for version 1");
+    return Status(StatusCode::kMalformed, "config blob: wrong length for version 2");
   const std::size_t body = kConfigBlobBytes - kBlobCrcBytes;
   if (crc32(blob.first(body)) != load_le32(blob.data() + body))
     return Status(StatusCode::kDataLoss, "config blob: bad CRC (corrupted)");
@@ -201,6 +224,7 @@ Status decode_config_blob(ByteSpan blob, Config* out) {
   if (!io.r.ok() || io.r.remaining() != 0)
     return Status(StatusCode::kInternal, "config blob: layout mismatch");
   if (!io.reserved_clear) return Status(StatusCode::kMalformed, "config blob: reserved bytes not zero");
+  if (!io.flags_clear) return Status(StatusCode::kMalformed, "config blob: a flag byte is not 0 or 1");
   LXG_TRY(validate(c));
   *out = c;
   return Status::ok();

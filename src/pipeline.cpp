@@ -1,5 +1,7 @@
 #include "lxguard/pipeline.h"
 
+#include "lxguard/lidar_time.h"
+
 namespace lxg {
 
 Status pipeline_settings(const Config& c, PipelineSettings* out) {
@@ -29,6 +31,9 @@ Status pipeline_settings(const Config& c, PipelineSettings* out) {
   s.tracker = tracker_params(c);
   s.alarm = alarm_params(c);
   s.background_frame = c.background.frame;
+  s.calibration = calibration_params(c);
+  s.update = update_params(c);
+  s.geometry = calibration_geometry(c);
   *out = s;
   return Status::ok();
 }
@@ -39,13 +44,23 @@ Status Pipeline::configure(const PipelineSettings& s) {
     return Status(StatusCode::kInvalidArgument, "image: size must be 1..256 x 1..256");
   if (s.min_coverage_pct > 100)
     return Status(StatusCode::kInvalidArgument, "min_coverage_pct: must be 0..100");
+  CalibrationParams cal = s.calibration;
+  cal.min_coverage_pct = s.min_coverage_pct;
+  LXG_TRY(validate(cal));
+  LXG_TRY(validate(s.update));
   LXG_TRY(sweep_.configure(s.sweep, Span<Point>(points_, kMaxFramePoints)));
   LXG_TRY(tracker_.configure(s.tracker));
   LXG_TRY(alarm_.configure(s.alarm));
   settings_ = s;
+  settings_.calibration.min_coverage_pct = s.min_coverage_pct;
   net_counters_ = NetCounters{};
-  background_ = Background{};
+  background_.width = background_.height = 0;  // (not a fresh object: it is large)
   background_given_ = false;
+  background_mode_ = s.calibration.mode;
+  calibrate_from_ = s.background_frame;
+  calibrator_.abort();
+  updates_ = 0;
+  last_update_t_us_ = 0;
   tracker_.reset();
   alarm_.reset();
   frames_ = 0;
@@ -59,6 +74,8 @@ Status Pipeline::set_background_raw(ConstImageView raw) {
     return Status(StatusCode::kInvalidArgument, "background: size differs from image.width x height");
   LXG_TRY(background_from_raw(raw, &background_, &scratch_.gaussian));
   background_given_ = true;
+  background_mode_ = BackgroundMode::kGolden;
+  model_set();
   return Status::ok();
 }
 
@@ -67,7 +84,40 @@ Status Pipeline::set_background_smoothed(ConstImageView smoothed) {
     return Status(StatusCode::kInvalidArgument, "background: size differs from image.width x height");
   LXG_TRY(background_from_smoothed(smoothed, &background_));
   background_given_ = true;
+  background_mode_ = BackgroundMode::kGolden;
+  model_set();
   return Status::ok();
+}
+
+Status Pipeline::load_calibration(ByteSpan file, CalibrationFileInfo* info) {
+  if (!configured_) return Status(StatusCode::kFailedPrecondition, "pipeline: not configured");
+  CalibrationFileInfo got;
+  LXG_TRY(decode_calibration_file(file, settings_.geometry, &background_, &got));
+  background_given_ = true;
+  background_mode_ = got.mode;
+  model_set();
+  if (info) *info = got;
+  return Status::ok();
+}
+
+void Pipeline::start_calibration() {
+  background_.width = background_.height = 0;
+  background_given_ = false;
+  background_mode_ = settings_.calibration.mode;
+  calibrate_from_ = frames_;
+  calibrator_.abort();
+  tracker_.reset();
+  alarm_.reset();
+}
+
+// A new model: its updates and the quiet time start from zero.
+void Pipeline::model_set() {
+  calibrator_.abort();
+  quiet_us_ = 0;
+  since_update_us_ = 0;
+  have_prev_t_ = false;
+  updates_ = 0;
+  last_update_t_us_ = 0;
 }
 
 ConstImageView Pipeline::last_raw() const {
@@ -128,15 +178,10 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   raster_points(frame.points, settings_.map, settings_.point_colour, raw).ignore();  // sizes checked in configure
 
   if (!background_.valid()) {
-    // The paper's golden background: one chosen frame of the input (a full one only).
-    if (r.fault == FaultCode::kNone && !background_given_ && r.frame >= settings_.background_frame) {
-      if (!background_from_raw(raw, &background_, &scratch_.gaussian).is_ok()) {
-        r.fault = FaultCode::kBackground;
-        r.fault_reason = "background: could not be built";
-      }
-    }
+    if (!background_given_ && r.frame >= calibrate_from_) calibrate_with(frame, raw, &r);
     r.state = r.fault == FaultCode::kNone ? NodeState::kCalibrating : NodeState::kFault;
     r.alarm_status = alarm_.status();
+    r.background_mode = background_mode_;
     return &r;
   }
 
@@ -161,11 +206,75 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   const std::uint32_t detections = static_cast<std::uint32_t>(objects_.size()) + objects_.dropped();
   r.alarm_status = alarm_.update(r.fault == FaultCode::kNone, frame.stats.t_us, detections, tracker_.tracks());
   r.alarm = r.alarm_status.alarm;
+  const bool busy = r.fault != FaultCode::kNone || detections > 0 || !tracker_.tracks().empty() ||
+                    r.alarm || r.alarm_status.state != AlarmState::kClear;
+  guarded_update(raw, busy, frame.stats.t_us, &r);
   r.objects = objects_.span();
   r.object_ids = tracker_.object_ids();
   r.tracks = tracker_.tracks();
   r.state = r.fault == FaultCode::kNone ? NodeState::kMonitor : NodeState::kFault;
   return &r;
+}
+
+// One frame of a calibration in progress (no model yet). Frames not fully seen restart it.
+void Pipeline::calibrate_with(const Frame& frame, ConstImageView raw, FrameReport* r) {
+  if (r->fault != FaultCode::kNone) {
+    calibrator_.abort();
+    return;
+  }
+  if (!calibrator_.started()) {
+    const Status st = calibrator_.begin(settings_.calibration, settings_.map.width, settings_.map.height,
+                                        settings_.detect, settings_.objects);
+    if (!st.is_ok()) {
+      r->fault = FaultCode::kBackground;
+      r->fault_reason = st.reason();
+      return;
+    }
+  }
+  Status st = calibrator_.add_sweep(raw, frame.stats, r->frame, &scratch_.gaussian);
+  if (st.is_ok() && calibrator_.complete()) {
+    st = calibrator_.finish(&background_, &scratch_);
+    r->calibration = &calibrator_.report();
+    if (st.is_ok()) {
+      const BackgroundMode mode = settings_.calibration.mode;
+      model_set();  // (ends the calibration)
+      background_mode_ = mode;
+      r->background_learned = background_.learned;
+      return;
+    }
+  }
+  if (!st.is_ok()) {
+    r->calibration = &calibrator_.report();
+    r->fault = FaultCode::kBackground;
+    r->fault_reason = st.reason();
+    calibrator_.abort();  // the report stays readable until the next begin()
+  }
+}
+
+// The guarded update of the reference (see pipeline.h), and the background fields of the report.
+void Pipeline::guarded_update(ConstImageView raw, bool busy, std::uint32_t t_us, FrameReport* r) {
+  const std::uint32_t dt = have_prev_t_ && lidar_time_valid(prev_t_us_) && lidar_time_valid(t_us)
+                               ? lidar_elapsed_us(prev_t_us_, t_us) : 0;
+  prev_t_us_ = t_us;
+  have_prev_t_ = true;
+  since_update_us_ += dt;
+  quiet_us_ = busy ? 0 : quiet_us_ + dt;
+  const UpdateParams& u = settings_.update;
+  if (u.enabled && !busy && quiet_us_ >= std::uint64_t{u.quiet_s} * 1000000u &&
+      since_update_us_ >= std::uint64_t{u.interval_s} * 1000000u) {
+    const ImageView smoothed{update_frame_, raw.width, raw.height, raw.width};
+    if (gaussian11(raw, smoothed, &scratch_.gaussian).is_ok()) {
+      background_update(&background_, smoothed, scratch_.dilated, u.step);
+      ++updates_;
+      last_update_t_us_ = t_us;
+      since_update_us_ = 0;
+      r->background_updated = true;
+    }
+  }
+  r->background_mode = background_mode_;
+  r->background_learned = background_.learned;
+  r->background_updates = updates_;
+  r->background_last_update_t_us = last_update_t_us_;
 }
 
 void fill_alert(const FrameReport& r, Alert* a) {

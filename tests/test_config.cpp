@@ -33,6 +33,17 @@ Config unusual() {
   c.image = {200, 150, 40};
   c.detect = {11, 8, 900, lxg::AreaMeasure::kBox};
   c.background.frame = 23;
+  c.background.mode = lxg::BackgroundMode::kLearned;
+  c.background.calibration_frames = 7;
+  c.background.tolerance_px[0] = 2;
+  c.background.tolerance_px[1] = 1;
+  c.background.spread_gain_pct = 275;
+  c.background.min_returns_pct = 60;
+  c.background.max_unstable_pct = 12;
+  c.background.update = true;
+  c.background.update_quiet_s = 90000 / 2;
+  c.background.update_interval_s = 30;
+  c.background.update_step = 3;
   c.tracker = {7, 2500, 20000, 9000, 1500000};
   c.alarm.hold_off_frames = 10;
   c.node.id = 0xDEADBEEFu;
@@ -54,7 +65,7 @@ std::string decode_reason(const std::vector<std::uint8_t>& b, Config* out = null
 }
 
 void fix_crc(std::vector<std::uint8_t>& b) {
-  lxg::store_le32(b.data() + 128, lxg::crc32(lxg::ByteSpan(b.data(), 128)));
+  lxg::store_le32(b.data() + 148, lxg::crc32(lxg::ByteSpan(b.data(), 148)));
 }
 
 }  // namespace
@@ -77,6 +88,11 @@ TEST_CASE("config: defaults are the paper's values and valid") {
   CHECK(c.detect.min_area == 1100);
   CHECK(c.detect.area_measure == lxg::AreaMeasure::kContour);
   CHECK(c.background.frame == 5);
+  CHECK(c.background.mode == lxg::BackgroundMode::kGolden);  // the paper's, unless asked
+  CHECK_FALSE(c.background.update);
+  CHECK(lxg::calibration_params(c).frames == lxg::CalibrationParams{}.frames);
+  CHECK(lxg::calibration_params(c).tolerance_x_px == lxg::CalibrationParams{}.tolerance_x_px);
+  CHECK(lxg::update_params(c).interval_s == lxg::UpdateParams{}.interval_s);
   CHECK(c.tracker.max_disappeared == 5);
   CHECK(c.tracker.gate_mm == 3000);
   // The tracker's and the alarm's own defaults, whatever they are: one source of truth.
@@ -137,6 +153,17 @@ TEST_CASE("config: every impossible setting is refused with its field's name") {
        },
        "detect.min_area: must be below the largest area the image allows"},
       {[](Config& c) { c.background.frame = 1000001; }, "background.frame: must be 0..1000000"},
+      {[](Config& c) { c.background.mode = static_cast<lxg::BackgroundMode>(2); },
+       "background.mode: must be golden or learned"},
+      {[](Config& c) { c.background.calibration_frames = 0; }, "background.calibration_frames: must be 1..16"},
+      {[](Config& c) { c.background.calibration_frames = 17; }, "background.calibration_frames: must be 1..16"},
+      {[](Config& c) { c.background.tolerance_px[1] = 5; }, "background.tolerance_px: each must be 0..4"},
+      {[](Config& c) { c.background.spread_gain_pct = 1001; }, "background.spread_gain_pct: must be 0..1000"},
+      {[](Config& c) { c.background.min_returns_pct = 101; }, "background.min_returns_pct: must be 0..100"},
+      {[](Config& c) { c.background.max_unstable_pct = 0; }, "background.max_unstable_pct: must be 1..100"},
+      {[](Config& c) { c.background.update_quiet_s = 86401; }, "background.update_quiet_s: must be 0..86400"},
+      {[](Config& c) { c.background.update_interval_s = 0; }, "background.update_interval_s: must be 1..86400"},
+      {[](Config& c) { c.background.update_step = 0; }, "background.update_step: must be 1..255"},
       {[](Config& c) { c.tracker.max_disappeared = 1001; }, "tracker.max_disappeared: must be 0..1000"},
       {[](Config& c) { c.tracker.gate_mm = 0; }, "tracker.gate_mm: must be 1..100000"},
       {[](Config& c) { c.tracker.gate_mm = 100001; }, "tracker.gate_mm: must be 1..100000"},
@@ -204,9 +231,9 @@ TEST_CASE("config blob: layout at the documented offsets") {
   const Config c = unusual();
   const auto b = blob_of(c);
   CHECK(std::memcmp(b.data(), "LXGC", 4) == 0);
-  CHECK(lxg::load_le16(b.data() + 4) == 1);
+  CHECK(lxg::load_le16(b.data() + 4) == 2);
   CHECK(lxg::load_le16(b.data() + 6) == 0);
-  CHECK(lxg::load_le32(b.data() + 8) == 132);
+  CHECK(lxg::load_le32(b.data() + 8) == 152);
   CHECK(lxg::load_le32(b.data() + 12) == lxg::ipv4(10, 0, 0, 7));
   CHECK(lxg::load_le16(b.data() + 16) == 2370);
   CHECK(lxg::load_le16(b.data() + 18) == 8310);
@@ -237,7 +264,19 @@ TEST_CASE("config blob: layout at the documented offsets") {
   CHECK(lxg::load_le32(b.data() + 120) == lxg::ipv4(172, 16, 1, 2));
   CHECK(lxg::load_le16(b.data() + 124) == 5600);
   CHECK(lxg::load_le16(b.data() + 126) == 100);
-  CHECK(lxg::load_le32(b.data() + 128) == lxg::crc32(lxg::ByteSpan(b.data(), 128)));
+  CHECK(b[128] == 1);  // learned
+  CHECK(b[129] == 2);
+  CHECK(b[130] == 1);
+  CHECK(b[131] == 1);
+  CHECK(lxg::load_le16(b.data() + 132) == 7);
+  CHECK(lxg::load_le16(b.data() + 134) == 275);
+  CHECK(b[136] == 60);
+  CHECK(b[137] == 12);
+  CHECK(b[138] == 3);
+  CHECK(b[139] == 0);
+  CHECK(lxg::load_le32(b.data() + 140) == 45000);
+  CHECK(lxg::load_le32(b.data() + 144) == 30);
+  CHECK(lxg::load_le32(b.data() + 148) == lxg::crc32(lxg::ByteSpan(b.data(), 148)));
 }
 
 TEST_CASE("config blob: round trips default and unusual configs") {
@@ -288,7 +327,7 @@ TEST_CASE("config blob: every corruption is refused and named") {
   b[0] = 'X';
   CHECK(decode_reason(b) == "config blob: bad magic (not an lxguard config)");
   b = good;
-  b[4] = 2;
+  b[4] = 1;  // version 1 (132 bytes, no background model fields) is no longer read
   CHECK(decode_reason(b) == "config blob: unsupported version");
   b = good;
   b[6] = 1;
@@ -296,7 +335,7 @@ TEST_CASE("config blob: every corruption is refused and named") {
   b = good;
   b.push_back(0);
   lxg::store_le32(b.data() + 8, static_cast<std::uint32_t>(b.size()));
-  CHECK(decode_reason(b) == "config blob: wrong length for version 1");
+  CHECK(decode_reason(b) == "config blob: wrong length for version 2");
 
   // Every single-bit flip in the body or CRC is caught.
   b = good;
@@ -320,6 +359,12 @@ TEST_CASE("config blob: every corruption is refused and named") {
       {87, 1, "config blob: reserved bytes not zero"},
       {77, 255, "detect.threshold: must be 0..254 (nothing is above 255)"},
       {84, 7, "detect.area_measure: must be contour, pixels or box"},
+      {139, 1, "config blob: reserved bytes not zero"},
+      {131, 2, "config blob: a flag byte is not 0 or 1"},
+      {128, 2, "background.mode: must be golden or learned"},
+      {129, 5, "background.tolerance_px: each must be 0..4"},
+      {132, 0, "background.calibration_frames: must be 1..16"},
+      {138, 0, "background.update_step: must be 1..255"},
       {72, 0, "image.width: must be 1..256"},  // with byte 73 also cleared below: width 0
   };
   for (const Edit& e : edits) {

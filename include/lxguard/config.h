@@ -11,7 +11,8 @@
 // Units are in the member names. Angles in 0.01 deg (the JSON's rotation_deg is converted to
 // centidegrees, rounded half away from zero).
 //
-// Firmware blob, version 1 (little-endian, 132 bytes, layout defined once in config.cpp):
+// Firmware blob, version 2 (little-endian, 152 bytes, layout defined once in config.cpp;
+// version 2 appended the background model's fields of calibrate.h, offsets 128..147):
 //
 // | offset | size | field                                                 |
 // |--------|------|-------------------------------------------------------|
@@ -46,7 +47,19 @@
 // | 120    | 4    | uplink.dest_ip                                        |
 // | 124    | 2    | uplink.port                                           |
 // | 126    | 2    | uplink.heartbeat_ms                                   |
-// | 128    | 4    | CRC-32 (crc32.h) of bytes 0..127                      |
+// | 128    | 1    | background.mode (0 golden, 1 learned)                 |
+// | 129    | 1    | background.tolerance_px x                             |
+// | 130    | 1    | background.tolerance_px z                             |
+// | 131    | 1    | background.update (0 off, 1 on)                       |
+// | 132    | 2    | background.calibration_frames                         |
+// | 134    | 2    | background.spread_gain_pct                            |
+// | 136    | 1    | background.min_returns_pct                            |
+// | 137    | 1    | background.max_unstable_pct                           |
+// | 138    | 1    | background.update_step                                |
+// | 139    | 1    | reserved, 0                                           |
+// | 140    | 4    | background.update_quiet_s                             |
+// | 144    | 4    | background.update_interval_s                          |
+// | 148    | 4    | CRC-32 (crc32.h) of bytes 0..147                      |
 //
 // node.key_file is a host path and is not in the blob: the node's key is provisioned into the
 // board's key storage separately, never next to settings that are copied around freely.
@@ -56,6 +69,7 @@
 #include <cstdint>
 
 #include "lxguard/alarm.h"
+#include "lxguard/calibrate.h"
 #include "lxguard/objects.h"
 #include "lxguard/span.h"
 #include "lxguard/status.h"
@@ -131,8 +145,22 @@ struct DetectConfig {
   bool operator==(const DetectConfig&) const = default;
 };
 
+// The background model (calibrate.h). "golden" is the paper's: frame `frame` of the input, one
+// global threshold. "learned" calibrates from `calibration_frames` sweeps starting at `frame`,
+// learning a per-pixel tolerance of the site's scatter; `update` turns on the guarded slow
+// update of the reference (Pipeline). Defaults: the paper's behaviour (golden, no update).
 struct BackgroundConfig {
-  std::uint32_t frame = 5;  // golden background: this frame of the input, counted from 0
+  std::uint32_t frame = 5;  // golden: this frame of the input, counted from 0; learned: the first
+  BackgroundMode mode = BackgroundMode::kGolden;
+  std::uint16_t calibration_frames = CalibrationParams{}.frames;
+  std::uint8_t tolerance_px[2] = {CalibrationParams{}.tolerance_x_px, CalibrationParams{}.tolerance_z_px};
+  std::uint16_t spread_gain_pct = CalibrationParams{}.spread_gain_pct;
+  std::uint8_t min_returns_pct = CalibrationParams{}.min_returns_pct;
+  std::uint8_t max_unstable_pct = CalibrationParams{}.max_unstable_pct;
+  bool update = UpdateParams{}.enabled;
+  std::uint32_t update_quiet_s = UpdateParams{}.quiet_s;
+  std::uint32_t update_interval_s = UpdateParams{}.interval_s;
+  std::uint8_t update_step = UpdateParams{}.step;
   bool operator==(const BackgroundConfig&) const = default;
 };
 
@@ -202,6 +230,25 @@ inline TrackerParams tracker_params(const Config& c) {
   p.max_gap_us = c.tracker.max_gap_us;
   return p;
 }
+inline CalibrationParams calibration_params(const Config& c) {
+  CalibrationParams p;
+  p.mode = c.background.mode;
+  p.frames = c.background.calibration_frames;
+  p.tolerance_x_px = c.background.tolerance_px[0];
+  p.tolerance_z_px = c.background.tolerance_px[1];
+  p.spread_gain_pct = c.background.spread_gain_pct;
+  p.min_returns_pct = c.background.min_returns_pct;
+  p.max_unstable_pct = c.background.max_unstable_pct;
+  return p;
+}
+inline UpdateParams update_params(const Config& c) {
+  UpdateParams p;
+  p.enabled = c.background.update;
+  p.quiet_s = c.background.update_quiet_s;
+  p.interval_s = c.background.update_interval_s;
+  p.step = c.background.update_step;
+  return p;
+}
 inline AlarmParams alarm_params(const Config& c) {
   AlarmParams p;
   p.hold_off_frames = c.alarm.hold_off_frames;
@@ -213,8 +260,8 @@ inline AlarmParams alarm_params(const Config& c) {
 Status set_key_file(Config* c, const char* path, std::size_t length);
 
 inline constexpr std::uint8_t kConfigBlobMagic[4] = {'L', 'X', 'G', 'C'};
-inline constexpr std::uint16_t kConfigBlobVersion = 1;
-inline constexpr std::size_t kConfigBlobBytes = 132;
+inline constexpr std::uint16_t kConfigBlobVersion = 2;
+inline constexpr std::size_t kConfigBlobBytes = 152;
 
 // Writes the blob of a valid config; returns its size (kConfigBlobBytes).
 Result<std::size_t> encode_config_blob(const Config& c, MutableByteSpan out);

@@ -5,14 +5,16 @@
 //   -> threshold(., t, 255, BINARY) -> dilate(., Mat(), n iterations)
 //   -> findContours(RETR_EXTERNAL, CHAIN_APPROX_SIMPLE) + boundingRect + contourArea
 //
-// Fused: the first three run as one sparse pass into a bit mask (imageops.h), dilation and
-// labelling work on bits. The golden background is smoothed once (Background) and its mask
-// "smoothed background > t" cached for the threshold in use, since wherever the frame is empty
-// the mask is exactly the result.
+// Fused: the first three run as one sparse pass into a bit mask (band.h: absdiff + threshold is
+// the band [b - t, b + t]), dilation and labelling work on bits. The golden background is smoothed
+// once (Background) and its band and mask "lower > 0" (= "smoothed background > t") cached for
+// the threshold in use, since wherever the frame is empty the mask is exactly the result. A
+// learned background (calibrate.h) only widens the band per pixel; the chain is the same.
 #pragma once
 
 #include <cstdint>
 
+#include "lxguard/band.h"
 #include "lxguard/bitimage.h"
 #include "lxguard/ccl.h"
 #include "lxguard/dilate.h"
@@ -23,23 +25,40 @@
 
 namespace lxg {
 
-// The golden background, kept smoothed (the paper smooths it once, not every frame).
+// The background model: the golden background kept smoothed (the paper smooths it once, not
+// every frame) and, when calibration learned the site's scatter (calibrate.h), a per-pixel
+// tolerance on each side. At threshold t a pixel of the smoothed frame v is foreground when it
+// leaves its band (band.h):
+//   lower = max(0, smoothed - t - tolerance_down),  upper = min(255, smoothed + t + tolerance_up)
+// With zero tolerance this is exactly the paper's |v - smoothed| > t, bit for bit.
 struct Background {
   std::uint16_t width = 0;
   std::uint16_t height = 0;
-  std::uint8_t smoothed[kMaxImagePixels]{};  // row stride = width
-  BitImage above;         // smoothed > above_threshold, valid when above_threshold >= 0
+  std::uint8_t smoothed[kMaxImagePixels]{};        // row stride = width, like every plane here
+  std::uint8_t tolerance_up[kMaxImagePixels]{};    // learned, 0 = none (the paper)
+  std::uint8_t tolerance_down[kMaxImagePixels]{};
+  bool learned = false;  // some tolerance is nonzero
+  // Derived for threshold above_threshold (background_prepare); stale when it is -1.
+  std::uint8_t lower[kMaxImagePixels]{};
+  std::uint8_t upper[kMaxImagePixels]{};
+  BitImage above;        // lower > 0: the result wherever the frame is empty (smoothed > t
+                         // when nothing is learned)
   int above_threshold = -1;
 
   bool valid() const { return width > 0 && height > 0; }
-  ConstImageView view() const { return ConstImageView(smoothed, width, height, width); }
+  ConstImageView view() const { return plane(smoothed); }
+  ConstImageView plane(const std::uint8_t* p) const { return ConstImageView(p, width, height, width); }
+  ImageView mutable_plane(std::uint8_t* p) { return ImageView{p, width, height, width}; }
 };
 
-// Smooths a raw background frame (a raster like the frames) into bg.
+// Smooths a raw background frame (a raster like the frames) into bg; no tolerance.
 Status background_from_raw(ConstImageView raw, Background* bg, GaussianScratch* scratch);
-// Takes an image that is already GaussianBlur(background) (e.g. saved by a tool).
+// Takes an image that is already GaussianBlur(background) (e.g. saved by a tool); no tolerance.
 Status background_from_smoothed(ConstImageView smoothed, Background* bg);
-// Makes bg->above hold smoothed > t (no work when it already does).
+// After changing smoothed or the tolerances in place: recomputes `learned` and marks the band
+// stale (the next background_prepare rebuilds it).
+void background_changed(Background* bg);
+// Makes bg's band and mask hold for threshold t (no work when they already do).
 Status background_prepare(Background* bg, std::uint8_t t);
 
 struct DetectParams {

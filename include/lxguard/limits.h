@@ -29,6 +29,10 @@ inline constexpr std::size_t kMaxImageWidth = 256;
 inline constexpr std::size_t kMaxImageHeight = 256;
 inline constexpr std::size_t kMaxImagePixels = kMaxImageWidth * kMaxImageHeight;
 
+// Sweeps a learned background is calibrated from (calibrate.h): each is kept smoothed, one image
+// each (64 KB at the largest image), for the median and the leave-one-out self-check.
+inline constexpr std::size_t kMaxCalibrationFrames = 16;
+
 // Connected components before the min-area filter, objects after it, tracks alive at once.
 inline constexpr std::size_t kMaxComponents = 256;
 inline constexpr std::size_t kMaxObjects = 32;

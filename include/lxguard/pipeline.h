@@ -7,9 +7,23 @@
 // labelling scratch): make it a static object. Nothing allocates, nothing throws, nothing
 // touches hardware; the node's state machine (app) and the host tools drive it.
 //
-// Background: either given (set_background_*: from a calibration file) or, as the paper does,
-// taken from frame `background_frame` of the input itself; frames before it are reported in
-// state kCalibrating and never as clear.
+// Background: either given (set_background_* or load_calibration: from a calibration file) or
+// calibrated from the input itself (calibrate.h), from frame `background_frame` on: in golden
+// mode that one frame, as the paper does; in learned mode `calibration.frames` fully seen
+// sweeps, self-checked. Frames until the model is set are reported in state kCalibrating and
+// never as clear; a refused calibration is reported as a kBackground fault on the frame that
+// ended it (FrameReport::calibration says why and which sweep) and starts again with the next
+// frame. start_calibration() is the node's CALIBRATE command: drop the model, learn a new one.
+// A frame that is not fully seen during calibration restarts the collection (sweeps of one
+// calibration are consecutive).
+//
+// Guarded update (settings.update, calibrate.h): once the model is set, while every frame is
+// fully seen, nothing is detected or tracked and the alarm is clear, for update.quiet_s
+// seconds, the reference moves towards the current smoothed frame by at most update.step per
+// pixel, once per update.interval_s, outside the frame's dilated detection mask. Any frame with
+// a detection, a track, an alarm or a fault restarts the quiet time, so a stalled car is never
+// absorbed: it keeps the alarm up and the update off for as long as it stands there. Updates
+// are counted and timed in every FrameReport (background).
 //
 // A frame is "fully seen" when it covers at least min_coverage_pct of the window, no point was
 // dropped for lack of room, and labelling did not overflow; otherwise it is reported in state
@@ -20,6 +34,8 @@
 #include <cstdint>
 
 #include "lxguard/alarm.h"
+#include "lxguard/calib_file.h"
+#include "lxguard/calibrate.h"
 #include "lxguard/config.h"
 #include "lxguard/detect.h"
 #include "lxguard/message.h"
@@ -45,6 +61,9 @@ struct PipelineSettings {
   AlarmParams alarm;
   std::uint32_t background_frame = 5;  // used when no background was given
   std::uint16_t min_coverage_pct = 90;
+  CalibrationParams calibration;        // its min_coverage_pct is taken from the field above
+  UpdateParams update;
+  CalibrationGeometry geometry;         // what a calibration file must have been made for
 };
 
 // Maps a validated Config onto the pipeline's settings (pose matrix, FoV window, CR box, ...).
@@ -64,6 +83,14 @@ struct FrameReport {
   Span<const Object> objects;             // kept objects, in ccl order
   Span<const std::uint32_t> object_ids;   // track id per object (0: untracked)
   Span<const Track> tracks;               // every live track, coasting ones included
+  // The background model in use and its guarded updates.
+  BackgroundMode background_mode = BackgroundMode::kGolden;
+  bool background_learned = false;        // the model has a learned tolerance
+  std::uint32_t background_updates = 0;   // guarded updates since the model was set
+  std::uint32_t background_last_update_t_us = 0;  // lidar time of the last one (0: none)
+  bool background_updated = false;        // this frame updated the reference
+  // Set on the frame that completed (issue kNone) or refused a calibration, else null.
+  const CalibrationReport* calibration = nullptr;
 };
 
 class Pipeline {
@@ -79,7 +106,11 @@ class Pipeline {
   // smoothed; must be map.width x map.height.
   Status set_background_raw(ConstImageView raw);
   Status set_background_smoothed(ConstImageView smoothed);
+  // A calibration file (calib_file.h), refused unless made for settings().geometry.
+  Status load_calibration(ByteSpan file, CalibrationFileInfo* info = nullptr);
   bool has_background() const { return background_.valid(); }
+  // CALIBRATE: drops the model and calibrates again from the next frame (settings' mode).
+  void start_calibration();
 
   // One Ethernet frame from the lidar's port (firmware). Returns a report when the frame
   // completed a FoV frame, else nullptr (also for dropped input: see net_counters()).
@@ -99,11 +130,15 @@ class Pipeline {
   // The last processed frame's images (for render and calibration tools).
   ConstImageView last_raw() const;
   const Background& background() const { return background_; }
+  const Calibrator& calibrator() const { return calibrator_; }
   const DetectScratch& detect_scratch() const { return scratch_; }
   Span<const Point> last_points() const { return last_points_; }
 
  private:
   const FrameReport* process(const Frame& frame);
+  void calibrate_with(const Frame& frame, ConstImageView raw, FrameReport* r);
+  void guarded_update(ConstImageView raw, bool busy, std::uint32_t t_us, FrameReport* r);
+  void model_set();
 
   PipelineSettings settings_;
   bool configured_ = false;
@@ -114,6 +149,17 @@ class Pipeline {
   std::uint8_t raw_[kMaxImagePixels]{};
   Background background_;
   bool background_given_ = false;
+  BackgroundMode background_mode_ = BackgroundMode::kGolden;
+  std::uint32_t calibrate_from_ = 0;  // first frame calibration may use
+  Calibrator calibrator_;
+  // Guarded update state (lidar-time sums, so hours wrap correctly: lidar_time.h).
+  std::uint64_t quiet_us_ = 0;
+  std::uint64_t since_update_us_ = 0;
+  std::uint32_t prev_t_us_ = 0;
+  bool have_prev_t_ = false;
+  std::uint32_t updates_ = 0;
+  std::uint32_t last_update_t_us_ = 0;
+  std::uint8_t update_frame_[kMaxImagePixels]{};  // the smoothed frame an update moves towards
   DetectScratch scratch_;
   ComponentList components_;
   ObjectList objects_;

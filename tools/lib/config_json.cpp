@@ -142,8 +142,27 @@ void read_config(const json& root, Config* c) {
           fail(join(p, k), "expected \"contour\", \"pixels\" or \"box\"");
       });
     } else if (section == "background") {
-      walk(v, p, {"frame"}, [&](const std::string& k, const json& f) {
-        read_int(f, join(p, k), &c->background.frame);
+      BackgroundConfig& b = c->background;
+      walk(v, p, {"frame", "mode", "calibration_frames", "tolerance_px", "spread_gain_pct",
+                  "min_returns_pct", "max_unstable_pct", "update", "update_quiet_s",
+                  "update_interval_s", "update_step"},
+           [&](const std::string& k, const json& f) {
+        const std::string path = join(p, k);
+        if (k == "frame") read_int(f, path, &b.frame);
+        if (k == "mode" && !(f.is_string() && parse_background_mode(f.get<std::string>().c_str(), &b.mode)))
+          fail(path, "expected \"golden\" or \"learned\"");
+        if (k == "calibration_frames") read_int(f, path, &b.calibration_frames);
+        if (k == "tolerance_px") read_ints(f, path, 2, "[x, z]", b.tolerance_px);
+        if (k == "spread_gain_pct") read_int(f, path, &b.spread_gain_pct);
+        if (k == "min_returns_pct") read_int(f, path, &b.min_returns_pct);
+        if (k == "max_unstable_pct") read_int(f, path, &b.max_unstable_pct);
+        if (k == "update") {
+          if (!f.is_boolean()) fail(path, "expected true or false");
+          b.update = f.get<bool>();
+        }
+        if (k == "update_quiet_s") read_int(f, path, &b.update_quiet_s);
+        if (k == "update_interval_s") read_int(f, path, &b.update_interval_s);
+        if (k == "update_step") read_int(f, path, &b.update_step);
       });
     } else if (section == "tracker") {
       walk(v, p, {"max_disappeared", "gate_mm", "alpha_q15", "beta_q15", "max_gap_us"},
@@ -330,7 +349,17 @@ std::string config_to_json(const Config& c, int indent) {
                   {"dilate_iterations", c.detect.dilate_iterations},
                   {"min_area", c.detect.min_area},
                   {"area_measure", area_measure_name(c.detect.area_measure)}}},
-      {"background", {{"frame", c.background.frame}}},
+      {"background", {{"frame", c.background.frame},
+                      {"mode", background_mode_name(c.background.mode)},
+                      {"calibration_frames", c.background.calibration_frames},
+                      {"tolerance_px", ojson::array({c.background.tolerance_px[0], c.background.tolerance_px[1]})},
+                      {"spread_gain_pct", c.background.spread_gain_pct},
+                      {"min_returns_pct", c.background.min_returns_pct},
+                      {"max_unstable_pct", c.background.max_unstable_pct},
+                      {"update", c.background.update},
+                      {"update_quiet_s", c.background.update_quiet_s},
+                      {"update_interval_s", c.background.update_interval_s},
+                      {"update_step", c.background.update_step}}},
       {"tracker", {{"max_disappeared", c.tracker.max_disappeared},
                    {"gate_mm", c.tracker.gate_mm},
                    {"alpha_q15", c.tracker.alpha_q15},

@@ -6,8 +6,12 @@
 // whatever validate() refuses ("detect.threshold: must be 0..254 ..."). A config that loads here
 // is therefore one the board accepts. IPv4 addresses are dotted-quad strings; rotation_deg takes
 // any numbers (rounded to the nearest 0.01 deg); area_measure is "contour", "pixels" or "box".
-// Beyond ARCHITECTURE.md's fields: tracker.alpha_q15, beta_q15, max_gap_us (tracker.h) and
-// uplink.dest_ip, port, heartbeat_ms (config.h, message.h).
+// Beyond ARCHITECTURE.md's fields: tracker.alpha_q15, beta_q15, max_gap_us (tracker.h),
+// uplink.dest_ip, port, heartbeat_ms (config.h, message.h), and the background model's
+// (calibrate.h): background.mode ("golden", the paper's default, or "learned"),
+// calibration_frames (1..16), tolerance_px ([x, z], 0..4 each), spread_gain_pct (0..1000),
+// min_returns_pct (0..100), max_unstable_pct (1..100), update (true/false), update_quiet_s
+// (0..86400), update_interval_s (1..86400), update_step (1..255).
 //
 // Key file (node.key_file, `lxguard listen --key`): either
 //   - hex text: only hex digits, optionally surrounded by whitespace (a trailing newline), at

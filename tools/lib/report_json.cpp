@@ -47,6 +47,21 @@ std::string frame_report_json(const FrameReport& r) {
   s += ",\"rpm\":" + std::to_string(r.sweep.rpm);
   s += ",\"components\":" + std::to_string(r.components);
   s += ",\"objects_dropped\":" + std::to_string(r.objects_dropped);
+  s += ",\"background\":{\"mode\":\"";
+  s += background_mode_name(r.background_mode);
+  s += "\",\"learned\":";
+  s += r.background_learned ? "true" : "false";
+  s += ",\"updates\":" + std::to_string(r.background_updates) +
+       ",\"last_update_t_us\":" + std::to_string(r.background_last_update_t_us) + "}";
+  if (r.calibration) {
+    const CalibrationReport& c = *r.calibration;
+    s += ",\"calibration\":{\"sweeps\":" + std::to_string(c.sweeps) + ",\"issue\":\"";
+    s += calibration_issue_name(c.issue);
+    s += '"';
+    if (c.failed_sweep >= 0)
+      s += ",\"failed_frame\":" + std::to_string(c.sweep[c.failed_sweep].frame);
+    s += '}';
+  }
   s += ",\"objects\":[";
   for (std::size_t i = 0; i < r.objects.size(); ++i) {
     const Object& o = r.objects[i];

@@ -1,5 +1,9 @@
 #include "tools/lib/run_setup.h"
 
+#include <fstream>
+#include <iterator>
+#include <vector>
+
 #include "tools/lib/config_json.h"
 #include "tools/lib/pgm.h"
 
@@ -27,10 +31,31 @@ std::optional<RunSetup> RunSetup::create(const std::string& config_path,
   return s;
 }
 
-bool load_background(const std::string& path, Pipeline* pipeline, std::string* error) {
-  PgmImage img;
-  if (!read_pgm(path, &img, error)) return false;
-  const Status st = pipeline->set_background_raw(img.view());
+bool load_background(const std::string& path, Pipeline* pipeline, std::string* error,
+                     CalibrationFileInfo* info) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) {
+    *error = path + ": cannot open";
+    return false;
+  }
+  // The largest calibration file is 192 KiB; anything much larger is some other file.
+  constexpr std::size_t kMaxBytes = 4u << 20;
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (bytes.size() > kMaxBytes) {
+    *error = path + ": larger than 4 MiB (not a calibration file or PGM)";
+    return false;
+  }
+  Status st;
+  if (is_calibration_file(ByteSpan(bytes.data(), bytes.size()))) {
+    st = pipeline->load_calibration(ByteSpan(bytes.data(), bytes.size()), info);
+  } else {
+    PgmImage img;
+    if (!parse_pgm(bytes, path, &img, error)) {
+      *error += " (nor an lxguard calibration file)";
+      return false;
+    }
+    st = pipeline->set_background_raw(img.view());
+  }
   if (!st.is_ok()) {
     *error = path + ": " + st.reason();
     return false;

@@ -26,8 +26,12 @@ class RunSetup {
   Pipeline* pipeline_ = nullptr;
 };
 
-// Loads a golden background file into a configured pipeline: a calibration file written by
-// `lxguard calibrate`, or a PGM of a raw raster the size of the configured image.
-bool load_background(const std::string& path, Pipeline* pipeline, std::string* error);
+// Loads a background file into a configured pipeline: a calibration file written by
+// `lxguard calibrate` (calib_file.h: told by its magic, refused when made for another image,
+// CR, FoV or pose, naming the field), or else a PGM of a raw raster the size of the configured
+// image (the paper's golden frame, smoothed here). `info` (may be null) gets the calibration
+// file's header.
+bool load_background(const std::string& path, Pipeline* pipeline, std::string* error,
+                     CalibrationFileInfo* info = nullptr);
 
 }  // namespace lxg::tools
