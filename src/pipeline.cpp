@@ -157,6 +157,10 @@ const FrameReport* Pipeline::flush() {
   return f ? process(*f) : nullptr;
 }
 
+const FrameReport* Pipeline::on_frame(const Frame& frame) {
+  return configured_ ? process(frame) : nullptr;
+}
+
 const FrameReport* Pipeline::process(const Frame& frame) {
   FrameReport& r = report_;
   r = FrameReport{};

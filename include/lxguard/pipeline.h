@@ -123,6 +123,10 @@ class Pipeline {
                                           ByteSpan payload);
   // End of input: the frame being collected, if any (reported as a fault when incomplete).
   const FrameReport* flush();
+  // One frame assembled elsewhere (its CR points and stats), processed exactly as the frames
+  // the sweep completes: for tools and tests that make their own frames. The points must stay
+  // valid until the next call (last_points() refers to them).
+  const FrameReport* on_frame(const Frame& frame);
 
   const NetCounters& net_counters() const { return net_counters_; }
   const Sweep& sweep() const { return sweep_; }
