@@ -1,0 +1,271 @@
+// lxguard calibrate and lxguard run --background through the real binary on the real captures:
+// zero false-alarm sweeps after calibrating on the first 5, the paper's method alarming on the
+// same CRs, refusals naming the sweep or the field; the CR floor suggestion; and a stalled car
+// that stays detected for 10 minutes of lidar time with the guarded update on.
+#include <catch2/catch.hpp>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "lxguard/pipeline.h"
+#include "tests/host/cli_helpers.h"
+#include "tests/support/lidar_test_data.h"
+#include "tests/support/synthetic_site.h"
+#include "tools/lib/cr_suggest.h"
+
+using lxg::test::kLxguard;
+using lxg::test::run;
+using lxg::test::TempDir;
+
+namespace {
+
+const std::string kCalib = "tests/data/calib/";
+
+struct Sweeps {
+  int monitored = 0, detected = 0, alarmed = 0, calibrating = 0;
+  int min_points = 1 << 30;
+};
+
+// Counts the fully seen (monitor) sweeps of a run's JSON Lines, from frame `from` on.
+Sweeps count(const std::string& out, int from = 0) {
+  Sweeps s;
+  std::istringstream in(out);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] != '{') continue;
+    const auto j = nlohmann::json::parse(line);
+    if (!j.contains("frame") || j["frame"].get<int>() < from) continue;
+    if (j["state"] == "calibrating") ++s.calibrating;
+    if (j["state"] != "monitor") continue;
+    ++s.monitored;
+    s.detected += !j["objects"].empty();
+    s.alarmed += j["alarm"].get<bool>();
+    s.min_points = std::min(s.min_points, j["cr_points"].get<int>());
+  }
+  return s;
+}
+
+nlohmann::json read_json(const std::string& path) {
+  const auto bytes = lxgtest::read_file(path);
+  return nlohmann::json::parse(std::string(bytes.begin(), bytes.end()));
+}
+
+// The same config with the background section replaced (mode golden = the paper's method).
+std::string with_background(const TempDir& d, const std::string& config, const std::string& background) {
+  auto j = read_json(config);
+  j["background"] = nlohmann::json::parse(background);
+  return d.write("cfg-" + std::to_string(std::hash<std::string>{}(config + background)) + ".json", j.dump());
+}
+
+struct CaptureCase {
+  const char* pcap;
+  const char* config;
+  int min_monitored;
+};
+const CaptureCase kCases[] = {
+    {"vlp16/veloview/vlp-16-test-90deg-1-50-frames.pcap", "veloview.json", 44},
+    {"vlp16/veloview/vlp-16-test-90deg-1-50-frames.pcap", "veloview-front.json", 44},
+    {"vlp16/vlp16-go/vlp16-go_recording_DERIVED.pcap", "vlp16-go.json", 7},
+    {"vlp16/vlp16-go/vlp16-go_recording_DERIVED.pcap", "vlp16-go-rear.json", 7},
+};
+
+}  // namespace
+
+TEST_CASE("calibrate cli: real captures, calibrated on their first 5 sweeps, raise no false alarm") {
+  TempDir d;
+  for (const CaptureCase& c : kCases) {
+    const std::string pcap = lxgtest::kData + c.pcap, config = kCalib + c.config;
+    INFO(c.config);
+    const std::string model = d.path() + "/model.lxgb";
+    auto cal = run(kLxguard + " calibrate --pcap " + pcap + " --config " + config + " --frames 5 --out " + model + " --json");
+    REQUIRE(cal.status == 0);
+    const auto rep = nlohmann::json::parse(cal.out.substr(cal.out.find('{')));
+    CHECK(rep["issue"] == "none");
+    CHECK(rep["sweeps"].size() == 5);
+    CHECK(rep["sweeps"][0]["frame"] == 1);
+    CHECK(rep["margin"]["leave_one_out"] == true);
+    CHECK(rep["margin"]["worst_area_x2"].get<int>() < rep["margin"]["limit_area_x2"].get<int>());
+    CHECK(rep["margin"]["in_sample_excess"].get<int>() <= -9);
+    for (const auto& s : rep["sweeps"]) CHECK(s["detections"] == 0);
+
+    // The node calibrating itself on its first 5 sweeps (frames 1..5): every later sweep clear.
+    auto r = run(kLxguard + " run --pcap " + pcap + " --config " + config);
+    REQUIRE(r.status == 0);
+    Sweeps s = count(r.out, 6);
+    CHECK(s.monitored >= c.min_monitored);
+    CHECK(s.min_points >= 3000);  // thousands of static returns in every sweep
+    CHECK(s.detected == 0);
+    CHECK(s.alarmed == 0);
+    CHECK(count(r.out).calibrating >= 5);
+    // The model from the file monitors from frame 0, where the capture starts in the middle of
+    // a sweep: the unseen part looks like vanished clutter, and that alarm is held while its
+    // track coasts (5 frames) and through the hold-off (3). Nothing is detected after frame 5.
+    r = run(kLxguard + " run --pcap " + pcap + " --config " + config + " --background " + model);
+    REQUIRE(r.status == 0);
+    s = count(r.out, 6);
+    CHECK(s.detected == 0);
+    CHECK(count(r.out, 1 + 5 + 3 + 1).alarmed == 0);
+    // The paper's method on the same CR: the golden frame 1 and threshold 9.
+    auto g = run(kLxguard + " run --pcap " + pcap + " --config " + with_background(d, config, R"({"frame": 1})"));
+    REQUIRE(g.status == 0);
+    s = count(g.out, 6);
+    CHECK(s.monitored >= c.min_monitored);
+    CHECK(s.alarmed * 10 >= s.monitored * 9);
+    CHECK(s.detected * 10 >= s.monitored * 5);
+  }
+}
+
+TEST_CASE("calibrate cli: the model's report, and a model used with its own CR only") {
+  TempDir d;
+  const std::string pcap = lxgtest::kVeloview, config = kCalib + "veloview.json";
+  const std::string model = d.path() + "/m.lxgb";
+  auto cal = run(kLxguard + " calibrate --pcap " + pcap + " --config " + config + " --out " + model);
+  REQUIRE(cal.status == 0);
+  CHECK(cal.out.find("learned background from 5 sweeps at threshold 9") != std::string::npos);
+  CHECK(cal.out.find("margin: each sweep against the model of the others") != std::string::npos);
+  CHECK(cal.out.find("wrote " + model) != std::string::npos);
+  // Another CR: refused, naming the field.
+  const std::string other = with_background(d, kCalib + "veloview-front.json", R"({"frame": 1})");
+  auto r = run(kLxguard + " run --pcap " + pcap + " --config " + other + " --background " + model);
+  CHECK(r.status == 2);
+  CHECK(r.out.find(model + ": calibration file: made for another cr_mm.y") != std::string::npos);
+  // Another threshold is fine: the tolerance adds to the threshold in use.
+  auto j = read_json(config);
+  j["detect"] = {{"threshold", 12}};
+  r = run(kLxguard + " run --pcap " + pcap + " --config " + d.write("t12.json", j.dump()) + " --background " + model +
+          " --frames 3");
+  CHECK(r.status == 0);
+  // A PGM still works as before (the paper's golden raster); a corrupted file does not.
+  auto bytes = lxgtest::read_file(model);
+  bytes[200] ^= 1;
+  const std::string bad = d.write("bad.lxgb", std::string(bytes.begin(), bytes.end()));
+  r = run(kLxguard + " run --pcap " + pcap + " --config " + config + " --background " + bad);
+  CHECK(r.status == 2);
+  CHECK(r.out.find("calibration file: bad CRC (corrupted)") != std::string::npos);
+  const std::string junk = d.write("junk.bin", "not a background");
+  r = run(kLxguard + " run --pcap " + pcap + " --config " + config + " --background " + junk);
+  CHECK(r.status == 2);
+  CHECK(r.out.find("nor an lxguard calibration file") != std::string::npos);
+}
+
+TEST_CASE("calibrate cli: refusals name the sweep") {
+  TempDir d;
+  const std::string out = " --out " + d.path() + "/x.lxgb";
+  // vlp16-go with the region where returns vanish between sweeps 4 and 6 left in the CR.
+  auto r = run(kLxguard + " calibrate --pcap " + lxgtest::kGoPcap + " --config " + kCalib + "vlp16-go-moving.json" + out);
+  CHECK(r.status == 1);
+  CHECK(r.out.find("sweep 0 (frame 2, t_us ") != std::string::npos);
+  CHECK(r.out.find("calibration: a sweep is not empty (it holds a detection the others do not)") != std::string::npos);
+  CHECK(r.out.find("<- refused") != std::string::npos);
+  // A sweep not fully seen: veloview's last one is partial.
+  r = run(kLxguard + " calibrate --pcap " + lxgtest::kVeloview + " --config " + kCalib + "veloview.json --skip 44 --frames 8" + out);
+  CHECK(r.status == 1);
+  CHECK(r.out.find("frame 51 (sweep 7): not fully seen") != std::string::npos);
+  // Too few sweeps in the input.
+  r = run(kLxguard + " calibrate --pcap " + lxgtest::kMrpt + " --config " + kCalib + "vlp16-go.json --frames 16" + out);
+  CHECK(r.status == 1);
+  CHECK(r.out.find("full sweeps from frame 1, need 16") != std::string::npos);
+  // Bad usage and bad config fields, named.
+  r = run(kLxguard + " calibrate --pcap " + lxgtest::kVeloview + " --frames 17" + out);
+  CHECK(r.status == 2);
+  CHECK(r.out.find("--frames") != std::string::npos);
+  r = run(kLxguard + " calibrate --pcap " + lxgtest::kVeloview + " --mode median" + out);
+  CHECK(r.status == 2);
+  CHECK(r.out.find("--mode: expected learned or golden") != std::string::npos);
+  r = run(kLxguard + " calibrate --pcap " + lxgtest::kVeloview);
+  CHECK(r.status == 2);
+  const std::string bad = d.write("bad.json", R"({"background": {"mode": "median"}})");
+  r = run(kLxguard + " run --pcap " + lxgtest::kVeloview + " --config " + bad);
+  CHECK(r.status == 2);
+  CHECK(r.out.find("background.mode: expected \"golden\" or \"learned\"") != std::string::npos);
+  const std::string bad2 = d.write("bad2.json", R"({"background": {"tolerance_px": [1, 9]}})");
+  r = run(kLxguard + " run --pcap " + lxgtest::kVeloview + " --config " + bad2);
+  CHECK(r.status == 2);
+  CHECK(r.out.find("background.tolerance_px: each must be 0..4") != std::string::npos);
+}
+
+TEST_CASE("calibrate cli: --suggest-cr on a capture with no ground in the CR leaves the floor") {
+  auto r = run(kLxguard + " calibrate --pcap " + lxgtest::kVeloview + " --config " + kCalib + "veloview.json --suggest-cr");
+  CHECK(r.status == 0);
+  CHECK(r.out.find("suggested cr_mm.z: [-1700, 2300] (unchanged: no ground layer") != std::string::npos);
+}
+
+TEST_CASE("calibrate: the CR floor suggestion takes the ground out and keeps what stands on it") {
+  lxg::CrConfig cr;  // z -1700..2300
+  std::vector<lxg::Point> pts;
+  auto add = [&](int z, int laser, int n) {
+    for (int i = 0; i < n; ++i) {
+      lxg::Point p;
+      p.z_mm = z + (i % 21) - 10;  // +-10 mm of range noise
+      p.laser = static_cast<std::uint8_t>(laser);
+      pts.push_back(p);
+    }
+  };
+  for (int sweep = 0; sweep < 5; ++sweep) {
+    for (int laser : {0, 2, 4, 6}) add(-1640, laser, 150);  // the ground: every low laser
+    for (int z = -1500; z < 1500; z += 20) add(z, 8, 6);    // a hut's wall, all heights
+    add(-900, 10, 120);                                      // one laser's ring on a wall
+  }
+  const auto s = lxg::tools::suggest_cr_floor(pts, 5, cr);
+  REQUIRE(s.ground_found);
+  CHECK(s.ground_bottom_mm <= -1650);
+  CHECK(s.ground_top_mm >= -1630);
+  CHECK(s.floor_mm == s.ground_top_mm + lxg::tools::CrFloorSuggestion::kClearanceMm);
+  CHECK(s.floor_mm < -1500);                       // the wall stays
+  CHECK(s.removed_per_sweep == Approx(600.0));     // the ground's returns are out
+  CHECK(s.remaining_per_sweep == Approx(150 * 6 + 120.0));
+  CHECK(lxg::tools::describe(s, cr).find("suggested cr_mm.z: [") == 0);
+  // A dense bin of one laser (a wall's ring) is not a ground.
+  pts.clear();
+  for (int sweep = 0; sweep < 5; ++sweep) {
+    add(-1640, 0, 600);
+    for (int z = -1500; z < 1500; z += 20) add(z, 8, 6);
+  }
+  CHECK_FALSE(lxg::tools::suggest_cr_floor(pts, 5, cr).ground_found);
+  // Nor is a thick layer (clutter from the floor up).
+  pts.clear();
+  for (int sweep = 0; sweep < 5; ++sweep)
+    for (int z = -1690; z < -1000; z += 20)
+      for (int laser : {0, 2, 4}) add(z, laser, 40);
+  CHECK_FALSE(lxg::tools::suggest_cr_floor(pts, 5, cr).ground_found);
+}
+
+TEST_CASE("calibrate: a stalled car stays detected for 10 minutes with the guarded update on") {
+  static lxg::Pipeline pipe;
+  lxg::Config c;
+  c.background.mode = lxg::BackgroundMode::kLearned;
+  c.background.frame = 0;
+  c.background.update = true;  // defaults: 60 s quiet, one update every 10 s, step 1
+  lxg::PipelineSettings s;
+  REQUIRE(lxg::pipeline_settings(c, &s).is_ok());
+  REQUIRE(pipe.configure(s).is_ok());
+  lxgtest::SyntheticSite site(7);
+  std::uint32_t t = 1'000'000'000u;
+  std::vector<lxg::Point> pts;
+  auto feed = [&](bool car) {
+    pts = site.clutter();
+    if (car) site.box(&pts, 4000, 8500, -1600, -300, 80, 60, 8500);
+    t = (t + 100'000) % lxg::kLidarHourUs;  // 10 Hz
+    return pipe.on_frame(lxgtest::frame_of(pts, t));
+  };
+  for (int k = 0; k < 5; ++k) feed(false);
+  REQUIRE(pipe.has_background());
+  const lxg::FrameReport* r = nullptr;
+  for (int k = 0; k < 3 * 600; ++k) r = feed(false);  // 3 quiet minutes: the update runs
+  REQUIRE(r->background_updates >= 10);
+  const std::uint32_t before = r->background_updates;
+  for (int k = 0; k < 10 * 600; ++k) {  // 10 minutes of a stalled car on the track
+    r = feed(true);
+    REQUIRE(r->state == lxg::NodeState::kMonitor);
+    REQUIRE(!r->objects.empty());
+    REQUIRE(r->alarm);
+    REQUIRE(r->tracks.size() >= 1);
+    REQUIRE(r->background_updates == before);
+  }
+  CHECK(r->alarm_status.longest_dwell_us >= 599'000'000u);
+  for (int k = 0; k < 2 * 600; ++k) r = feed(false);  // it is towed away
+  CHECK_FALSE(r->alarm);
+  CHECK(r->background_updates > before);
+}
