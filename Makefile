@@ -107,15 +107,17 @@ $(ASAN)/unit-tests: $(call objs,$(ASAN),$(UNIT_SRCS) $(CORE_SRCS) $(HOSTHAL_SRCS
 #   make opencv-ref    build/host/opencv-ref: golden DIR | verify [CASES] | bench [FRAMES]
 #   make golden        rewrite tests/data/golden/*.gold from OpenCV
 OPENCV_REF_SRCS := $(sort $(wildcard tools/opencv-ref/*.cpp))
+KBENCH_SRCS     := tools/kernel-bench/main.cpp tools/kernel-bench/scene.cpp
 ifeq ($(shell pkg-config --exists opencv4 2>/dev/null && echo yes),yes)
 OPENCV_FLAGS := $(patsubst -I%,-isystem %,$(shell pkg-config --cflags opencv4))
 OPENCV_LIBS  := $(shell pkg-config --libs-only-L opencv4) -lopencv_imgproc -lopencv_core
 $(HOST)/obj/opencv-ref/%.o: tools/opencv-ref/%.cpp
 	@mkdir -p $(@D)
 	$(CXX) $(CXXSTD) $(OPT) $(TESTWARN) $(INCS) $(OPENCV_FLAGS) -MMD -MP -c $< -o $@
-$(HOST)/opencv-ref: $(patsubst tools/opencv-ref/%.cpp,$(HOST)/obj/opencv-ref/%.o,$(OPENCV_REF_SRCS)) $(HOST)/liblxguard.a
+$(HOST)/opencv-ref: $(patsubst tools/opencv-ref/%.cpp,$(HOST)/obj/opencv-ref/%.o,$(OPENCV_REF_SRCS)) $(call objs,$(HOST),tools/kernel-bench/scene.cpp) $(HOST)/liblxguard.a
 	$(CXX) $(OPT) $^ $(OPENCV_LIBS) -o $@
 opencv-ref: $(HOST)/opencv-ref
+test-build: $(HOST)/opencv-ref  # for the opencv-verify suite (tools/opencv-ref/verify-suite)
 golden: $(HOST)/opencv-ref
 	@mkdir -p tests/data/golden
 	$(HOST)/opencv-ref golden tests/data/golden
@@ -124,6 +126,16 @@ opencv-ref golden:
 	@echo "opencv-ref: OpenCV 4 is not installed here (tools/install-deps --opencv)" >&2; exit 1
 endif
 .PHONY: opencv-ref golden
+
+# The same chain without OpenCV (tools/kernel-bench), and its exact instruction count on 32-bit
+# ARM under qemu-arm (BOARDS.md):  make kernel-count
+$(HOST)/kernel-bench: $(call objs,$(HOST),$(KBENCH_SRCS)) $(HOST)/liblxguard.a
+	$(CXX) $(OPT) $^ -o $@
+$(ARMT)/kernel-bench: $(call objs,$(ARMT),$(KBENCH_SRCS) $(CORE_SRCS))
+	$(ARM_CXX) $(ARM_FLAGS) $(ARM_LD) $^ -o $@
+kernel-count: $(HOST)/kernel-bench $(ARMT)/kernel-bench
+	@tools/kernel-bench/count-arm-instructions $(BUILD)
+.PHONY: kernel-count
 
 # ---------------------------------------------------------------------------------------------
 # Firmware: make firmware BOARD=sama5d3|zynq-qemu (rules in boards/firmware.mk)

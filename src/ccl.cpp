@@ -22,7 +22,7 @@ void unite(std::uint32_t* label, std::uint32_t a, std::uint32_t b) {
 }
 
 // The run of [begin, end) (one row, sorted, covering the row) that contains column x.
-std::uint32_t run_at(const S& s, std::uint32_t begin, std::uint32_t end, std::uint16_t x) {
+std::uint32_t run_at(const S& s, std::uint32_t begin, std::uint32_t end, unsigned x) {
   std::uint32_t lo = begin, hi = end;  // invariant: x0[lo] <= x, answer in [lo, hi)
   while (hi - lo > 1) {
     const std::uint32_t mid = lo + (hi - lo) / 2;
@@ -43,8 +43,8 @@ void label_row(const BitImage& img, std::size_t y, S& s, std::uint32_t* nruns) {
   while (x < width) {
     const bool fg = (bits[x >> 5] >> (x & 31)) & 1u;
     const std::size_t end = fg ? bit_row_next_clear(bits, width, x) : bit_row_next_set(bits, width, x);
-    s.x0[n] = static_cast<std::uint16_t>(x);
-    s.x1[n] = static_cast<std::uint16_t>(end - 1);
+    s.x0[n] = static_cast<S::Column>(x);
+    s.x1[n] = static_cast<S::Column>(end - 1);
     s.fg[n] = fg;
     s.label[n] = n;
     ++n;

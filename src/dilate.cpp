@@ -31,15 +31,17 @@ void column_pass(const T* src, std::size_t src_stride, T* dst, std::size_t dst_s
       combine(acc, r);
     }
   };
-  // Suffix maxima, written straight into dst for the rows that have an output.
-  for (int i = padded - 1; i >= 0; --i) {
-    const bool block_end = (i % len == len - 1) || i == padded - 1;
-    fold(run, i, block_end);
+  // Suffix maxima, written straight into dst for the rows that have an output. (Block
+  // positions are counted, not divided: the board has no divide instruction worth using.)
+  int pos = (padded - 1) % len;  // position of row i inside its block
+  for (int i = padded - 1; i >= 0; --i, pos = pos == 0 ? len - 1 : pos - 1) {
+    fold(run, i, pos == len - 1 || i == padded - 1);
     if (i < height) std::memcpy(dst + static_cast<std::size_t>(i) * dst_stride, run, count * sizeof(T));
   }
   // Prefix maxima, folded into the output row that ends at padded row i.
-  for (int i = 0; i < padded; ++i) {
-    fold(run, i, i % len == 0);
+  pos = 0;
+  for (int i = 0; i < padded; ++i, pos = pos == len - 1 ? 0 : pos + 1) {
+    fold(run, i, pos == 0);
     const int y = i - (len - 1);
     if (y >= 0) combine(dst + static_cast<std::size_t>(y) * dst_stride, run);
   }

@@ -21,15 +21,23 @@ Status GaussianRows::begin(ConstImageView src, GaussianScratch* scratch) {
   return Status::ok();
 }
 
+// Adds pixel value v at (padded) column q to the horizontal sums of columns q-5 .. q+5.
+// (H <= 65280, so u16 never wraps for columns inside the row.)
+inline void scatter(std::uint16_t* h, int q, std::uint32_t v) {
+  std::uint16_t* d = h + q - kGaussianRadius;
+#pragma GCC unroll 11
+  for (int k = 0; k < kGaussianTaps; ++k) d[k] = static_cast<std::uint16_t>(d[k] + kGaussianKernel[k] * v);
+}
+
 // Horizontal pass of source row r into its ring slot; an all-zero row costs only the scan.
+// H[x] != 0 exactly where a nonzero pixel lies within 5 columns (reflected taps never reach
+// further), so the row's mask is the blocks meeting [first - 5, last + 5] of each source block;
+// only those are cleared and only nonzero pixels are scattered (a few hundred per frame).
 void GaussianRows::compute_row(int r) {
   const std::size_t slot = static_cast<std::size_t>(r) & (GaussianScratch::kRing - 1);
   const std::uint8_t* s = src_.row(static_cast<std::size_t>(r));
   const int width = src_.width;
-  const int last_block = (width - 1) / kGaussianBlock;
 
-  // H[x] != 0 exactly where a nonzero pixel lies within 5 columns (reflected taps never reach
-  // further), so its blocks are those meeting [first - 5, last + 5] of each source block.
   std::uint32_t m = 0;
   std::uint64_t any = 0;  // most rows are empty: one OR pass tells
   int x = 0;
@@ -60,30 +68,23 @@ void GaussianRows::compute_row(int r) {
   s_->hmask[slot] = m;
   if (m == 0) return;  // H row all zero: never read
 
-  // The row padded by reflection, P[i] = src[refl(i - 5)], zero past the reflected part.
-  std::uint8_t* p = s_->padded;
-  std::memcpy(p + kGaussianRadius, s, static_cast<std::size_t>(width));
-  for (int i = 0; i < kGaussianRadius; ++i) {
-    p[i] = s[reflect101(i - kGaussianRadius, width)];
-    p[width + kGaussianRadius + i] = s[reflect101(width + i, width)];
+  std::uint16_t* h = s_->h[slot] + GaussianScratch::kSpill;  // h[x] = H[x], spill both sides
+  // The spill is never read, but is cleared so that no accumulation starts from stale memory.
+  std::memset(s_->h[slot], 0, GaussianScratch::kSpill * sizeof(std::uint16_t));
+  std::memset(h + width, 0, GaussianScratch::kSpill * sizeof(std::uint16_t));
+  for (std::uint32_t bm = m; bm != 0; bm &= bm - 1)
+    std::memset(h + __builtin_ctz(bm) * kGaussianBlock, 0, kGaussianBlock * sizeof(std::uint16_t));
+  for (std::uint32_t bm = m; bm != 0; bm &= bm - 1) {
+    const int x0 = __builtin_ctz(bm) * kGaussianBlock;
+    const int x1 = x0 + kGaussianBlock < width ? x0 + kGaussianBlock : width;
+    for (int c = x0; c < x1; ++c)
+      if (s[c] != 0) scatter(h, c, s[c]);
   }
-  std::memset(p + width + 2 * kGaussianRadius, 0, GaussianScratch::kPaddedLen - static_cast<std::size_t>(width) - 2 * kGaussianRadius);
-
-  // Blocks outside the mask are written as zeros, so every block of a nonzero row is exact.
-  std::uint16_t* h = s_->h[slot];
-  for (int b = 0; b <= last_block; ++b) {
-    std::uint16_t* hb = h + b * kGaussianBlock;
-    if (((m >> b) & 1u) == 0) {
-      std::memset(hb, 0, kGaussianBlock * sizeof(std::uint16_t));
-      continue;
-    }
-    const std::uint8_t* pb = p + b * kGaussianBlock;
-    std::uint16_t a[kGaussianBlock] = {};
-    for (int j = 0; j < kGaussianTaps; ++j)
-      for (int l = 0; l < kGaussianBlock; ++l)
-        a[l] = static_cast<std::uint16_t>(a[l] + kGaussianKernel[j] * pb[l + j]);
-    std::memcpy(hb, a, sizeof a);
-  }
+  // The reflected copies a gather would read beyond either edge, scattered from where they sit.
+  for (int q = -kGaussianRadius; q < 0; ++q)
+    if (const std::uint8_t v = s[reflect101(q, width)]; v != 0) scatter(h, q, v);
+  for (int q = width; q < width + kGaussianRadius; ++q)
+    if (const std::uint8_t v = s[reflect101(q, width)]; v != 0) scatter(h, q, v);
 }
 
 const GaussianTaps& GaussianRows::taps(int y) {
@@ -100,7 +101,7 @@ const GaussianTaps& GaussianRows::taps(int y) {
     const std::size_t slot = static_cast<std::size_t>(r) & (GaussianScratch::kRing - 1);
     const std::uint32_t mask = s_->hmask[slot];
     if (mask == 0) continue;
-    const std::uint16_t* row = s_->h[slot];
+    const std::uint16_t* row = s_->h[slot] + GaussianScratch::kSpill;
     int k = interior ? t.count : 0;  // rows repeat only under reflection
     while (k < t.count && t.row[k] != row) ++k;
     if (k < t.count) {

@@ -29,7 +29,9 @@ static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "byte k of the lanes is
 inline std::uint32_t lane_bits(const std::uint32_t v[kGaussianBlock], const std::uint8_t* bg,
                                std::uint8_t t) {
   std::uint8_t g[kGaussianBlock], set[kGaussianBlock];
+LXG_LANE_LOOP
   for (int l = 0; l < kGaussianBlock; ++l) g[l] = static_cast<std::uint8_t>((v[l] + 32768u) >> 16);
+LXG_LANE_LOOP
   for (int l = 0; l < kGaussianBlock; ++l) {
     const std::uint8_t hi = g[l] > bg[l] ? g[l] : bg[l], lo = g[l] > bg[l] ? bg[l] : g[l];
     set[l] = static_cast<std::uint8_t>(static_cast<std::uint8_t>(hi - lo) > t);

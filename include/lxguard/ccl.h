@@ -27,6 +27,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 #include "lxguard/bitimage.h"
 #include "lxguard/component.h"
@@ -46,10 +47,11 @@ struct CclStats {
   std::uint32_t overflow = 0;    // external components not reported for lack of room
 };
 
-// Working memory, sized for the worst image (every run one pixel): about 11 bytes per pixel of
-// the compile-time maximum (720 KB at 256 x 256). Keep one, statically; nothing persists.
+// Working memory, sized for the worst image (every run one pixel): about 9 bytes per pixel of
+// the compile-time maximum (600 KB at 256 x 256). Keep one, statically; nothing persists.
 struct CclScratch {
   static constexpr std::size_t kMaxRuns = kMaxImagePixels + 1;  // index 0 is "outside"
+  using Column = std::conditional_t<(kMaxImageWidth <= 256), std::uint8_t, std::uint16_t>;
   static constexpr std::uint16_t kOwn = 0x8000;      // info: the component is this slot's own
   static constexpr std::uint16_t kNone = 0x7FFF;     // info: no external component (outside)
   static constexpr std::uint16_t kOverflow = 0x7FFE; // info: external but not reported
@@ -60,8 +62,8 @@ struct CclScratch {
     std::uint16_t slot;
   };
 
-  std::uint16_t x0[kMaxRuns];
-  std::uint16_t x1[kMaxRuns];
+  Column x0[kMaxRuns];  // first and last column of each run
+  Column x1[kMaxRuns];
   std::uint8_t fg[kMaxRuns];
   std::uint32_t label[kMaxRuns];  // union-find parent, then the dense component number
   std::uint16_t info[kMaxRuns];   // per component: slot of its external component (| kOwn)

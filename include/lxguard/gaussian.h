@@ -10,10 +10,10 @@
 // Sparse by construction, and still exact: reflection never moves a tap further than 5 pixels
 // from the output (the fold is 1-Lipschitz), so V[y][x] != 0 only where a nonzero source pixel
 // lies within 5 rows and 5 columns. The horizontal pass computes only the 8-column blocks that
-// can be nonzero and skips all-zero rows; the vertical pass skips every zero row, and output
-// blocks with no nonzero tap are written without arithmetic. Both passes work on fixed
-// 8-column blocks, which compilers vectorise. A frame of a few hundred lidar points costs a
-// fraction of a dense pass.
+// can be nonzero, by scattering only the nonzero pixels, and skips all-zero rows; the vertical
+// pass adds only the nonzero 8-column blocks of each tap row (fixed lanes, which compilers
+// vectorise), and output blocks with no nonzero tap are written without arithmetic. A frame of
+// a few hundred lidar points costs a fraction of a dense pass.
 #pragma once
 
 #include <cstddef>
@@ -22,6 +22,14 @@
 #include "lxguard/image.h"
 #include "lxguard/limits.h"
 #include "lxguard/status.h"
+
+// Fixed 8-lane loops: left to the vectoriser where the target has SIMD, unrolled where it has
+// none (the SAMA5D3 has no NEON). Unrolling first would hide the loop from the vectoriser.
+#if defined(__SSE2__) || defined(__ARM_NEON)
+#define LXG_LANE_LOOP
+#else
+#define LXG_LANE_LOOP _Pragma("GCC unroll 8")
+#endif
 
 namespace lxg {
 
@@ -48,12 +56,12 @@ constexpr int reflect101(int p, int n) {
 struct GaussianScratch {
   static constexpr std::size_t kRing = 16;  // > 11 rows live at once; power of two
   static constexpr std::size_t kRowLen = kGaussianBlocks * kGaussianBlock;
-  // A source row with 5 reflected pixels each side, and room for the last block's taps.
-  static constexpr std::size_t kPaddedLen = kRowLen + 2 * kGaussianBlock;
-  std::uint16_t h[kRing][kRowLen];  // H rows; row r in slot r % kRing
-  std::uint32_t hmask[kRing];       // nonzero blocks of each slot's row; 0 = row all zero
-  std::uint8_t padded[kPaddedLen];
-  std::uint32_t acc[kRowLen];       // V of the output row being produced
+  static constexpr std::size_t kSpill = 16;  // the scatter writes up to 10 columns past either end
+  // H rows (row r in slot r % kRing) at index kSpill + x. Only the blocks in a row's mask hold
+  // its values; everything else is stale and never read.
+  std::uint16_t h[kRing][kSpill + kRowLen + kSpill];
+  std::uint32_t hmask[kRing];  // nonzero blocks of each slot's row; 0 = row all zero
+  std::uint32_t acc[kRowLen];  // V of the output row being produced
 };
 
 // The vertical taps of one output row: distinct source rows of the horizontal pass with their
@@ -77,11 +85,13 @@ class GaussianRows {
   const GaussianTaps& taps(int y);
 
   // acc[x] = V[y][x] for every column of the blocks in t.any (other entries untouched).
-  // Tap-major: each tap row adds only its own nonzero blocks, 8 fixed lanes at a time (a 16 x 16
-  // -> 32 bit product the compiler vectorises); acc is a row of the scratch.
+  // Tap-major: each tap row adds only its own nonzero blocks (a zero block would add nothing),
+  // 8 fixed lanes at a time: a 16 x 16 -> 32 bit product that compilers vectorise, or unroll
+  // into load, multiply-accumulate, store where there is no SIMD.
   static inline void vertical(const GaussianTaps& t, std::uint32_t* acc) {
     for (std::uint32_t bm = t.any; bm != 0; bm &= bm - 1) {
       std::uint32_t* a = acc + __builtin_ctz(bm) * kGaussianBlock;
+LXG_LANE_LOOP
       for (int l = 0; l < kGaussianBlock; ++l) a[l] = 0;
     }
     for (int i = 0; i < t.count; ++i) {
@@ -90,6 +100,7 @@ class GaussianRows {
         const int x = __builtin_ctz(bm) * kGaussianBlock;
         const std::uint16_t* h = t.row[i] + x;
         std::uint32_t* a = acc + x;
+LXG_LANE_LOOP
         for (int l = 0; l < kGaussianBlock; ++l) a[l] += static_cast<std::uint32_t>(w) * h[l];
       }
     }

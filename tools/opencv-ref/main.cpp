@@ -21,7 +21,7 @@
 #include "lxguard/imageops.h"
 #include "lxguard/raster.h"
 #include "tools/opencv-ref/ocv.h"
-#include "tools/opencv-ref/scene.h"
+#include "tools/kernel-bench/scene.h"
 
 using namespace lxg;
 using namespace lxg::ref;

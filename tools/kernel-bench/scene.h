@@ -1,7 +1,8 @@
-// Synthetic level-crossing frames for the OpenCV reference tool: a VLP-16 (16 lasers, -15..15
-// deg, 0.2 deg azimuth steps = 600 rpm, front half-turn) ray-cast against axis-aligned boxes on
-// flat ground, giving the sparse images the detector sees (a few hundred CR points). Not the
-// project's simulator (that is `lxguard sim`); just enough realism for goldens and timing.
+// Synthetic level-crossing frames for the kernel benchmarks and the golden files (no OpenCV
+// needed): a VLP-16 (16 lasers, -15..15 deg, 0.2 deg azimuth steps = 600 rpm, front half-turn)
+// ray-cast against axis-aligned boxes on flat ground, giving the sparse images the detector sees
+// (a few hundred CR points). Not the project's simulator (that is `lxguard sim`); just enough
+// realism for goldens and timing.
 #pragma once
 
 #include <cstdint>

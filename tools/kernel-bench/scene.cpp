@@ -1,4 +1,4 @@
-#include "tools/opencv-ref/scene.h"
+#include "tools/kernel-bench/scene.h"
 
 #include <cmath>
 
