@@ -22,7 +22,7 @@ Status bit_image_reset(BitImage* img, std::uint16_t width, std::uint16_t height)
   return Status::ok();
 }
 
-Status pack_bits(ConstImageView src, BitImage* dst) {
+Status pack_bits_above(ConstImageView src, std::uint8_t t, BitImage* dst) {
   LXG_TRY(check_view(src, "pack_bits: bad source image"));
   LXG_TRY(bit_image_reset(dst, src.width, src.height));
   for (std::size_t y = 0; y < src.height; ++y) {
@@ -31,7 +31,7 @@ Status pack_bits(ConstImageView src, BitImage* dst) {
     for (std::size_t x0 = 0; x0 < src.width; x0 += 32) {
       const std::size_t n = src.width - x0 < 32 ? src.width - x0 : 32;
       std::uint32_t w = 0;
-      for (std::size_t i = 0; i < n; ++i) w |= static_cast<std::uint32_t>(s[x0 + i] != 0) << i;
+      for (std::size_t i = 0; i < n; ++i) w |= static_cast<std::uint32_t>(s[x0 + i] > t) << i;
       d[x0 >> 5] = w;
     }
   }

@@ -10,6 +10,14 @@ namespace {
 // Blocks b0 .. b1 (inclusive) as a mask.
 constexpr std::uint32_t block_range(int b0, int b1) { return (~0u >> (31 - b1)) & (~0u << b0); }
 
+// Adds pixel value v at (padded) column q to the horizontal sums of columns q-5 .. q+5.
+// (H <= 65280, so u16 never wraps for columns inside the row.)
+inline void scatter(std::uint16_t* h, int q, std::uint32_t v) {
+  std::uint16_t* d = h + q - kGaussianRadius;
+#pragma GCC unroll 11
+  for (int k = 0; k < kGaussianTaps; ++k) d[k] = static_cast<std::uint16_t>(d[k] + kGaussianKernel[k] * v);
+}
+
 }  // namespace
 
 Status GaussianRows::begin(ConstImageView src, GaussianScratch* scratch) {
@@ -19,14 +27,6 @@ Status GaussianRows::begin(ConstImageView src, GaussianScratch* scratch) {
   s_ = scratch;
   next_row_ = 0;
   return Status::ok();
-}
-
-// Adds pixel value v at (padded) column q to the horizontal sums of columns q-5 .. q+5.
-// (H <= 65280, so u16 never wraps for columns inside the row.)
-inline void scatter(std::uint16_t* h, int q, std::uint32_t v) {
-  std::uint16_t* d = h + q - kGaussianRadius;
-#pragma GCC unroll 11
-  for (int k = 0; k < kGaussianTaps; ++k) d[k] = static_cast<std::uint16_t>(d[k] + kGaussianKernel[k] * v);
 }
 
 // Horizontal pass of source row r into its ring slot; an all-zero row costs only the scan.

@@ -53,54 +53,36 @@ inline std::uint32_t block_bits(const std::uint32_t v[kGaussianBlock], const std
 
 }  // namespace
 
-Status absdiff(ConstImageView a, ConstImageView b, ImageView dst) {
-  LXG_TRY(check_pair(a, b, "absdiff: bad or mismatched input images"));
-  LXG_TRY(check_pair(a, dst, "absdiff: bad or mismatched destination image"));
+// dst[x] = f(a[x], b[x]) over same-sized views (b == a for the one-input kernels).
+template <typename F>
+Status pixelwise(ConstImageView a, ConstImageView b, ImageView dst, const char* reason, F f) {
+  LXG_TRY(check_pair(a, b, reason));
+  LXG_TRY(check_pair(a, dst, reason));
   for (std::size_t y = 0; y < a.height; ++y) {
     const std::uint8_t* pa = a.row(y);
     const std::uint8_t* pb = b.row(y);
     std::uint8_t* d = dst.row(y);
-    for (std::size_t x = 0; x < a.width; ++x) d[x] = absdiff_u8(pa[x], pb[x]);
+    for (std::size_t x = 0; x < a.width; ++x) d[x] = f(pa[x], pb[x]);
   }
   return Status::ok();
+}
+
+Status absdiff(ConstImageView a, ConstImageView b, ImageView dst) {
+  return pixelwise(a, b, dst, "absdiff: bad or mismatched images", absdiff_u8);
 }
 
 Status threshold(ConstImageView src, std::uint8_t t, ImageView dst) {
-  LXG_TRY(check_pair(src, dst, "threshold: bad or mismatched images"));
-  for (std::size_t y = 0; y < src.height; ++y) {
-    const std::uint8_t* s = src.row(y);
-    std::uint8_t* d = dst.row(y);
-    for (std::size_t x = 0; x < src.width; ++x) d[x] = binary(s[x] > t);
-  }
-  return Status::ok();
+  return pixelwise(src, src, dst, "threshold: bad or mismatched images",
+                   [t](std::uint8_t v, std::uint8_t) { return binary(v > t); });
 }
 
 Status absdiff_threshold(ConstImageView a, ConstImageView b, std::uint8_t t, ImageView dst) {
-  LXG_TRY(check_pair(a, b, "absdiff_threshold: bad or mismatched input images"));
-  LXG_TRY(check_pair(a, dst, "absdiff_threshold: bad or mismatched destination image"));
-  for (std::size_t y = 0; y < a.height; ++y) {
-    const std::uint8_t* pa = a.row(y);
-    const std::uint8_t* pb = b.row(y);
-    std::uint8_t* d = dst.row(y);
-    for (std::size_t x = 0; x < a.width; ++x) d[x] = binary(absdiff_u8(pa[x], pb[x]) > t);
-  }
-  return Status::ok();
+  return pixelwise(a, b, dst, "absdiff_threshold: bad or mismatched images",
+                   [t](std::uint8_t u, std::uint8_t v) { return binary(absdiff_u8(u, v) > t); });
 }
 
 Status threshold_bits(ConstImageView src, std::uint8_t t, BitImage* dst) {
-  LXG_TRY(check_view(src, "threshold_bits: bad source image"));
-  LXG_TRY(bit_image_reset(dst, src.width, src.height));
-  for (std::size_t y = 0; y < src.height; ++y) {
-    const std::uint8_t* s = src.row(y);
-    std::uint32_t* d = dst->row(y);
-    for (std::size_t x0 = 0; x0 < src.width; x0 += 32) {
-      const std::size_t n = src.width - x0 < 32 ? src.width - x0 : 32;
-      std::uint32_t w = 0;
-      for (std::size_t i = 0; i < n; ++i) w |= static_cast<std::uint32_t>(s[x0 + i] > t) << i;
-      d[x0 >> 5] = w;
-    }
-  }
-  return Status::ok();
+  return pack_bits_above(src, t, dst);
 }
 
 Status gaussian_absdiff_threshold(ConstImageView raw, ConstImageView background_smoothed,

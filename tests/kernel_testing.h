@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "lxguard/bitimage.h"
 #include "lxguard/component.h"
 #include "lxguard/gaussian.h"
 #include "lxguard/image.h"
@@ -44,6 +45,13 @@ struct TestImage {
     return ConstImageView(buf.data(), static_cast<std::uint16_t>(width), static_cast<std::uint16_t>(height), stride);
   }
 };
+
+// A bit image as 0/255 bytes.
+inline TestImage from_bits(const BitImage& b) {
+  TestImage out(b.width, b.height, 0x5A);
+  if (!unpack_bits(b, out.view()).is_ok()) return TestImage();
+  return out;
+}
 
 // Pixels that differ (sizes must match; a size mismatch counts every pixel).
 inline int count_diff(const TestImage& a, const TestImage& b) {
@@ -108,6 +116,31 @@ inline TestImage naive_dilate(const TestImage& s, int n) {
   return o;
 }
 
+// Pixels of the w x h image padded by one pixel (index (y + 1) * (w + 2) + x + 1) that a
+// 4-connected flood from the corner outside reaches without entering `blocked(x, y)`.
+template <typename Blocked>
+std::vector<char> flood_from_outside(int w, int h, Blocked blocked) {
+  const int pw = w + 2, ph = h + 2;
+  std::vector<char> reached(static_cast<std::size_t>(pw) * ph, 0);
+  std::vector<std::pair<int, int>> stack = {{-1, -1}};
+  reached[0] = 1;
+  while (!stack.empty()) {
+    auto [x, y] = stack.back();
+    stack.pop_back();
+    const int d[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    for (auto& dd : d) {
+      const int nx = x + dd[0], ny = y + dd[1];
+      if (nx < -1 || ny < -1 || nx > w || ny > h || blocked(nx, ny)) continue;
+      char& r = reached[static_cast<std::size_t>(ny + 1) * pw + nx + 1];
+      if (!r) {
+        r = 1;
+        stack.push_back({nx, ny});
+      }
+    }
+  }
+  return reached;
+}
+
 // External components by flood fill, straight from the definitions: 8-connected foreground,
 // 4-connected background flooded from outside the image; a component is external when one of
 // its pixels is 4-adjacent to that outside background (or to the border); its area counts the
@@ -118,25 +151,8 @@ inline std::vector<golden::Comp> naive_components(const TestImage& s) {
   auto fg = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && s.at(x, y) != 0; };
   std::vector<int> label(static_cast<std::size_t>(w) * h, -1);
   auto idx = [w](int x, int y) { return static_cast<std::size_t>(y) * w + x; };
-  // Outside background over a frame padded by one pixel.
-  const int pw = w + 2, ph = h + 2;
-  std::vector<char> outside(static_cast<std::size_t>(pw) * ph, 0);
-  std::vector<std::pair<int, int>> stack = {{-1, -1}};
-  outside[0] = 1;
-  while (!stack.empty()) {
-    auto [x, y] = stack.back();
-    stack.pop_back();
-    const int d[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-    for (auto& dd : d) {
-      const int nx = x + dd[0], ny = y + dd[1];
-      if (nx < -1 || ny < -1 || nx > w || ny > h || fg(nx, ny)) continue;
-      char& o = outside[static_cast<std::size_t>(ny + 1) * pw + nx + 1];
-      if (!o) {
-        o = 1;
-        stack.push_back({nx, ny});
-      }
-    }
-  }
+  const int pw = w + 2;
+  const std::vector<char> outside = flood_from_outside(w, h, fg);
   std::vector<golden::Comp> comps;
   int next = 0;
   for (int y0 = 0; y0 < h; ++y0)
@@ -162,24 +178,8 @@ inline std::vector<golden::Comp> naive_components(const TestImage& s) {
       }
       if (!external) continue;
       // The complement of this component flooded (4-connected) from outside: the rest is filled.
-      std::vector<char> reach(static_cast<std::size_t>(pw) * ph, 0);
       auto mine = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h && label[idx(x, y)] == id; };
-      std::vector<std::pair<int, int>> q = {{-1, -1}};
-      reach[0] = 1;
-      while (!q.empty()) {
-        auto [x, y] = q.back();
-        q.pop_back();
-        const int d[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-        for (auto& dd : d) {
-          const int nx = x + dd[0], ny = y + dd[1];
-          if (nx < -1 || ny < -1 || nx > w || ny > h || mine(nx, ny)) continue;
-          char& r = reach[static_cast<std::size_t>(ny + 1) * pw + nx + 1];
-          if (!r) {
-            r = 1;
-            q.push_back({nx, ny});
-          }
-        }
-      }
+      const std::vector<char> reach = flood_from_outside(w, h, mine);
       auto filled = [&](int x, int y) { return !reach[static_cast<std::size_t>(y + 1) * pw + x + 1]; };
       golden::Comp c;
       int xmin = w, xmax = -1, ymin = h, ymax = -1;

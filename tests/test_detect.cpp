@@ -10,6 +10,7 @@
 
 using namespace lxg;
 using lxg::testing::count_diff;
+using lxg::testing::from_bits;
 using lxg::testing::TestImage;
 
 namespace {
@@ -21,11 +22,6 @@ std::vector<golden::Comp> to_golden(const ComponentList& l) {
   std::vector<golden::Comp> v;
   for (const auto& c : l) v.push_back({c.x, c.y, c.w, c.h, c.pixels, c.area_x2});
   return v;
-}
-TestImage from_bits(const BitImage& b) {
-  TestImage out(b.width, b.height);
-  REQUIRE(unpack_bits(b, out.view()).is_ok());
-  return out;
 }
 }  // namespace
 

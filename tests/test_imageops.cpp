@@ -7,17 +7,13 @@
 
 using namespace lxg;
 using lxg::testing::count_diff;
+using lxg::testing::from_bits;
 using lxg::testing::TestImage;
 
 namespace {
 GaussianScratch g_scratch;
 BitImage g_bits, g_mask;
 
-TestImage from_bits(const BitImage& b) {
-  TestImage out(b.width, b.height, 0x5A);
-  REQUIRE(unpack_bits(b, out.view()).is_ok());
-  return out;
-}
 // The OpenCV sequence, from the plain kernels.
 TestImage composed(const TestImage& raw, const TestImage& bg_smoothed, std::uint8_t t) {
   TestImage d = lxg::testing::naive_gaussian(raw);

@@ -37,8 +37,10 @@ Status check_view(ConstImageView v, const char* reason);
 // Sets size and zeroes the used words. Fails (kOutOfRange) outside 1x1 .. the compile-time max.
 Status bit_image_reset(BitImage* img, std::uint16_t width, std::uint16_t height);
 
+// Pixels above t become 1 (threshold's bit form).
+Status pack_bits_above(ConstImageView src, std::uint8_t t, BitImage* dst);
 // Nonzero pixels become 1 (findContours' and dilate's view of a binary image).
-Status pack_bits(ConstImageView src, BitImage* dst);
+inline Status pack_bits(ConstImageView src, BitImage* dst) { return pack_bits_above(src, 0, dst); }
 // 1 becomes 255, 0 stays 0 (threshold's output values). dst must have the same size.
 Status unpack_bits(const BitImage& src, ImageView dst);
 

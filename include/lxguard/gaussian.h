@@ -37,10 +37,9 @@ inline constexpr int kGaussianRadius = 5;
 inline constexpr int kGaussianTaps = 2 * kGaussianRadius + 1;
 inline constexpr std::uint16_t kGaussianKernel[kGaussianTaps] = {2,  7,  17, 31, 45, 52,
                                                                   45, 31, 17, 7,  2};
-inline constexpr int kGaussianBlock = 8;  // columns per block of the sparse vertical pass
+inline constexpr int kGaussianBlock = 8;  // columns per block of the sparse passes' masks
 inline constexpr std::size_t kGaussianBlocks = (kMaxImageWidth + kGaussianBlock - 1) / kGaussianBlock;
 static_assert(kGaussianBlocks <= 32, "one 32-bit block mask per row");
-static_assert(kGaussianRadius < kGaussianBlock, "a source block feeds only its two neighbours");
 static_assert(255u * 256u <= 0xFFFFu, "horizontal sums fit u16");
 static_assert(255u * 256u * 256u + 32768u <= 0xFFFFFFFFu, "vertical sums fit u32");
 
@@ -51,7 +50,7 @@ constexpr int reflect101(int p, int n) {
   return p;
 }
 
-// Caller-owned working memory (about 9 KB): a ring of horizontal-pass rows. One per concurrent
+// Caller-owned working memory (about 10 KB): a ring of horizontal-pass rows. One per concurrent
 // caller; nothing is kept between calls.
 struct GaussianScratch {
   static constexpr std::size_t kRing = 16;  // > 11 rows live at once; power of two
@@ -75,10 +74,10 @@ struct GaussianTaps {
 };
 
 // Drives the two passes row by row. Usage: begin(), then for y = 0 .. height-1 in order:
-// taps(y), vertical(taps, scratch->acc), then V of the blocks set in taps.any is in acc
-// (columns past the width hold garbage); V of every other column is 0. Columns of
-// blocks not in taps.any have V == 0 exactly. Output row y may overwrite source row y: source
-// rows are read at most 5 ahead of the row being produced, and each only once.
+// taps(y), vertical(taps, scratch->acc); then acc holds V of the blocks set in taps.any
+// (columns past the width hold garbage), and every other column has V == 0 exactly. Output row
+// y may overwrite source row y: source rows are read at most 5 ahead of the row being produced,
+// and each only once.
 class GaussianRows {
  public:
   Status begin(ConstImageView src, GaussianScratch* scratch);

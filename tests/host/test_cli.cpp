@@ -1,30 +1,16 @@
 // The CLI's outward contract: --help, --version, unknown commands and options.
 #include <catch2/catch.hpp>
 
-#include <array>
-#include <cstdio>
 #include <string>
 
 #include "lxguard/version.h"
+#include "tests/host/run_command.h"
 #include "tools/lib/args.h"
 
 namespace {
 const std::string kLxguard = std::string(LXG_BUILD_DIR) + "/host/lxguard";
-struct Ran {
-  int status;
-  std::string out;
-};
-Ran run(const std::string& cmd) {
-  Ran r{-1, {}};
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using lxg::testing::Ran;
+Ran run(const std::string& cmd) { return lxg::testing::run_command(cmd); }
 }  // namespace
 
 TEST_CASE("cli: --version and --help") {

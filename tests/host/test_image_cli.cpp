@@ -16,6 +16,7 @@
 #include "lxguard/gaussian.h"
 #include "lxguard/imageops.h"
 #include "tests/golden.h"
+#include "tests/host/run_command.h"
 #include "tools/lib/pgm.h"
 
 using lxg::tools::PgmImage;
@@ -23,21 +24,8 @@ using lxg::tools::PgmImage;
 namespace {
 const std::string kLxguard = std::string(LXG_BUILD_DIR) + "/host/lxguard";
 
-struct Ran {
-  int status;
-  std::string out;
-};
-Ran run(const std::string& cmd) {
-  Ran r{-1, {}};
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using lxg::testing::Ran;
+Ran run(const std::string& cmd) { return lxg::testing::run_command(cmd); }
 
 std::string temp_dir() {
   static std::string dir;

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -76,19 +77,65 @@ std::optional<tools::Args> parse(int argc, char** argv, const Op& op, std::vecto
 
 const Op& op_named(const char* name);
 
-int run_gaussian(int argc, char** argv) {
-  const Op& op = op_named("gaussian");
+using Kernel = std::function<Status(ConstImageView in, ImageView out)>;
+
+// An IN OUT operation: `bind` reads the options into the kernel to run (or sets *error), then
+// IN is read, the kernel writes an image of its size, and OUT is written.
+template <typename Bind>
+int unary(int argc, char** argv, const Op& op, std::vector<OptionSpec> specs, Bind bind) {
   int code = 0;
-  auto args = parse(argc, argv, op, {}, &code);
+  auto args = parse(argc, argv, op, std::move(specs), &code);
   if (!args) return code;
+  std::string error;
+  const Kernel kernel = bind(*args, &error);
+  if (!kernel) return fail(op.name, error);
   if (!positional(op.name, *args, 2, "IN OUT")) return 2;
   PgmImage in;
   if (!load(op.name, args->positional()[0], &in)) return 2;
-  static GaussianScratch scratch;
   PgmImage out(in.width, in.height);
-  const Status st = gaussian11(in.view(), out.view(), &scratch);
+  const Status st = kernel(in.view(), out.view());
   if (!st) return fail(op.name, st.reason(), 1);
   return save(op.name, args->positional()[1], out);
+}
+
+// A required integer option in [lo, hi].
+std::optional<std::int64_t> required_int(const tools::Args& args, const char* name, std::int64_t lo,
+                                         std::int64_t hi, std::string* error) {
+  if (!args.has(name)) {
+    *error = std::string("--") + name + " is required (see --help)";
+    return std::nullopt;
+  }
+  return args.get_int(name, 0, lo, hi, error);
+}
+
+int run_gaussian(int argc, char** argv) {
+  return unary(argc, argv, op_named("gaussian"), {}, [](const tools::Args&, std::string*) -> Kernel {
+    return [](ConstImageView in, ImageView out) {
+      static GaussianScratch scratch;
+      return gaussian11(in, out, &scratch);
+    };
+  });
+}
+
+int run_threshold(int argc, char** argv) {
+  return unary(argc, argv, op_named("threshold"), {{"t", "T", "threshold 0..255: out = in > T ? 255 : 0 (required)"}},
+               [](const tools::Args& args, std::string* error) -> Kernel {
+                 const auto t = required_int(args, "t", 0, 255, error);
+                 if (!t) return nullptr;
+                 return [t = static_cast<std::uint8_t>(*t)](ConstImageView in, ImageView out) { return threshold(in, t, out); };
+               });
+}
+
+int run_dilate(int argc, char** argv) {
+  return unary(argc, argv, op_named("dilate"), {{"n", "N", "iterations of the 3x3 rectangle, 0..1000 (required)"}},
+               [](const tools::Args& args, std::string* error) -> Kernel {
+                 const auto n = required_int(args, "n", 0, 1000, error);
+                 if (!n) return nullptr;
+                 return [n = static_cast<unsigned>(*n)](ConstImageView in, ImageView out) {
+                   static DilateScratch scratch;
+                   return dilate(in, out, n, &scratch);
+                 };
+               });
 }
 
 int run_absdiff(int argc, char** argv) {
@@ -107,43 +154,6 @@ int run_absdiff(int argc, char** argv) {
   const Status st = absdiff(a.view(), b.view(), out.view());
   if (!st) return fail(op.name, st.reason(), 1);
   return save(op.name, args->positional()[2], out);
-}
-
-int run_threshold(int argc, char** argv) {
-  const Op& op = op_named("threshold");
-  int code = 0;
-  auto args = parse(argc, argv, op, {{"t", "T", "threshold 0..255: out = in > T ? 255 : 0 (required)"}}, &code);
-  if (!args) return code;
-  if (!args->has("t")) return fail(op.name, "--t is required (see --help)");
-  std::string error;
-  const auto t = args->get_int("t", 0, 0, 255, &error);
-  if (!t) return fail(op.name, error);
-  if (!positional(op.name, *args, 2, "IN OUT")) return 2;
-  PgmImage in;
-  if (!load(op.name, args->positional()[0], &in)) return 2;
-  PgmImage out(in.width, in.height);
-  const Status st = threshold(in.view(), static_cast<std::uint8_t>(*t), out.view());
-  if (!st) return fail(op.name, st.reason(), 1);
-  return save(op.name, args->positional()[1], out);
-}
-
-int run_dilate(int argc, char** argv) {
-  const Op& op = op_named("dilate");
-  int code = 0;
-  auto args = parse(argc, argv, op, {{"n", "N", "iterations of the 3x3 rectangle, 0..1000 (required)"}}, &code);
-  if (!args) return code;
-  if (!args->has("n")) return fail(op.name, "--n is required (see --help)");
-  std::string error;
-  const auto n = args->get_int("n", 0, 0, 1000, &error);
-  if (!n) return fail(op.name, error);
-  if (!positional(op.name, *args, 2, "IN OUT")) return 2;
-  PgmImage in;
-  if (!load(op.name, args->positional()[0], &in)) return 2;
-  static DilateScratch scratch;
-  PgmImage out(in.width, in.height);
-  const Status st = dilate(in.view(), out.view(), static_cast<unsigned>(*n), &scratch);
-  if (!st) return fail(op.name, st.reason(), 1);
-  return save(op.name, args->positional()[1], out);
 }
 
 int run_contours(int argc, char** argv) {
