@@ -428,8 +428,14 @@ int cmd_verify(int n) {
               g.cases - g.failures, g.cases, fused.cases - fused.failures, fused.cases,
               d.cases - d.failures, d.cases, db.cases - db.failures, db.cases, c.cases - c.failures,
               c.cases, area.cases - area.failures, area.cases, non_integral ? "NOT always" : "always");
-  const int failures = g.failures + fused.failures + d.failures + db.failures + c.failures + area.failures;
-  std::printf("%d passed, %d failed\n", 6 * n - failures, failures);
+  // One test per property checked (each over all the random images), for the suite runner.
+  const Tally* all[] = {&g, &fused, &d, &db, &c, &area};
+  int failed = non_integral ? 1 : 0, failures = 0;
+  for (const Tally* t : all) {
+    failed += t->failures > 0;
+    failures += t->failures;
+  }
+  std::printf("%d passed, %d failed\n", 6 - (failed - (non_integral ? 1 : 0)), failed);
   return failures == 0 && !non_integral ? 0 : 1;
 }
 
