@@ -5,6 +5,7 @@
 //                                  contour-area closed form vs contourArea; exit 1 on a mismatch
 //   opencv-ref bench [FRAMES]      the detection chain at 160 x 160: lxguard vs OpenCV, same run
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -443,6 +444,12 @@ int cmd_verify(int n) {
 double now_us() {
   return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
+// CPU time of this thread: on a shared machine it leaves out the time spent descheduled.
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) / 1e3;
+}
 
 int cmd_bench(int nframes) {
   std::mt19937 rng(99);
@@ -478,20 +485,20 @@ int cmd_bench(int nframes) {
     comps += got.size();
   }
 
-  auto run_ours = [&] {
-    const double t0 = now_us();
+  auto run_ours = [&](double (*clock)()) {
+    const double t0 = clock();
     for (const auto& f : frames) {
       (void)raster_points(Span<const Point>(f.data(), f.size()), map, 34, raw_view);
       ComponentList got;
       (void)detect_components(ConstImageView(raw_view), &bg, params, &scratch, &got);
     }
-    return (now_us() - t0) / static_cast<double>(frames.size());
+    return (clock() - t0) / static_cast<double>(frames.size());
   };
   // The paper's chain: the same raster, then the OpenCV calls (background smoothed once).
   cv::Mat sm, diff, bin, dil;
   std::vector<std::vector<cv::Point>> contours;
-  auto run_opencv = [&] {
-    const double t0 = now_us();
+  auto run_opencv = [&](double (*clock)()) {
+    const double t0 = clock();
     for (const auto& f : frames) {
       (void)raster_points(Span<const Point>(f.data(), f.size()), map, 34, raw_view);
       cv::Mat m(160, 160, CV_8U, raw);
@@ -504,19 +511,24 @@ int cmd_bench(int nframes) {
       for (const auto& c : contours) sink += cv::contourArea(c) + cv::boundingRect(c).width;
       if (sink < 0) std::puts("");
     }
-    return (now_us() - t0) / static_cast<double>(frames.size());
+    return (clock() - t0) / static_cast<double>(frames.size());
   };
   // Alternate the contenders and keep each one's best pass: on a shared machine both then see
   // the same conditions, and the best pass is the one least disturbed.
   // (The thread count is set once per phase: changing it rebuilds OpenCV's thread pool.)
+  // With one OpenCV thread, everything runs on this thread, so thread CPU time compares too.
   const int threads = cv::getNumThreads();
-  double ours = 1e30, ocv_default = 1e30, ocv_single = 1e30;
+  double ours = 1e30, ocv_default = 1e30, ocv_single = 1e30, ours_cpu = 1e30, ocv_cpu = 1e30;
   for (int phase = 0; phase < 2; ++phase) {
     cv::setNumThreads(phase == 0 ? threads : 1);
     double& ocv = phase == 0 ? ocv_default : ocv_single;
     for (int r = 0; r < 25; ++r) {
-      ours = std::min(ours, run_ours());
-      ocv = std::min(ocv, run_opencv());
+      ours = std::min(ours, run_ours(now_us));
+      ocv = std::min(ocv, run_opencv(now_us));
+      if (phase == 1) {
+        ours_cpu = std::min(ours_cpu, run_ours(thread_cpu_us));
+        ocv_cpu = std::min(ocv_cpu, run_opencv(thread_cpu_us));
+      }
     }
   }
   std::printf("frames %zu, mean CR points %.0f, mean components %.2f, result mismatches %d\n",
@@ -527,6 +539,8 @@ int cmd_bench(int nframes) {
               ocv_default, ocv_default / ours);
   std::printf("OpenCV chain, 1 thread:                      %8.2f us/frame (%.1fx)\n", ocv_single,
               ocv_single / ours);
+  std::printf("thread CPU time, lxguard vs OpenCV 1 thread:   %8.2f vs %.2f us/frame (%.1fx)\n", ours_cpu,
+              ocv_cpu, ocv_cpu / ours_cpu);
   return mismatched == 0 ? 0 : 1;
 }
 
