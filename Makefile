@@ -21,7 +21,7 @@ SHELL := /bin/bash
 # Sources
 CORE_SRCS     := $(sort $(wildcard src/*.cpp))
 HOSTHAL_SRCS  := $(sort $(wildcard hal/host/*.cpp))
-TOOLLIB_SRCS  := $(sort $(wildcard tools/lib/*.cpp))
+TOOLLIB_SRCS  := $(sort $(wildcard tools/lib/*.cpp tools/lib/*/*.cpp))
 CLI_SRCS      := $(sort $(wildcard tools/lxguard/*.cpp))
 UNIT_SRCS     := tests/main.cpp $(sort $(wildcard tests/test_*.cpp))
 HOSTTEST_SRCS := tests/main.cpp $(sort $(wildcard tests/host/test_*.cpp))
