@@ -13,10 +13,9 @@ Aabb CrMm::metres() const {
   return b;
 }
 
-LabelBook::LabelBook(const FovCdeg& fov, const CrMm& cr, int min_points,
-                     const std::vector<Target>* targets, const Mat3& sensor_from_scene,
-                     std::ostream* out)
-    : fov_(fov), cr_(cr), min_points_(min_points), rot_(sensor_from_scene), out_(out) {
+LabelBook::LabelBook(const CrMm& cr, int min_points, const std::vector<Target>* targets,
+                     const Mat3& sensor_from_scene, std::ostream* out)
+    : cr_(cr), min_points_(min_points), rot_(sensor_from_scene), out_(out) {
   if (targets)
     for (const auto& t : *targets) by_id_[t.id] = &t;
 }

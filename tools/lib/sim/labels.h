@@ -54,7 +54,7 @@ struct FovCdeg {
 class LabelBook {
  public:
   // targets: looked up by id for class and velocity; sensor_from_scene rotates velocities.
-  LabelBook(const FovCdeg& fov, const CrMm& cr, int min_points, const std::vector<Target>* targets,
+  LabelBook(const CrMm& cr, int min_points, const std::vector<Target>* targets,
             const Mat3& sensor_from_scene, std::ostream* out);
 
   // The packet with timestamp ts_us has a firing in window w (w >= 0, in increasing order).
@@ -81,7 +81,6 @@ class LabelBook {
   void flush();
   void open(int w);
 
-  FovCdeg fov_;
   CrMm cr_;
   int min_points_;
   std::map<std::int32_t, const Target*> by_id_;

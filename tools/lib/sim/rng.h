@@ -6,7 +6,9 @@
 // per-event number that does not depend on the order of the ray search (pass-through tests).
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 namespace lxg::sim {
@@ -34,6 +36,26 @@ enum class Stream : std::uint64_t {
   kSensor = 3,    // range noise, dropouts, reflectivity noise
   kWeather = 4,   // rain and snow returns
 };
+
+inline constexpr std::size_t kQuantiles = 4096;
+
+// Phi^-1((i + 0.5) / kQuantiles), by bisection on erfc (once, at first use).
+inline const std::array<double, kQuantiles>& normal_quantiles() {
+  static const std::array<double, kQuantiles> table = [] {
+    std::array<double, kQuantiles> t{};
+    for (std::size_t i = 0; i < kQuantiles; ++i) {
+      const double target = (static_cast<double>(i) + 0.5) / kQuantiles;
+      double lo = -8, hi = 8;
+      for (int k = 0; k < 60; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        (0.5 * std::erfc(-mid / std::sqrt(2.0)) < target ? lo : hi) = mid;
+      }
+      t[i] = 0.5 * (lo + hi);
+    }
+    return t;
+  }();
+  return table;
+}
 
 class Rng {
  public:
@@ -66,31 +88,21 @@ class Rng {
     int v = lo + static_cast<int>(uniform() * n);
     return v > hi ? hi : v;
   }
-  // Standard normal (Marsaglia's polar method; the second value of each pair is kept for the
-  // next call, which is part of the generator's state).
+  // Standard normal by inverting the normal CDF through a table (4096 quantiles, linear in
+  // between): one draw, no logarithm, the same values on every run. Tails stop at +-3.5 sigma,
+  // which the range noise clips at anyway.
   double gaussian() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    double u, v, s;
-    do {
-      u = 2.0 * uniform() - 1.0;
-      v = 2.0 * uniform() - 1.0;
-      s = u * u + v * v;
-    } while (s >= 1.0 || s == 0.0);
-    const double m = std::sqrt(-2.0 * std::log(s) / s);
-    spare_ = v * m;
-    has_spare_ = true;
-    return u * m;
+    const auto& q = normal_quantiles();
+    const double p = uniform() * (kQuantiles - 1);
+    const auto i = static_cast<std::size_t>(p);
+    const double f = p - static_cast<double>(i);
+    return i + 1 < kQuantiles ? q[i] + (q[i + 1] - q[i]) * f : q[i];
   }
   double exponential(double mean) { return -mean * std::log(1.0 - uniform()); }
 
  private:
   static constexpr std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   std::uint64_t s_[4];
-  double spare_ = 0;
-  bool has_spare_ = false;
 };
 
 }  // namespace lxg::sim

@@ -243,14 +243,15 @@ void cyclist_stream(Script& s, double mean_gap_s, double group_prob) {
   }
 }
 
+// Both lanes of the crossing road, vehicles every mean_gap_s on each.
+void road_traffic(Script& s, double mean_gap_s, const VehicleMix& mix, double first_s = 0) {
+  Lane up(&s, kLaneUp), down(&s, kLaneDown);
+  up.stream(mean_gap_s, mix, first_s);
+  down.stream(mean_gap_s, mix, first_s);
+}
+
 void far_street(Script& s, double mean_gap_s) {
-  VehicleMix mix;
-  mix.car = 0.8;
-  mix.van = 0.2;
-  mix.motorbike = 0;
-  mix.speed_lo = 8;
-  mix.speed_hi = 13;
-  mix.stop_prob = 0;
+  const VehicleMix mix{.car = 0.8, .van = 0.2, .motorbike = 0, .speed_lo = 8, .speed_hi = 13, .stop_prob = 0};
   for (const LaneSpec& spec : {kStreetEast, kStreetWest}) {
     Lane lane(&s, spec);
     // Already busy when the capture starts (it is outside the CR).
@@ -317,9 +318,7 @@ void typical(Script& s, double scale) {
   for (bool near_side : {true, false})
     for (bool north : {true, false})
       s.arrivals(32 / scale, 3, [&](double t) { sidewalk_walker(s, t, near_side, north, 0.25); });
-  Lane up(&s, kLaneUp), down(&s, kLaneDown);
-  up.stream(16 / scale, VehicleMix{});
-  down.stream(16 / scale, VehicleMix{});
+  road_traffic(s, 16 / scale, VehicleMix{});
   cyclist_stream(s, 50 / scale, 0.2);
   s.arrivals(90 / scale, 30, [&](double t) { track_walker(s, t, s.rng.chance(0.5), 0.4); }, 10);
   s.arrivals(120 / scale, 40, [&](double t) {
@@ -339,11 +338,7 @@ void sc_busy(Script& s) {
         else
           sidewalk_walker(s, t, near_side, north, 0.3);
       });
-  VehicleMix mix;
-  mix.stop_prob = 0.5;
-  Lane up(&s, kLaneUp), down(&s, kLaneDown);
-  up.stream(6, mix);
-  down.stream(6, mix);
+  road_traffic(s, 6, VehicleMix{.stop_prob = 0.5});
   cyclist_stream(s, 16, 0.4);
   // People on the footpath between the sensor and the CR: outside the CR, they shadow it.
   s.arrivals(15, 4, [&](double t) {
@@ -376,9 +371,7 @@ void sc_stalled_car(Script& s) {
   PathBuilder pb(t_out, stop.x - 0.5 * look.width - 0.35, stop.y + 0.3, kWest);
   pb.wait(1.0).go_to(1.2, stop.y + 0.3, 1.2).go_to(1.2, kWalkStartY, 1.3);
   s.add(TargetClass::kPedestrian, person_look(s.rng), pb.build());
-  VehicleMix mix;
-  mix.stop_prob = 0.6;  // drivers slow and stop beside the stalled car
-  down.stream(14, mix, 8);
+  down.stream(14, VehicleMix{.stop_prob = 0.6}, 8);  // drivers stop beside the stalled car
   for (bool north : {true, false}) s.arrivals(40, 5, [&](double tt) { sidewalk_walker(s, tt, false, north, 0.3); }, 6);
   far_street(s, 12);
 }
@@ -440,16 +433,7 @@ void sc_cyclists(Script& s) {
 }
 
 void sc_motorbikes(Script& s) {
-  VehicleMix mix;
-  mix.car = 0.35;
-  mix.van = 0.05;
-  mix.motorbike = 0.6;
-  mix.speed_lo = 8;
-  mix.speed_hi = 15;
-  mix.stop_prob = 0.15;
-  Lane up(&s, kLaneUp), down(&s, kLaneDown);
-  up.stream(9, mix);
-  down.stream(9, mix);
+  road_traffic(s, 9, VehicleMix{.car = 0.35, .van = 0.05, .motorbike = 0.6, .speed_lo = 8, .speed_hi = 15, .stop_prob = 0.15});
   far_street(s, 12);
 }
 
@@ -483,15 +467,7 @@ void sc_occluded(Script& s) {
 }
 
 void sc_stop_and_go(Script& s) {
-  VehicleMix mix;
-  mix.stop_prob = 1.0;
-  mix.stop_lo = 2;
-  mix.stop_hi = 6;
-  mix.speed_lo = 5;
-  mix.speed_hi = 9;
-  Lane up(&s, kLaneUp), down(&s, kLaneDown);
-  up.stream(8, mix);
-  down.stream(8, mix);
+  road_traffic(s, 8, VehicleMix{.speed_lo = 5, .speed_hi = 9, .stop_prob = 1.0, .stop_lo = 2, .stop_hi = 6});
   for (bool near_side : {true, false})
     s.arrivals(25, 4, [&](double t) { sidewalk_walker(s, t, near_side, s.rng.chance(0.5), 0.8); });
   far_street(s, 10);
@@ -504,12 +480,7 @@ void sc_night_rain(Script& s) {
 
 void sc_snow(Script& s) {
   for (bool north : {true, false}) s.arrivals(30, 5, [&](double t) { sidewalk_walker(s, t, s.rng.chance(0.5), north, 0.2); });
-  Lane up(&s, kLaneUp), down(&s, kLaneDown);
-  VehicleMix mix;
-  mix.speed_lo = 4;
-  mix.speed_hi = 7;
-  up.stream(30, mix);
-  down.stream(30, mix);
+  road_traffic(s, 30, VehicleMix{.speed_lo = 4, .speed_hi = 7});
   far_street(s, 20);
   s.w->weather = weather_preset(WeatherKind::kSnow);
 }

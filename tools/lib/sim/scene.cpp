@@ -56,12 +56,17 @@ double Site::support_z(double x, double y) const {
   return ground.z + h;
 }
 
-Caster::Caster(const Site& site) : ground_(site.ground), prims_(site.prims), sway_(site.sway) {
+Caster::Caster(const Site& site, const std::vector<std::pair<double, double>>& bands)
+    : ground_(site.ground), prims_(site.prims), sway_(site.sway) {
   ground_.prepare();
+  std::vector<std::pair<double, double>> band_list = bands;
+  if (band_list.empty()) band_list.push_back({-kPi / 2, kPi / 2});
+  bands_ = static_cast<int>(band_list.size());
   std::vector<double> grow(prims_.size(), 0.0);
   for (const auto& s : sway_)
     if (s.prim < grow.size()) grow[s.prim] = std::max(grow[s.prim], s.amp_m);
-  // Entries: (bin, prim, elevation interval of the prim's part inside that bin's wedge).
+  // Entries: (list = bin x bands + band, prim, elevation interval of the prim's part inside
+  // that bin's wedge).
   std::vector<std::pair<int, Entry>> all;
   for (std::size_t i = 0; i < prims_.size(); ++i) {
     const Aabb box = prims_[i].bounds().grown(grow[i] + 1e-6);
@@ -75,16 +80,19 @@ Caster::Caster(const Site& site) : ground_(site.ground), prims_(site.prims), swa
       const int bin = b % kBins;
       double lo = 0, hi = 0;
       if (!wedge_elevation(box, bin * kBinDeg, (bin + 1) * kBinDeg, &lo, &hi)) continue;
-      all.push_back({bin, {static_cast<std::uint32_t>(i), static_cast<float>(lo - 1e-6),
-                           static_cast<float>(hi + 1e-6)}});
+      const Entry e{static_cast<std::uint32_t>(i), static_cast<float>(lo - 1e-6), static_cast<float>(hi + 1e-6)};
+      for (int k = 0; k < bands_; ++k)
+        if (e.el_hi >= band_list[static_cast<std::size_t>(k)].first && e.el_lo <= band_list[static_cast<std::size_t>(k)].second)
+          all.push_back({bin * bands_ + k, e});
     }
   }
   std::stable_sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  bin_start_.assign(kBins + 1, 0);
-  for (const auto& [bin, e] : all) ++bin_start_[static_cast<std::size_t>(bin) + 1];
-  for (int b = 0; b < kBins; ++b) bin_start_[b + 1] += bin_start_[b];
+  const std::size_t lists = static_cast<std::size_t>(kBins) * static_cast<std::size_t>(bands_);
+  bin_start_.assign(lists + 1, 0);
+  for (const auto& [list, e] : all) ++bin_start_[static_cast<std::size_t>(list) + 1];
+  for (std::size_t b = 0; b < lists; ++b) bin_start_[b + 1] += bin_start_[b];
   entries_.reserve(all.size());
-  for (const auto& [bin, e] : all) entries_.push_back(e);
+  for (const auto& [list, e] : all) entries_.push_back(e);
 }
 
 void Caster::set_time(double t_s) {
@@ -94,7 +102,7 @@ void Caster::set_time(double t_s) {
 void Caster::add_dynamic(const Prim& p) { dynamic_.push_back({p, angular_bounds(p.bounds())}); }
 
 bool Caster::cast(const Ray& r, double az_deg, double el_rad, std::uint64_t ray_key, double t_max,
-                  Hit* hit) const {
+                  Hit* hit, int band) const {
   double best = t_max;
   bool found = false;
   if (ground_.enabled && r.d.z < -1e-9) {
@@ -111,11 +119,11 @@ bool Caster::cast(const Ray& r, double az_deg, double el_rad, std::uint64_t ray_
       }
     }
   }
-  int bin = static_cast<int>(az_deg / kBinDeg);
-  bin = std::clamp(bin, 0, kBins - 1);
+  const int bin = std::clamp(static_cast<int>(az_deg / kBinDeg), 0, kBins - 1);
+  const auto list = static_cast<std::size_t>(bin * bands_ + std::clamp(band, 0, bands_ - 1));
   const auto el = static_cast<float>(el_rad);
   double t = 0, c = 0;
-  for (std::uint32_t k = bin_start_[bin]; k < bin_start_[bin + 1]; ++k) {
+  for (std::uint32_t k = bin_start_[list]; k < bin_start_[list + 1]; ++k) {
     const Entry& e = entries_[k];
     if (el < e.el_lo || el > e.el_hi) continue;
     const Prim& p = prims_[e.prim];

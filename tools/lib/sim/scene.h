@@ -2,9 +2,11 @@
 // ray caster over it plus the moving targets of the moment.
 //
 // Speed: every ray starts at the origin, so the caster bins the fixed primitives by the azimuth
-// interval they cover as seen from there (0.5 deg bins, each entry with its elevation interval)
-// and a ray tests only its bin. Moving primitives are posed once per packet by the simulator and
-// handed in with add_dynamic(); they are culled by their own azimuth/elevation bounds.
+// interval they cover as seen from there (0.5 deg bins) and, within a bin, by elevation band:
+// a VLP-16 fires at 16 elevations only (a little more spread when mis-aimed), so each band's
+// list holds just the primitives whose part inside the bin's wedge reaches that band, and a ray
+// tests one short list. Moving primitives are posed once per packet by the simulator and handed
+// in with add_dynamic(); they are culled by their own azimuth/elevation bounds.
 #pragma once
 
 #include <cstdint>
@@ -82,7 +84,9 @@ struct Hit {
 
 class Caster {
  public:
-  explicit Caster(const Site& site);
+  // bands: the elevation intervals (radians) the rays will come in; a ray names its band.
+  // Without bands, one band holds every elevation.
+  explicit Caster(const Site& site, const std::vector<std::pair<double, double>>& bands = {});
 
   // Moves the swaying primitives to time t (seconds).
   void set_time(double t_s);
@@ -93,7 +97,7 @@ class Caster {
   // elevation in the scene frame (the caller has them); ray_key identifies the firing for the
   // pass-through draws, so that the result does not depend on the order of the search.
   bool cast(const Ray& r, double az_deg, double el_rad, std::uint64_t ray_key, double t_max,
-            Hit* hit) const;
+            Hit* hit, int band = 0) const;
 
   std::size_t static_count() const { return prims_.size(); }
 
@@ -112,7 +116,8 @@ class Caster {
   Ground ground_;
   std::vector<Prim> prims_;
   std::vector<Sway> sway_;
-  std::vector<std::uint32_t> bin_start_;  // kBins + 1 offsets into entries_
+  int bands_ = 1;
+  std::vector<std::uint32_t> bin_start_;  // kBins * bands_ + 1 offsets into entries_
   std::vector<Entry> entries_;
   std::vector<Dynamic> dynamic_;
 };

@@ -87,6 +87,15 @@ const AzTable& az_table() {
   return t;
 }
 
+// The elevation band of each laser's rays in the scene frame: its elevation, widened by the
+// mis-aim (a rotation by D degrees tilts no ray by more than about 1.2 D).
+std::vector<std::pair<double, double>> laser_bands(double misaim_deg) {
+  std::vector<std::pair<double, double>> b;
+  const double margin = (1.25 * std::fabs(misaim_deg) + 0.01) * kDegToRad;
+  for (int e : kLaserElevationDeg) b.push_back({e * kDegToRad - margin, e * kDegToRad + margin});
+  return b;
+}
+
 // One capture in progress: the state of simulate(), split into the steps of a packet.
 class Run {
  public:
@@ -106,10 +115,10 @@ class Run {
         cr_m_(o.cr.metres()),
         weather_(o.weather ? weather_preset(*o.weather) : world.weather),
         key_salt_(mix64(o.seed ^ 0x6c78677561726421ULL)),
-        caster_(world.site),
+        caster_(world.site, laser_bands(o.misaim_deg)),
         sensor_rng_(o.seed, Stream::kSensor),
         weather_rng_(o.seed, Stream::kWeather),
-        book_(o.fov, o.cr, o.min_points, &world.targets, rot_t_, labels_out),
+        book_(o.cr, o.min_points, &world.targets, rot_t_, labels_out),
         az_(az_table()) {
     if (pcap_out) pcap_.emplace(pcap_out);
     for (int l = 0; l < 16; ++l) {
@@ -198,7 +207,7 @@ class Run {
       az_deg = azimuth_deg(d.x, d.y);
       el = std::asin(std::clamp(d.z, -1.0, 1.0));
     }
-    return caster_.cast(Ray{{0, 0, 0}, d}, az_deg, el, key, o_.sensor.max_range_m + 1.0, hit);
+    return caster_.cast(Ray{{0, 0, 0}, d}, az_deg, el, key, o_.sensor.max_range_m + 1.0, hit, l);
   }
 
   // One firing sequence (16 lasers) of az-block j: cast, model, write, label.

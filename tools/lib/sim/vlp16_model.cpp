@@ -17,31 +17,24 @@ const char* weather_name(WeatherKind w) {
 }
 
 Weather weather_preset(WeatherKind kind) {
-  Weather w;
-  w.kind = kind;
-  if (kind == WeatherKind::kRain) {
-    w.spurious_per_ray = 0.003;
-    w.mean_range_m = 2.5;
-    w.loss_per_m = 0.004;
-    w.extra_sigma_m = 0.004;
-    w.refl_lo = 0;
-    w.refl_hi = 6;
-  } else if (kind == WeatherKind::kSnow) {
-    w.spurious_per_ray = 0.008;
-    w.mean_range_m = 3.5;
-    w.loss_per_m = 0.008;
-    w.extra_sigma_m = 0.006;
-    w.refl_lo = 8;
-    w.refl_hi = 40;
+  switch (kind) {
+    case WeatherKind::kRain:
+      return {.kind = kind, .spurious_per_ray = 0.003, .mean_range_m = 2.5, .loss_per_m = 0.004,
+              .extra_sigma_m = 0.004, .refl_lo = 0, .refl_hi = 6};
+    case WeatherKind::kSnow:
+      return {.kind = kind, .spurious_per_ray = 0.008, .mean_range_m = 3.5, .loss_per_m = 0.008,
+              .extra_sigma_m = 0.006, .refl_lo = 8, .refl_hi = 40};
+    case WeatherKind::kClear: break;
   }
-  return w;
+  return Weather{};
 }
 
 double echo_strength(const Hit& h, const Weather& w) {
   const double r = std::max(h.t, 0.05);
   const double refl = h.mat.reflectivity > 100 ? 3.0 : std::max(h.mat.reflectivity, 0.5) / 100.0;
   const double spread = (10.0 / r) * (10.0 / r);
-  return refl * std::max(h.cos_inc, 0.0) * spread * std::exp(-2.0 * w.loss_per_m * r);
+  const double s = refl * std::max(h.cos_inc, 0.0) * spread;
+  return w.loss_per_m > 0 ? s * std::exp(-2.0 * w.loss_per_m * r) : s;
 }
 
 namespace {
