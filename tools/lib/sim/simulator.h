@@ -60,7 +60,7 @@ struct SimStats {
   std::uint64_t position_packets = 0;
   std::uint64_t firings = 0;
   std::uint64_t returns = 0;   // non-zero channel records
-  std::uint64_t weather_returns = 0;
+  std::uint64_t weather_returns = 0;  // spurious rain/snow echoes drawn (kept or not)
   std::uint64_t pcap_bytes = 0;
   int frames = 0;
   std::uint64_t labelled_targets = 0;  // (frame, target) pairs written
