@@ -3,6 +3,7 @@
 // scan line), weather, mis-aim, and the frame contract checked by an independent decoder.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/host/cli_helpers.h"
 #include "tools/lib/sim/scenarios.h"
 #include "tools/lib/sim/simulator.h"
 
@@ -647,35 +649,56 @@ TEST_CASE("sim: options are checked and the scenarios are listed") {
 }
 
 TEST_CASE("sim: the CLI writes the three files, the same bytes twice, and refuses bad input") {
-  const std::string cli = std::string(LXG_BUILD_DIR) + "/host/lxguard";
-  const std::string dir = std::string(LXG_BUILD_DIR) + "/test-sim";
-  REQUIRE(std::system(("mkdir -p " + dir).c_str()) == 0);
-  auto sh = [](const std::string& cmd) {
-    const int st = std::system((cmd + " >/dev/null 2>&1").c_str());
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  };
+  using lxg::test::kLxguard;
+  const lxg::test::TempDir dir;
+  auto cli = [&](const std::string& args) { return lxg::test::run(kLxguard + " sim " + args); };
   auto slurp = [](const std::string& path) {
     std::ifstream f(path, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(f), {});
   };
-  const std::string args = " sim --scenario quiet --seed 5 --frames 4 --rpm 1200 --gps --out ";
-  REQUIRE(sh(cli + args + dir + "/a") == 0);
-  REQUIRE(sh(cli + args + dir + "/b") == 0);
+  const std::string args = "--scenario quiet --seed 5 --frames 4 --rpm 1200 --gps --out " + dir.path();
+  REQUIRE(cli(args + "/a").status == 0);
+  REQUIRE(cli(args + "/b").status == 0);
   for (const char* ext : {".pcap", ".labels.jsonl", ".scene.json"}) {
-    const std::string a = slurp(dir + "/a" + ext);
+    const std::string a = slurp(dir.path() + "/a" + ext);
     CHECK(!a.empty());
-    CHECK(a == slurp(dir + "/b" + ext));
+    CHECK(a == slurp(dir.path() + "/b" + ext));
   }
-  const auto scene = nlohmann::json::parse(slurp(dir + "/a.scene.json"));
+  const auto scene = nlohmann::json::parse(slurp(dir.path() + "/a.scene.json"));
   CHECK(scene["scenario"] == "quiet");
   CHECK(scene["rpm"] == 1200);
   CHECK(scene["capture"]["frames"] == 4);
   CHECK(!scene["site"]["prims"].empty());
-  CHECK(sh(cli + " sim --list") == 0);
-  CHECK(sh(cli + " sim --help") == 0);
-  CHECK(sh(cli + " sim --scenario nowhere --out " + dir + "/c") == 2);
-  CHECK(sh(cli + " sim --rpm 100 --out " + dir + "/c") == 2);
-  CHECK(sh(cli + " sim --rain --snow --out " + dir + "/c") == 2);
-  CHECK(sh(cli + " sim --frames 3") == 2);                          // no --out
-  CHECK(sh(cli + " sim --frames 2 --out /nonexistent/dir/x") == 2);  // cannot write
+  // The CR and FoV can come from the pipeline's config, so labels and detections agree.
+  const std::string site = dir.write("site.json", R"({"fov_cdeg": [0, 36000], "cr_mm": {"z": [-1500, 2300]}})");
+  REQUIRE(cli("--frames 2 --config " + site + " --out " + dir.path() + "/d").status == 0);
+  const auto sc = nlohmann::json::parse(slurp(dir.path() + "/d.scene.json"));
+  CHECK(sc["fov_cdeg"] == nlohmann::json({0, 36000}));
+  CHECK(sc["cr_mm"]["z"] == nlohmann::json({-1500, 2300}));
+  CHECK(sc["cr_mm"]["x"] == nlohmann::json({-12500, 12500}));
+
+  const auto list = cli("--list");
+  CHECK(list.status == 0);
+  CHECK(list.out.find("lying-person") != std::string::npos);
+  CHECK(cli("--help").status == 0);
+  // Bad input: exit 2 and a one-line reason that names what is wrong.
+  const std::string out = " --out " + dir.path() + "/c";
+  const std::string bad = dir.write("bad.json", R"({"cr_mm": {"q": [0, 1]}})");
+  const std::pair<std::string, std::string> cases[] = {
+      {"--scenario nowhere" + out, "nowhere"},
+      {"--rpm 100" + out, "--rpm"},
+      {"--rain --snow" + out, "--rain"},
+      {"--fov 100,100" + out, "--fov"},
+      {"--cr 1,2,3" + out, "--cr"},
+      {"--config " + bad + out, "cr_mm.q"},
+      {"--frames 3", "--out"},
+      {"--frames 2 --out /nonexistent/dir/x", "/nonexistent/dir/x.pcap"},
+  };
+  for (const auto& [a, why] : cases) {
+    const auto r = cli(a);
+    INFO(a << " -> " << r.out);
+    CHECK(r.status == 2);
+    CHECK(r.out.find(why) != std::string::npos);
+    CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
+  }
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "tools/lib/args.h"
+#include "tools/lib/config_json.h"
 #include "tools/lib/sim/scenarios.h"
 #include "tools/lib/sim/simulator.h"
 #include "tools/lxguard/commands.h"
@@ -57,6 +58,7 @@ int cmd_sim(int argc, char** argv) {
           {"snow", nullptr, "snow: more spurious near returns, more loss"},
           {"misaim-deg", "D", "mis-aim the sensor by about D degrees (-10..10, default 0)"},
           {"min-points", "K", "label a target hit by at least K points (default 3)"},
+          {"config", "C", "take the CR and FoV from this JSON config (--cr/--fov override)"},
           {"fov", "START,END", "FoV window in cdeg (default 27000,9000)"},
           {"cr", "X0,X1,Y0,Y1,Z0,Z1", "CR in mm (default -12500,12500,3000,14000,-1700,2300)"},
           {"gps", nullptr, "add a position packet ($GPRMC) once per second"},
@@ -98,10 +100,21 @@ int cmd_sim(int argc, char** argv) {
   if (args->has("rain") && args->has("snow")) return fail("--rain and --snow exclude each other");
   if (args->has("rain")) o.weather = sim::WeatherKind::kRain;
   if (args->has("snow")) o.weather = sim::WeatherKind::kSnow;
+  if (args->has("config")) {
+    Config c;
+    if (!tools::load_config_file(args->get("config"), &c, &err)) return fail(err);
+    o.fov = {c.fov.start_cdeg, c.fov.end_cdeg};
+    o.cr = {c.cr.x.min_mm, c.cr.x.max_mm, c.cr.y.min_mm, c.cr.y.max_mm, c.cr.z.min_mm, c.cr.z.max_mm};
+    const auto& p = c.pose;
+    if (p.translation_mm[0] || p.translation_mm[1] || p.translation_mm[2] || p.rotation_cdeg[0] ||
+        p.rotation_cdeg[1] || p.rotation_cdeg[2])
+      std::fprintf(stderr, "lxguard sim: note: %s has a pose; labels stay in the unposed sensor frame\n",
+                   args->get("config").c_str());
+  }
   std::vector<long> v;
   if (args->has("fov")) {
-    if (!parse_ints(args->get("fov"), 2, 0, 35999, &v))
-      return fail("--fov: expected START,END in 0..35999 cdeg, got '" + args->get("fov") + "'");
+    if (!parse_ints(args->get("fov"), 2, 0, 36000, &v))
+      return fail("--fov: expected START,END in 0..36000 cdeg, got '" + args->get("fov") + "'");
     o.fov = {static_cast<std::int32_t>(v[0]), static_cast<std::int32_t>(v[1])};
   }
   if (args->has("cr")) {

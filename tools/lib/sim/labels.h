@@ -44,7 +44,7 @@ struct CrMm {
 
 struct FovCdeg {
   std::int32_t start = 27000, end = 9000;
-  // Width of [start, end) in cdeg; start == end is the full turn.
+  // Width of [start, end) in cdeg (config.h: end may be 36000, [0, 36000) is the full turn).
   std::int32_t span() const {
     const std::int32_t d = ((end - start) % 36000 + 36000) % 36000;
     return d == 0 ? 36000 : d;

@@ -46,8 +46,10 @@ std::optional<std::string> validate(const SimOptions& o) {
   if (!(o.rpm >= 300 && o.rpm <= 1200)) return "--rpm: expected 300..1200";
   if (o.frames < 1) return "--frames: expected at least 1";
   if (o.min_points < 1) return "--min-points: expected at least 1";
-  if (o.fov.start < 0 || o.fov.start > 35999 || o.fov.end < 0 || o.fov.end > 35999)
-    return "--fov: expected two azimuths in 0..35999 cdeg";
+  // As config.h: [start, end) with end up to 36000; start == end is ambiguous.
+  if (o.fov.start < 0 || o.fov.start > 35999 || o.fov.end < 0 || o.fov.end > 36000 ||
+      o.fov.start == o.fov.end)
+    return "--fov: expected START in 0..35999 and END in 0..36000 cdeg, START != END";
   if (!o.cr.valid()) return "--cr: expected xmin<xmax, ymin<ymax, zmin<zmax";
   if (!(std::fabs(o.misaim_deg) <= 10)) return "--misaim-deg: expected -10..10";
   if (!(o.clear_s >= 0)) return "--clear-s: expected >= 0";
