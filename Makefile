@@ -101,6 +101,10 @@ $(ASAN)/unit-tests: $(call objs,$(ASAN),$(UNIT_SRCS) $(CORE_SRCS) $(HOSTHAL_SRCS
 	$(CXX) $(SANFLAGS) $^ -o $@
 
 # ---------------------------------------------------------------------------------------------
+# Fuzzing: make fuzz (rules in tests/fuzz/fuzz.mk)
+include tests/fuzz/fuzz.mk
+
+# ---------------------------------------------------------------------------------------------
 # Firmware: make firmware BOARD=sama5d3|zynq-qemu (rules in boards/firmware.mk)
 include boards/firmware.mk
 

@@ -75,6 +75,7 @@ constexpr LaserGeometry make_geometry(const std::int16_t (&elev_cdeg)[kLasers]) 
     g.cos2_q24[i] = to_fixed(2.0 * sin_deg_impl(90.0 - deg), 16777216.0);
     g.sin2_q24[i] = to_fixed(2.0 * sin_deg_impl(deg), 16777216.0);
     g.vertical_offset_mm_q8[i] = 0;
+    g.z_bias_q24[i] = std::int64_t{1} << 23;
   }
   return g;
 }
@@ -107,8 +108,74 @@ const LaserGeometry* laser_geometry(Model m) {
 
 LaserGeometry with_vertical_offsets(const LaserGeometry& base, const std::int16_t offsets_mm[kLasers]) {
   LaserGeometry g = base;
-  for (std::size_t i = 0; i < kLasers; ++i) g.vertical_offset_mm_q8[i] = static_cast<std::int32_t>(offsets_mm[i]) * 256;
+  for (std::size_t i = 0; i < kLasers; ++i) {
+    g.vertical_offset_mm_q8[i] = static_cast<std::int32_t>(offsets_mm[i]) * 256;
+    g.z_bias_q24[i] = (static_cast<std::int64_t>(offsets_mm[i]) << 24) + (std::int64_t{1} << 23);
+  }
   return g;
+}
+
+namespace {
+// Distance from v to [lo, hi] on one axis (0 inside), and to its farther end.
+double axis_near(double v, double lo, double hi) { return v < lo ? lo - v : v > hi ? v - hi : 0.0; }
+double axis_far(double v, double lo, double hi) { return v - lo > hi - v ? v - lo : hi - v; }
+double root(double v) {  // Newton square root: no <cmath> in device code
+  if (v <= 0) return 0;
+  double r = v > 1 ? v : 1;
+  for (int i = 0; i < 64; ++i) r = 0.5 * (r + v / r);
+  return r;
+}
+}  // namespace
+
+RawGate make_raw_gate(const LaserGeometry& g, const CropBox& c, const Pose& pose) {
+  RawGate gate = kOpenGate;
+  const double x0 = c.x_min_mm, x1 = c.x_max_mm, y0 = c.y_min_mm, y1 = c.y_max_mm, z0 = c.z_min_mm, z1 = c.z_max_mm;
+  const double kMaxR = 2.0 * 65535;
+  for (std::size_t l = 0; l < kLasers; ++l) {
+    const double off = g.vertical_offset_mm_q8[l] / 256.0;
+    double lo = 0, hi = kMaxR;
+    if (pose.identity) {
+      const double sw = sin_deg(g.elevation_cdeg[l] / 100.0), cw = cos_deg(g.elevation_cdeg[l] / 100.0);
+      // Horizontal range R cos(w) between the nearest and farthest points of the xy footprint.
+      const double nx = axis_near(0, x0, x1), ny = axis_near(0, y0, y1);
+      const double fx = axis_far(0, x0, x1), fy = axis_far(0, y0, y1);
+      lo = root(nx * nx + ny * ny) / cw;
+      hi = root(fx * fx + fy * fy) / cw;
+      // Height R sin(w) + off within [z0, z1].
+      if (sw > 1e-9) {
+        lo = lo > (z0 - off) / sw ? lo : (z0 - off) / sw;
+        hi = hi < (z1 - off) / sw ? hi : (z1 - off) / sw;
+      } else if (sw < -1e-9) {
+        lo = lo > (z1 - off) / sw ? lo : (z1 - off) / sw;
+        hi = hi < (z0 - off) / sw ? hi : (z0 - off) / sw;
+      } else if (off < z0 || off > z1) {
+        hi = -1;
+      }
+      lo -= 2, hi += 2;
+    } else {
+      // |p| = |R p + t - t|: the distance from the sensor (at t) to the box, +- the offset.
+      const double tx = pose.t_mm[0], ty = pose.t_mm[1], tz = pose.t_mm[2];
+      const double nx = axis_near(tx, x0, x1), ny = axis_near(ty, y0, y1), nz = axis_near(tz, z0, z1);
+      const double fx = axis_far(tx, x0, x1), fy = axis_far(ty, y0, y1), fz = axis_far(tz, z0, z1);
+      const double aoff = off < 0 ? -off : off;
+      lo = root(nx * nx + ny * ny + nz * nz) - aoff - 4;
+      hi = root(fx * fx + fy * fy + fz * fz) + aoff + 4;
+    }
+    if (lo < 2) lo = 2;  // raw >= 1
+    if (hi > kMaxR) hi = kMaxR;
+    if (hi < lo) {  // no distance reaches the box: only 65535 passes, and the crop drops it
+      gate.lo[l] = 0xFFFF;
+      gate.span[l] = 0;
+      continue;
+    }
+    const auto lo_raw = static_cast<std::uint32_t>(lo / 2);            // floor
+    auto hi_raw = static_cast<std::uint32_t>(hi / 2);
+    if (hi_raw * 2.0 < hi) ++hi_raw;                                     // ceil
+    if (hi_raw > 65535) hi_raw = 65535;
+    gate.lo[l] = static_cast<std::uint16_t>(lo_raw < 1 ? 1 : lo_raw);
+    gate.span[l] = static_cast<std::uint16_t>(hi_raw - gate.lo[l]);
+  }
+  return gate;
 }
 
 Result<Pose> make_pose(const double rotation_deg[3], const std::int32_t translation_mm[3]) {

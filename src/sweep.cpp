@@ -131,14 +131,18 @@ void Sweep::account_coverage(std::int32_t lo, std::int32_t hi, std::int32_t step
 
 // Decodes one block (pair) into the current frame. kFilter: keep only returns whose window
 // offset d_lo + delta is in [lo_limit, hi_limit) (blocks on a window edge). kPose: apply the pose.
+// The gate skips, before any arithmetic, the distances that cannot reach the crop box.
 template <bool kFilter, bool kPose>
 static inline void decode_block(const DataPacket& p, std::size_t b, std::int32_t d_lo, std::int32_t lo_limit,
-                                std::int32_t hi_limit, const LaserGeometry& g, const SweepConfig& cfg, Point* base,
+                                std::int32_t hi_limit, const LaserGeometry& g, const RawGate& gate,
+                                const SweepConfig& cfg, Point* base,
                                 std::size_t* count, std::size_t cap, FrameStats* st) {
   std::size_t n = *count;
   std::uint32_t returns = 0, dropped = 0;
   const CropBox crop = cfg.crop;
-  for_block_returns(p, b, [&](const Return& r) {
+  // always_inline: the per-return body must be part of the channel loop (GCC, especially at -Os,
+  // otherwise calls it per return and goes through memory for every field).
+  for_block_returns(p, b, gate, [&](const Return& r) __attribute__((always_inline)) {
     if (kFilter) {
       const std::int32_t d = d_lo + r.delta_cdeg;
       if (d < lo_limit || d >= hi_limit) return;
@@ -260,11 +264,11 @@ void Sweep::process_packet(const DataPacket& p) {
         const std::size_t cap = emitted_this_call_ ? kSpillPoints : buffer_.size();
         const bool pose = !config_.pose.identity;
         if (edge) {
-          if (pose) decode_block<true, true>(p, b, lo, 0, width, geometry_, config_, base, count, cap, &cur_);
-          else decode_block<true, false>(p, b, lo, 0, width, geometry_, config_, base, count, cap, &cur_);
+          if (pose) decode_block<true, true>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
+          else decode_block<true, false>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
         } else {
-          if (pose) decode_block<false, true>(p, b, lo, 0, width, geometry_, config_, base, count, cap, &cur_);
-          else decode_block<false, false>(p, b, lo, 0, width, geometry_, config_, base, count, cap, &cur_);
+          if (pose) decode_block<false, true>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
+          else decode_block<false, false>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
         }
       }
       if (state_ == FrameState::kCollecting && hi >= width) complete_frame(false);  // left the window
@@ -283,6 +287,7 @@ void Sweep::decode_known(const DataPacket& p) {
     const LaserGeometry* g = laser_geometry(id_.model());
     if (!g) return;  // unreachable: kKnown implies a decodable model
     geometry_ = with_vertical_offsets(*g, config_.vertical_offset_mm);
+    gate_ = make_raw_gate(geometry_, config_.crop, config_.pose);
     geometry_model_ = id_.model();
   }
   process_packet(p);

@@ -38,6 +38,8 @@ struct LaserGeometry {
   std::int32_t cos2_q24[kLasers];    // round(2 cos(w) * 2^24)
   std::int32_t sin2_q24[kLasers];    // round(2 sin(w) * 2^24)
   std::int32_t vertical_offset_mm_q8[kLasers];  // calibration, 0 by default (Q8 mm)
+  // (offset << 16) + 2^23: the offset and the rounding constant of z, in Q24 (one accumulate).
+  std::int64_t z_bias_q24[kLasers];
   std::int16_t elevation_cdeg[kLasers];
 };
 // Elevation tables in 0.01 deg, laser id order (REFERENCE.md section 1).
@@ -76,6 +78,13 @@ struct CropBox {
            static_cast<std::uint32_t>(hi) - static_cast<std::uint32_t>(lo);
   }
 };
+
+// The raw-distance gate of the crop (see RawGate in vlp16.h): per laser, the distances that can
+// put a return inside `crop`, widened by 2 mm (4 mm with a pose) against rounding, so that the
+// gate never drops a return the crop would keep (test_sweep checks this on real data). Without a
+// pose: the box's z range bounds R sin(w) and its xy footprint bounds R cos(w); with a pose:
+// the sensor-to-box distance bounds R. Computed once per configuration, in double.
+RawGate make_raw_gate(const LaserGeometry& g, const CropBox& crop, const Pose& pose);
 
 // Field of view [start, end) in 0.01 deg, crossing 0 when start > end; start == end is the
 // full circle. Both in 0..35999.
@@ -117,9 +126,7 @@ inline void spherical_to_mm(const LaserGeometry& g, std::uint16_t raw, std::size
       (static_cast<std::uint64_t>(raw) * static_cast<std::uint32_t>(g.cos2_q24[laser]) + (1u << 15)) >> 16);
   *x = static_cast<std::int32_t>(round_shift(static_cast<std::int64_t>(rxy) * kSinQ30[az_cdeg], 38));
   *y = static_cast<std::int32_t>(round_shift(static_cast<std::int64_t>(rxy) * kSinQ30[az_cdeg + 9000], 38));
-  const std::int64_t zq = static_cast<std::int64_t>(raw) * g.sin2_q24[laser] +
-                          (static_cast<std::int64_t>(g.vertical_offset_mm_q8[laser]) << 16);
-  *z = static_cast<std::int32_t>(round_shift(zq, 24));
+  *z = static_cast<std::int32_t>((static_cast<std::int64_t>(raw) * g.sin2_q24[laser] + g.z_bias_q24[laser]) >> 24);
 }
 
 // Applies the pose to Q8 sensor coordinates and rounds to mm.

@@ -146,6 +146,7 @@ class Sweep {
   ModelIdentifier id_;
   LaserGeometry geometry_{};
   Model geometry_model_ = Model::kUnknown;
+  RawGate gate_ = kOpenGate;               // make_raw_gate(geometry_, crop, pose)
   std::uint8_t held_[kVlp16PacketBytes] = {};
   bool have_held_ = false;
 

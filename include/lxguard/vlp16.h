@@ -183,15 +183,31 @@ inline std::uint16_t interpolate_delta_cdeg(std::uint16_t step_cdeg, std::size_t
       (static_cast<std::uint32_t>(step_cdeg) * kFiringTables.slot[channel] + kSlotsPerBlock / 2) / kSlotsPerBlock);
 }
 
-// Calls on_return(const Return&) for each non-zero return of block `b` (dual mode: of the pair
-// starting at even block `b`), in channel order. Single return: one return per channel, kind from
-// the mode byte. Dual: the even block holds the last return and the odd block the strongest, or
-// the second strongest when the last is also the strongest; a channel whose two records are
-// identical is one return (kLastAndStrongest). An odd record that differs is kStrongest when its
-// reflectivity exceeds the last one's (or there is no last return), else kSecond.
-template <typename ReturnFn>
-inline void for_block_returns(const DataPacket& p, std::size_t b, ReturnFn&& on_return) {
-  const bool dual = p.dual();
+// A per-laser window of raw distances [lo, lo + span] (2 mm units, lo >= 1) outside of which a
+// return is skipped before any other work. The open gate passes every non-zero distance; geom's
+// make_raw_gate() narrows it to the distances that can reach the crop box.
+struct RawGate {
+  std::uint16_t lo[kLasers];
+  std::uint16_t span[kLasers];
+};
+inline constexpr RawGate kOpenGate = {{1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1},
+                                      {65534, 65534, 65534, 65534, 65534, 65534, 65534, 65534,
+                                       65534, 65534, 65534, 65534, 65534, 65534, 65534, 65534}};
+inline bool gate_passes(const RawGate& g, std::uint32_t raw, std::size_t laser) {
+  return raw - g.lo[laser] <= g.span[laser];  // unsigned: below lo wraps to a huge value
+}
+
+// Calls on_return(const Return&) for each return of block `b` (dual mode: of the pair starting at
+// even block `b`) that passes the gate, in channel order. Single return: one return per channel,
+// kind from the mode byte. Dual: the even block holds the last return and the odd block the
+// strongest, or the second strongest when the last is also the strongest; a channel whose two
+// records are identical is one return (kLastAndStrongest). An odd record that differs is
+// kStrongest when its reflectivity exceeds the last one's (or there is no last return), else
+// kSecond. Azimuth and time are computed only for returns that pass the gate.
+template <bool kDual, typename ReturnFn>
+__attribute__((always_inline)) inline void for_block_returns_mode(const DataPacket& p, std::size_t b, const RawGate& gate,
+                                                                  ReturnFn&& on_return) {
+  constexpr bool dual = kDual;
   const ReturnKind single_kind = p.mode == ReturnMode::kLast ? ReturnKind::kLast : ReturnKind::kStrongest;
   const std::uint16_t az_block = p.azimuth_cdeg[b];
   const std::uint16_t step = p.step_cdeg[b];
@@ -199,34 +215,36 @@ inline void for_block_returns(const DataPacket& p, std::size_t b, ReturnFn&& on_
   // Firing-time offsets of this block's two sequences (dual: the pair shares them).
   const std::uint16_t(*offsets)[kLasers] = &kFiringTables.offset_us[dual ? b : 2 * b];
   for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += 3) {
+    const std::size_t laser = ch & 15;
     const std::uint16_t raw = load_le16(rec);
-    const std::uint8_t refl = rec[2];
+    bool first = gate_passes(gate, raw, laser);
+    bool second = false;
     std::uint16_t raw2 = 0;
     std::uint8_t refl2 = 0;
-    if (dual) {
+    if constexpr (dual) {
       raw2 = load_le16(rec + 100);
       refl2 = rec[102];
-      if (raw == 0 && raw2 == 0) continue;
-    } else if (raw == 0) {
-      continue;
+      second = gate_passes(gate, raw2, laser) && (raw2 != raw || refl2 != rec[2]);
     }
+    if (!first && !second) continue;
     Return r;
-    r.laser = static_cast<std::uint8_t>(ch & 15);
+    r.laser = static_cast<std::uint8_t>(laser);
     r.delta_cdeg = interpolate_delta_cdeg(step, ch);
     std::uint32_t az = static_cast<std::uint32_t>(az_block) + r.delta_cdeg;
     if (az >= kFullTurnCdeg) az -= kFullTurnCdeg;
     r.azimuth_cdeg = static_cast<std::uint16_t>(az);
-    std::uint32_t t = p.timestamp_us + offsets[ch >> 4][ch & 15];
+    std::uint32_t t = p.timestamp_us + offsets[ch >> 4][laser];
     if (t >= kHourUs) t -= kHourUs;
     r.t_us = t;
-    if (raw != 0) {
+    const std::uint8_t refl = rec[2];
+    if (first) {
       r.raw_distance = raw;
       r.reflectivity = refl;
       r.kind = !dual ? single_kind
                      : (raw == raw2 && refl == refl2 ? ReturnKind::kLastAndStrongest : ReturnKind::kLast);
       on_return(r);
     }
-    if (dual && raw2 != 0 && (raw2 != raw || refl2 != refl)) {
+    if (second) {
       r.raw_distance = raw2;
       r.reflectivity = refl2;
       r.kind = (raw == 0 || refl2 > refl) ? ReturnKind::kStrongest : ReturnKind::kSecond;
@@ -235,14 +253,22 @@ inline void for_block_returns(const DataPacket& p, std::size_t b, ReturnFn&& on_
   }
 }
 
+template <typename ReturnFn>
+__attribute__((always_inline)) inline void for_block_returns(const DataPacket& p, std::size_t b, const RawGate& gate,
+                                                             ReturnFn&& on_return) {
+  // Two instantiations: the mode test stays out of the channel loop.
+  if (p.dual()) for_block_returns_mode<true>(p, b, gate, on_return);
+  else for_block_returns_mode<false>(p, b, gate, on_return);
+}
+
 // Every block (dual: every pair): on_block(const BlockInfo&) -> bool; when true, the block's
-// returns go to on_return as in for_block_returns.
+// non-zero returns go to on_return as in for_block_returns.
 template <typename BlockFn, typename ReturnFn>
 inline void for_each_return(const DataPacket& p, BlockFn&& on_block, ReturnFn&& on_return) {
   const std::size_t stride = p.dual() ? 2 : 1;
   for (std::size_t b = 0; b < kBlocksPerPacket; b += stride) {
     const BlockInfo info{static_cast<std::uint8_t>(b), p.azimuth_cdeg[b], p.step_cdeg[b]};
-    if (on_block(info)) for_block_returns(p, b, on_return);
+    if (on_block(info)) for_block_returns(p, b, kOpenGate, on_return);
   }
 }
 
