@@ -129,7 +129,11 @@ double root(double v) {  // Newton square root: no <cmath> in device code
 
 RawGate make_raw_gate(const LaserGeometry& g, const CropBox& c, const Pose& pose) {
   RawGate gate = kOpenGate;
-  const double x0 = c.x_min_mm, x1 = c.x_max_mm, y0 = c.y_min_mm, y1 = c.y_max_mm, z0 = c.z_min_mm, z1 = c.z_max_mm;
+  // The box widened by 1 mm: coordinates are rounded (error <= 0.52 mm), so an exact point up to
+  // that far outside can still land on the face. (On z this matters most: 0.5 mm of height is
+  // 29 mm of range for a laser at 1 deg.)
+  const double x0 = c.x_min_mm - 1.0, x1 = c.x_max_mm + 1.0, y0 = c.y_min_mm - 1.0, y1 = c.y_max_mm + 1.0;
+  const double z0 = c.z_min_mm - 1.0, z1 = c.z_max_mm + 1.0;
   const double kMaxR = 2.0 * 65535;
   for (std::size_t l = 0; l < kLasers; ++l) {
     const double off = g.vertical_offset_mm_q8[l] / 256.0;
@@ -151,15 +155,15 @@ RawGate make_raw_gate(const LaserGeometry& g, const CropBox& c, const Pose& pose
       } else if (off < z0 || off > z1) {
         hi = -1;
       }
-      lo -= 2, hi += 2;
+      lo -= 1, hi += 1;
     } else {
       // |p| = |R p + t - t|: the distance from the sensor (at t) to the box, +- the offset.
       const double tx = pose.t_mm[0], ty = pose.t_mm[1], tz = pose.t_mm[2];
       const double nx = axis_near(tx, x0, x1), ny = axis_near(ty, y0, y1), nz = axis_near(tz, z0, z1);
       const double fx = axis_far(tx, x0, x1), fy = axis_far(ty, y0, y1), fz = axis_far(tz, z0, z1);
       const double aoff = off < 0 ? -off : off;
-      lo = root(nx * nx + ny * ny + nz * nz) - aoff - 4;
-      hi = root(fx * fx + fy * fy + fz * fz) + aoff + 4;
+      lo = root(nx * nx + ny * ny + nz * nz) - aoff - 1;
+      hi = root(fx * fx + fy * fy + fz * fz) + aoff + 1;
     }
     if (lo < 2) lo = 2;  // raw >= 1
     if (hi > kMaxR) hi = kMaxR;

@@ -236,3 +236,55 @@ TEST_CASE("geom: field-of-view window [start, end), crossing 0 when start > end"
     }
   }
 }
+
+TEST_CASE("geom: the raw-distance gate never drops a return the crop would keep") {
+  // Near each gate edge (where a wrong bound would show) over azimuths and lasers: any return
+  // that lands in the box must pass the gate; and the gate must really narrow the range.
+  std::mt19937 rng(17);
+  const double none[3] = {0, 0, 0};
+  const std::int32_t zero[3] = {0, 0, 0};
+  const double rot[3] = {3, -4, 25};
+  const std::int32_t tr[3] = {500, -3000, 1800};
+  const CropBox boxes[] = {CropBox{}, CropBox{-500, 500, -20000, 20000, -300, 300}, CropBox{2000, 9000, -1000, 1000, -2000, -1000},
+                           CropBox{0, 0, 5000, 5000, 0, 0}, CropBox{-3000, 3000, -3000, 3000, -3000, 3000}};
+  std::int16_t off[16];
+  for (int i = 0; i < 16; ++i) off[i] = static_cast<std::int16_t>((i % 5) * 7 - 14);
+  const LaserGeometry with_off = with_vertical_offsets(kVlp16Geometry, off);
+  for (const LaserGeometry* g : {&kVlp16Geometry, &kPuckHiResGeometry, &with_off}) {
+    for (bool posed : {false, true}) {
+      const Pose pose = posed ? *make_pose(rot, tr) : *make_pose(none, zero);
+      for (const CropBox& box : boxes) {
+        const RawGate gate = make_raw_gate(*g, box, pose);
+        std::size_t kept = 0, missed = 0, narrowed = 0;
+        for (std::size_t l = 0; l < 16; ++l) {
+          if (gate.span[l] < 65534) ++narrowed;
+          for (std::uint32_t az = rng() % 5; az < 36000; az += 5) {
+            for (std::int32_t e : {std::int32_t{gate.lo[l]}, std::int32_t{gate.lo[l]} + gate.span[l]}) {
+              for (std::int32_t d = -3; d <= 3; ++d) {
+                const std::int32_t raw = e + d;
+                if (raw < 1 || raw > 65535) continue;
+                std::int32_t x, y, z;
+                if (posed) apply_pose(pose, spherical_to_q8(*g, static_cast<std::uint16_t>(raw), l, az), &x, &y, &z);
+                else spherical_to_mm(*g, static_cast<std::uint16_t>(raw), l, az, &x, &y, &z);
+                if (!box.contains(x, y, z)) continue;
+                ++kept;
+                if (!gate_passes(gate, static_cast<std::uint32_t>(raw), l)) ++missed;
+              }
+            }
+          }
+        }
+        INFO("geometry " << (g == &kVlp16Geometry ? "vlp16" : g == &kPuckHiResGeometry ? "hires" : "offsets") << " posed "
+             << posed << " box x " << box.x_min_mm << ".." << box.x_max_mm << " lo0 " << gate.lo[0] << " span0 " << gate.span[0]);
+        CHECK(missed == 0);
+        CHECK(narrowed == 16);
+        (void)kept;
+      }
+    }
+  }
+  const RawGate open = make_raw_gate(kVlp16Geometry, CropBox::everything(), Pose{});
+  for (std::size_t l = 0; l < 16; ++l) {
+    CHECK(gate_passes(open, 1, l));
+    CHECK(gate_passes(open, 65535, l));
+    CHECK_FALSE(gate_passes(open, 0, l));
+  }
+}

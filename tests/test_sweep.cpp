@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -424,6 +425,43 @@ TEST_CASE("sweep: CR crop and mounting pose against the reference") {
     CHECK(matched == g.size());
   }
   CHECK(total > 10000);
+}
+
+TEST_CASE("sweep: the crop (with its raw-distance gate) keeps exactly the uncropped points inside the box") {
+  // The same stream without a crop, filtered here by the box, must give the very same points:
+  // the gate in front of the arithmetic may only skip what the box would drop anyway.
+  const Payloads ps = lxgtest::data_payloads(lxgtest::kVeloview);
+  const double rot[3] = {0.5, 1.5, -20.0};
+  const std::int32_t tr[3] = {-300, 800, 1400};
+  for (bool posed : {false, true}) {
+    for (CropBox box : {CropBox{}, CropBox{-3000, 3000, -6000, 2000, -1000, 500}, CropBox{-20000, 0, -20000, 20000, -800, 100}}) {
+      if (posed) {  // follow the sensor's translation, so the box holds points in both cases
+        box.x_min_mm += tr[0], box.x_max_mm += tr[0], box.y_min_mm += tr[1], box.y_max_mm += tr[1];
+        box.z_min_mm += tr[2], box.z_max_mm += tr[2];
+      }
+      SweepConfig open = full_circle();
+      open.fov = FovWindow{27000, 9000};
+      if (posed) open.pose = *make_pose(rot, tr);
+      SweepConfig cropped = open;
+      cropped.crop = box;
+      const Run all = run(ps, open);
+      const Run cut = run(ps, cropped);
+      REQUIRE(all.frames.size() == cut.frames.size());
+      std::size_t kept = 0;
+      for (std::size_t f = 0; f < all.frames.size(); ++f) {
+        std::vector<Point> expect;
+        for (const Point& p : all.frames[f].points)
+          if (box.contains(p.x_mm, p.y_mm, p.z_mm)) expect.push_back(p);
+        const auto& got = cut.frames[f].points;
+        REQUIRE(got.size() == expect.size());
+        for (std::size_t i = 0; i < got.size(); ++i)
+          if (std::memcmp(&got[i], &expect[i], sizeof(Point)) != 0) FAIL("frame " << f << " point " << i << " differs");
+        CHECK(cut.frames[f].stats.returns <= all.frames[f].stats.returns);
+        kept += got.size();
+      }
+      CHECK(kept > 1000);
+    }
+  }
 }
 
 TEST_CASE("sweep: a full frame buffer drops and counts, never overruns") {

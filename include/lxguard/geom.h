@@ -80,8 +80,9 @@ struct CropBox {
 };
 
 // The raw-distance gate of the crop (see RawGate in vlp16.h): per laser, the distances that can
-// put a return inside `crop`, widened by 2 mm (4 mm with a pose) against rounding, so that the
-// gate never drops a return the crop would keep (test_sweep checks this on real data). Without a
+// put a return inside `crop` widened by 1 mm on every face (coordinates are rounded), so that
+// the gate never drops a return the crop would keep (test_geom checks every gate edge over all
+// lasers and azimuths; test_sweep compares with the uncropped stream on real data). Without a
 // pose: the box's z range bounds R sin(w) and its xy footprint bounds R cos(w); with a pose:
 // the sensor-to-box distance bounds R. Computed once per configuration, in double.
 RawGate make_raw_gate(const LaserGeometry& g, const CropBox& crop, const Pose& pose);
