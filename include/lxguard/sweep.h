@@ -32,7 +32,6 @@
 
 #include "lxguard/geom.h"
 #include "lxguard/limits.h"
-#include "lxguard/net.h"
 #include "lxguard/point.h"
 #include "lxguard/span.h"
 #include "lxguard/status.h"
@@ -59,7 +58,7 @@ struct FrameStats {
   std::uint16_t coverage_pct = 0;    // floor(100 * covered / width): 100 only when all was seen
   std::uint32_t lost_packets = 0;    // estimated packets missing inside the frame
   std::uint16_t rpm = 0;             // rounded; 0 when the frame has a single packet
-  std::uint16_t first_azimuth_cdeg = 0;  // azimuth of the first and last return of the frame
+  std::uint16_t first_azimuth_cdeg = 0;  // first and last azimuth of the window actually covered
   std::uint16_t last_azimuth_cdeg = 0;
   Model model = Model::kUnknown;
   ReturnMode mode = ReturnMode::kStrongest;
