@@ -137,6 +137,9 @@ kernel-count: $(HOST)/kernel-bench $(ARMT)/kernel-bench
 	@tools/kernel-bench/count-arm-instructions $(BUILD)
 .PHONY: kernel-count
 
+# Fuzzing: make fuzz (rules in tests/fuzz/fuzz.mk)
+include tests/fuzz/fuzz.mk
+
 # ---------------------------------------------------------------------------------------------
 # Firmware: make firmware BOARD=sama5d3|zynq-qemu (rules in boards/firmware.mk)
 include boards/firmware.mk
