@@ -49,21 +49,25 @@ TEST_CASE("eval: rates, and NaN rather than a perfect score when undefined") {
 
 TEST_CASE("eval: ID switches and speed error") {
   std::vector<FrameForTracking> frames;
-  // Target 7 moves +1000 mm per 100 ms (10 m/s); the detection's track id changes once.
+  // Target 7 moves at 10 m/s; the detection's track id changes once; the estimate reads 10.5 m/s
+  // once settled (frame 2 on).
   for (int i = 0; i < 6; ++i) {
     FrameForTracking f;
-    f.t_us = 3599900000u + static_cast<std::uint32_t>(i) * 100000u;  // crosses the hour wrap
-    if (f.t_us >= 3600000000u) f.t_us -= 3600000000u;
+    f.t_us = static_cast<std::uint32_t>(i) * 100000u;
     const int x = i * 1000;
-    f.targets.push_back({7, box(x, x + 500, 0, 1000), x + 250.0, 0});
+    f.targets.push_back({7, box(x, x + 500, 0, 1000), 10000.0, true});
     const std::uint32_t track = i < 3 ? 1 : 2;
-    f.detections.push_back({track, box(x - 50, x + 550, 0, 1000), 0, 10500.0});
+    f.detections.push_back({track, box(x - 50, x + 550, 0, 1000), 10500.0, i >= 2});
+    // A detection covering two targets says nothing about either one's speed.
+    f.targets.push_back({8, box(50000, 50100, 0, 100), 0.0, true});
+    f.targets.push_back({9, box(50200, 50300, 0, 100), 0.0, true});
+    f.detections.push_back({5, box(49900, 50400, 0, 100), 900.0, true});
     frames.push_back(f);
   }
   auto t = tracking_figures(frames);
   CHECK(t.id_switches == 1);
-  CHECK(t.matched_target_frames == 6);
-  CHECK(t.speed_samples == 5);
+  CHECK(t.matched_target_frames == 18);
+  CHECK(t.speed_samples == 4);
   CHECK(t.speed_mae_mm_s == Approx(500.0));
   CHECK(t.speed_max_error_mm_s == Approx(500.0));
 }

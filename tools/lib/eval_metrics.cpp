@@ -63,14 +63,7 @@ double Confusion::f1() const {
 
 TrackingFigures tracking_figures(const std::vector<FrameForTracking>& frames) {
   TrackingFigures f;
-  struct Last {
-    std::uint32_t track = 0;
-    bool have_track = false;
-    double centre_x = 0;
-    std::uint32_t t_us = 0;
-    bool have_centre = false;
-  };
-  std::map<std::uint32_t, Last> last;  // by target id
+  std::map<std::uint32_t, std::uint32_t> last_track;  // target id -> track id last matched
   double err_sum = 0;
   for (const auto& fr : frames) {
     for (const auto& t : fr.targets) {
@@ -84,30 +77,20 @@ TrackingFigures tracking_figures(const std::vector<FrameForTracking>& frames) {
         for (const auto& other : fr.targets) covered += overlaps(other.box, d.box) ? 1 : 0;
         if (covered == 1 && !own) own = &d;
       }
-      Last& l = last[t.id];
       const TrackedBox* m = own ? own : any;
-      if (m) {
-        ++f.matched_target_frames;
-        if (m->id != 0) {
-          if (l.have_track && l.track != m->id) ++f.id_switches;
-          l.track = m->id;
-          l.have_track = true;
-        }
-        if (own && l.have_centre && own->id != 0) {
-          const std::uint32_t dt = fr.t_us >= l.t_us ? fr.t_us - l.t_us
-                                                     : fr.t_us + 3600000000u - l.t_us;
-          if (dt > 0 && dt < 1000000) {
-            const double truth = (t.centre_x_mm - l.centre_x) * 1e6 / dt;
-            const double err = std::fabs(own->velocity_x_mm_s - truth);
-            err_sum += err;
-            ++f.speed_samples;
-            if (err > f.speed_max_error_mm_s) f.speed_max_error_mm_s = err;
-          }
-        }
+      if (!m) continue;
+      ++f.matched_target_frames;
+      if (m->id != 0) {
+        auto it = last_track.find(t.id);
+        if (it != last_track.end() && it->second != m->id) ++f.id_switches;
+        last_track[t.id] = m->id;
       }
-      l.centre_x = t.centre_x_mm;
-      l.t_us = fr.t_us;
-      l.have_centre = true;
+      if (own && own->id != 0 && own->settled) {
+        const double err = std::fabs(own->velocity_x_mm_s - t.velocity_x_mm_s);
+        err_sum += err;
+        ++f.speed_samples;
+        if (err > f.speed_max_error_mm_s) f.speed_max_error_mm_s = err;
+      }
     }
   }
   f.speed_mae_mm_s = f.speed_samples ? err_sum / static_cast<double>(f.speed_samples) : 0;

@@ -47,8 +47,8 @@ struct Confusion {
 struct TrackedBox {
   std::uint32_t id = 0;  // target id (labels) or track id (detections; 0 = untracked)
   BoxXZ box;
-  double centre_x_mm = 0;      // for speed: labels use the box centre
-  double velocity_x_mm_s = 0;  // detections: the tracker's estimate
+  double velocity_x_mm_s = 0;  // labels: the true speed; detections: the tracker's estimate
+  bool settled = true;         // detections: the track has enough history for a speed
 };
 
 struct FrameForTracking {
@@ -60,15 +60,15 @@ struct FrameForTracking {
 struct TrackingFigures {
   std::uint64_t id_switches = 0;       // a target's matched track id changed between frames
   std::uint64_t matched_target_frames = 0;
-  std::uint64_t speed_samples = 0;     // frames where a target had its own detection and a
-  double speed_mae_mm_s = 0;           //   true speed from the previous frame
+  std::uint64_t speed_samples = 0;     // target-frames with a detection of its own whose
+  double speed_mae_mm_s = 0;           //   track is settled: |estimate - truth| along x
   double speed_max_error_mm_s = 0;
 };
 
 // Per target id: which track id covered it frame by frame (the detection overlapping it that
 // covers no other target, else the first overlapping one), ID switches counted when it changes
-// between two frames in which the target was matched; speed error against the labels' box
-// centre displacement over lidar time (frames apart by the hour wrap are handled).
+// between two frames in which the target was matched; speed error against the labels' true
+// speed, where one detection covers that target alone and its track is settled.
 TrackingFigures tracking_figures(const std::vector<FrameForTracking>& frames);
 
 // Per target class: labelled target-frames and how many of them some detection matched.

@@ -1,0 +1,161 @@
+#include "tools/lib/evaluation.h"
+
+#include <cmath>
+#include <cstdio>
+#include <unordered_map>
+
+namespace lxg::tools {
+
+BoxXZ pixel_box_to_mm(const RasterMap& m, std::uint16_t x, std::uint16_t y, std::uint16_t w,
+                      std::uint16_t h) {
+  const std::int64_t sx = std::int64_t{m.x_max_mm} - m.x_min_mm;
+  const std::int64_t sz = std::int64_t{m.z_max_mm} - m.z_min_mm;
+  BoxXZ b;
+  b.x_min = static_cast<std::int32_t>(m.x_min_mm + x * sx / m.width);
+  b.x_max = static_cast<std::int32_t>(m.x_min_mm + (x + w) * sx / m.width);
+  b.z_max = static_cast<std::int32_t>(m.z_max_mm - y * sz / m.height);
+  b.z_min = static_cast<std::int32_t>(m.z_max_mm - (y + h) * sz / m.height);
+  return b;
+}
+
+DetectionFrame detection_frame(const FrameReport& r, const RasterMap& map) {
+  DetectionFrame d;
+  d.frame = r.frame;
+  d.t_us = r.t_us;
+  d.state = r.state;
+  for (std::size_t i = 0; i < r.objects.size(); ++i) {
+    const Object& o = r.objects[i];
+    TrackedBox tb;
+    tb.id = i < r.object_ids.size() ? r.object_ids[i] : 0;
+    tb.box = pixel_box_to_mm(map, o.box_x, o.box_y, o.box_w, o.box_h);
+    tb.settled = false;
+    for (const Track& t : r.tracks) {
+      if (t.id != tb.id || tb.id == 0) continue;
+      tb.velocity_x_mm_s = t.velocity_mm_s[0];
+      tb.settled = t.frames_seen >= 5;
+    }
+    d.detections.push_back(tb);
+  }
+  return d;
+}
+
+Evaluation evaluate(const std::vector<LabelFrame>& labels, const std::vector<DetectionFrame>& dets) {
+  Evaluation e;
+  std::unordered_map<std::uint32_t, const DetectionFrame*> by_time;
+  for (const auto& d : dets) by_time[d.t_us] = &d;
+  std::unordered_map<std::uint32_t, bool> labelled_times;
+  std::vector<FrameForTracking> track_frames;
+  e.reported = dets.size();
+  for (const auto& d : dets) e.calibrating += d.state == NodeState::kCalibrating;
+  for (const auto& l : labels) {
+    labelled_times[l.t_us] = true;
+    auto it = by_time.find(l.t_us);
+    if (it == by_time.end()) {
+      ++e.unreported;
+      continue;
+    }
+    const DetectionFrame& d = *it->second;
+    if (d.state == NodeState::kCalibrating) continue;
+    e.faults += d.state == NodeState::kFault;
+    FrameForTracking tf;
+    tf.t_us = l.t_us;
+    std::vector<BoxXZ> targets, boxes;
+    for (const auto& t : l.targets) {
+      const BoxXZ b{t.bbox_mm[0], t.bbox_mm[3], t.bbox_mm[2], t.bbox_mm[5]};
+      targets.push_back(b);
+      tf.targets.push_back({t.id, b, static_cast<double>(t.velocity_mm_s[0]), true});
+    }
+    for (const auto& det : d.detections) boxes.push_back(det.box);
+    tf.detections = d.detections;
+    e.confusion.add(classify_frame(targets, boxes));
+    for (std::size_t i = 0; i < l.targets.size(); ++i) {
+      ClassRecall& c = e.classes[l.targets[i].cls];
+      ++c.labelled;
+      for (const auto& b : boxes)
+        if (overlaps(targets[i], b)) {
+          ++c.matched;
+          break;
+        }
+    }
+    track_frames.push_back(std::move(tf));
+  }
+  for (const auto& d : dets)
+    if (!labelled_times.count(d.t_us)) ++e.unlabelled;
+  e.tracking = tracking_figures(track_frames);
+  return e;
+}
+
+namespace {
+std::string pct(double v) {
+  if (std::isnan(v)) return "n/a";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f %%", 100 * v);
+  return b;
+}
+std::string num(double v) {
+  if (std::isnan(v)) return "null";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6f", v);
+  return b;
+}
+}  // namespace
+
+std::string evaluation_table(const Evaluation& e, const std::string& title) {
+  const Confusion& c = e.confusion;
+  char b[2048];
+  std::snprintf(b, sizeof b,
+                "%s\n"
+                "  evaluated frames  %llu   (reported %llu, calibrating %llu, faults %llu, "
+                "unlabelled %llu, unreported %llu)\n"
+                "  TP %-8llu TN %-8llu FP %-8llu (empty %llu, non-empty %llu)  FN %llu\n"
+                "  sensitivity %-10s specificity %-10s precision %-10s F1 %s\n"
+                "  tracking: ID switches %llu over %llu matched target-frames; speed error "
+                "mean %.0f mm/s, max %.0f mm/s (%llu samples)\n",
+                title.c_str(), static_cast<unsigned long long>(c.frames()),
+                static_cast<unsigned long long>(e.reported), static_cast<unsigned long long>(e.calibrating),
+                static_cast<unsigned long long>(e.faults), static_cast<unsigned long long>(e.unlabelled),
+                static_cast<unsigned long long>(e.unreported), static_cast<unsigned long long>(c.tp),
+                static_cast<unsigned long long>(c.tn), static_cast<unsigned long long>(c.fp()),
+                static_cast<unsigned long long>(c.fp_empty), static_cast<unsigned long long>(c.fp_nonempty),
+                static_cast<unsigned long long>(c.fn), pct(c.sensitivity()).c_str(),
+                pct(c.specificity()).c_str(), pct(c.precision()).c_str(), pct(c.f1()).c_str(),
+                static_cast<unsigned long long>(e.tracking.id_switches),
+                static_cast<unsigned long long>(e.tracking.matched_target_frames), e.tracking.speed_mae_mm_s,
+                e.tracking.speed_max_error_mm_s, static_cast<unsigned long long>(e.tracking.speed_samples));
+  std::string s = b;
+  if (!e.classes.empty()) {
+    s += "  per class (target-frames detected / labelled):";
+    for (const auto& [cls, r] : e.classes) {
+      std::snprintf(b, sizeof b, " %s %llu/%llu", cls.c_str(), static_cast<unsigned long long>(r.matched),
+                    static_cast<unsigned long long>(r.labelled));
+      s += b;
+    }
+    s += "\n";
+  }
+  return s;
+}
+
+std::string evaluation_json(const Evaluation& e) {
+  const Confusion& c = e.confusion;
+  std::string s = "{\"frames\":" + std::to_string(c.frames()) + ",\"reported\":" + std::to_string(e.reported) +
+                  ",\"calibrating\":" + std::to_string(e.calibrating) + ",\"faults\":" + std::to_string(e.faults) +
+                  ",\"unlabelled\":" + std::to_string(e.unlabelled) + ",\"unreported\":" + std::to_string(e.unreported) +
+                  ",\"tp\":" + std::to_string(c.tp) + ",\"tn\":" + std::to_string(c.tn) +
+                  ",\"fp\":" + std::to_string(c.fp()) + ",\"fp_empty\":" + std::to_string(c.fp_empty) +
+                  ",\"fp_nonempty\":" + std::to_string(c.fp_nonempty) + ",\"fn\":" + std::to_string(c.fn) +
+                  ",\"sensitivity\":" + num(c.sensitivity()) + ",\"specificity\":" + num(c.specificity()) +
+                  ",\"precision\":" + num(c.precision()) + ",\"f1\":" + num(c.f1()) +
+                  ",\"id_switches\":" + std::to_string(e.tracking.id_switches) +
+                  ",\"speed_mae_mm_s\":" + num(e.tracking.speed_mae_mm_s) +
+                  ",\"speed_max_error_mm_s\":" + num(e.tracking.speed_max_error_mm_s) + ",\"classes\":{";
+  bool first = true;
+  for (const auto& [cls, r] : e.classes) {
+    if (!first) s += ',';
+    first = false;
+    s += "\"" + cls + "\":{\"labelled\":" + std::to_string(r.labelled) + ",\"matched\":" + std::to_string(r.matched) + "}";
+  }
+  s += "}}";
+  return s;
+}
+
+}  // namespace lxg::tools

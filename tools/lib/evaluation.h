@@ -1,0 +1,49 @@
+// Scoring a pipeline run against simulator labels: the paper's Table 7 (counts and rates),
+// tracking figures, and per-class recall. Shared by `lxguard eval` and `lxguard explore`.
+//
+// Frames are lined up by lidar time t_us (the frame contract of tools/lib/sim/README.md).
+// Frames the node reported as "calibrating" are not scored (they are counted); fault frames are
+// scored with whatever they detected, so a fault that hides a target counts as a miss.
+// Detections are the kept boxes in the projection plane: a box of pixels spans the mm range its
+// pixels cover (raster_map.h), which is what the paper draws and compares.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "lxguard/pipeline.h"
+#include "tools/lib/eval_metrics.h"
+#include "tools/lib/labels.h"
+
+namespace lxg::tools {
+
+struct DetectionFrame {
+  std::uint32_t frame = 0;
+  std::uint32_t t_us = 0;
+  NodeState state = NodeState::kCalibrating;
+  std::vector<TrackedBox> detections;
+};
+
+BoxXZ pixel_box_to_mm(const RasterMap& map, std::uint16_t x, std::uint16_t y, std::uint16_t w,
+                      std::uint16_t h);
+DetectionFrame detection_frame(const FrameReport& r, const RasterMap& map);
+
+struct Evaluation {
+  Confusion confusion;
+  TrackingFigures tracking;
+  ClassRecallMap classes;
+  std::uint64_t reported = 0;     // frames the pipeline reported
+  std::uint64_t calibrating = 0;  // not scored
+  std::uint64_t faults = 0;       // scored
+  std::uint64_t unlabelled = 0;   // reported frames with no label line (e.g. a partial last one)
+  std::uint64_t unreported = 0;   // label lines with no reported frame
+};
+
+Evaluation evaluate(const std::vector<LabelFrame>& labels, const std::vector<DetectionFrame>& detections);
+
+// The paper's Table 7 layout plus tracking and per-class lines, for a terminal.
+std::string evaluation_table(const Evaluation& e, const std::string& title);
+std::string evaluation_json(const Evaluation& e);
+
+}  // namespace lxg::tools
