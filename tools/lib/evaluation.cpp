@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <unordered_map>
 
 namespace lxg::tools {
@@ -41,20 +42,28 @@ DetectionFrame detection_frame(const FrameReport& r, const RasterMap& map) {
 
 Evaluation evaluate(const std::vector<LabelFrame>& labels, const std::vector<DetectionFrame>& dets) {
   Evaluation e;
-  std::unordered_map<std::uint32_t, const DetectionFrame*> by_time;
+  // Frames are lined up by t_us, within a tolerance: the node and the labels may disagree by a
+  // packet on which packet opened a window when a block straddles its start (rounding of the
+  // interpolated azimuth); windows are at least 50 ms apart, so 5 ms is unambiguous.
+  std::map<std::uint32_t, const DetectionFrame*> by_time;
   for (const auto& d : dets) by_time[d.t_us] = &d;
-  std::unordered_map<std::uint32_t, bool> labelled_times;
+  auto find_frame = [&](std::uint32_t t) -> const DetectionFrame* {
+    constexpr std::uint32_t kTolUs = 5000;
+    auto it = by_time.lower_bound(t >= kTolUs ? t - kTolUs : 0);
+    return it != by_time.end() && it->first <= t + kTolUs ? it->second : nullptr;
+  };
+  std::unordered_map<const DetectionFrame*, bool> matched_frames;
   std::vector<FrameForTracking> track_frames;
   e.reported = dets.size();
   for (const auto& d : dets) e.calibrating += d.state == NodeState::kCalibrating;
   for (const auto& l : labels) {
-    labelled_times[l.t_us] = true;
-    auto it = by_time.find(l.t_us);
-    if (it == by_time.end()) {
+    const DetectionFrame* found = find_frame(l.t_us);
+    if (!found) {
       ++e.unreported;
       continue;
     }
-    const DetectionFrame& d = *it->second;
+    matched_frames[found] = true;
+    const DetectionFrame& d = *found;
     if (d.state == NodeState::kCalibrating) continue;
     e.faults += d.state == NodeState::kFault;
     FrameForTracking tf;
@@ -80,7 +89,7 @@ Evaluation evaluate(const std::vector<LabelFrame>& labels, const std::vector<Det
     track_frames.push_back(std::move(tf));
   }
   for (const auto& d : dets)
-    if (!labelled_times.count(d.t_us)) ++e.unlabelled;
+    if (!matched_frames.count(&d)) ++e.unlabelled;
   e.tracking = tracking_figures(track_frames);
   return e;
 }
