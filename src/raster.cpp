@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "lxguard/bitimage.h"
+#include "lxguard/pixel_mapper.h"
 
 namespace lxg {
 
@@ -14,9 +15,10 @@ Status raster_points(Span<const Point> points, const RasterMap& map, std::uint8_
     return Status(StatusCode::kInvalidArgument, "raster: image size differs from the map's");
   for (std::size_t y = 0; y < dst.height; ++y) std::memset(dst.row(y), 0, dst.width);
   RasterStats s;
+  const PixelMapper mapper(map);  // map_point's exact pixels without its 64-bit divisions
   for (const Point& p : points) {
     Pixel px{};
-    if (!map_point(map, p.x_mm, p.z_mm, &px)) {
+    if (!mapper.map(p.x_mm, p.z_mm, &px)) {
       ++s.outside;
       continue;
     }
