@@ -7,6 +7,7 @@ namespace lxg {
 namespace {
 
 constexpr std::int32_t kTurn = kFullTurnCdeg;
+constexpr std::uint64_t kMaxPacketGapUs = 1000000;
 
 std::uint16_t rpm_of(std::uint64_t daz_cdeg, std::uint64_t dt_us) {
   if (dt_us == 0) return 0;
@@ -200,9 +201,17 @@ void Sweep::process_packet(const DataPacket& p) {
       std::int32_t a = static_cast<std::int32_t>(p.azimuth_cdeg[0]) - prev_az0_;
       if (a < 0) a += kTurn;
       daz = static_cast<std::uint64_t>(a);
+      // Less than half a turn of azimuth cannot take more than a second even at 300 rpm: a
+      // longer gap is the clock being set (PPS lock acquired), so the azimuth alone counts.
+      if (dt > kMaxPacketGapUs) {
+        events_.add(SweepEvent::kClockJumps);
+        dt = 0;
+        daz = 0;
+      }
       const std::uint64_t period_ns = p.period_ns();
       std::int64_t lost_t = dt ? static_cast<std::int64_t>((dt * 1000 + period_ns / 2) / period_ns) - 1 : 0;
-      std::int64_t lost_a = prev_span_cdeg_ ? static_cast<std::int64_t>((daz + prev_span_cdeg_ / 2) / prev_span_cdeg_) - 1 : 0;
+      const std::uint64_t daz_lost = static_cast<std::uint64_t>(a);  // the azimuth gap, even across a clock jump
+      std::int64_t lost_a = prev_span_cdeg_ ? static_cast<std::int64_t>((daz_lost + prev_span_cdeg_ / 2) / prev_span_cdeg_) - 1 : 0;
       std::int64_t lost = lost_t > lost_a ? lost_t : lost_a;
       if (lost < 0) lost = 0;
       if (lost > 0xFFFFFF) lost = 0xFFFFFF;

@@ -370,6 +370,21 @@ TEST_CASE("sweep: the lidar clock's hour wrap and the 0/36000 wrap break nothing
   compare(r, reference(ps, 0, 36000));
 }
 
+TEST_CASE("sweep: a clock step (PPS lock) is a clock jump, not millions of lost packets") {
+  Payloads ps = synthetic_stream(300, 1000000, 0);
+  const Payloads later = synthetic_stream(300, 2500000000u, 0);
+  for (std::size_t i = 150; i < 300; ++i) std::copy(later[i].begin() + 1200, later[i].begin() + 1204, ps[i].begin() + 1200);
+  const Run r = run(ps, full_circle());
+  CHECK(r.events[SweepEvent::kClockJumps] == 1);
+  CHECK(r.events[SweepEvent::kLostPackets] == 0);
+  CHECK(r.events[SweepEvent::kDiscontinuities] == 0);
+  CHECK(std::abs(r.rpm - 603) <= 1);
+  for (const auto& f : r.frames) CHECK(f.stats.lost_packets == 0);
+  // A real gap across the step still counts, from the azimuth.
+  ps.erase(ps.begin() + 150, ps.begin() + 152);
+  CHECK(run(ps, full_circle()).events[SweepEvent::kLostPackets] == 2);
+}
+
 TEST_CASE("sweep: CR crop and mounting pose against the reference") {
   const Payloads ps = lxgtest::data_payloads(lxgtest::kGoPcap);
   SweepConfig cfg;  // the paper's FoV 270..90 and CR

@@ -16,8 +16,9 @@
 // lidar's hour wrap are modular throughout.
 //
 // Lost packets between two consecutive packets: max(round(dt / period) - 1, round(dazimuth /
-// packet span) - 1), so a gap shows up in either the clock or the azimuth. RPM: azimuth advance
-// over clock time, first packet to last packet of the frame.
+// packet span) - 1), so a gap shows up in either the clock or the azimuth; a clock step of more
+// than 1 s (the sensor's clock being set by PPS) is counted as a clock jump and only the azimuth
+// counts there. RPM: azimuth advance over clock time, first packet to last packet of the frame.
 //
 // Memory: the caller's frame buffer plus a spill of 2 packets' points (returns decoded in the same
 // call after a frame was completed, kept for the next frame) and one held packet.
@@ -81,10 +82,11 @@ enum class SweepEvent : std::uint8_t {
   kDiscontinuities,  // azimuth jumped back or by half a turn or more between packets
   kLostPackets,      // estimated from clock and azimuth gaps, whole stream
   kModelChanges,     // the product byte changed mid-stream
+  kClockJumps,       // the lidar clock moved by more than 1 s between packets (set by PPS/GPS)
   kCount
 };
 inline constexpr const char* kSweepEventNames[static_cast<std::size_t>(SweepEvent::kCount)] = {
-    "frames", "frames_dropped", "discontinuities", "lost_packets", "model_changes"};
+    "frames", "frames_dropped", "discontinuities", "lost_packets", "model_changes", "clock_jumps"};
 using SweepCounters = CounterSet<SweepEvent, static_cast<std::size_t>(SweepEvent::kCount)>;
 
 class Sweep {
