@@ -7,6 +7,7 @@ namespace lxg {
 namespace {
 
 constexpr std::int32_t kTurn = kFullTurnCdeg;
+constexpr std::uint64_t kMaxPacketGapUs = 1000000;
 
 std::uint16_t rpm_of(std::uint64_t daz_cdeg, std::uint64_t dt_us) {
   if (dt_us == 0) return 0;
@@ -131,14 +132,18 @@ void Sweep::account_coverage(std::int32_t lo, std::int32_t hi, std::int32_t step
 
 // Decodes one block (pair) into the current frame. kFilter: keep only returns whose window
 // offset d_lo + delta is in [lo_limit, hi_limit) (blocks on a window edge). kPose: apply the pose.
+// The gate skips, before any arithmetic, the distances that cannot reach the crop box.
 template <bool kFilter, bool kPose>
 static inline void decode_block(const DataPacket& p, std::size_t b, std::int32_t d_lo, std::int32_t lo_limit,
-                                std::int32_t hi_limit, const LaserGeometry& g, const SweepConfig& cfg, Point* base,
+                                std::int32_t hi_limit, const LaserGeometry& g, const RawGate& gate,
+                                const SweepConfig& cfg, Point* base,
                                 std::size_t* count, std::size_t cap, FrameStats* st) {
   std::size_t n = *count;
   std::uint32_t returns = 0, dropped = 0;
   const CropBox crop = cfg.crop;
-  for_block_returns(p, b, [&](const Return& r) {
+  // always_inline: the per-return body must be part of the channel loop (GCC, especially at -Os,
+  // otherwise calls it per return and goes through memory for every field).
+  for_block_returns(p, b, gate, [&](const Return& r) __attribute__((always_inline)) {
     if (kFilter) {
       const std::int32_t d = d_lo + r.delta_cdeg;
       if (d < lo_limit || d >= hi_limit) return;
@@ -196,9 +201,17 @@ void Sweep::process_packet(const DataPacket& p) {
       std::int32_t a = static_cast<std::int32_t>(p.azimuth_cdeg[0]) - prev_az0_;
       if (a < 0) a += kTurn;
       daz = static_cast<std::uint64_t>(a);
+      // Less than half a turn of azimuth cannot take more than a second even at 300 rpm: a
+      // longer gap is the clock being set (PPS lock acquired), so the azimuth alone counts.
+      if (dt > kMaxPacketGapUs) {
+        events_.add(SweepEvent::kClockJumps);
+        dt = 0;
+        daz = 0;
+      }
       const std::uint64_t period_ns = p.period_ns();
       std::int64_t lost_t = dt ? static_cast<std::int64_t>((dt * 1000 + period_ns / 2) / period_ns) - 1 : 0;
-      std::int64_t lost_a = prev_span_cdeg_ ? static_cast<std::int64_t>((daz + prev_span_cdeg_ / 2) / prev_span_cdeg_) - 1 : 0;
+      const std::uint64_t daz_lost = static_cast<std::uint64_t>(a);  // the azimuth gap, even across a clock jump
+      std::int64_t lost_a = prev_span_cdeg_ ? static_cast<std::int64_t>((daz_lost + prev_span_cdeg_ / 2) / prev_span_cdeg_) - 1 : 0;
       std::int64_t lost = lost_t > lost_a ? lost_t : lost_a;
       if (lost < 0) lost = 0;
       if (lost > 0xFFFFFF) lost = 0xFFFFFF;
@@ -260,11 +273,11 @@ void Sweep::process_packet(const DataPacket& p) {
         const std::size_t cap = emitted_this_call_ ? kSpillPoints : buffer_.size();
         const bool pose = !config_.pose.identity;
         if (edge) {
-          if (pose) decode_block<true, true>(p, b, lo, 0, width, geometry_, config_, base, count, cap, &cur_);
-          else decode_block<true, false>(p, b, lo, 0, width, geometry_, config_, base, count, cap, &cur_);
+          if (pose) decode_block<true, true>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
+          else decode_block<true, false>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
         } else {
-          if (pose) decode_block<false, true>(p, b, lo, 0, width, geometry_, config_, base, count, cap, &cur_);
-          else decode_block<false, false>(p, b, lo, 0, width, geometry_, config_, base, count, cap, &cur_);
+          if (pose) decode_block<false, true>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
+          else decode_block<false, false>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
         }
       }
       if (state_ == FrameState::kCollecting && hi >= width) complete_frame(false);  // left the window
@@ -283,6 +296,7 @@ void Sweep::decode_known(const DataPacket& p) {
     const LaserGeometry* g = laser_geometry(id_.model());
     if (!g) return;  // unreachable: kKnown implies a decodable model
     geometry_ = with_vertical_offsets(*g, config_.vertical_offset_mm);
+    gate_ = make_raw_gate(geometry_, config_.crop, config_.pose);
     geometry_model_ = id_.model();
   }
   process_packet(p);
