@@ -232,7 +232,7 @@ TEST_CASE("calibration file: every corruption is refused and named") {
 TEST_CASE("calibration file: encode refuses an unset model, a size mismatch, a small buffer") {
   const Config c = odd_config();
   std::vector<std::uint8_t> b(calibration_file_bytes(37, 23));
-  Background unset;
+  static Background unset;
   CHECK(encode_calibration_file(unset, info_for(c), MutableByteSpan(b.data(), b.size())).status().code() ==
         StatusCode::kInvalidArgument);
   fill(&g_bg, 36, 23, 6);

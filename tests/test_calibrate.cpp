@@ -151,7 +151,7 @@ TEST_CASE("calibrate: the learned model ignores the site's scatter where the gol
   CHECK(golden >= 30);  // the paper's method: a false alarm on most sweeps of this site
 
   // Small objects over open ground are found exactly as before: there the band is the paper's.
-  Background open;
+  static Background open;
   const Raw empty = raster({});
   REQUIRE(background_from_raw(view(empty), &open, &g_gs).is_ok());
   for (int k = 0; k < 10; ++k) {

@@ -102,7 +102,7 @@ TEST_CASE("detect: background from a smoothed image, and refusals") {
   TestImage bg_raw(20, 10), raw(20, 10), other(21, 10);
   bg_raw.at(5, 5) = 255;
   REQUIRE(background_from_raw(bg_raw.cview(), &g_bg, &g_gs).is_ok());
-  Background copy;
+  static Background copy;  // static: a Background is several planes of the largest image
   REQUIRE(background_from_smoothed(g_bg.view(), &copy).is_ok());
   ComponentList a, b;
   DetectParams p;
@@ -113,7 +113,7 @@ TEST_CASE("detect: background from a smoothed image, and refusals") {
   CHECK(to_golden(a) == to_golden(b));
   REQUIRE(a.size() == 1);  // the empty frame differs from the background around (5, 5)
   CHECK(detect_components(other.cview(), &g_bg, p, &g_scratch, &a).code() == StatusCode::kInvalidArgument);
-  Background unset;
+  static Background unset;
   CHECK(detect_components(raw.cview(), &unset, p, &g_scratch, &a).code() == StatusCode::kFailedPrecondition);
   CHECK(detect_components(raw.cview(), nullptr, p, &g_scratch, &a).code() == StatusCode::kFailedPrecondition);
   CHECK(detect_components(raw.cview(), &g_bg, p, nullptr, &a).code() == StatusCode::kInvalidArgument);

@@ -93,9 +93,12 @@ int cmd_run(int argc, char** argv) {
   auto args = tools::parse_or_exit(
       argc, argv, "--pcap F | --udp PORT [options]",
       "Runs the detection pipeline and prints one JSON object per field-of-view frame (JSON\n"
-      "Lines). Without --background the golden background is frame background.frame of the\n"
-      "input, and earlier frames are reported as \"calibrating\". A fault (lost coverage,\n"
-      "overload, silent lidar) is reported as state \"fault\", never as clear.",
+      "Lines). Without --background the node calibrates from its input as configured:\n"
+      "background.mode \"golden\" (default) takes frame background.frame, as the paper does;\n"
+      "\"learned\" learns the site's scatter from background.calibration_frames sweeps from\n"
+      "that frame on (see lxguard calibrate). Frames until then are reported as \"calibrating\";\n"
+      "a refused calibration is a \"background\" fault and starts again. A fault (lost\n"
+      "coverage, overload, silent lidar) is reported as state \"fault\", never as clear.",
       {{"pcap", "F", "read a pcap/pcapng capture (or raw 1206-byte records with --raw)"},
        {"raw", nullptr, "F is raw 1206-byte payloads back to back (vlp16-go recording.bin)"},
        {"udp", "PORT", "receive live lidar data on this UDP port"},
