@@ -12,17 +12,15 @@ Status check_same(ConstImageView a, ConstImageView b, const char* reason) {
   return Status::ok();
 }
 
-// Bit l = v[l] < lo[l] || v[l] > hi[l] for the 8 lanes of a block, as bytes then packed: the
-// multiplier moves byte k's low bit to bit 56 + k (no two partial products meet on one bit).
-static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "byte k of the lanes is bits 8k..8k+7");
+// Bit l = v[l] < lo[l] || v[l] > hi[l] for the 8 lanes of a block, as bytes then packed
+// (branch-free, like imageops' lanes).
 inline std::uint32_t band_lanes(const std::uint8_t v[kGaussianBlock], const std::uint8_t* lo,
                                 const std::uint8_t* hi) {
   std::uint8_t set[kGaussianBlock];
+LXG_LANE_LOOP
   for (int l = 0; l < kGaussianBlock; ++l)
     set[l] = static_cast<std::uint8_t>((v[l] < lo[l]) | (v[l] > hi[l]));
-  std::uint64_t lanes;
-  std::memcpy(&lanes, set, sizeof lanes);
-  return static_cast<std::uint32_t>((lanes * 0x0102040810204080ull) >> 56);
+  return pack_lane_bytes(set);
 }
 
 // The same from the vertical sums of gaussian.h (rounded to the smoothed value) for the n <= 8
@@ -30,6 +28,7 @@ inline std::uint32_t band_lanes(const std::uint8_t v[kGaussianBlock], const std:
 inline std::uint32_t band_block(const std::uint32_t acc[kGaussianBlock], const std::uint8_t* lo,
                                 const std::uint8_t* hi, unsigned n) {
   std::uint8_t v[kGaussianBlock];
+LXG_LANE_LOOP
   for (int l = 0; l < kGaussianBlock; ++l) v[l] = static_cast<std::uint8_t>((acc[l] + 32768u) >> 16);
   if (n == kGaussianBlock) return band_lanes(v, lo, hi);
   std::uint8_t plo[kGaussianBlock] = {}, phi[kGaussianBlock] = {};
@@ -62,28 +61,11 @@ Status gaussian_band_bits(ConstImageView raw, ConstImageView lower, ConstImageVi
   if (lower_nonzero.width != raw.width || lower_nonzero.height != raw.height)
     return Status(StatusCode::kInvalidArgument, "gaussian_band_bits: lower mask size differs");
   if (dst == nullptr) return Status(StatusCode::kInvalidArgument, "gaussian_band_bits: no output");
-  GaussianRows rows;
-  LXG_TRY(rows.begin(raw, scratch));
-  dst->width = raw.width;
-  dst->height = raw.height;
-  const unsigned width = raw.width;
-  const std::size_t nwords = bit_words_per_row(width);
-  for (int y = 0; y < raw.height; ++y) {
+  return gaussian_test_bits(raw, lower_nonzero, dst, scratch,
+                            [&](const std::uint32_t* acc, int y, unsigned x, unsigned n) {
     const std::size_t row = static_cast<std::size_t>(y);
-    const GaussianTaps& tp = rows.taps(y);
-    const std::uint8_t* lo = lower.row(row);
-    const std::uint8_t* hi = upper.row(row);
-    std::uint32_t* d = dst->row(row);
-    std::memcpy(d, lower_nonzero.row(row), nwords * 4);  // smoothed frame 0: 0 < lower
-    GaussianRows::vertical(tp, scratch->acc);
-    GaussianRows::for_each_block(tp.any, [&](unsigned x) {
-      const unsigned n = width - x < kGaussianBlock ? width - x : kGaussianBlock;
-      const std::uint32_t bits = band_block(scratch->acc + x, lo + x, hi + x, n);
-      const unsigned shift = x & 31u;  // a block is one byte of a row word
-      d[x >> 5] = (d[x >> 5] & ~(0xFFu << shift)) | (bits << shift);
-    });
-  }
-  return Status::ok();
+    return band_block(acc, lower.row(row) + x, upper.row(row) + x, n);
+  });
 }
 
 }  // namespace lxg

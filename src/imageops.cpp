@@ -23,9 +23,7 @@ Status check_pair(ConstImageView a, ConstImageView b, const char* reason) {
 
 // Bit l of the result: |round(V[l]) - background[l]| > t, for the 8 lanes of a block (V the
 // vertical sums of gaussian.h). Lanes are computed as bytes with max - min for the difference
-// (branch-free; compilers vectorise it), then packed: the multiplier moves byte k's low bit to
-// bit 56 + k, and no two partial products land on the same bit.
-static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "byte k of the lanes is bits 8k..8k+7");
+// (branch-free; compilers vectorise it), then packed (gaussian.h).
 inline std::uint32_t lane_bits(const std::uint32_t v[kGaussianBlock], const std::uint8_t* bg,
                                std::uint8_t t) {
   std::uint8_t g[kGaussianBlock], set[kGaussianBlock];
@@ -36,9 +34,7 @@ LXG_LANE_LOOP
     const std::uint8_t hi = g[l] > bg[l] ? g[l] : bg[l], lo = g[l] > bg[l] ? bg[l] : g[l];
     set[l] = static_cast<std::uint8_t>(static_cast<std::uint8_t>(hi - lo) > t);
   }
-  std::uint64_t lanes;
-  std::memcpy(&lanes, set, sizeof lanes);
-  return static_cast<std::uint32_t>((lanes * 0x0102040810204080ull) >> 56);
+  return pack_lane_bytes(set);
 }
 
 // The same for the n <= 8 lanes of a block that exist (the last block of a row may be partial:
@@ -118,27 +114,10 @@ Status gaussian_absdiff_threshold_bits(ConstImageView raw, ConstImageView backgr
     return Status(StatusCode::kInvalidArgument,
                   "gaussian_absdiff_threshold: background mask size differs");
   if (dst == nullptr) return Status(StatusCode::kInvalidArgument, "gaussian_absdiff_threshold: no output");
-  GaussianRows rows;
-  LXG_TRY(rows.begin(raw, scratch));
-  dst->width = raw.width;
-  dst->height = raw.height;
-  const unsigned width = raw.width;
-  const std::size_t nwords = bit_words_per_row(width);
-  for (int y = 0; y < raw.height; ++y) {
-    const GaussianTaps& tp = rows.taps(y);
-    const std::uint8_t* bg = background_smoothed.row(static_cast<std::size_t>(y));
-    std::uint32_t* d = dst->row(static_cast<std::size_t>(y));
-    std::memcpy(d, background_above_t.row(static_cast<std::size_t>(y)), nwords * 4);
-    GaussianRows::vertical(tp, scratch->acc);
-    GaussianRows::for_each_block(tp.any, [&](unsigned x) {
-      const std::uint32_t* acc = scratch->acc + x;
-      const unsigned n = width - x < kGaussianBlock ? width - x : kGaussianBlock;
-      const std::uint32_t bits = block_bits(acc, bg + x, n, t);
-      const unsigned shift = x & 31u;  // a block is one byte of a row word
-      d[x >> 5] = (d[x >> 5] & ~(0xFFu << shift)) | (bits << shift);
-    });
-  }
-  return Status::ok();
+  return gaussian_test_bits(raw, background_above_t, dst, scratch,
+                            [&](const std::uint32_t* acc, int y, unsigned x, unsigned n) {
+    return block_bits(acc, background_smoothed.row(static_cast<std::size_t>(y)) + x, n, t);
+  });
 }
 
 }  // namespace lxg

@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lxguard/bitimage.h"
 #include "lxguard/image.h"
 #include "lxguard/limits.h"
 #include "lxguard/status.h"
@@ -123,5 +124,42 @@ LXG_LANE_LOOP
 // dst = GaussianBlur(src, 11x11, sigma 0). Same size, 1x1 .. the compile-time max; dst may be
 // src itself (the very same view), but no other overlap.
 Status gaussian11(ConstImageView src, ImageView dst, GaussianScratch* scratch);
+
+// Packs 8 lane bytes of 0/1 into bits 0..7 (lane l -> bit l): the multiplier moves byte k's low
+// bit to bit 56 + k, and no two partial products land on the same bit.
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "byte k of the lanes is bits 8k..8k+7");
+inline std::uint32_t pack_lane_bytes(const std::uint8_t set[kGaussianBlock]) {
+  std::uint64_t lanes;
+  __builtin_memcpy(&lanes, set, sizeof lanes);
+  return static_cast<std::uint32_t>((lanes * 0x0102040810204080ull) >> 56);
+}
+
+// The fused pass "smooth raw, then test each pixel" into bits, sparse (imageops.h, band.h): row y
+// of dst starts as row y of `empty` (the answer wherever the smoothed frame is zero), then each
+// block that may be nonzero takes test(acc, y, x, n): the bits of its n <= 8 lanes, from the
+// vertical sums acc[0..8) of columns x.. of row y. Sizes are the caller's to check (raw's).
+template <typename Test>
+Status gaussian_test_bits(ConstImageView raw, const BitImage& empty, BitImage* dst,
+                          GaussianScratch* scratch, Test&& test) {
+  GaussianRows rows;
+  LXG_TRY(rows.begin(raw, scratch));
+  dst->width = raw.width;
+  dst->height = raw.height;
+  const unsigned width = raw.width;
+  const std::size_t nwords = bit_words_per_row(width);
+  for (int y = 0; y < raw.height; ++y) {
+    const GaussianTaps& tp = rows.taps(y);
+    std::uint32_t* d = dst->row(static_cast<std::size_t>(y));
+    __builtin_memcpy(d, empty.row(static_cast<std::size_t>(y)), nwords * 4);
+    GaussianRows::vertical(tp, scratch->acc);
+    GaussianRows::for_each_block(tp.any, [&](unsigned x) {
+      const unsigned n = width - x < kGaussianBlock ? width - x : kGaussianBlock;
+      const std::uint32_t bits = test(scratch->acc + x, y, x, n);
+      const unsigned shift = x & 31u;  // a block is one byte of a row word
+      d[x >> 5] = (d[x >> 5] & ~(0xFFu << shift)) | (bits << shift);
+    });
+  }
+  return Status::ok();
+}
 
 }  // namespace lxg
