@@ -269,3 +269,44 @@ TEST_CASE("calibrate: a stalled car stays detected for 10 minutes with the guard
   CHECK_FALSE(r->alarm);
   CHECK(r->background_updates > before);
 }
+
+TEST_CASE("calibrate: on simulated crossings the learned model keeps the small and lying targets") {
+  // Seeds not used while choosing the model's defaults (those were 1 and 2).
+  TempDir d;
+  auto sim = [&](const std::string& scenario, int frames) {
+    const std::string prefix = d.path() + "/" + scenario;
+    const auto r = run(kLxguard + " sim --scenario " + scenario + " --seed 11 --frames " + std::to_string(frames) +
+                       " --out " + prefix);
+    REQUIRE(r.status == 0);
+    return prefix;
+  };
+  auto eval = [&](const std::string& prefix, const std::string& config_json) {
+    const std::string cfg = d.write("eval-" + std::to_string(std::hash<std::string>{}(config_json)) + ".json", config_json);
+    const auto r = run(kLxguard + " eval --pcap " + prefix + ".pcap --labels " + prefix + ".labels.jsonl --config " +
+                       cfg + " --json");
+    REQUIRE(r.status == 0);
+    return nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  };
+  const std::string learned = R"({"background": {"frame": 5, "mode": "learned"}})";
+  const std::string paper = R"({"background": {"frame": 5}})";
+  // The paper's way out: a global threshold high enough that the empty crossing is quiet.
+  const std::string paper40 = R"({"background": {"frame": 5}, "detect": {"threshold": 40}})";
+  const std::string empty = sim("empty", 200);
+  const auto e_learned = eval(empty, learned), e_paper = eval(empty, paper), e_paper40 = eval(empty, paper40);
+  CHECK(e_learned["fp"] == 0);
+  CHECK(e_learned["tn"].get<int>() >= 180);
+  CHECK(e_paper["fp"].get<int>() * 10 >= e_paper["frames"].get<int>() * 9);
+  CHECK(e_paper40["fp"] == 0);
+  auto matched = [](const nlohmann::json& j, const char* cls) { return j["classes"][cls]["matched"].get<int>(); };
+  const std::string lying = sim("lying-person", 400);
+  const auto l_learned = eval(lying, learned), l_paper40 = eval(lying, paper40);
+  CHECK(l_learned["classes"]["lying_person"]["labelled"].get<int>() > 100);
+  CHECK(matched(l_learned, "lying_person") == l_learned["classes"]["lying_person"]["labelled"].get<int>());
+  CHECK(matched(l_learned, "lying_person") >= matched(l_paper40, "lying_person"));
+  CHECK(l_learned["sensitivity"].get<double>() > 0.99);
+  const std::string small = sim("small-object", 400);
+  const auto s_learned = eval(small, learned), s_paper40 = eval(small, paper40);
+  CHECK(s_learned["fp"] == 0);
+  CHECK(matched(s_learned, "small_object") > 0);
+  CHECK(matched(s_learned, "small_object") >= matched(s_paper40, "small_object"));
+}
