@@ -40,30 +40,6 @@ void header_fields(Io& io, G& g, I& info, std::uint8_t& mode, std::uint8_t& flag
   io.reserved16();
 }
 
-struct Writer {
-  ByteWriter w;
-  void u8(std::uint8_t v) { w.u8(v); }
-  void u16(std::uint16_t v) { w.u16(v); }
-  void u32(std::uint32_t v) { w.u32(v); }
-  void i32(std::int32_t v) { w.i32(v); }
-  void i16(std::int16_t v) { w.u16(static_cast<std::uint16_t>(v)); }
-  void reserved16() { w.u16(0); }
-};
-
-struct Reader {
-  ByteReader r;
-  bool reserved_clear = true;
-  void u8(std::uint8_t& v) { v = r.u8(); }
-  void u16(std::uint16_t& v) { v = r.u16(); }
-  void u32(std::uint32_t& v) { v = r.u32(); }
-  void i32(std::int32_t& v) { v = r.i32(); }
-  void i16(std::int16_t& v) { v = static_cast<std::int16_t>(r.u16()); }
-  void reserved16() {
-    const bool zero = r.u16() == 0;  // read first: a short-circuit would shift later fields
-    reserved_clear = reserved_clear && zero;
-  }
-};
-
 Status malformed(const char* reason) { return Status(StatusCode::kMalformed, reason); }
 Status mismatch(const char* reason) { return Status(StatusCode::kFailedPrecondition, reason); }
 
@@ -110,7 +86,7 @@ Result<std::size_t> encode_calibration_file(const Background& bg, const Calibrat
   const std::size_t plane = static_cast<std::size_t>(bg.width) * bg.height;
   const std::size_t total = calibration_file_bytes(bg.width, bg.height);
   if (out.size() < total) return Status(StatusCode::kResourceExhausted, "calibration file: output buffer too small");
-  Writer io{ByteWriter(out)};
+  FieldWriter io{ByteWriter(out)};
   io.w.bytes(kCalibrationFileMagic, sizeof kCalibrationFileMagic);
   io.w.u16(kCalibrationFileVersion);
   io.w.u16(static_cast<std::uint16_t>(kCalibrationHeaderBytes));
@@ -144,7 +120,7 @@ Status decode_calibration_file(ByteSpan file, const CalibrationGeometry& expecte
 
   CalibrationFileInfo info;
   std::uint8_t mode = 0, flags = 0;
-  Reader io{ByteReader(file.subspan(12, kCalibrationHeaderBytes - 12))};
+  FieldReader io{ByteReader(file.subspan(12, kCalibrationHeaderBytes - 12))};
   header_fields(io, info.geometry, info, mode, flags);
   if (!io.r.ok() || io.r.remaining() != 0) return Status(StatusCode::kInternal, "calibration file: layout mismatch");
   if (!io.reserved_clear || (flags & ~kFlagLearned) != 0)

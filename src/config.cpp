@@ -71,42 +71,20 @@ void blob_fields(Io& io, C& c) {
   io.u32(c.background.update_interval_s);
 }
 
-struct BlobWriter {
-  ByteWriter w;
-  void u8(std::uint8_t v) { w.u8(v); }
-  void u16(std::uint16_t v) { w.u16(v); }
-  void u32(std::uint32_t v) { w.u32(v); }
-  void i32(std::int32_t v) { w.i32(v); }
+struct BlobWriter : FieldWriter {
   void area(AreaMeasure m) { w.u8(static_cast<std::uint8_t>(m)); }
   void mode(BackgroundMode m) { w.u8(static_cast<std::uint8_t>(m)); }
   void flag(bool v) { w.u8(v ? 1 : 0); }
-  void reserved8() { w.u8(0); }
-  void reserved16() { w.u16(0); }
 };
 
-struct BlobReader {
-  ByteReader r;
-  bool reserved_clear = true;
+struct BlobReader : FieldReader {
   bool flags_clear = true;  // booleans are 0 or 1
-  void u8(std::uint8_t& v) { v = r.u8(); }
-  void u16(std::uint16_t& v) { v = r.u16(); }
-  void u32(std::uint32_t& v) { v = r.u32(); }
-  void i32(std::int32_t& v) { v = r.i32(); }
   void area(AreaMeasure& m) { m = static_cast<AreaMeasure>(r.u8()); }  // validate() judges it
   void mode(BackgroundMode& m) { m = static_cast<BackgroundMode>(r.u8()); }  // so does this
   void flag(bool& v) {
     const std::uint8_t b = r.u8();
     v = b != 0;
     flags_clear = flags_clear && b <= 1;
-  }
-  // Read first, then fold in: a short-circuit would skip the read and shift every later field.
-  void reserved8() {
-    const bool zero = r.u8() == 0;
-    reserved_clear = reserved_clear && zero;
-  }
-  void reserved16() {
-    const bool zero = r.u16() == 0;
-    reserved_clear = reserved_clear && zero;
   }
 };
 
@@ -186,7 +164,7 @@ Result<std::size_t> encode_config_blob(const Config& c, MutableByteSpan out) {
   LXG_TRY(validate(c));
   if (out.size() < kConfigBlobBytes)
     return Status(StatusCode::kResourceExhausted, "config blob: output buffer too small");
-  BlobWriter io{ByteWriter(out)};
+  BlobWriter io{{ByteWriter(out)}};
   io.w.bytes(kConfigBlobMagic, sizeof(kConfigBlobMagic));
   io.w.u16(kConfigBlobVersion);
   io.w.u16(0);
@@ -219,7 +197,7 @@ Status decode_config_blob(ByteSpan blob, Config* out) {
     return Status(StatusCode::kDataLoss, "config blob: bad CRC (corrupted)");
 
   Config c;  // defaults, for the fields the blob does not carry (node.key_file)
-  BlobReader io{ByteReader(blob.subspan(kBlobHeaderBytes, body - kBlobHeaderBytes))};
+  BlobReader io{{ByteReader(blob.subspan(kBlobHeaderBytes, body - kBlobHeaderBytes))}};
   blob_fields(io, c);
   if (!io.r.ok() || io.r.remaining() != 0)
     return Status(StatusCode::kInternal, "config blob: layout mismatch");

@@ -99,4 +99,37 @@ class ByteReader {
   bool ok_ = true;
 };
 
+// Adapters for a layout written once as a template over field operations (config blob,
+// calibration file): `io.u16(x)` writes a value with FieldWriter and fills a reference with
+// FieldReader; reserved fields are written as zeros, and read back noting any that is not.
+struct FieldWriter {
+  ByteWriter w;
+  void u8(std::uint8_t v) { w.u8(v); }
+  void u16(std::uint16_t v) { w.u16(v); }
+  void u32(std::uint32_t v) { w.u32(v); }
+  void i32(std::int32_t v) { w.i32(v); }
+  void i16(std::int16_t v) { w.u16(static_cast<std::uint16_t>(v)); }
+  void reserved8() { w.u8(0); }
+  void reserved16() { w.u16(0); }
+};
+
+struct FieldReader {
+  ByteReader r;
+  bool reserved_clear = true;
+  void u8(std::uint8_t& v) { v = r.u8(); }
+  void u16(std::uint16_t& v) { v = r.u16(); }
+  void u32(std::uint32_t& v) { v = r.u32(); }
+  void i32(std::int32_t& v) { v = r.i32(); }
+  void i16(std::int16_t& v) { v = static_cast<std::int16_t>(r.u16()); }
+  // Read first, then fold in: a short-circuit would skip the read and shift every later field.
+  void reserved8() {
+    const bool zero = r.u8() == 0;
+    reserved_clear = reserved_clear && zero;
+  }
+  void reserved16() {
+    const bool zero = r.u16() == 0;
+    reserved_clear = reserved_clear && zero;
+  }
+};
+
 }  // namespace lxg
