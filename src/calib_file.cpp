@@ -1,7 +1,6 @@
 #include "lxguard/calib_file.h"
 
 #include <cstring>
-#include <initializer_list>
 
 #include "lxguard/byte_io.h"
 #include "lxguard/crc32.h"
@@ -20,14 +19,7 @@ void header_fields(Io& io, G& g, I& info, std::uint8_t& mode, std::uint8_t& flag
   io.u8(g.image.point_colour);
   io.u8(mode);
   io.u16(info.sweeps);
-  for (auto& v : g.pose.translation_mm) io.i32(v);
-  for (auto& v : g.pose.rotation_cdeg) io.i32(v);
-  io.u16(g.fov.start_cdeg);
-  io.u16(g.fov.end_cdeg);
-  for (auto* r : {&g.cr.x, &g.cr.y, &g.cr.z}) {
-    io.i32(r->min_mm);
-    io.i32(r->max_mm);
-  }
+  pose_fov_cr_fields(io, g);
   io.u8(info.tolerance_x_px);
   io.u8(info.tolerance_z_px);
   io.u16(info.spread_gain_pct);

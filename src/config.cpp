@@ -1,7 +1,6 @@
 #include "lxguard/config.h"
 
 #include <cstring>
-#include <initializer_list>
 
 #include "lxguard/byte_io.h"
 #include "lxguard/crc32.h"
@@ -29,14 +28,7 @@ void blob_fields(Io& io, C& c) {
   io.u32(c.lidar.source_ip);
   io.u16(c.lidar.data_port);
   io.u16(c.lidar.position_port);
-  for (auto& v : c.pose.translation_mm) io.i32(v);
-  for (auto& v : c.pose.rotation_cdeg) io.i32(v);
-  io.u16(c.fov.start_cdeg);
-  io.u16(c.fov.end_cdeg);
-  for (auto* r : {&c.cr.x, &c.cr.y, &c.cr.z}) {
-    io.i32(r->min_mm);
-    io.i32(r->max_mm);
-  }
+  pose_fov_cr_fields(io, c);
   io.u16(c.image.width);
   io.u16(c.image.height);
   io.u8(c.image.point_colour);

@@ -67,6 +67,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 
 #include "lxguard/alarm.h"
 #include "lxguard/calibrate.h"
@@ -262,6 +263,21 @@ Status set_key_file(Config* c, const char* path, std::size_t length);
 inline constexpr std::uint8_t kConfigBlobMagic[4] = {'L', 'X', 'G', 'C'};
 inline constexpr std::uint16_t kConfigBlobVersion = 2;
 inline constexpr std::size_t kConfigBlobBytes = 152;
+
+// The pose, FoV and CR fields (24 + 4 + 24 bytes) in the order the config blob stores them,
+// and the calibration file too (calib_file.h): `c` is anything with pose, fov and cr members,
+// `io` a byte_io.h FieldWriter or FieldReader (or one derived from them).
+template <typename Io, typename C>
+void pose_fov_cr_fields(Io& io, C& c) {
+  for (auto& v : c.pose.translation_mm) io.i32(v);
+  for (auto& v : c.pose.rotation_cdeg) io.i32(v);
+  io.u16(c.fov.start_cdeg);
+  io.u16(c.fov.end_cdeg);
+  for (auto* r : {&c.cr.x, &c.cr.y, &c.cr.z}) {
+    io.i32(r->min_mm);
+    io.i32(r->max_mm);
+  }
+}
 
 // Writes the blob of a valid config; returns its size (kConfigBlobBytes).
 Result<std::size_t> encode_config_blob(const Config& c, MutableByteSpan out);
