@@ -310,3 +310,41 @@ TEST_CASE("calibrate: on simulated crossings the learned model keeps the small a
   CHECK(matched(s_learned, "small_object") > 0);
   CHECK(matched(s_learned, "small_object") >= matched(s_paper40, "small_object"));
 }
+
+TEST_CASE("calibrate: lxguard sim's stalled car stays detected with the guarded update on") {
+  TempDir d;
+  const std::string prefix = d.path() + "/stalled";
+  REQUIRE(run(kLxguard + " sim --scenario stalled-car --seed 11 --frames 400 --out " + prefix).status == 0);
+  // Quick updates, so that several run before the car comes (and would have time to absorb it).
+  const std::string cfg = d.write("upd.json", R"({"background": {"frame": 5, "mode": "learned", "update": true,
+      "update_quiet_s": 2, "update_interval_s": 1, "update_step": 4}})");
+  auto ev = run(kLxguard + " eval --pcap " + prefix + ".pcap --labels " + prefix + ".labels.jsonl --config " + cfg + " --json");
+  REQUIRE(ev.status == 0);
+  const auto j = nlohmann::json::parse(ev.out.substr(ev.out.find('{')));
+  CHECK(j["classes"]["car"]["labelled"].get<int>() > 200);
+  CHECK(j["classes"]["car"]["matched"] == j["classes"]["car"]["labelled"]);
+  CHECK(j["fp"] == 0);
+  // Updates ran while the crossing was quiet, none since the car stalled.
+  auto r = run(kLxguard + " run --pcap " + prefix + ".pcap --config " + cfg);
+  REQUIRE(r.status == 0);
+  const auto label_bytes = lxgtest::read_file(prefix + ".labels.jsonl");
+  std::istringstream labels(std::string(label_bytes.begin(), label_bytes.end()));
+  std::string line;
+  int first_car = -1;
+  while (std::getline(labels, line)) {
+    const auto l = nlohmann::json::parse(line);
+    for (const auto& t : l["targets"])
+      if (t["class"] == "car" && first_car < 0) first_car = l["frame"].get<int>();
+  }
+  REQUIRE(first_car > 0);
+  std::istringstream out(r.out);
+  int updates_at_car = -1, updates_last = -1;
+  while (std::getline(out, line)) {
+    const auto f = nlohmann::json::parse(line);
+    if (!f.contains("frame") || f["state"] != "monitor") continue;
+    if (f["frame"].get<int>() == first_car) updates_at_car = f["background"]["updates"].get<int>();
+    updates_last = f["background"]["updates"].get<int>();
+  }
+  CHECK(updates_at_car >= 3);
+  CHECK(updates_last == updates_at_car);
+}
