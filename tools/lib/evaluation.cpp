@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <unordered_map>
 
 namespace lxg::tools {
 
@@ -40,37 +39,51 @@ DetectionFrame detection_frame(const FrameReport& r, const RasterMap& map) {
   return d;
 }
 
-Evaluation evaluate(const std::vector<LabelFrame>& labels, const std::vector<DetectionFrame>& dets) {
-  Evaluation e;
+std::vector<std::ptrdiff_t> line_up_frames(const std::vector<LabelFrame>& labels,
+                                           const std::vector<std::uint32_t>& frame_t_us) {
   // Frames are lined up by t_us, within a tolerance: the node and the labels may disagree by a
   // packet on which packet opened a window when a block straddles its start (rounding of the
   // interpolated azimuth); windows are at least 50 ms apart, so 5 ms is unambiguous.
-  std::map<std::uint32_t, const DetectionFrame*> by_time;
-  for (const auto& d : dets) by_time[d.t_us] = &d;
-  auto find_frame = [&](std::uint32_t t) -> const DetectionFrame* {
+  std::map<std::uint32_t, std::ptrdiff_t> by_time;
+  for (std::size_t i = 0; i < frame_t_us.size(); ++i) by_time[frame_t_us[i]] = static_cast<std::ptrdiff_t>(i);
+  std::vector<std::ptrdiff_t> out;
+  out.reserve(labels.size());
+  for (const auto& l : labels) {
     constexpr std::uint32_t kTolUs = 5000;
-    auto it = by_time.lower_bound(t >= kTolUs ? t - kTolUs : 0);
-    return it != by_time.end() && it->first <= t + kTolUs ? it->second : nullptr;
-  };
-  std::unordered_map<const DetectionFrame*, bool> matched_frames;
+    auto it = by_time.lower_bound(l.t_us >= kTolUs ? l.t_us - kTolUs : 0);
+    out.push_back(it != by_time.end() && it->first <= l.t_us + kTolUs ? it->second : -1);
+  }
+  return out;
+}
+
+BoxXZ target_box(const LabelTarget& t) { return BoxXZ{t.bbox_mm[0], t.bbox_mm[3], t.bbox_mm[2], t.bbox_mm[5]}; }
+
+Evaluation evaluate(const std::vector<LabelFrame>& labels, const std::vector<DetectionFrame>& dets) {
+  Evaluation e;
+  std::vector<std::uint32_t> times;
+  times.reserve(dets.size());
+  for (const auto& d : dets) times.push_back(d.t_us);
+  const std::vector<std::ptrdiff_t> lined_up = line_up_frames(labels, times);
+  std::vector<bool> matched_frames(dets.size(), false);
   std::vector<FrameForTracking> track_frames;
   e.reported = dets.size();
   for (const auto& d : dets) e.calibrating += d.state == NodeState::kCalibrating;
-  for (const auto& l : labels) {
-    const DetectionFrame* found = find_frame(l.t_us);
-    if (!found) {
+  for (std::size_t li = 0; li < labels.size(); ++li) {
+    const LabelFrame& l = labels[li];
+    if (lined_up[li] < 0) {
       ++e.unreported;
       continue;
     }
-    matched_frames[found] = true;
-    const DetectionFrame& d = *found;
+    const auto di = static_cast<std::size_t>(lined_up[li]);
+    matched_frames[di] = true;
+    const DetectionFrame& d = dets[di];
     if (d.state == NodeState::kCalibrating) continue;
     e.faults += d.state == NodeState::kFault;
     FrameForTracking tf;
     tf.t_us = l.t_us;
     std::vector<BoxXZ> targets, boxes;
     for (const auto& t : l.targets) {
-      const BoxXZ b{t.bbox_mm[0], t.bbox_mm[3], t.bbox_mm[2], t.bbox_mm[5]};
+      const BoxXZ b = target_box(t);
       targets.push_back(b);
       tf.targets.push_back({t.id, b, static_cast<double>(t.velocity_mm_s[0]), true});
     }
@@ -88,8 +101,8 @@ Evaluation evaluate(const std::vector<LabelFrame>& labels, const std::vector<Det
     }
     track_frames.push_back(std::move(tf));
   }
-  for (const auto& d : dets)
-    if (!matched_frames.count(&d)) ++e.unlabelled;
+  for (std::size_t i = 0; i < dets.size(); ++i)
+    if (!matched_frames[i]) ++e.unlabelled;
   e.tracking = tracking_figures(track_frames);
   return e;
 }

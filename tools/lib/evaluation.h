@@ -8,6 +8,7 @@
 // pixels cover (raster_map.h), which is what the paper draws and compares.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -41,6 +42,15 @@ struct Evaluation {
 };
 
 Evaluation evaluate(const std::vector<LabelFrame>& labels, const std::vector<DetectionFrame>& detections);
+
+// How evaluate() lines frames up: for each label frame, the index into `frame_t_us` (the
+// reported frames' lidar times, in report order) of the reported frame within 5 ms of its t_us
+// (the earliest such time; of frames sharing that time, the last), or -1 when there is none.
+// explore scores its settings through this and classify_frame(), exactly as evaluate() does.
+std::vector<std::ptrdiff_t> line_up_frames(const std::vector<LabelFrame>& labels,
+                                           const std::vector<std::uint32_t>& frame_t_us);
+// A label target's box in the projection plane (x and z).
+BoxXZ target_box(const LabelTarget& t);
 
 // The paper's Table 7 layout plus tracking and per-class lines, for a terminal.
 std::string evaluation_table(const Evaluation& e, const std::string& title);
