@@ -126,7 +126,10 @@ bool validate_grid(const ExploreGrid& grid, const Config& base, std::string* err
       apply_setting(s, &c);
       const Status st = v > kLimit[p] ? Status(StatusCode::kOutOfRange, "value out of range") : validate(c);
       if (!st.is_ok()) {
-        *error = std::string(param_config_field(param)) + " = " + std::to_string(v) + ": " + st.reason();
+        // validate()'s reasons start with the field name already.
+        const std::string field = param_config_field(param), reason = st.reason();
+        *error = field + " = " + std::to_string(v) + ": " +
+                 (reason.rfind(field + ": ", 0) == 0 ? reason.substr(field.size() + 2) : reason);
         return false;
       }
     }
@@ -251,14 +254,23 @@ void load_points(const ExploreInput& in, std::size_t frame, std::vector<Point>* 
   }
 }
 
-// The grid's per-axis values as the kernels take them, and the smoothed golden backgrounds.
+// The grid's golden backgrounds, smoothed once per geometry (width, height, colour), and how
+// the frames are smoothed: with one background and one threshold per geometry (stages 3 and 4)
+// the fused sparse kernel smooths, subtracts and thresholds in one pass, exactly what the
+// Pipeline runs; with several, each frame is smoothed once and only the difference and the
+// threshold are repeated.
 class GridPlan {
  public:
   GridPlan(const ExploreInput& in, const ExploreGrid& g) : in_(in), g_(g) {
     for (std::uint32_t b : g[Param::kBackground]) sources_.push_back(background_source(in, b));
+    fused_ = g[Param::kBackground].size() == 1 && g[Param::kThreshold].size() == 1;
   }
   const ExploreGrid& grid() const { return g_; }
-  std::ptrdiff_t source(std::size_t bi) const { return sources_[bi]; }
+  bool fused() const { return fused_; }
+  // Frame k is scored for background bi when it comes after the background's source frame.
+  bool scored(std::size_t k, std::size_t bi) const {
+    return sources_[bi] >= 0 && static_cast<std::ptrdiff_t>(k) > sources_[bi];
+  }
 
   RasterMap map(std::size_t wi, std::size_t hi) const {
     RasterMap m = in_.settings.map;
@@ -270,30 +282,24 @@ class GridPlan {
     return (wi * g_[Param::kHeight].size() + hi) * g_[Param::kColour].size() + ci;
   }
 
-  // GaussianBlur of each background source's raster, per geometry (width, height, colour).
   bool prepare_backgrounds(Worker* w, std::string* error) {
     const std::size_t nb = g_[Param::kBackground].size();
-    backgrounds_.assign(g_[Param::kWidth].size() * g_[Param::kHeight].size() * g_[Param::kColour].size() * nb, {});
+    slots_.assign(g_[Param::kWidth].size() * g_[Param::kHeight].size() * g_[Param::kColour].size() * nb, {});
     for (std::size_t wi = 0; wi < g_[Param::kWidth].size(); ++wi)
       for (std::size_t hi = 0; hi < g_[Param::kHeight].size(); ++hi)
         for (std::size_t ci = 0; ci < g_[Param::kColour].size(); ++ci)
           for (std::size_t bi = 0; bi < nb; ++bi) {
             if (sources_[bi] < 0) continue;
-            const std::size_t slot = geometry(wi, hi, ci) * nb + bi;
-            // Backgrounds that resolve to the same frame share one image.
+            const std::size_t geo = geometry(wi, hi, ci);
+            // Background frames that resolve to the same source share one image.
             const std::size_t first = static_cast<std::size_t>(
                 std::find(sources_.begin(), sources_.end(), sources_[bi]) - sources_.begin());
             if (first < bi) {
-              backgrounds_[slot] = backgrounds_[geometry(wi, hi, ci) * nb + first];
+              slots_[geo * nb + bi] = slots_[geo * nb + first];
               continue;
             }
-            const RasterMap m = map(wi, hi);
-            load_points(in_, static_cast<std::size_t>(sources_[bi]), &w->points);
-            std::vector<std::uint8_t>& img = backgrounds_[slot];
-            img.assign(std::size_t{m.width} * m.height, 0);
-            Status st = raster_points(Span<const Point>(w->points.data(), w->points.size()), m,
-                                      static_cast<std::uint8_t>(g_[Param::kColour][ci]), view_of(w->raw, m));
-            if (st.is_ok()) st = gaussian11(view_of(w->raw, m), view_of(img.data(), m), &w->gaussian);
+            const Status st = prepare(map(wi, hi), static_cast<std::uint8_t>(g_[Param::kColour][ci]),
+                                      static_cast<std::size_t>(sources_[bi]), w, &slots_[geo * nb + bi]);
             if (!st.is_ok()) {
               *error = std::string("background: ") + st.reason();
               return false;
@@ -301,65 +307,116 @@ class GridPlan {
           }
     return true;
   }
-  const std::uint8_t* background(std::size_t geometry_index, std::size_t bi) const {
-    return backgrounds_[geometry_index * g_[Param::kBackground].size() + bi].data();
+  ConstImageView background(std::size_t geo, std::size_t bi, const RasterMap& m) const {
+    return ConstImageView(slots_[geo * g_[Param::kBackground].size() + bi].smoothed->data(), m.width, m.height, m.width);
+  }
+  // threshold_bits(background, t) for the grid's one threshold (fused plans only).
+  const BitImage& background_above(std::size_t geo, std::size_t bi) const {
+    return *slots_[geo * g_[Param::kBackground].size() + bi].above;
   }
 
  private:
+  struct Slot {
+    std::shared_ptr<std::vector<std::uint8_t>> smoothed;
+    std::shared_ptr<BitImage> above;
+  };
+  Status prepare(const RasterMap& m, std::uint8_t colour, std::size_t source, Worker* w, Slot* slot) const {
+    load_points(in_, source, &w->points);
+    slot->smoothed = std::make_shared<std::vector<std::uint8_t>>(std::size_t{m.width} * m.height, 0);
+    const ImageView img = view_of(slot->smoothed->data(), m);
+    LXG_TRY(raster_points(Span<const Point>(w->points.data(), w->points.size()), m, colour, view_of(w->raw, m)));
+    LXG_TRY(gaussian11(view_of(w->raw, m), img, &w->gaussian));
+    if (!fused_) return Status::ok();
+    slot->above = std::make_shared<BitImage>();
+    return threshold_bits(img, static_cast<std::uint8_t>(g_[Param::kThreshold][0]), slot->above.get());
+  }
+
   const ExploreInput& in_;
   const ExploreGrid& g_;
   std::vector<std::ptrdiff_t> sources_;
-  std::vector<std::vector<std::uint8_t>> backgrounds_;
+  bool fused_ = false;
+  std::vector<Slot> slots_;
 };
 
-// Scores every setting of the grid on one frame into w->scores.
+// Dilations, labelling and the min-area filter of one threshold mask (w->binary), for every
+// dilation count and min area of the grid; ax holds the other axes' indexes.
+Status score_mask(const ExploreFrame& f, const ExploreGrid& g, const RasterMap& m, AreaMeasure measure,
+                  std::array<std::size_t, kParamCount>* ax, Worker* w) {
+  std::size_t& ni = (*ax)[param_index(Param::kDilations)];
+  std::size_t& ai = (*ax)[param_index(Param::kMinArea)];
+  ObjectParams op;
+  op.area_measure = measure;
+  for (ni = 0; ni < g[Param::kDilations].size(); ++ni) {
+    LXG_TRY(dilate_bits(w->binary, &w->dilated, g[Param::kDilations][ni], &w->dilate));
+    // Overflow keeps the first kMaxComponents (a fault frame, still scored with them), as the
+    // Pipeline does.
+    const Status cs = find_external_components(w->dilated, &w->ccl, &w->components);
+    if (!cs.is_ok() && cs.code() != StatusCode::kResourceExhausted) return cs;
+    w->component_boxes.clear();
+    for (const Component& c : w->components) w->component_boxes.push_back(pixel_box_to_mm(m, c.x, c.y, c.w, c.h));
+    for (ai = 0; ai < g[Param::kMinArea].size(); ++ai) {
+      op.min_area = g[Param::kMinArea][ai];
+      // The Pipeline's objects: the first kMaxObjects kept components, in ccl order.
+      w->detections.clear();
+      for (std::size_t i = 0; i < w->components.size() && w->detections.size() < kMaxObjects; ++i)
+        if (component_kept(w->components[i], op)) w->detections.push_back(w->component_boxes[i]);
+      Confusion& score = w->scores[g.index_of(*ax)];
+      for (const auto& targets : f.label_targets) score.add(classify_frame(targets, w->detections));
+    }
+  }
+  return Status::ok();
+}
+
+// Scores every setting of the grid on frame k into w->scores.
 Status score_frame(const ExploreInput& in, const GridPlan& plan, std::size_t k, Worker* w) {
   const ExploreFrame& f = in.frames[k];
   const ExploreGrid& g = plan.grid();
   const std::size_t nb = g[Param::kBackground].size();
+  if (f.label_targets.empty()) return Status::ok();
   bool any = false;
-  for (std::size_t bi = 0; bi < nb; ++bi) any = any || (plan.source(bi) >= 0 && static_cast<std::ptrdiff_t>(k) > plan.source(bi));
-  if (f.label_targets.empty() || !any) return Status::ok();
+  for (std::size_t b = 0; b < nb; ++b) {
+    any = any || plan.scored(k, b);
+    // Before its golden background the Pipeline reports a frame it did not fully see as a fault,
+    // not as calibrating, with no detections; eval scores it so (a hidden target is a miss).
+    if (plan.scored(k, b) || f.fully_seen) continue;
+    const std::size_t block = g.size() / nb;  // the settings of background b are contiguous
+    for (std::size_t i = b * block; i < (b + 1) * block; ++i)
+      for (const auto& targets : f.label_targets) w->scores[i].add(classify_frame(targets, {}));
+  }
+  if (!any) return Status::ok();
   load_points(in, k, &w->points);
   const Span<const Point> pts(w->points.data(), w->points.size());
-  ObjectParams op;
-  op.area_measure = in.base.detect.area_measure;
+  const AreaMeasure measure = in.base.detect.area_measure;
   std::array<std::size_t, kParamCount> ax{};
-  auto& [bi, ti, ni, ci, ai, wi, hi] = ax;
+  std::size_t& bi = ax[param_index(Param::kBackground)];
+  std::size_t& ti = ax[param_index(Param::kThreshold)];
+  std::size_t& ci = ax[param_index(Param::kColour)];
+  std::size_t& wi = ax[param_index(Param::kWidth)];
+  std::size_t& hi = ax[param_index(Param::kHeight)];
   for (wi = 0; wi < g[Param::kWidth].size(); ++wi)
     for (hi = 0; hi < g[Param::kHeight].size(); ++hi) {
       const RasterMap m = plan.map(wi, hi);
       const ImageView raw = view_of(w->raw, m), smoothed = view_of(w->smoothed, m), diff = view_of(w->diff, m);
       for (ci = 0; ci < g[Param::kColour].size(); ++ci) {
-        LXG_TRY(raster_points(pts, m, static_cast<std::uint8_t>(g[Param::kColour][ci]), raw));
-        LXG_TRY(gaussian11(raw, smoothed, &w->gaussian));
         const std::size_t geo = plan.geometry(wi, hi, ci);
+        LXG_TRY(raster_points(pts, m, static_cast<std::uint8_t>(g[Param::kColour][ci]), raw));
+        if (plan.fused()) {
+          LXG_TRY(gaussian_absdiff_threshold_bits(raw, plan.background(geo, 0, m), plan.background_above(geo, 0),
+                                                  static_cast<std::uint8_t>(g[Param::kThreshold][0]), &w->binary,
+                                                  &w->gaussian));
+          LXG_TRY(score_mask(f, g, m, measure, &ax, w));
+          continue;
+        }
+        LXG_TRY(gaussian11(raw, smoothed, &w->gaussian));
         for (bi = 0; bi < nb; ++bi) {
-          if (plan.source(bi) < 0 || static_cast<std::ptrdiff_t>(k) <= plan.source(bi)) continue;  // calibrating
-          const ConstImageView bg(plan.background(geo, bi), m.width, m.height, m.width);
-          LXG_TRY(absdiff(smoothed, bg, diff));
+          if (!plan.scored(k, bi)) continue;  // calibrating for this background
+          LXG_TRY(absdiff(smoothed, plan.background(geo, bi, m), diff));
           for (ti = 0; ti < g[Param::kThreshold].size(); ++ti) {
             LXG_TRY(threshold_bits(diff, static_cast<std::uint8_t>(g[Param::kThreshold][ti]), &w->binary));
-            for (ni = 0; ni < g[Param::kDilations].size(); ++ni) {
-              LXG_TRY(dilate_bits(w->binary, &w->dilated, g[Param::kDilations][ni], &w->dilate));
-              // Overflow keeps the first kMaxComponents (a fault frame, still scored with them),
-              // as the Pipeline does.
-              const Status cs = find_external_components(w->dilated, &w->ccl, &w->components);
-              if (!cs.is_ok() && cs.code() != StatusCode::kResourceExhausted) return cs;
-              w->component_boxes.clear();
-              for (const Component& c : w->components)
-                w->component_boxes.push_back(pixel_box_to_mm(m, c.x, c.y, c.w, c.h));
-              for (ai = 0; ai < g[Param::kMinArea].size(); ++ai) {
-                op.min_area = g[Param::kMinArea][ai];
-                w->detections.clear();
-                for (std::size_t i = 0; i < w->components.size() && w->detections.size() < kMaxObjects; ++i)
-                  if (component_kept(w->components[i], op)) w->detections.push_back(w->component_boxes[i]);
-                Confusion& score = w->scores[g.index_of(ax)];
-                for (const auto& targets : f.label_targets) score.add(classify_frame(targets, w->detections));
-              }
-            }
+            LXG_TRY(score_mask(f, g, m, measure, &ax, w));
           }
         }
+        bi = 0;
       }
     }
   return Status::ok();

@@ -4,8 +4,9 @@
 // A setting is the seven values the paper explores (ExploreSetting); everything else comes from
 // the base config. Its score is the Confusion `lxguard eval` gives for the base config with those
 // seven values, exactly: the same framing, the same golden-background rule (frame
-// `background.frame` of the input, or the first fully seen frame after it; that frame and those
-// before it are "calibrating" and not scored), the same kernels, the same kept objects (the
+// `background.frame` of the input, or the first fully seen frame after it; that frame and the
+// fully seen ones before it are "calibrating" and not scored, the others before it are faults
+// scored with no detections), the same kernels, the same kept objects (the
 // first kMaxObjects components whose area exceeds min_area, in ccl order), frames lined up with
 // the labels by line_up_frames() and scored by classify_frame(). Tracking is not needed for
 // these metrics and is not run.

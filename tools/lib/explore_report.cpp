@@ -25,6 +25,9 @@ std::string pct(double v) {
   return b;
 }
 
+// "98.20 %", or "n/a" for an undefined rate.
+std::string pct_unit(double v) { return std::isnan(v) ? "n/a" : pct(v) + " %"; }
+
 unsigned long long ull(std::uint64_t v) { return static_cast<unsigned long long>(v); }
 
 char marker(std::size_t index, std::size_t chosen, const Confusion& c, std::uint32_t bar) {
@@ -137,9 +140,9 @@ std::string chosen_line(const ExploreGrid& g, const std::vector<Confusion>& scor
   else
     append(&s, "  NO setting reached F1 above %s (of %zu): chose the best F1 instead:\n", bar_text(bar).c_str(),
            scores.size());
-  append(&s, "  chosen: %s\n          F1 %s %%, sensitivity %s %%, specificity %s %%, precision %s %%; %s\n",
-         setting_text(g.at(sel.index)).c_str(), pct(c.f1()).c_str(), pct(c.sensitivity()).c_str(),
-         pct(c.specificity()).c_str(), pct(c.precision()).c_str(), counts(c).c_str());
+  append(&s, "  chosen: %s\n          F1 %s, sensitivity %s, specificity %s, precision %s; %s\n",
+         setting_text(g.at(sel.index)).c_str(), pct_unit(c.f1()).c_str(), pct_unit(c.sensitivity()).c_str(),
+         pct_unit(c.specificity()).c_str(), pct_unit(c.precision()).c_str(), counts(c).c_str());
   return s;
 }
 
