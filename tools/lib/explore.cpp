@@ -170,9 +170,9 @@ bool load_explore_input(const std::string& pcap, const std::vector<LabelFrame>& 
     ExploreFrame ef;
     ef.t_us = f.stats.t_us;
     ef.fully_seen = f.stats.points_dropped == 0 && f.stats.coverage_pct >= in.settings.min_coverage_pct;
-    ef.first_point = in.points.size();
-    ef.point_count = f.points.size();
-    for (const Point& p : f.points) in.points.push_back({p.x_mm, p.z_mm});
+    ef.points.resize(f.points.size());
+    for (std::size_t i = 0; i < f.points.size(); ++i) ef.points[i] = {f.points[i].x_mm, f.points[i].z_mm};
+    in.points += f.points.size();
     in.frames.push_back(std::move(ef));
   };
   UdpDatagram d;
@@ -247,10 +247,10 @@ ImageView view_of(std::uint8_t* data, const RasterMap& m) { return ImageView{dat
 
 void load_points(const ExploreInput& in, std::size_t frame, std::vector<Point>* out) {
   const ExploreFrame& f = in.frames[frame];
-  out->resize(f.point_count);
-  for (std::size_t i = 0; i < f.point_count; ++i) {
-    (*out)[i].x_mm = in.points[f.first_point + i].x_mm;
-    (*out)[i].z_mm = in.points[f.first_point + i].z_mm;
+  out->resize(f.points.size());
+  for (std::size_t i = 0; i < f.points.size(); ++i) {
+    (*out)[i].x_mm = f.points[i].x_mm;
+    (*out)[i].z_mm = f.points[i].z_mm;
   }
 }
 

@@ -90,16 +90,15 @@ struct ExplorePointXZ {
 struct ExploreFrame {
   std::uint32_t t_us = 0;
   bool fully_seen = true;  // Pipeline's rule: no point dropped, coverage >= min_coverage_pct
-  std::size_t first_point = 0;
-  std::size_t point_count = 0;
+  std::vector<ExplorePointXZ> points;             // allocated once, at its size
   std::vector<std::vector<BoxXZ>> label_targets;  // one entry per label frame lined up here
 };
 
 struct ExploreInput {
   Config base;
   PipelineSettings settings;  // of `base`
-  std::vector<ExplorePointXZ> points;
   std::vector<ExploreFrame> frames;
+  std::size_t points = 0;  // CR points of all frames
   std::size_t label_frames = 0;
   std::size_t unreported = 0;  // label frames no decoded frame lines up with
   double decode_seconds = 0;

@@ -149,10 +149,10 @@ std::string chosen_line(const ExploreGrid& g, const std::vector<Confusion>& scor
 std::string timing_text(const ExploreTiming& t) {
   std::string s;
   append(&s,
-         "timing: decode %.2f s (once); scoring %.2f s on %zu threads: %zu settings x %zu frames = %.0f "
-         "frame-evaluations, %.0f frame-evaluations/s; total %.2f s\n",
-         t.decode_seconds, t.explore_seconds, t.threads, t.settings, t.frames, t.frame_evaluations(), t.per_second(),
-         t.decode_seconds + t.explore_seconds);
+         "timing: decode %.2f s (once); scoring %.2f s on %zu threads (%.2f s CPU): %zu settings x %zu frames = "
+         "%.0f frame-evaluations, %.0f frame-evaluations/s; total %.2f s\n",
+         t.decode_seconds, t.explore_seconds, t.threads, t.cpu_seconds, t.settings, t.frames, t.frame_evaluations(),
+         t.per_second(), t.decode_seconds + t.explore_seconds);
   return s;
 }
 
@@ -202,7 +202,7 @@ std::string explore_json(const std::string& pcap, const ExploreInput& in, const 
   }
   out["stages"] = std::move(js);
   out["chosen"] = setting_json(chosen);
-  out["timing"] = {{"decode_s", t.decode_seconds},  {"scoring_s", t.explore_seconds},
+  out["timing"] = {{"decode_s", t.decode_seconds},  {"scoring_s", t.explore_seconds},  {"scoring_cpu_s", t.cpu_seconds},
                    {"threads", t.threads},          {"settings", t.settings},
                    {"frames", t.frames},            {"frame_evaluations", t.frame_evaluations()},
                    {"frame_evaluations_per_s", t.per_second()}};

@@ -37,7 +37,8 @@ std::string bar_text(std::uint32_t f1_bar_bp);
 
 struct ExploreTiming {
   double decode_seconds = 0;
-  double explore_seconds = 0;  // scoring, all stages
+  double explore_seconds = 0;  // scoring, all stages (wall clock)
+  double cpu_seconds = 0;      // scoring, CPU time of all threads
   std::size_t frames = 0;
   std::size_t settings = 0;
   std::size_t threads = 0;

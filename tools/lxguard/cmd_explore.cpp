@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <optional>
@@ -191,10 +192,11 @@ int cmd_explore(int argc, char** argv) {
   if (!tools::load_explore_input(args->get("pcap"), labels, base, &in, &error)) return fail(error, 1);
   std::printf("lxguard explore: %s: %zu frames, %zu CR points decoded once in %.2f s; %zu label frames "
               "(%zu with no frame)\n",
-              args->get("pcap").c_str(), in.frames.size(), in.points.size(), in.decode_seconds, in.label_frames,
+              args->get("pcap").c_str(), in.frames.size(), in.points, in.decode_seconds, in.label_frames,
               in.unreported);
 
   ProgressBar bar_line;
+  const std::clock_t cpu0 = std::clock();
   std::vector<tools::StageResult> stages;
   tools::ExploreSetting chosen;
   tools::ExploreTiming timing;
@@ -257,6 +259,7 @@ int cmd_explore(int argc, char** argv) {
     }
     std::printf("\nchosen parameters: %s\n", tools::setting_text(chosen).c_str());
   }
+  timing.cpu_seconds = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   std::fputs(tools::timing_text(timing).c_str(), stdout);
   if (args->has("json") &&
       !write_file(args->get("json"), tools::explore_json(args->get("pcap"), in, stages, chosen, timing), &error))
