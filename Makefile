@@ -130,6 +130,10 @@ endif
 include boards/firmware.mk
 
 # ---------------------------------------------------------------------------------------------
+# make bench's binaries (rules in tools/bench-src/bench.mk; tools/bench builds them)
+include tools/bench-src/bench.mk
+
+# ---------------------------------------------------------------------------------------------
 # Top-level targets
 .PHONY: all host deps test test-build demo bench clean firmware
 
@@ -155,7 +159,7 @@ test: deps
 demo: deps host
 	@tools/demo
 
-bench: deps host
+bench: deps
 	@tools/bench
 
 clean:

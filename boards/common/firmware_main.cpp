@@ -1,5 +1,7 @@
 // The firmware's main for both boards: the banner, then self-checks of the startup, the MMU,
-// the FPU and the portable core as built by arm-none-eabi for this board. Returns the number of
+// the FPU and the portable core as built by arm-none-eabi for this board, then one run of the
+// whole pipeline on a synthetic stream (pipeline_check.h), then the SVC stack's high-water mark
+// (the stack is painted at reset, startup.S). Returns the number of
 // failed checks, which the board's exit reports (zynq-qemu: as QEMU's exit status, read by
 // tools/qemu-boot-test). The node's application loop replaces the tail of this function when
 // the app module lands; the checks stay as its power-on self-test.
@@ -8,6 +10,7 @@
 
 #include "boards/common/board.h"
 #include "boards/common/mmu.h"
+#include "boards/common/pipeline_check.h"
 #include "boards/common/print.h"
 #include "hal/clock.h"
 #include "lxguard/fixed.h"
@@ -145,6 +148,8 @@ int main() {
   checks.expect(status_ok(), "core: status and result");
   checks.expect(clock_ok(), "clock: monotonic, delay waits");
   board_self_checks(checks);
+  // Last, so that the stack high-water mark below includes the pipeline's deepest calls.
+  pipeline_self_checks(checks);
 
   print("stack: ");
   print_u32(svc_stack_used_bytes());
