@@ -32,3 +32,13 @@ $(HOST)/icount-plugin.so: tools/bench-src/icount_plugin.c
 
 bench-build: $(HOST)/lxguard $(HOST)/bench-host $(HOST)/bench-count $(ARMT)/bench-count $(HOST)/icount-plugin.so
 .PHONY: bench-build
+
+# The same bench-host without OpenCV, for the bench-report suite of `make test` (which must not
+# depend on OpenCV): the comparison is the "n/a" stub there.
+$(HOST)/obj/bench-stub/ocv_chain.o: tools/bench-src/ocv_chain.cpp
+	@mkdir -p $(@D)
+	$(CXX) $(CXXSTD) $(OPT) $(TESTWARN) $(INCS) -MMD -MP -c $< -o $@
+$(HOST)/bench-host-check: $(filter-out %/ocv_chain.o,$(BENCH_HOST_OBJS)) $(HOST)/obj/bench-stub/ocv_chain.o \
+                          $(HOST)/liblxgtools.a $(HOST)/liblxguard.a
+	$(CXX) $(OPT) $^ $(HOST_LIBS) -o $@
+test-build: $(HOST)/bench-host-check

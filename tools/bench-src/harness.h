@@ -47,6 +47,40 @@ inline Timing time_per_item(const std::function<void()>& body, std::size_t items
   return t;
 }
 
+// The same for several bodies compared with one another (lxguard against OpenCV): the bodies
+// take turns, one repetition each per round, so a change in the machine's load (it is shared)
+// hits all of them alike instead of whichever happened to run at the time.
+inline std::vector<Timing> time_interleaved(const std::vector<std::function<void()>>& bodies, std::size_t items,
+                                            int warmup = 2, int min_reps = 15, double min_seconds = 0.3) {
+  using clock = std::chrono::steady_clock;
+  for (int i = 0; i < warmup; ++i)
+    for (const auto& b : bodies) b();
+  std::vector<std::vector<double>> per_item(bodies.size());
+  const auto start = clock::now();
+  int rounds = 0;
+  while (rounds < min_reps || std::chrono::duration<double>(clock::now() - start).count() < min_seconds) {
+    for (std::size_t k = 0; k < bodies.size(); ++k) {
+      const auto t0 = clock::now();
+      bodies[k]();
+      const auto t1 = clock::now();
+      per_item[k].push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() /
+                            static_cast<double>(items ? items : 1));
+    }
+    if (++rounds >= 2000) break;
+  }
+  std::vector<Timing> out;
+  for (auto& v : per_item) {
+    std::sort(v.begin(), v.end());
+    Timing t;
+    t.repetitions = static_cast<int>(v.size());
+    t.median_ns = v[v.size() / 2];
+    t.min_ns = v.front();
+    t.max_ns = v.back();
+    out.push_back(t);
+  }
+  return out;
+}
+
 // Keeps the optimiser from deleting a computation whose result is otherwise unused.
 template <typename T>
 inline void keep(const T& value) {

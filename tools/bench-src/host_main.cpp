@@ -9,6 +9,9 @@
 //   bench-host report --out bench.json [--facts F] DATASET.json...
 //       merges the datasets with the facts tools/bench gathered (ARM counts, firmware sizes,
 //       stack, exploration) into bench.json and prints the table
+//   bench-host keys BENCH.json
+//       prints every key path of a bench.json (dataset names as NAME, stage keys as STAGE)
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -107,7 +110,7 @@ int cmd_run(int argc, char** argv) {
                          {"binary_pixels", st.binary_pixels},
                          {"components", st.components},
                          {"objects", st.objects}};
-  json per_frame, per_packet, reps;
+  json per_frame, per_frame_min, per_packet, reps;
   for (std::size_t i = 0; i < kStageCount; ++i) {
     const auto s = static_cast<Stage>(i);
     const StageInfo& info = stage_info(s);
@@ -115,11 +118,16 @@ int cmd_run(int argc, char** argv) {
     const Timing t = time_per_item([&] { sink += work.run(s); }, 1, 2, 15, *min_seconds);
     keep(sink);
     per_frame[info.key] = t.median_ns / static_cast<double>(work.frames(s));
+    per_frame_min[info.key] = t.min_ns / static_cast<double>(work.frames(s));
     if (info.per == Per::kPacket) per_packet[info.key] = t.median_ns / static_cast<double>(work.items(s));
     reps[info.key] = t.repetitions;
   }
   derive_totals(&per_frame);
-  json host = {{"ns_per_frame", per_frame}, {"ns_per_packet", per_packet}, {"repetitions", reps}};
+  derive_totals(&per_frame_min);
+  json host = {{"ns_per_frame", per_frame},
+               {"ns_per_packet", per_packet},
+               {"ns_per_frame_min", per_frame_min},
+               {"repetitions", reps}};
   host["packets_per_s"] = {{"decode", 1e9 / per_packet["decode"].get<double>()},
                            {"ingest_full", 1e9 / per_packet["ingest_full"].get<double>()}};
   d["host"] = host;
@@ -127,24 +135,19 @@ int cmd_run(int argc, char** argv) {
   const OcvFigures o = bench_opencv(work, *min_seconds);
   json ocv = {{"available", o.available}, {"note", o.note}};
   if (o.available) {
-    const double ours = per_frame["detect"].get<double>();
+    const auto pair = [](const OcvPair& p) {
+      return json{{"opencv_ns", p.opencv_ns}, {"lxguard_ns", p.lxguard_ns}, {"speedup", p.opencv_ns / p.lxguard_ns}};
+    };
     ocv.update({{"version", o.version},
                 {"threads", o.threads},
-                {"chain_1t_ns", o.chain_1t_ns},
-                {"chain_mt_ns", o.chain_mt_ns},
-                {"gaussian_ns", o.gaussian_ns},
-                {"diff_threshold_ns", o.diff_threshold_ns},
-                {"dilate_ns", o.dilate_ns},
-                {"label_ns", o.label_ns},
                 {"agree", o.agree},
                 {"mismatch", o.mismatch},
-                {"speedup_1t", o.chain_1t_ns / ours},
-                {"speedup_mt", o.chain_mt_ns / ours},
-                {"speedup_kernels",
-                 {{"gaussian", o.gaussian_ns / per_frame["gaussian"].get<double>()},
-                  {"diff_threshold", o.diff_threshold_ns / per_frame["diff_threshold"].get<double>()},
-                  {"dilate", o.dilate_ns / per_frame["dilate"].get<double>()},
-                  {"label", o.label_ns / per_frame["label"].get<double>()}}}});
+                {"chain_1t", pair(o.chain_1t)},
+                {"chain_mt", pair(o.chain_mt)},
+                {"gaussian", pair(o.gaussian)},
+                {"diff_threshold", pair(o.diff_threshold)},
+                {"dilate", pair(o.dilate)},
+                {"label", pair(o.label)}});
   }
   d["opencv"] = ocv;
   json out = {{"name", a->get("name")}, {"dataset", d}};
@@ -178,6 +181,51 @@ int cmd_report(int argc, char** argv) {
   return 0;
 }
 
+// Every leaf of a bench.json as a dotted path, dataset names as NAME and stage keys of the
+// per-stage objects as STAGE, each path once, in order: what README.md documents.
+void leaf_paths(const json& j, const std::string& path, const std::string& parent, std::vector<std::string>* out) {
+  static const char* kStageMaps[] = {"ns_per_frame",          "ns_per_packet",           "ns_per_frame_min", "repetitions",
+                                     "instructions_per_frame", "instructions_per_packet", "raw"};
+  if (!j.is_object() || path == "datasets.NAME.config") {  // the config: ARCHITECTURE.md's format
+    if (std::find(out->begin(), out->end(), path) == out->end()) out->push_back(path);
+    return;
+  }
+  const bool stage_map = std::find(std::begin(kStageMaps), std::end(kStageMaps), parent) != std::end(kStageMaps);
+  for (const auto& [key, value] : j.items()) {
+    Stage st;
+    std::string k = key;
+    if (parent == "datasets" && path == "datasets") k = "NAME";
+    else if (stage_map && find_stage(key, &st)) k = "STAGE";
+    if (path.empty() && key == "datasets") {
+      leaf_paths(value, "datasets", "datasets", out);
+      continue;
+    }
+    leaf_paths(value, path.empty() ? k : path + "." + k, key, out);
+  }
+}
+
+int cmd_keys(int argc, char** argv) {
+  if (argc != 2) return fail("usage: bench-host keys BENCH.json");
+  std::ifstream f(argv[1]);
+  if (!f) return fail(std::string(argv[1]) + ": cannot read");
+  json j;
+  try {
+    j = json::parse(f);
+  } catch (const std::exception& e) {
+    return fail(std::string(argv[1]) + ": " + e.what());
+  }
+  std::vector<std::string> paths;
+  for (const auto& [key, value] : j.items()) {
+    if (key == "datasets") {
+      for (const auto& [name, d] : value.items()) leaf_paths(d, "datasets.NAME", "NAME", &paths);
+    } else {
+      leaf_paths(value, key, key, &paths);
+    }
+  }
+  for (const std::string& p : paths) std::printf("%s\n", p.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -185,9 +233,11 @@ int main(int argc, char** argv) {
   if (cmd == "synth") return cmd_synth(argc - 1, argv + 1);
   if (cmd == "run") return cmd_run(argc - 1, argv + 1);
   if (cmd == "report") return cmd_report(argc - 1, argv + 1);
+  if (cmd == "keys") return cmd_keys(argc - 1, argv + 1);
   std::fprintf(stderr,
                "usage: bench-host synth --out F [--rotations N]\n"
                "       bench-host run --name N --capture F [--config C] [--blob B] [--source S] --out J [--min-seconds T]\n"
-               "       bench-host report --out bench.json [--facts F] DATASET.json...\n");
+               "       bench-host report --out bench.json [--facts F] DATASET.json...\n"
+               "       bench-host keys BENCH.json    (every key path, as README.md lists them)\n");
   return 2;
 }

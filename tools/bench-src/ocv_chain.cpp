@@ -3,6 +3,7 @@
 #if LXG_BENCH_OPENCV
 
 #include <cmath>
+#include <functional>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -60,7 +61,7 @@ std::string parallel_framework() {
 
 }  // namespace
 
-OcvFigures bench_opencv(const Workload& work, double min_seconds) {
+OcvFigures bench_opencv(Workload& work, double min_seconds) {
   OcvFigures o;
   o.available = true;
   o.version = CV_VERSION;
@@ -100,29 +101,35 @@ OcvFigures bench_opencv(const Workload& work, double min_seconds) {
   }
 
   o.threads = cv::getNumThreads();
-  cv::setNumThreads(1);
-  auto time = [&](auto&& body) { return time_per_item(body, n, 2, 15, min_seconds).median_ns; };
-  o.chain_1t_ns = time([&] {
+  const auto pair = [&](Stage ours, const std::function<void()>& theirs) {
+    std::uint64_t sink = 0;
+    const auto t = time_interleaved({theirs, [&] { sink += work.run(ours); }}, n, 2, 15, min_seconds);
+    keep(sink);
+    return OcvPair{t[0].median_ns, t[1].median_ns};
+  };
+  const auto whole_chain = [&] {
     double acc = 0;
     for (const cv::Mat& r : raws) acc += chain.run(r);
     keep(acc);
-  });
-  o.gaussian_ns = time([&] {
+  };
+  cv::setNumThreads(1);
+  o.chain_1t = pair(Stage::kDetect, whole_chain);
+  o.gaussian = pair(Stage::kGaussian, [&] {
     for (const cv::Mat& r : raws) cv::GaussianBlur(r, chain.smooth, cv::Size(11, 11), 0);
     keep(chain.smooth.data[0]);
   });
-  o.diff_threshold_ns = time([&] {
-    for (const cv::Mat& s : smoothed) {
-      cv::absdiff(s, chain.background, chain.diff);
+  o.diff_threshold = pair(Stage::kDiffThreshold, [&] {
+    for (const cv::Mat& sm : smoothed) {
+      cv::absdiff(sm, chain.background, chain.diff);
       cv::threshold(chain.diff, chain.bin, chain.threshold, 255, cv::THRESH_BINARY);
     }
     keep(chain.bin.data[0]);
   });
-  o.dilate_ns = time([&] {
+  o.dilate = pair(Stage::kDilate, [&] {
     for (const cv::Mat& b : binaries) cv::dilate(b, chain.dilated, cv::Mat(), cv::Point(-1, -1), chain.iterations);
     keep(chain.dilated.data[0]);
   });
-  o.label_ns = time([&] {
+  o.label = pair(Stage::kLabel, [&] {
     double acc = 0;
     for (const cv::Mat& d : dilated) {
       cv::findContours(d, chain.contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
@@ -131,11 +138,7 @@ OcvFigures bench_opencv(const Workload& work, double min_seconds) {
     keep(acc);
   });
   cv::setNumThreads(o.threads);
-  o.chain_mt_ns = time([&] {
-    double acc = 0;
-    for (const cv::Mat& r : raws) acc += chain.run(r);
-    keep(acc);
-  });
+  o.chain_mt = pair(Stage::kDetect, whole_chain);
   o.note = parallel_framework() + (cv::checkHardwareSupport(CV_CPU_AVX2) ? "; AVX2 dispatch" : "") +
            (cv::useOptimized() ? "" : "; optimisations off");
   return o;
@@ -147,7 +150,7 @@ OcvFigures bench_opencv(const Workload& work, double min_seconds) {
 
 namespace lxg::bench {
 
-OcvFigures bench_opencv(const Workload&, double) {
+OcvFigures bench_opencv(Workload&, double) {
   OcvFigures o;
   o.note = "n/a (libopencv-dev not installed)";
   return o;

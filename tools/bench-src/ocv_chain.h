@@ -14,25 +14,33 @@
 
 namespace lxg::bench {
 
+// One comparison: the OpenCV calls and lxguard's stage on the same inputs, timed interleaved
+// (harness.h time_interleaved); median ns per frame.
+struct OcvPair {
+  double opencv_ns = 0;
+  double lxguard_ns = 0;
+};
+
 struct OcvFigures {
   bool available = false;
   std::string note;     // why not available, or facts of the build (SIMD, parallel framework)
   std::string version;  // CV_VERSION
   int threads = 0;      // cv::getNumThreads() by default (the multi-threaded run)
-  // Median ns per frame; the chain single-threaded (cv::setNumThreads(1)) and with the
-  // default thread count.
-  double chain_1t_ns = 0;
-  double chain_mt_ns = 0;
-  // The same kernels one by one, single-threaded, on the inputs lxguard's kernels get.
-  double gaussian_ns = 0;        // GaussianBlur
-  double diff_threshold_ns = 0;  // absdiff + threshold
-  double dilate_ns = 0;          // dilate on the 0/255 threshold image
-  double label_ns = 0;           // findContours + contourArea + boundingRect
+  // The whole chain against lxguard's detect_components (the fused chain the pipeline runs):
+  // OpenCV single-threaded (cv::setNumThreads(1)) and with its default thread count.
+  OcvPair chain_1t;
+  OcvPair chain_mt;
+  // The kernels one by one, single-threaded, on the inputs lxguard's kernel stages get.
+  OcvPair gaussian;        // GaussianBlur                                vs gaussian11
+  OcvPair diff_threshold;  // absdiff + threshold                         vs absdiff_threshold
+  OcvPair dilate;          // dilate of the 0/255 threshold image         vs dilate_bits
+  OcvPair label;           // findContours + contourArea + boundingRect   vs find_external_components
   // Every frame's contours (box and 2 x area, in order) equal lxguard's components.
   bool agree = false;
   std::string mismatch;  // the first frame that differs, when !agree
 };
 
-OcvFigures bench_opencv(const Workload& work, double min_seconds);
+// Runs lxguard's stages through `work` too (hence not const).
+OcvFigures bench_opencv(Workload& work, double min_seconds);
 
 }  // namespace lxg::bench

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -56,9 +57,15 @@ ojson text_or_null(const Facts& f, const std::string& key) {
   return t ? ojson(*t) : ojson(nullptr);
 }
 
+// Whole numbers as JSON integers (sizes, counts), others as they are.
+ojson num(double v) {
+  if (std::floor(v) == v && std::fabs(v) < 9e15) return ojson(static_cast<std::int64_t>(v));
+  return ojson(v);
+}
+
 ojson number_or_null(const Facts& f, const std::string& key) {
   const auto v = f.number(key);
-  return v ? ojson(*v) : ojson(nullptr);
+  return v ? num(*v) : ojson(nullptr);
 }
 
 // The ARM figures of one dataset from its "arm.<name>.<stage> C0 CN N ITEMS FRAMES" facts.
@@ -70,9 +77,10 @@ ojson arm_figures(const std::string& name, const Facts& facts) {
     const StageInfo& info = stage_info(static_cast<Stage>(i));
     const auto v = facts.numbers("arm." + name + "." + info.key);
     if (!v || v->size() != 5 || (*v)[2] <= 0 || (*v)[3] <= 0 || (*v)[4] <= 0)
-      return {{"available", false}, {"note", std::string("no count for stage ") + info.key}};
+      return {{"available", false}, {"note", std::string("n/a (no count for stage ") + info.key + ")"}};
     const double c0 = (*v)[0], cn = (*v)[1], n = (*v)[2];
-    raw[info.key] = {{"count_reps0", c0}, {"count_repsn", cn}, {"reps", n}, {"items", (*v)[3]}, {"frames", (*v)[4]}};
+    raw[info.key] = {{"count_reps0", num(c0)}, {"count_repsn", num(cn)}, {"reps", num(n)}, {"items", num((*v)[3])},
+                     {"frames", num((*v)[4])}};
     per_frame[info.key] = (cn - c0) / (n * (*v)[4]);
     if (info.per == Per::kPacket) per_packet[info.key] = (cn - c0) / (n * (*v)[3]);
   }
@@ -201,8 +209,8 @@ ojson build_report(const std::vector<ojson>& datasets, const Facts& facts) {
       ds[name] = {{"available", false}, {"note", text_or_null(facts, "missing." + name)}};
       continue;
     }
-    ojson d = it->at("dataset");
-    d["available"] = true;
+    ojson d = {{"available", true}};
+    d.update(it->at("dataset"));
     d["arm"] = arm_figures(name, facts);
     ds[name] = d;
   }
@@ -237,7 +245,8 @@ ojson build_report(const std::vector<ojson>& datasets, const Facts& facts) {
             name + ": ARM ingest instructions per packet");
     }
     if (d["opencv"].value("available", false)) {
-      check(&misses, d["opencv"]["speedup_1t"].get<double>() >= kTargetSpeedupVsOpenCv, name + ": speed-up vs OpenCV");
+      check(&misses, d["opencv"]["chain_1t"]["speedup"].get<double>() >= kTargetSpeedupVsOpenCv,
+            name + ": speed-up vs OpenCV");
       check(&misses, d["opencv"]["agree"].get<bool>(), name + ": OpenCV results differ");
     }
   }
@@ -305,16 +314,17 @@ std::string format_table(const ojson& b) {
     t.line(ds.empty() ? std::string("n/a") : s(ds.begin().value()["opencv"]["note"]));
   } else {
     const ojson& first = ds.begin().value()["opencv"];
-    t.row("OpenCV chain, 1 thread", cells(ds, "/opencv/chain_1t_ns", g));
-    t.row("OpenCV chain, " + grouped(first.value("threads", 0)) + " threads", cells(ds, "/opencv/chain_mt_ns", g));
-    t.row("lxguard detect chain (above)", cells(ds, "/host/ns_per_frame/detect", g));
-    t.row("speed-up vs OpenCV, 1 thread", cells(ds, "/opencv/speedup_1t", x1),
-          ">= 2x: " + verdict(ds, "/opencv/speedup_1t", kTargetSpeedupVsOpenCv, false));
-    t.row("speed-up vs OpenCV, " + grouped(first.value("threads", 0)) + " threads", cells(ds, "/opencv/speedup_mt", x1));
-    t.row("speed-up: GaussianBlur", cells(ds, "/opencv/speedup_kernels/gaussian", x1));
-    t.row("speed-up: absdiff + threshold", cells(ds, "/opencv/speedup_kernels/diff_threshold", x1));
-    t.row("speed-up: dilate", cells(ds, "/opencv/speedup_kernels/dilate", x1));
-    t.row("speed-up: findContours+area+rect", cells(ds, "/opencv/speedup_kernels/label", x1));
+    const std::string mt = grouped(first.value("threads", 0)) + " threads";
+    t.row("OpenCV chain, 1 thread", cells(ds, "/opencv/chain_1t/opencv_ns", g));
+    t.row("lxguard detect chain, same rounds", cells(ds, "/opencv/chain_1t/lxguard_ns", g));
+    t.row("speed-up vs OpenCV, 1 thread", cells(ds, "/opencv/chain_1t/speedup", x1),
+          ">= 2x: " + verdict(ds, "/opencv/chain_1t/speedup", kTargetSpeedupVsOpenCv, false));
+    t.row("OpenCV chain, " + mt, cells(ds, "/opencv/chain_mt/opencv_ns", g));
+    t.row("speed-up vs OpenCV, " + mt, cells(ds, "/opencv/chain_mt/speedup", x1));
+    t.row("speed-up: GaussianBlur", cells(ds, "/opencv/gaussian/speedup", x1));
+    t.row("speed-up: absdiff + threshold", cells(ds, "/opencv/diff_threshold/speedup", x1));
+    t.row("speed-up: dilate", cells(ds, "/opencv/dilate/speedup", x1));
+    t.row("speed-up: findContours+area+rect", cells(ds, "/opencv/label/speedup", x1));
     t.row("same components as OpenCV", [&] {
       std::vector<std::string> c;
       for (const auto& [n, d] : ds.items())
@@ -341,7 +351,8 @@ std::string format_table(const ojson& b) {
   t.row("total (pipeline + message)", cells(ds, "/arm/instructions_per_frame/total", g),
         "<= 3,000,000: " + verdict(ds, "/arm/instructions_per_frame/total", kTargetTotalInstructions, true));
   t.row("ms per frame @ 528 MHz, CPI " + fixed(kAssumedCpi, 1), cells(ds, "/arm/ms_per_frame_528mhz/total", f2),
-        "<= ~6 ms (paper: 230 ms)");
+        "3M instructions: " + fixed(kTargetTotalInstructions * kAssumedCpi / (kClockMhz * 1e3), 1) +
+            " ms (paper: 230 ms)");
   for (const auto& [n, d] : ds.items())
     if (!d["arm"].value("available", false)) t.line(n + ": ARM " + s(d["arm"]["note"]));
 
