@@ -11,6 +11,8 @@
 //       stack, exploration) into bench.json and prints the table
 //   bench-host keys BENCH.json
 //       prints every key path of a bench.json (dataset names as NAME, stage keys as STAGE)
+//   bench-host stages
+//       prints the stage keys (workload.h), one a line
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -129,6 +131,7 @@ int cmd_run(int argc, char** argv) {
                {"ns_per_frame_min", per_frame_min},
                {"repetitions", reps}};
   host["packets_per_s"] = {{"decode", 1e9 / per_packet["decode"].get<double>()},
+                           {"ingest", 1e9 / per_packet["ingest"].get<double>()},
                            {"ingest_full", 1e9 / per_packet["ingest_full"].get<double>()}};
   d["host"] = host;
 
@@ -234,10 +237,15 @@ int main(int argc, char** argv) {
   if (cmd == "run") return cmd_run(argc - 1, argv + 1);
   if (cmd == "report") return cmd_report(argc - 1, argv + 1);
   if (cmd == "keys") return cmd_keys(argc - 1, argv + 1);
+  if (cmd == "stages") {
+    for (std::size_t i = 0; i < kStageCount; ++i) std::printf("%s\n", stage_info(static_cast<Stage>(i)).key);
+    return 0;
+  }
   std::fprintf(stderr,
                "usage: bench-host synth --out F [--rotations N]\n"
                "       bench-host run --name N --capture F [--config C] [--blob B] [--source S] --out J [--min-seconds T]\n"
                "       bench-host report --out bench.json [--facts F] DATASET.json...\n"
-               "       bench-host keys BENCH.json    (every key path, as README.md lists them)\n");
+               "       bench-host keys BENCH.json    (every key path, as README.md lists them)\n"
+               "       bench-host stages             (the stage keys, one a line)\n");
   return 2;
 }

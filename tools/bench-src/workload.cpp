@@ -15,6 +15,7 @@ namespace {
 constexpr StageInfo kStages[kStageCount] = {
     {Stage::kNet, "net", "net: Ethernet/IPv4/UDP", Per::kPacket},
     {Stage::kDecode, "decode", "decode: vlp16+geom+crop+sweep", Per::kPacket},
+    {Stage::kIngest, "ingest", "ingest: net+decode", Per::kPacket},
     {Stage::kIngestFull, "ingest_full", "ingest, full circle: net+decode", Per::kPacket},
     {Stage::kRaster, "raster", "raster", Per::kFrame},
     {Stage::kGaussian, "gaussian", "gaussian 11x11 (unfused)", Per::kFrame},
@@ -216,6 +217,7 @@ std::size_t Workload::frames(Stage s) const {
   switch (s) {
     case Stage::kNet:
     case Stage::kDecode:
+    case Stage::kIngest:
     case Stage::kIngestFull:
       return stats_.decode_frames;
     case Stage::kPipeline:
@@ -241,7 +243,9 @@ std::uint64_t Workload::run(Stage s) {
       break;
     }
     case Stage::kDecode:
+    case Stage::kIngest:
     case Stage::kIngestFull: {
+      const bool with_net = s != Stage::kDecode;
       SweepConfig sc = ps.sweep;
       if (s == Stage::kIngestFull) sc.fov = FovWindow::full();
       m.sweep.configure(sc, Span<Point>(m.points, kMaxFramePoints)).ignore();
@@ -249,7 +253,7 @@ std::uint64_t Workload::run(Stage s) {
       for (std::size_t k = 0; k < data_index_.size(); ++k) {
         const std::size_t i = data_index_[k];
         ByteSpan payload;
-        if (s == Stage::kIngestFull) {
+        if (with_net) {
           UdpDatagram d;
           if (!parse_frame(ByteSpan(ethernet_[i].data(), ethernet_[i].size()), ps.net, &c, &d)) continue;
           payload = d.payload;

@@ -37,7 +37,8 @@ enum class Per : std::uint8_t { kFrame, kPacket };
 enum class Stage : std::uint8_t {
   kNet,                  // parse_frame over every Ethernet frame of the capture
   kDecode,               // Sweep::feed over every data payload: vlp16 + geom + crop + FoV frames
-  kIngestFull,           // parse_frame + Sweep::feed with the full-circle FoV: every packet decoded
+  kIngest,               // parse_frame + Sweep::feed: the node's whole ingest path per packet
+  kIngestFull,           // the same with the full-circle FoV: every return of every packet decoded
   kRaster,               // raster_points
   kGaussian,             // gaussian11 (unfused, 8-bit)
   kDiffThreshold,        // absdiff_threshold of the smoothed frame (unfused, 8-bit)
