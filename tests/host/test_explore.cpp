@@ -142,6 +142,49 @@ TEST_CASE("explore: other area measures and a background past the clear frames m
   check_grid_against_eval(busy60(), base, g, 1);
 }
 
+TEST_CASE("explore: the learned background model (calibrate.h) scores as eval does") {
+  // Three sweeps per calibration, with the leave-one-out self-checks that depend on the
+  // detection settings. From frame 0 the scene is empty; from 35 on targets move through and the
+  // checks refuse collections ("not empty", "moving": a fault frame, then a new collection), at
+  // frames that depend on the threshold (from 40: the model is set at frame 57 with threshold 9,
+  // at 48 with 30; from 50 with threshold 9 never), so settings end up with different models.
+  Config base;
+  base.background.mode = lxg::BackgroundMode::kLearned;
+  base.background.calibration_frames = 3;
+  ExploreGrid g = ExploreGrid::single(setting_from_config(base));
+  g[Param::kBackground] = {0, 35, 40, 50};
+  g[Param::kThreshold] = {9, 30};
+  g[Param::kDilations] = {3, 13};
+  g[Param::kMinArea] = {100, 1100};
+  g[Param::kWidth] = {150, 160};
+  check_grid_against_eval(busy60(), base, g, 2);
+
+  // The learned model changes the outcome against the golden frame of the same settings.
+  const ExploreInput learned = load(busy60(), base), golden = load(busy60(), Config{});
+  std::vector<Confusion> a, b;
+  std::string error;
+  REQUIRE(evaluate_grid(learned, g, 2, nullptr, &a, &error));
+  REQUIRE(evaluate_grid(golden, g, 2, nullptr, &b, &error));
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) differ += a[i].tn != b[i].tn || a[i].fp() != b[i].fp();
+  CHECK(differ > g.size() / 4);
+}
+
+TEST_CASE("explore: learned model of five sweeps through the fused kernel") {
+  Config base;
+  base.background.mode = lxg::BackgroundMode::kLearned;
+  base.background.calibration_frames = 5;
+  base.background.tolerance_px[1] = 1;
+  ExploreGrid g = ExploreGrid::single(setting_from_config(base));
+  g[Param::kBackground] = {1};
+  g[Param::kThreshold] = {12};
+  g[Param::kDilations] = {4, 13};
+  g[Param::kColour] = {34, 70};
+  g[Param::kMinArea] = {150, 1100};
+  g[Param::kHeight] = {120, 160};
+  check_grid_against_eval(busy60(), base, g, 2);
+}
+
 TEST_CASE("explore: the thread count does not change any score") {
   const ExploreInput in = load(busy60(), Config{});
   ExploreGrid g = ExploreGrid::single(setting_from_config(Config{}));
@@ -362,7 +405,7 @@ TEST_CASE("explore CLI: --grid --json scores equal lxguard eval --json for the s
                      " --widths 160 --heights 160 --threads 2 --json " + out);
   INFO(r.out);
   REQUIRE(r.status == 0);
-  CHECK(r.out.find("frame-evaluations/s") != std::string::npos);
+  CHECK(r.out.find("frame_evaluations_per_s = ") != std::string::npos);
   CHECK(r.out.find("chosen:") != std::string::npos);
   std::ifstream f(out);
   const nlohmann::json j = nlohmann::json::parse(f);
@@ -388,7 +431,7 @@ TEST_CASE("explore CLI: the staged run prints the four tables, the choice, the t
                      " --widths 160 --heights 150..170:10 --write-config " + cfg);
   INFO(r.out);
   REQUIRE(r.status == 0);
-  for (const char* s : {"Stage 1", "Stage 2", "Stage 3", "Stage 4", "chosen parameters:", "frame-evaluations/s",
+  for (const char* s : {"Stage 1", "Stage 2", "Stage 3", "Stage 4", "chosen parameters:", "frame_evaluations_per_s = ",
                         "16 settings x 60 frames", "F1 above 98.50 %"})
     CHECK(r.out.find(s) != std::string::npos);
   // The written config reproduces the chosen setting under lxguard eval.

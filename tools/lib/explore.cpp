@@ -1,18 +1,10 @@
 #include "tools/lib/explore.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <memory>
-#include <mutex>
-#include <thread>
 
-#include "lxguard/ccl.h"
-#include "lxguard/detect.h"
-#include "lxguard/imageops.h"
-#include "lxguard/objects.h"
-#include "lxguard/raster.h"
 #include "lxguard/sweep.h"
 #include "tools/lib/evaluation.h"
 #include "tools/lib/pcap_reader.h"
@@ -113,6 +105,10 @@ ExploreGrid paper_ranges() {
 bool validate_grid(const ExploreGrid& grid, const Config& base, std::string* error) {
   static constexpr std::uint32_t kLimit[kParamCount] = {kMaxBackgroundFrame, 255, kMaxDilateIterations, 255,
                                                         UINT32_MAX, kMaxImageWidth, kMaxImageHeight};
+  if (base.background.update) {
+    *error = "background.update: explore scores a fixed background model; turn the guarded update off";
+    return false;
+  }
   for (std::size_t p = 0; p < kParamCount; ++p) {
     const Param param = static_cast<Param>(p);
     if (grid.values[p].empty()) {
@@ -169,6 +165,7 @@ bool load_explore_input(const std::string& pcap, const std::vector<LabelFrame>& 
   auto keep = [&](const Frame& f) {
     ExploreFrame ef;
     ef.t_us = f.stats.t_us;
+    ef.stats = f.stats;
     ef.fully_seen = f.stats.points_dropped == 0 && f.stats.coverage_pct >= in.settings.min_coverage_pct;
     ef.points.resize(f.points.size());
     for (std::size_t i = 0; i < f.points.size(); ++i) ef.points[i] = {f.points[i].x_mm, f.points[i].z_mm};
@@ -219,271 +216,6 @@ std::ptrdiff_t background_source(const ExploreInput& in, std::uint32_t backgroun
   for (std::size_t k = background_frame; k < in.frames.size(); ++k)
     if (in.frames[k].fully_seen) return static_cast<std::ptrdiff_t>(k);
   return -1;
-}
-
-// ---------------------------------------------------------------------------------------------
-// The grid engine
-
-namespace {
-
-// Everything one worker thread needs (about 1.2 MB, most of it the labelling scratch).
-struct Worker {
-  std::vector<Point> points;
-  std::uint8_t raw[kMaxImagePixels];
-  std::uint8_t smoothed[kMaxImagePixels];
-  std::uint8_t diff[kMaxImagePixels];
-  GaussianScratch gaussian;
-  BitImage binary;
-  BitImage dilated;
-  BitDilateScratch dilate;
-  CclScratch ccl;
-  ComponentList components;
-  std::vector<BoxXZ> component_boxes;
-  std::vector<BoxXZ> detections;
-  std::vector<Confusion> scores;
-};
-
-ImageView view_of(std::uint8_t* data, const RasterMap& m) { return ImageView{data, m.width, m.height, m.width}; }
-
-void load_points(const ExploreInput& in, std::size_t frame, std::vector<Point>* out) {
-  const ExploreFrame& f = in.frames[frame];
-  out->resize(f.points.size());
-  for (std::size_t i = 0; i < f.points.size(); ++i) {
-    (*out)[i].x_mm = f.points[i].x_mm;
-    (*out)[i].z_mm = f.points[i].z_mm;
-  }
-}
-
-// The grid's golden backgrounds, smoothed once per geometry (width, height, colour), and how
-// the frames are smoothed: with one background and one threshold per geometry (stages 3 and 4)
-// the fused sparse kernel smooths, subtracts and thresholds in one pass, exactly what the
-// Pipeline runs; with several, each frame is smoothed once and only the difference and the
-// threshold are repeated.
-class GridPlan {
- public:
-  GridPlan(const ExploreInput& in, const ExploreGrid& g) : in_(in), g_(g) {
-    for (std::uint32_t b : g[Param::kBackground]) sources_.push_back(background_source(in, b));
-    fused_ = g[Param::kBackground].size() == 1 && g[Param::kThreshold].size() == 1;
-  }
-  const ExploreGrid& grid() const { return g_; }
-  bool fused() const { return fused_; }
-  // Frame k is scored for background bi when it comes after the background's source frame.
-  bool scored(std::size_t k, std::size_t bi) const {
-    return sources_[bi] >= 0 && static_cast<std::ptrdiff_t>(k) > sources_[bi];
-  }
-
-  RasterMap map(std::size_t wi, std::size_t hi) const {
-    RasterMap m = in_.settings.map;
-    m.width = static_cast<std::uint16_t>(g_[Param::kWidth][wi]);
-    m.height = static_cast<std::uint16_t>(g_[Param::kHeight][hi]);
-    return m;
-  }
-  std::size_t geometry(std::size_t wi, std::size_t hi, std::size_t ci) const {
-    return (wi * g_[Param::kHeight].size() + hi) * g_[Param::kColour].size() + ci;
-  }
-
-  bool prepare_backgrounds(Worker* w, std::string* error) {
-    const std::size_t nb = g_[Param::kBackground].size();
-    slots_.assign(g_[Param::kWidth].size() * g_[Param::kHeight].size() * g_[Param::kColour].size() * nb, {});
-    for (std::size_t wi = 0; wi < g_[Param::kWidth].size(); ++wi)
-      for (std::size_t hi = 0; hi < g_[Param::kHeight].size(); ++hi)
-        for (std::size_t ci = 0; ci < g_[Param::kColour].size(); ++ci)
-          for (std::size_t bi = 0; bi < nb; ++bi) {
-            if (sources_[bi] < 0) continue;
-            const std::size_t geo = geometry(wi, hi, ci);
-            // Background frames that resolve to the same source share one image.
-            const std::size_t first = static_cast<std::size_t>(
-                std::find(sources_.begin(), sources_.end(), sources_[bi]) - sources_.begin());
-            if (first < bi) {
-              slots_[geo * nb + bi] = slots_[geo * nb + first];
-              continue;
-            }
-            const Status st = prepare(map(wi, hi), static_cast<std::uint8_t>(g_[Param::kColour][ci]),
-                                      static_cast<std::size_t>(sources_[bi]), w, &slots_[geo * nb + bi]);
-            if (!st.is_ok()) {
-              *error = std::string("background: ") + st.reason();
-              return false;
-            }
-          }
-    return true;
-  }
-  ConstImageView background(std::size_t geo, std::size_t bi, const RasterMap& m) const {
-    return ConstImageView(slots_[geo * g_[Param::kBackground].size() + bi].smoothed->data(), m.width, m.height, m.width);
-  }
-  // threshold_bits(background, t) for the grid's one threshold (fused plans only).
-  const BitImage& background_above(std::size_t geo, std::size_t bi) const {
-    return *slots_[geo * g_[Param::kBackground].size() + bi].above;
-  }
-
- private:
-  struct Slot {
-    std::shared_ptr<std::vector<std::uint8_t>> smoothed;
-    std::shared_ptr<BitImage> above;
-  };
-  Status prepare(const RasterMap& m, std::uint8_t colour, std::size_t source, Worker* w, Slot* slot) const {
-    load_points(in_, source, &w->points);
-    slot->smoothed = std::make_shared<std::vector<std::uint8_t>>(std::size_t{m.width} * m.height, 0);
-    const ImageView img = view_of(slot->smoothed->data(), m);
-    LXG_TRY(raster_points(Span<const Point>(w->points.data(), w->points.size()), m, colour, view_of(w->raw, m)));
-    LXG_TRY(gaussian11(view_of(w->raw, m), img, &w->gaussian));
-    if (!fused_) return Status::ok();
-    slot->above = std::make_shared<BitImage>();
-    return threshold_bits(img, static_cast<std::uint8_t>(g_[Param::kThreshold][0]), slot->above.get());
-  }
-
-  const ExploreInput& in_;
-  const ExploreGrid& g_;
-  std::vector<std::ptrdiff_t> sources_;
-  bool fused_ = false;
-  std::vector<Slot> slots_;
-};
-
-// Dilations, labelling and the min-area filter of one threshold mask (w->binary), for every
-// dilation count and min area of the grid; ax holds the other axes' indexes.
-Status score_mask(const ExploreFrame& f, const ExploreGrid& g, const RasterMap& m, AreaMeasure measure,
-                  std::array<std::size_t, kParamCount>* ax, Worker* w) {
-  std::size_t& ni = (*ax)[param_index(Param::kDilations)];
-  std::size_t& ai = (*ax)[param_index(Param::kMinArea)];
-  ObjectParams op;
-  op.area_measure = measure;
-  for (ni = 0; ni < g[Param::kDilations].size(); ++ni) {
-    LXG_TRY(dilate_bits(w->binary, &w->dilated, g[Param::kDilations][ni], &w->dilate));
-    // Overflow keeps the first kMaxComponents (a fault frame, still scored with them), as the
-    // Pipeline does.
-    const Status cs = find_external_components(w->dilated, &w->ccl, &w->components);
-    if (!cs.is_ok() && cs.code() != StatusCode::kResourceExhausted) return cs;
-    w->component_boxes.clear();
-    for (const Component& c : w->components) w->component_boxes.push_back(pixel_box_to_mm(m, c.x, c.y, c.w, c.h));
-    for (ai = 0; ai < g[Param::kMinArea].size(); ++ai) {
-      op.min_area = g[Param::kMinArea][ai];
-      // The Pipeline's objects: the first kMaxObjects kept components, in ccl order.
-      w->detections.clear();
-      for (std::size_t i = 0; i < w->components.size() && w->detections.size() < kMaxObjects; ++i)
-        if (component_kept(w->components[i], op)) w->detections.push_back(w->component_boxes[i]);
-      Confusion& score = w->scores[g.index_of(*ax)];
-      for (const auto& targets : f.label_targets) score.add(classify_frame(targets, w->detections));
-    }
-  }
-  return Status::ok();
-}
-
-// Scores every setting of the grid on frame k into w->scores.
-Status score_frame(const ExploreInput& in, const GridPlan& plan, std::size_t k, Worker* w) {
-  const ExploreFrame& f = in.frames[k];
-  const ExploreGrid& g = plan.grid();
-  const std::size_t nb = g[Param::kBackground].size();
-  if (f.label_targets.empty()) return Status::ok();
-  bool any = false;
-  for (std::size_t b = 0; b < nb; ++b) {
-    any = any || plan.scored(k, b);
-    // Before its golden background the Pipeline reports a frame it did not fully see as a fault,
-    // not as calibrating, with no detections; eval scores it so (a hidden target is a miss).
-    if (plan.scored(k, b) || f.fully_seen) continue;
-    const std::size_t block = g.size() / nb;  // the settings of background b are contiguous
-    for (std::size_t i = b * block; i < (b + 1) * block; ++i)
-      for (const auto& targets : f.label_targets) w->scores[i].add(classify_frame(targets, {}));
-  }
-  if (!any) return Status::ok();
-  load_points(in, k, &w->points);
-  const Span<const Point> pts(w->points.data(), w->points.size());
-  const AreaMeasure measure = in.base.detect.area_measure;
-  std::array<std::size_t, kParamCount> ax{};
-  std::size_t& bi = ax[param_index(Param::kBackground)];
-  std::size_t& ti = ax[param_index(Param::kThreshold)];
-  std::size_t& ci = ax[param_index(Param::kColour)];
-  std::size_t& wi = ax[param_index(Param::kWidth)];
-  std::size_t& hi = ax[param_index(Param::kHeight)];
-  for (wi = 0; wi < g[Param::kWidth].size(); ++wi)
-    for (hi = 0; hi < g[Param::kHeight].size(); ++hi) {
-      const RasterMap m = plan.map(wi, hi);
-      const ImageView raw = view_of(w->raw, m), smoothed = view_of(w->smoothed, m), diff = view_of(w->diff, m);
-      for (ci = 0; ci < g[Param::kColour].size(); ++ci) {
-        const std::size_t geo = plan.geometry(wi, hi, ci);
-        LXG_TRY(raster_points(pts, m, static_cast<std::uint8_t>(g[Param::kColour][ci]), raw));
-        if (plan.fused()) {
-          LXG_TRY(gaussian_absdiff_threshold_bits(raw, plan.background(geo, 0, m), plan.background_above(geo, 0),
-                                                  static_cast<std::uint8_t>(g[Param::kThreshold][0]), &w->binary,
-                                                  &w->gaussian));
-          LXG_TRY(score_mask(f, g, m, measure, &ax, w));
-          continue;
-        }
-        LXG_TRY(gaussian11(raw, smoothed, &w->gaussian));
-        for (bi = 0; bi < nb; ++bi) {
-          if (!plan.scored(k, bi)) continue;  // calibrating for this background
-          LXG_TRY(absdiff(smoothed, plan.background(geo, bi, m), diff));
-          for (ti = 0; ti < g[Param::kThreshold].size(); ++ti) {
-            LXG_TRY(threshold_bits(diff, static_cast<std::uint8_t>(g[Param::kThreshold][ti]), &w->binary));
-            LXG_TRY(score_mask(f, g, m, measure, &ax, w));
-          }
-        }
-        bi = 0;
-      }
-    }
-  return Status::ok();
-}
-
-}  // namespace
-
-bool evaluate_grid(const ExploreInput& in, const ExploreGrid& grid, unsigned threads,
-                   const ExploreProgress& progress, std::vector<Confusion>* out, std::string* error) {
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  GridPlan plan(in, grid);
-  std::vector<std::unique_ptr<Worker>> workers;
-  for (unsigned i = 0; i < threads; ++i) {
-    workers.push_back(std::make_unique<Worker>());
-    workers.back()->scores.assign(grid.size(), Confusion{});
-  }
-  if (!plan.prepare_backgrounds(workers[0].get(), error)) return false;
-
-  constexpr std::size_t kChunk = 4;  // frames taken at a time: small, so the threads finish together
-  const std::size_t total = in.frames.size();
-  std::atomic<std::size_t> next{0}, done{0};
-  std::atomic<bool> failed{false};
-  std::mutex error_mutex;
-  auto work = [&](Worker* w) {
-    for (;;) {
-      const std::size_t k0 = next.fetch_add(kChunk);
-      if (k0 >= total || failed) return;
-      for (std::size_t k = k0; k < std::min(total, k0 + kChunk); ++k) {
-        const Status st = score_frame(in, plan, k, w);
-        if (!st.is_ok()) {
-          std::lock_guard<std::mutex> lock(error_mutex);
-          if (!failed.exchange(true)) *error = "frame " + std::to_string(k) + ": " + st.reason();
-          return;
-        }
-        ++done;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (unsigned i = 0; i < threads; ++i) pool.emplace_back(work, workers[i].get());
-  // The calling thread reports progress while the workers run (it does no scoring itself).
-  if (progress) {
-    auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
-    while (done < total && !failed) {
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last >= std::chrono::milliseconds(100)) {
-        progress(done, total);
-        last = now;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-  }
-  for (auto& t : pool) t.join();
-  if (failed) return false;
-  if (progress) progress(total, total);
-  out->assign(grid.size(), Confusion{});
-  for (const auto& w : workers)
-    for (std::size_t i = 0; i < grid.size(); ++i) {
-      Confusion& c = (*out)[i];
-      const Confusion& s = w->scores[i];
-      c.tp += s.tp;
-      c.tn += s.tn;
-      c.fp_empty += s.fp_empty;
-      c.fp_nonempty += s.fp_nonempty;
-      c.fn += s.fn;
-    }
-  return true;
 }
 
 // ---------------------------------------------------------------------------------------------

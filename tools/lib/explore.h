@@ -3,10 +3,11 @@
 //
 // A setting is the seven values the paper explores (ExploreSetting); everything else comes from
 // the base config. Its score is the Confusion `lxguard eval` gives for the base config with those
-// seven values, exactly: the same framing, the same golden-background rule (frame
-// `background.frame` of the input, or the first fully seen frame after it; that frame and the
-// fully seen ones before it are "calibrating" and not scored, the others before it are faults
-// scored with no detections), the same kernels, the same kept objects (the
+// seven values, exactly: the same framing, the same background (the Pipeline's own calibration,
+// calibrate.h, from frame `background.frame` on: the paper's golden frame, or in learned mode
+// N sweeps with their self-checks, refusals and restarts; frames until the model is set are
+// "calibrating" and not scored, except faults, scored with no detections), the same kernels,
+// the same kept objects (the
 // first kMaxObjects components whose area exceeds min_area, in ccl order), frames lined up with
 // the labels by line_up_frames() and scored by classify_frame(). Tracking is not needed for
 // these metrics and is not run.
@@ -14,10 +15,14 @@
 // Work shared across the settings of a grid (evaluate_grid), per frame:
 //   CR points           decoded once for the whole exploration (load_explore_input)
 //   raster + gaussian11 once per (width, height, colour)
-//   absdiff             once per (width, height, colour, background)
-//   threshold_bits      once per (..., threshold)
+//   absdiff             once per (width, height, colour, background model)  (golden models)
+//   threshold_bits      once per (..., threshold)   (learned models: band_bits per threshold)
 //   dilate_bits + ccl   once per (..., dilations)
 //   component_kept      per min_area, from the one component list
+// With one background and one threshold per geometry (the paper's stages 3 and 4) the frame goes
+// through the Pipeline's fused gaussian_band_bits instead. The models come from one calibration
+// per (geometry, background frame), or per setting when the learned self-checks (3 sweeps or
+// more) depend on the detection settings; identical sweeps share one model.
 // Frames are shared out to worker threads; each keeps its own scores, summed at the end, so the
 // result does not depend on the thread count.
 #pragma once
@@ -78,7 +83,8 @@ struct ExploreGrid {
 // colour 32..42 step 2, min box 900..1400 step 100, width and height 150..200 step 10.
 ExploreGrid paper_ranges();
 // Every value must be one the config accepts (validate()) and no list may be empty; the error
-// names the config field and the value.
+// names the config field and the value. The base config may not turn on background.update:
+// the guarded update changes the model as frames go by, which explore does not follow.
 bool validate_grid(const ExploreGrid& grid, const Config& base, std::string* error);
 
 // One decoded frame: its CR points (x and z are all the raster needs) and the labels lined up
@@ -89,6 +95,7 @@ struct ExplorePointXZ {
 };
 struct ExploreFrame {
   std::uint32_t t_us = 0;
+  FrameStats stats;        // the sweep's (calibration checks its returns and coverage)
   bool fully_seen = true;  // Pipeline's rule: no point dropped, coverage >= min_coverage_pct
   std::vector<ExplorePointXZ> points;             // allocated once, at its size
   std::vector<std::vector<BoxXZ>> label_targets;  // one entry per label frame lined up here
@@ -109,8 +116,8 @@ struct ExploreInput {
 bool load_explore_input(const std::string& pcap, const std::vector<LabelFrame>& labels,
                         const Config& base, ExploreInput* out, std::string* error);
 
-// The frame the pipeline takes its golden background from with background.frame = b: the first
-// fully seen frame at or after b; -1 when there is none (nothing would be scored).
+// Golden mode: the frame the Pipeline takes its background from with background.frame = b, the
+// first fully seen frame at or after b; -1 when there is none.
 std::ptrdiff_t background_source(const ExploreInput& in, std::uint32_t background_frame);
 
 // Called about ten times a second from the calling thread while evaluate_grid runs.

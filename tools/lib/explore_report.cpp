@@ -149,10 +149,10 @@ std::string chosen_line(const ExploreGrid& g, const std::vector<Confusion>& scor
 std::string timing_text(const ExploreTiming& t) {
   std::string s;
   append(&s,
-         "timing: decode %.2f s (once); scoring %.2f s on %zu threads (%.2f s CPU): %zu settings x %zu frames = "
-         "%.0f frame-evaluations, %.0f frame-evaluations/s; total %.2f s\n",
-         t.decode_seconds, t.explore_seconds, t.threads, t.cpu_seconds, t.settings, t.frames, t.frame_evaluations(),
-         t.per_second(), t.decode_seconds + t.explore_seconds);
+         "timing: decode %.2f s (once); scoring %.2f s on %zu threads (%.2f s CPU); total %.2f s\n"
+         "  %zu settings x %zu frames: frame_evaluations = %.0f, frame_evaluations_per_s = %.0f (scoring time)\n",
+         t.decode_seconds, t.explore_seconds, t.threads, t.cpu_seconds, t.decode_seconds + t.explore_seconds,
+         t.settings, t.frames, t.frame_evaluations(), t.per_second());
   return s;
 }
 

@@ -29,7 +29,7 @@ using tools::Param;
 constexpr const char* kRangeOption[tools::kParamCount] = {"backgrounds", "thresholds", "dilations", "colours",
                                                           "min-areas",   "widths",     "heights"};
 constexpr const char* kStageTitle[tools::kStages] = {
-    "Stage 1 (the paper's Table 3): golden background frame",
+    "Stage 1 (the paper's Table 3): background frame",
     "Stage 2 (Table 4): threshold x dilate iterations",
     "Stage 3 (Table 5): point colour x minimum box limit",
     "Stage 4 (Table 6): image width x height"};
@@ -194,6 +194,13 @@ int cmd_explore(int argc, char** argv) {
               "(%zu with no frame)\n",
               args->get("pcap").c_str(), in.frames.size(), in.points, in.decode_seconds, in.label_frames,
               in.unreported);
+  const bool learned = base.background.mode == BackgroundMode::kLearned;
+  if (learned)
+    std::printf("background model: learned (calibrate.h) from %u sweeps starting at the background frame, "
+                "self-checked, as the Pipeline calibrates\n",
+                base.background.calibration_frames);
+  else
+    std::printf("background model: the paper's golden frame (background.mode \"golden\")\n");
 
   ProgressBar bar_line;
   const std::clock_t cpu0 = std::clock();
@@ -251,7 +258,8 @@ int cmd_explore(int argc, char** argv) {
     bar_line.clear();
     if (!ok) return fail(error, 1);
     for (const tools::StageResult& r : stages) {
-      std::printf("\n%s: %zu settings in %.2f s\n", kStageTitle[r.stage - 1], r.grid.size(), r.seconds);
+      std::printf("\n%s%s: %zu settings in %.2f s\n", kStageTitle[r.stage - 1],
+                  r.stage != 1 ? "" : learned ? " (the first of the calibration sweeps)" : " (the golden frame)", r.grid.size(), r.seconds);
       std::fputs(tools::score_table(r.grid, r.scores, r.row, r.column, r.chosen.index, r.f1_bar_bp).c_str(), stdout);
       std::fputs(tools::chosen_line(r.grid, r.scores, r.chosen, r.f1_bar_bp).c_str(), stdout);
       timing.explore_seconds += r.seconds;

@@ -1,0 +1,411 @@
+// The grid engine of explore.h: the Pipeline's background schedule per setting, the models,
+// and the per-frame scoring with the work shared across settings.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "lxguard/band.h"
+#include "lxguard/calibrate.h"
+#include "lxguard/detect.h"
+#include "lxguard/imageops.h"
+#include "lxguard/objects.h"
+#include "lxguard/raster.h"
+#include "tools/lib/evaluation.h"
+#include "tools/lib/explore.h"
+
+namespace lxg::tools {
+namespace {
+
+// Everything one worker thread needs (about 1.1 MB, most of it the labelling scratch).
+struct Worker {
+  std::vector<Point> points;
+  std::uint8_t raw[kMaxImagePixels];
+  std::uint8_t smoothed[kMaxImagePixels];
+  std::uint8_t diff[kMaxImagePixels];
+  DetectScratch detect;
+  ComponentList components;
+  std::vector<BoxXZ> component_boxes;
+  std::vector<BoxXZ> detections;
+  std::vector<Confusion> scores;
+  std::vector<char> empty_now;  // per schedule: frame k is scored with no detections
+};
+
+ImageView view_of(std::uint8_t* data, const RasterMap& m) { return ImageView{data, m.width, m.height, m.width}; }
+ConstImageView cview_of(const std::vector<std::uint8_t>& v, const RasterMap& m) {
+  return ConstImageView(v.data(), m.width, m.height, m.width);
+}
+
+void load_points(const ExploreInput& in, std::size_t frame, std::vector<Point>* out) {
+  const ExploreFrame& f = in.frames[frame];
+  out->resize(f.points.size());
+  for (std::size_t i = 0; i < f.points.size(); ++i) {
+    (*out)[i].x_mm = f.points[i].x_mm;
+    (*out)[i].z_mm = f.points[i].z_mm;
+  }
+}
+
+Status raster_frame(const ExploreInput& in, std::size_t k, const RasterMap& m, std::uint8_t colour, Worker* w) {
+  load_points(in, k, &w->points);
+  return raster_points(Span<const Point>(w->points.data(), w->points.size()), m, colour, view_of(w->raw, m));
+}
+
+// A background model as the Pipeline's calibration made it, for one geometry: the smoothed
+// reference, whether it learned a tolerance, and per threshold of the grid its band (band.h)
+// and "lower > 0" mask, where the engine needs them.
+struct Model {
+  std::vector<std::uint8_t> smoothed;
+  bool learned = false;
+  std::vector<std::vector<std::uint8_t>> lower, upper;  // per threshold index
+  std::vector<std::shared_ptr<BitImage>> above;
+};
+
+// What the Pipeline does with its background for one setting: frames up to `model_set` are
+// calibrating (not scored) except `empty_frames` (faults before the model: not fully seen, or
+// the frame a refused calibration ended on), scored with no detections; later frames are
+// detected against `model`.
+struct Schedule {
+  std::ptrdiff_t model_set = -1;  // -1: no model ever (only empty_frames are scored)
+  int model = -1;
+  std::vector<std::size_t> empty_frames;
+};
+
+class GridPlan {
+ public:
+  GridPlan(const ExploreInput& in, const ExploreGrid& g) : in_(in), g_(g) {
+    const CalibrationParams& cp = in.settings.calibration;
+    // Only the leave-one-out self-check (3 sweeps or more) depends on the detection settings.
+    per_setting_ = calibration_sweeps(cp) >= 3;
+    fused_ = g[Param::kBackground].size() == 1 && g[Param::kThreshold].size() == 1;
+  }
+  const ExploreGrid& grid() const { return g_; }
+  bool fused() const { return fused_; }
+  std::size_t geometries() const {
+    return g_[Param::kWidth].size() * g_[Param::kHeight].size() * g_[Param::kColour].size();
+  }
+  std::size_t geometry(std::size_t wi, std::size_t hi, std::size_t ci) const {
+    return (wi * g_[Param::kHeight].size() + hi) * g_[Param::kColour].size() + ci;
+  }
+  RasterMap map(std::size_t wi, std::size_t hi) const {
+    RasterMap m = in_.settings.map;
+    m.width = static_cast<std::uint16_t>(g_[Param::kWidth][wi]);
+    m.height = static_cast<std::uint16_t>(g_[Param::kHeight][hi]);
+    return m;
+  }
+  const Schedule& schedule_of(std::size_t setting) const { return schedules_[schedule_index_[setting]]; }
+  std::uint32_t schedule_index(std::size_t setting) const { return schedule_index_[setting]; }
+  std::size_t schedules() const { return schedules_.size(); }
+  const Model& model(int i) const { return *models_[static_cast<std::size_t>(i)]; }
+  const std::vector<std::uint32_t>& empty_at(std::size_t frame) const { return empty_at_[frame]; }
+  // The earliest frame after which some setting of geometry `geo` detects.
+  std::ptrdiff_t first_model_set(std::size_t geo) const { return first_set_[geo]; }
+
+  // Runs the Pipeline's calibration for every schedule the grid needs.
+  bool prepare(Worker* w, std::string* error) {
+    auto cal = std::make_unique<Calibrator>();
+    auto bg = std::make_unique<Background>();
+    schedule_index_.assign(g_.size(), 0);
+    first_set_.assign(geometries(), PTRDIFF_MAX);
+    std::array<std::size_t, kParamCount> ax{};
+    auto& [bi, ti, ni, ci, ai, wi, hi] = ax;
+    for (wi = 0; wi < g_[Param::kWidth].size(); ++wi)
+      for (hi = 0; hi < g_[Param::kHeight].size(); ++hi)
+        for (ci = 0; ci < g_[Param::kColour].size(); ++ci) {
+          const std::size_t geo = geometry(wi, hi, ci);
+          std::vector<std::pair<std::size_t, int>> models_of_geo;  // (first sweep, model)
+          for (bi = 0; bi < g_[Param::kBackground].size(); ++bi) {
+            std::uint32_t shared = UINT32_MAX;  // the (geometry, background) schedule, when shared
+            for (ti = 0; ti < g_[Param::kThreshold].size(); ++ti)
+              for (ni = 0; ni < g_[Param::kDilations].size(); ++ni)
+                for (ai = 0; ai < g_[Param::kMinArea].size(); ++ai) {
+                  if (per_setting_ || shared == UINT32_MAX) {
+                    Schedule s;
+                    std::size_t first_sweep = 0;
+                    const Status st = simulate(map(wi, hi), ax, w, cal.get(), bg.get(), &s, &first_sweep);
+                    if (!st.is_ok()) {
+                      *error = std::string("calibration: ") + st.reason();
+                      return false;
+                    }
+                    if (s.model_set >= 0) {
+                      // The same sweeps make the same model: keep one per first sweep.
+                      auto it = std::find_if(models_of_geo.begin(), models_of_geo.end(),
+                                             [&](const auto& p) { return p.first == first_sweep; });
+                      if (it == models_of_geo.end()) {
+                        models_.push_back(make_model(bg.get(), map(wi, hi), error));
+                        if (!models_.back()) return false;
+                        it = models_of_geo.insert(models_of_geo.end(),
+                                                  {first_sweep, static_cast<int>(models_.size() - 1)});
+                      }
+                      s.model = it->second;
+                      first_set_[geo] = std::min(first_set_[geo], s.model_set);
+                    }
+                    shared = static_cast<std::uint32_t>(schedules_.size());
+                    schedules_.push_back(std::move(s));
+                  }
+                  schedule_index_[g_.index_of(ax)] = shared;
+                }
+          }
+        }
+    empty_at_.assign(in_.frames.size(), {});
+    for (std::size_t i = 0; i < schedules_.size(); ++i)
+      for (std::size_t k : schedules_[i].empty_frames) empty_at_[k].push_back(static_cast<std::uint32_t>(i));
+    return true;
+  }
+
+ private:
+  // The Pipeline's calibration (Pipeline::process, calibrate_with) for one setting, frame by
+  // frame from the start, until a model is set; *bg gets the model, *first_sweep its first frame.
+  Status simulate(const RasterMap& m, const std::array<std::size_t, kParamCount>& ax, Worker* w, Calibrator* cal,
+                  Background* bg, Schedule* out, std::size_t* first_sweep) const {
+    const auto value = [&](Param p) { return g_[p][ax[param_index(p)]]; };
+    const std::uint32_t from = value(Param::kBackground);
+    DetectParams dp;
+    dp.threshold = static_cast<std::uint8_t>(value(Param::kThreshold));
+    dp.dilate_iterations = static_cast<std::uint16_t>(value(Param::kDilations));
+    ObjectParams op;
+    op.min_area = value(Param::kMinArea);
+    op.area_measure = in_.base.detect.area_measure;
+    cal->abort();
+    for (std::size_t k = 0; k < in_.frames.size(); ++k) {
+      const ExploreFrame& f = in_.frames[k];
+      if (!f.fully_seen) {  // a fault: scored, and it breaks a collection of sweeps
+        out->empty_frames.push_back(k);
+        if (k >= from) cal->abort();
+        continue;
+      }
+      if (k < from) continue;
+      if (!cal->started() && !cal->begin(in_.settings.calibration, m.width, m.height, dp, op).is_ok()) {
+        out->empty_frames.push_back(k);  // (a fault; validate() makes this unreachable)
+        continue;
+      }
+      LXG_TRY(raster_frame(in_, k, m, static_cast<std::uint8_t>(value(Param::kColour)), w));
+      Status st = cal->add_sweep(ConstImageView(view_of(w->raw, m)), f.stats, static_cast<std::uint32_t>(k),
+                                 &w->detect.gaussian);
+      if (st.is_ok() && cal->complete()) {
+        st = cal->finish(bg, &w->detect);
+        if (st.is_ok()) {
+          out->model_set = static_cast<std::ptrdiff_t>(k);
+          *first_sweep = cal->report().sweep[0].frame;
+          cal->abort();
+          return Status::ok();
+        }
+      }
+      if (!st.is_ok()) {  // refused: this frame is a fault, the next one starts again
+        out->empty_frames.push_back(k);
+        cal->abort();
+      }
+    }
+    return Status::ok();
+  }
+
+  std::unique_ptr<Model> make_model(Background* bg, const RasterMap& m, std::string* error) const {
+    auto model = std::make_unique<Model>();
+    const std::size_t n = std::size_t{m.width} * m.height;
+    model->smoothed.assign(bg->smoothed, bg->smoothed + n);
+    model->learned = bg->learned;
+    // Bands per threshold: always for a learned model; for the paper's golden frame only for
+    // the fused kernel (otherwise absdiff + threshold_bits, the same bits: band.h).
+    if (!model->learned && !fused_) return model;
+    for (std::uint32_t t : g_[Param::kThreshold]) {
+      const Status st = background_prepare(bg, static_cast<std::uint8_t>(t));
+      if (!st.is_ok()) {
+        *error = std::string("background: ") + st.reason();
+        return nullptr;
+      }
+      model->lower.emplace_back(bg->lower, bg->lower + n);
+      model->upper.emplace_back(bg->upper, bg->upper + n);
+      model->above.push_back(std::make_shared<BitImage>(bg->above));
+    }
+    return model;
+  }
+
+  const ExploreInput& in_;
+  const ExploreGrid& g_;
+  bool per_setting_ = false;
+  bool fused_ = false;
+  std::vector<std::unique_ptr<Model>> models_;
+  std::vector<Schedule> schedules_;
+  std::vector<std::uint32_t> schedule_index_;  // per setting
+  std::vector<std::vector<std::uint32_t>> empty_at_;  // per frame: schedules scoring it empty
+  std::vector<std::ptrdiff_t> first_set_;             // per geometry
+};
+
+// Dilations, labelling and the min-area filter of one mask (w->detect.binary), for the
+// settings of the current (geometry, background, threshold) that detect with model `m`.
+Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, const RasterMap& m, int model,
+                  std::array<std::size_t, kParamCount>* ax, Worker* w) {
+  const ExploreGrid& g = plan.grid();
+  const ExploreFrame& f = in.frames[k];
+  std::size_t& ni = (*ax)[param_index(Param::kDilations)];
+  std::size_t& ai = (*ax)[param_index(Param::kMinArea)];
+  auto detects = [&] {
+    const Schedule& s = plan.schedule_of(g.index_of(*ax));
+    return s.model == model && static_cast<std::ptrdiff_t>(k) > s.model_set;
+  };
+  ObjectParams op;
+  op.area_measure = in.base.detect.area_measure;
+  for (ni = 0; ni < g[Param::kDilations].size(); ++ni) {
+    bool any = false;
+    for (ai = 0; ai < g[Param::kMinArea].size() && !any; ++ai) any = detects();
+    if (!any) continue;
+    LXG_TRY(dilate_bits(w->detect.binary, &w->detect.dilated, g[Param::kDilations][ni], &w->detect.dilate));
+    // Overflow keeps the first kMaxComponents (a fault frame, still scored with them), as the
+    // Pipeline does.
+    const Status cs = find_external_components(w->detect.dilated, &w->detect.ccl, &w->components);
+    if (!cs.is_ok() && cs.code() != StatusCode::kResourceExhausted) return cs;
+    w->component_boxes.clear();
+    for (const Component& c : w->components) w->component_boxes.push_back(pixel_box_to_mm(m, c.x, c.y, c.w, c.h));
+    for (ai = 0; ai < g[Param::kMinArea].size(); ++ai) {
+      if (!detects()) continue;
+      op.min_area = g[Param::kMinArea][ai];
+      // The Pipeline's objects: the first kMaxObjects kept components, in ccl order.
+      w->detections.clear();
+      for (std::size_t i = 0; i < w->components.size() && w->detections.size() < kMaxObjects; ++i)
+        if (component_kept(w->components[i], op)) w->detections.push_back(w->component_boxes[i]);
+      Confusion& score = w->scores[g.index_of(*ax)];
+      for (const auto& targets : f.label_targets) score.add(classify_frame(targets, w->detections));
+    }
+  }
+  return Status::ok();
+}
+
+// Scores every setting of the grid on frame k into w->scores.
+Status score_frame(const ExploreInput& in, const GridPlan& plan, std::size_t k, Worker* w) {
+  const ExploreFrame& f = in.frames[k];
+  if (f.label_targets.empty()) return Status::ok();
+  const ExploreGrid& g = plan.grid();
+  const std::vector<std::uint32_t>& empties = plan.empty_at(k);
+  for (std::uint32_t s : empties) w->empty_now[s] = 1;
+  std::array<std::size_t, kParamCount> ax{};
+  auto& [bi, ti, ni, ci, ai, wi, hi] = ax;
+  for (wi = 0; wi < g[Param::kWidth].size(); ++wi)
+    for (hi = 0; hi < g[Param::kHeight].size(); ++hi) {
+      const RasterMap m = plan.map(wi, hi);
+      for (ci = 0; ci < g[Param::kColour].size(); ++ci) {
+        const std::size_t geo = plan.geometry(wi, hi, ci);
+        const bool detect = static_cast<std::ptrdiff_t>(k) > plan.first_model_set(geo);
+        if (!detect && empties.empty()) continue;
+        if (detect) LXG_TRY(raster_frame(in, k, m, static_cast<std::uint8_t>(g[Param::kColour][ci]), w));
+        bool smoothed = false;
+        int diff_of = -1;  // the model w->diff was computed against
+        for (bi = 0; bi < g[Param::kBackground].size(); ++bi)
+          for (ti = 0; ti < g[Param::kThreshold].size(); ++ti) {
+            // The models the settings of (geometry, background, threshold) detect with (one,
+            // unless learned calibrations were refused for some settings and not others), and
+            // the settings that score this frame empty.
+            int models[4];
+            std::size_t nm = 0;
+            bool overflow = false;
+            for (ni = 0; ni < g[Param::kDilations].size(); ++ni)
+              for (ai = 0; ai < g[Param::kMinArea].size(); ++ai) {
+                const std::size_t i = g.index_of(ax);
+                const Schedule& s = plan.schedule_of(i);
+                if (s.model >= 0 && static_cast<std::ptrdiff_t>(k) > s.model_set) {
+                  if (std::find(models, models + nm, s.model) != models + nm) continue;
+                  if (nm < 4) models[nm++] = s.model;
+                  else overflow = true;
+                } else if (w->empty_now[plan.schedule_index(i)]) {
+                  for (const auto& targets : f.label_targets) w->scores[i].add(classify_frame(targets, {}));
+                }
+              }
+            if (overflow) return Status(StatusCode::kResourceExhausted, "explore: too many background models");
+            for (std::size_t mi = 0; mi < nm; ++mi) {
+              const Model& md = plan.model(models[mi]);
+              const ConstImageView raw(view_of(w->raw, m));
+              if (plan.fused() && nm == 1) {
+                // One model and one threshold here: the Pipeline's own fused pass.
+                LXG_TRY(gaussian_band_bits(raw, cview_of(md.lower[0], m), cview_of(md.upper[0], m), *md.above[0],
+                                           &w->detect.binary, &w->detect.gaussian));
+              } else {
+                if (!smoothed) LXG_TRY(gaussian11(raw, view_of(w->smoothed, m), &w->detect.gaussian));
+                smoothed = true;
+                const ConstImageView sm(view_of(w->smoothed, m));
+                if (md.learned) {
+                  LXG_TRY(band_bits(sm, cview_of(md.lower[ti], m), cview_of(md.upper[ti], m), &w->detect.binary));
+                } else {
+                  // Golden frame: |v - b| > t, the band [b - t, b + t] bit for bit (band.h); the
+                  // difference is shared by the thresholds.
+                  if (diff_of != models[mi]) LXG_TRY(absdiff(sm, cview_of(md.smoothed, m), view_of(w->diff, m)));
+                  diff_of = models[mi];
+                  LXG_TRY(threshold_bits(ConstImageView(view_of(w->diff, m)),
+                                         static_cast<std::uint8_t>(g[Param::kThreshold][ti]), &w->detect.binary));
+                }
+              }
+              LXG_TRY(score_mask(in, plan, k, m, models[mi], &ax, w));
+            }
+          }
+      }
+    }
+  for (std::uint32_t s : empties) w->empty_now[s] = 0;
+  return Status::ok();
+}
+
+}  // namespace
+
+bool evaluate_grid(const ExploreInput& in, const ExploreGrid& grid, unsigned threads,
+                   const ExploreProgress& progress, std::vector<Confusion>* out, std::string* error) {
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  GridPlan plan(in, grid);
+  std::vector<std::unique_ptr<Worker>> workers;
+  for (unsigned i = 0; i < threads; ++i) workers.push_back(std::make_unique<Worker>());
+  if (!plan.prepare(workers[0].get(), error)) return false;
+  for (auto& w : workers) {
+    w->scores.assign(grid.size(), Confusion{});
+    w->empty_now.assign(plan.schedules(), 0);
+  }
+
+  constexpr std::size_t kChunk = 4;  // frames taken at a time: small, so the threads finish together
+  const std::size_t total = in.frames.size();
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<bool> failed{false};
+  std::mutex error_mutex;
+  auto work = [&](Worker* w) {
+    for (;;) {
+      const std::size_t k0 = next.fetch_add(kChunk);
+      if (k0 >= total || failed) return;
+      for (std::size_t k = k0; k < std::min(total, k0 + kChunk); ++k) {
+        const Status st = score_frame(in, plan, k, w);
+        if (!st.is_ok()) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!failed.exchange(true)) *error = "frame " + std::to_string(k) + ": " + st.reason();
+          return;
+        }
+        ++done;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned i = 0; i < threads; ++i) pool.emplace_back(work, workers[i].get());
+  // The calling thread reports progress while the workers run (it does no scoring itself).
+  if (progress) {
+    auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+    while (done < total && !failed) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last >= std::chrono::milliseconds(100)) {
+        progress(done, total);
+        last = now;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  for (auto& t : pool) t.join();
+  if (failed) return false;
+  if (progress) progress(total, total);
+  out->assign(grid.size(), Confusion{});
+  for (const auto& w : workers)
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      Confusion& c = (*out)[i];
+      const Confusion& s = w->scores[i];
+      c.tp += s.tp;
+      c.tn += s.tn;
+      c.fp_empty += s.fp_empty;
+      c.fp_nonempty += s.fp_nonempty;
+      c.fn += s.fn;
+    }
+  return true;
+}
+
+}  // namespace lxg::tools
