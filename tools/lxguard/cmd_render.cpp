@@ -185,9 +185,13 @@ int cmd_render(int argc, char** argv) {
   const std::vector<Out> planes = {
       {"1-projection", raw, "XZ projection of the CR points (raw raster)"},
       {"2-smoothed", smoothed.view, "GaussianBlur 11x11 of the projection"},
-      {"3-background", p.background().view(), "the smoothed golden background"},
+      {"3-background", p.background().view(),
+       p.background().learned ? "the learned reference (median of the calibration sweeps)" : "the smoothed golden background"},
       {"4-difference", shown_diff.view, "|smoothed - background| x " + std::to_string(*gain)},
-      {"5-threshold", binary.view, "difference > " + t},
+      {"5-threshold", binary.view,
+       p.background().learned ? "outside the learned band: reference - " + t + " - tolerance .. reference + " + t +
+                                    " + tolerance"
+                              : "difference > " + t},
       {"6-dilated", dilated.view, "threshold mask dilated " + n + " times (3x3)"}};
   std::printf("lxguard render: frame %llu (t_us %u, state %s): %zu objects kept of %zu components "
               "(%zu under min_area %u), %zu labelled targets; images %d x %d (x%d):\n",
