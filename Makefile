@@ -145,6 +145,10 @@ include tests/fuzz/fuzz.mk
 include boards/firmware.mk
 
 # ---------------------------------------------------------------------------------------------
+# make bench's binaries (rules in tools/bench-src/bench.mk; tools/bench builds them)
+include tools/bench-src/bench.mk
+
+# ---------------------------------------------------------------------------------------------
 # Top-level targets
 .PHONY: all host deps test test-build demo bench clean firmware
 
@@ -170,7 +174,7 @@ test: deps
 demo: deps host
 	@tools/demo
 
-bench: deps host
+bench: deps
 	@tools/bench
 
 clean:
