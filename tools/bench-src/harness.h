@@ -21,6 +21,17 @@ struct Timing {
   int repetitions = 0;
 };
 
+// Median, min and max of per-item times (sorts them).
+inline Timing summarise(std::vector<double>& per_item) {
+  std::sort(per_item.begin(), per_item.end());
+  Timing t;
+  t.repetitions = static_cast<int>(per_item.size());
+  t.median_ns = per_item[per_item.size() / 2];
+  t.min_ns = per_item.front();
+  t.max_ns = per_item.back();
+  return t;
+}
+
 // Runs `body` (which processes `items` items) `warmup` times untimed, then until both
 // `min_reps` repetitions and `min_seconds` have passed; returns per-item figures.
 inline Timing time_per_item(const std::function<void()>& body, std::size_t items, int warmup = 2,
@@ -38,13 +49,7 @@ inline Timing time_per_item(const std::function<void()>& body, std::size_t items
                        static_cast<double>(items ? items : 1));
     if (per_item.size() > 2000) break;
   }
-  std::sort(per_item.begin(), per_item.end());
-  Timing t;
-  t.repetitions = static_cast<int>(per_item.size());
-  t.median_ns = per_item[per_item.size() / 2];
-  t.min_ns = per_item.front();
-  t.max_ns = per_item.back();
-  return t;
+  return summarise(per_item);
 }
 
 // The same for several bodies compared with one another (lxguard against OpenCV): the bodies
@@ -69,15 +74,7 @@ inline std::vector<Timing> time_interleaved(const std::vector<std::function<void
     if (++rounds >= 2000) break;
   }
   std::vector<Timing> out;
-  for (auto& v : per_item) {
-    std::sort(v.begin(), v.end());
-    Timing t;
-    t.repetitions = static_cast<int>(v.size());
-    t.median_ns = v[v.size() / 2];
-    t.min_ns = v.front();
-    t.max_ns = v.back();
-    out.push_back(t);
-  }
+  for (auto& v : per_item) out.push_back(summarise(v));
   return out;
 }
 

@@ -323,10 +323,12 @@ std::string format_table(const ojson& b) {
           ">= 2x: " + verdict(ds, "/opencv/chain_1t/speedup", kTargetSpeedupVsOpenCv, false));
     t.row("OpenCV chain, " + mt, cells(ds, "/opencv/chain_mt/opencv_ns", g));
     t.row("speed-up vs OpenCV, " + mt, cells(ds, "/opencv/chain_mt/speedup", x1));
-    t.row("speed-up: GaussianBlur", cells(ds, "/opencv/gaussian/speedup", x1));
-    t.row("speed-up: absdiff + threshold", cells(ds, "/opencv/diff_threshold/speedup", x1));
-    t.row("speed-up: dilate", cells(ds, "/opencv/dilate/speedup", x1));
-    t.row("speed-up: findContours+area+rect", cells(ds, "/opencv/label/speedup", x1));
+    const std::pair<const char*, const char*> kernels[] = {{"gaussian", "GaussianBlur"},
+                                                           {"diff_threshold", "absdiff + threshold"},
+                                                           {"dilate", "dilate"},
+                                                           {"label", "findContours+area+rect"}};
+    for (const auto& [key, calls] : kernels)
+      t.row(std::string("speed-up: ") + calls, cells(ds, std::string("/opencv/") + key + "/speedup", x1));
     t.row("same components as OpenCV", [&] {
       std::vector<std::string> c;
       for (const auto& [n, d] : ds.items())
