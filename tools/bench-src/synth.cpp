@@ -45,9 +45,9 @@ std::vector<Box> static_scene(std::mt19937& rng) {
   for (double x = -11.25; x <= 11.3; x += 2.5) s.push_back({x, x + 0.12, 13.3, 13.42, kRoadZ, -0.6, 60});
   s.push_back({-8.0, -7.4, 3.6, 4.0, kRoadZ, 0.2, 40});  // signal cabinet
   for (double x : {1.6, 9.4})
-    for (double y : {4.2, 12.8}) s.push_back({x, x + 0.3, y, y + 0.3, kRoadZ, -0.85, 70});  // barrier posts
+    for (double y : {4.2, 12.8}) s.push_back({x, x + 0.15, y, y + 0.15, kRoadZ, -0.85, 70});  // barrier posts
   std::uniform_real_distribution<double> ux(-12.0, 12.0), uy(3.5, 13.5), usize(0.1, 0.3), utop(-1.66, -1.5);
-  for (int i = 0; i < 40; ++i) {  // debris: a few points each
+  for (int i = 0; i < 15; ++i) {  // debris: a few points each
     const double x = ux(rng), y = uy(rng), sz = usize(rng);
     s.push_back({x, x + sz, y, y + sz, kRoadZ, utop(rng), 25});
   }

@@ -6,8 +6,8 @@
 // The scene, in the sensor frame (metres; the sensor 1.85 m above the road, so the road itself
 // lies under the default CR floor at z = -1.7 and drops out, as in the paper): two rails along
 // x across the whole CR, fence posts behind the track, a relay hut, barrier posts, scattered
-// debris on the ground (a few points each) - a few hundred CR points per frame - and, from
-// frame 6 on, up to three moving targets: two pedestrians crossing the track in opposite
+// debris on the ground (a few points each) - about 500 CR points per frame - and, from frame 6
+// on, up to three moving targets (up to ~1,100 CR points per frame with them): two pedestrians crossing the track in opposite
 // directions and a car driving over the crossing. Frames 0..5 are empty, so the default
 // background.frame (5) is a clean golden background. Deterministic (fixed seed).
 #pragma once
