@@ -4,13 +4,13 @@
 #include <string>
 
 #include "lxguard/version.h"
-#include "tests/host/run_command.h"
+#include "tests/host/cli_helpers.h"
 #include "tools/lib/args.h"
 
 namespace {
 const std::string kLxguard = std::string(LXG_BUILD_DIR) + "/host/lxguard";
-using lxg::testing::Ran;
-Ran run(const std::string& cmd) { return lxg::testing::run_command(cmd); }
+using lxg::test::Ran;
+using lxg::test::run;
 }  // namespace
 
 TEST_CASE("cli: --version and --help") {

@@ -16,7 +16,7 @@
 #include "lxguard/gaussian.h"
 #include "lxguard/imageops.h"
 #include "tests/golden.h"
-#include "tests/host/run_command.h"
+#include "tests/host/cli_helpers.h"
 #include "tools/lib/pgm.h"
 
 using lxg::tools::PgmImage;
@@ -24,8 +24,8 @@ using lxg::tools::PgmImage;
 namespace {
 const std::string kLxguard = std::string(LXG_BUILD_DIR) + "/host/lxguard";
 
-using lxg::testing::Ran;
-Ran run(const std::string& cmd) { return lxg::testing::run_command(cmd); }
+using lxg::test::Ran;
+using lxg::test::run;
 
 std::string temp_dir() {
   static std::string dir;
