@@ -61,6 +61,9 @@ void blob_fields(Io& io, C& c) {
   io.reserved8();
   io.u32(c.background.update_quiet_s);
   io.u32(c.background.update_interval_s);
+  io.flag(c.background.range_gate);
+  io.u8(c.background.range_min_sweeps);
+  io.u16(c.background.range_margin_mm);
 }
 
 struct BlobWriter : FieldWriter {
@@ -127,6 +130,9 @@ Status validate(const Config& c) {
   if (c.background.frame > kMaxBackgroundFrame) return bad("background.frame: must be 0..1000000");
   LXG_TRY(validate(calibration_params(c)));  // mode, calibration_frames, tolerance_px, ...
   LXG_TRY(validate(update_params(c)));
+  LXG_TRY(validate(range_gate_params(c)));
+  if (range_gate_active(c) && c.background.range_min_sweeps > c.background.calibration_frames)
+    return bad("background.range_min_sweeps: must be at most background.calibration_frames");
   if (c.tracker.max_disappeared > kMaxDisappearedFrames)
     return bad("tracker.max_disappeared: must be 0..1000");
   LXG_TRY(validate(tracker_params(c)));  // gate, gains, gap: the tracker's own rules
@@ -183,7 +189,7 @@ Status decode_config_blob(ByteSpan blob, Config* out) {
   if (length != blob.size())
     return Status(StatusCode::kMalformed, "config blob: length field disagrees with the blob size");
   if (length != kConfigBlobBytes)
-    return Status(StatusCode::kMalformed, "config blob: wrong length for version 2");
+    return Status(StatusCode::kMalformed, "config blob: wrong length for version 3");
   const std::size_t body = kConfigBlobBytes - kBlobCrcBytes;
   if (crc32(blob.first(body)) != load_le32(blob.data() + body))
     return Status(StatusCode::kDataLoss, "config blob: bad CRC (corrupted)");

@@ -33,6 +33,7 @@ Status pipeline_settings(const Config& c, PipelineSettings* out) {
   s.background_frame = c.background.frame;
   s.calibration = calibration_params(c);
   s.update = update_params(c);
+  s.range_gate = range_gate_params(c);
   s.geometry = calibration_geometry(c);
   *out = s;
   return Status::ok();
@@ -48,6 +49,11 @@ Status Pipeline::configure(const PipelineSettings& s) {
   cal.min_coverage_pct = s.min_coverage_pct;
   LXG_TRY(validate(cal));
   LXG_TRY(validate(s.update));
+  LXG_TRY(validate(s.range_gate));
+  if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned &&
+      s.range_gate.min_sweeps > s.calibration.frames)
+    return Status(StatusCode::kInvalidArgument,
+                  "background.range_min_sweeps: must be at most background.calibration_frames");
   LXG_TRY(sweep_.configure(s.sweep, Span<Point>(points_, kMaxFramePoints)));
   LXG_TRY(tracker_.configure(s.tracker));
   LXG_TRY(alarm_.configure(s.alarm));
@@ -59,12 +65,15 @@ Status Pipeline::configure(const PipelineSettings& s) {
   background_mode_ = s.calibration.mode;
   calibrate_from_ = s.background_frame;
   calibrator_.abort();
+  gate_.clear();
+  gate_learner_.abort();
   updates_ = 0;
   last_update_t_us_ = 0;
   tracker_.reset();
   alarm_.reset();
   frames_ = 0;
   last_points_ = {};
+  foreground_ = {};
   configured_ = true;
   return Status::ok();
 }
@@ -73,6 +82,7 @@ Status Pipeline::set_background_raw(ConstImageView raw) {
   if (raw.width != settings_.map.width || raw.height != settings_.map.height)
     return Status(StatusCode::kInvalidArgument, "background: size differs from image.width x height");
   LXG_TRY(background_from_raw(raw, &background_, &scratch_.gaussian));
+  gate_.clear();
   background_given_ = true;
   background_mode_ = BackgroundMode::kGolden;
   model_set();
@@ -83,6 +93,7 @@ Status Pipeline::set_background_smoothed(ConstImageView smoothed) {
   if (smoothed.width != settings_.map.width || smoothed.height != settings_.map.height)
     return Status(StatusCode::kInvalidArgument, "background: size differs from image.width x height");
   LXG_TRY(background_from_smoothed(smoothed, &background_));
+  gate_.clear();
   background_given_ = true;
   background_mode_ = BackgroundMode::kGolden;
   model_set();
@@ -92,7 +103,7 @@ Status Pipeline::set_background_smoothed(ConstImageView smoothed) {
 Status Pipeline::load_calibration(ByteSpan file, CalibrationFileInfo* info) {
   if (!configured_) return Status(StatusCode::kFailedPrecondition, "pipeline: not configured");
   CalibrationFileInfo got;
-  LXG_TRY(decode_calibration_file(file, settings_.geometry, &background_, &got));
+  LXG_TRY(decode_calibration_file(file, settings_.geometry, &background_, &got, &gate_));
   background_given_ = true;
   background_mode_ = got.mode;
   model_set();
@@ -106,6 +117,8 @@ void Pipeline::start_calibration() {
   background_mode_ = settings_.calibration.mode;
   calibrate_from_ = frames_;
   calibrator_.abort();
+  gate_.clear();
+  gate_learner_.abort();
   tracker_.reset();
   alarm_.reset();
 }
@@ -168,6 +181,13 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   r.t_us = frame.stats.t_us;
   r.sweep = frame.stats;
   last_points_ = frame.points;
+  foreground_ = frame.points;
+  if (gate_.valid()) {
+    const std::size_t n = gate_.filter(frame.points, foreground_points_);
+    foreground_ = Span<const Point>(foreground_points_, n);
+    r.range_gate = true;
+    r.gated_points = static_cast<std::uint32_t>(frame.points.size() - n);
+  }
 
   // What makes a frame not fully seen, most specific reason first.
   if (frame.stats.points_dropped > 0) {
@@ -179,7 +199,7 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   }
 
   const ImageView raw{raw_, settings_.map.width, settings_.map.height, settings_.map.width};
-  raster_points(frame.points, settings_.map, settings_.point_colour, raw).ignore();  // sizes checked in configure
+  raster_points(foreground_, settings_.map, settings_.point_colour, raw).ignore();  // sizes checked in configure
 
   if (!background_.valid()) {
     if (!background_given_ && r.frame >= calibrate_from_) calibrate_with(frame, raw, &r);
@@ -196,7 +216,7 @@ const FrameReport* Pipeline::process(const Frame& frame) {
     r.fault = det.code() == StatusCode::kResourceExhausted ? FaultCode::kOverload : FaultCode::kInternal;
     r.fault_reason = det.reason();
   }
-  const Status obj = measure_objects(components_.span(), frame.points, settings_.map, settings_.objects, &objects_);
+  const Status obj = measure_objects(components_.span(), foreground_, settings_.map, settings_.objects, &objects_);
   if (!obj.is_ok() && obj.code() != StatusCode::kResourceExhausted && r.fault == FaultCode::kNone) {
     r.fault = FaultCode::kInternal;
     r.fault_reason = obj.reason();
@@ -222,8 +242,25 @@ const FrameReport* Pipeline::process(const Frame& frame) {
 
 // One frame of a calibration in progress (no model yet). Frames not fully seen restart it.
 void Pipeline::calibrate_with(const Frame& frame, ConstImageView raw, FrameReport* r) {
-  if (r->fault != FaultCode::kNone) {
+  if (r->fault != FaultCode::kNone) {  // restarts the phase in progress
     calibrator_.abort();
+    gate_learner_.abort();
+    return;
+  }
+  if (gate_wanted() && !gate_.valid()) {  // phase 1: the range gate, from every CR point
+    Status st = Status::ok();
+    if (!gate_learner_.started()) st = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames);
+    if (st.is_ok()) st = gate_learner_.add_sweep(frame.points, r->frame);
+    if (st.is_ok() && gate_learner_.complete()) {
+      st = gate_learner_.finish(&gate_);
+      if (st.is_ok()) r->range_gate_learned = &gate_learner_.report();
+      gate_learner_.abort();  // (the report stays readable)
+    }
+    if (!st.is_ok()) {
+      r->fault = FaultCode::kBackground;
+      r->fault_reason = st.reason();
+      gate_learner_.abort();
+    }
     return;
   }
   if (!calibrator_.started()) {
@@ -252,6 +289,7 @@ void Pipeline::calibrate_with(const Frame& frame, ConstImageView raw, FrameRepor
     r->fault = FaultCode::kBackground;
     r->fault_reason = st.reason();
     calibrator_.abort();  // the report stays readable until the next begin()
+    gate_.clear();        // and the gate is learned again first
   }
 }
 

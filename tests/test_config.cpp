@@ -44,6 +44,9 @@ Config unusual() {
   c.background.update_quiet_s = 90000 / 2;
   c.background.update_interval_s = 30;
   c.background.update_step = 3;
+  c.background.range_gate = false;
+  c.background.range_margin_mm = 350;
+  c.background.range_min_sweeps = 3;
   c.tracker = {7, 2500, 20000, 9000, 1500000};
   c.alarm.hold_off_frames = 10;
   c.node.id = 0xDEADBEEFu;
@@ -65,7 +68,7 @@ std::string decode_reason(const std::vector<std::uint8_t>& b, Config* out = null
 }
 
 void fix_crc(std::vector<std::uint8_t>& b) {
-  lxg::store_le32(b.data() + 148, lxg::crc32(lxg::ByteSpan(b.data(), 148)));
+  lxg::store_le32(b.data() + 152, lxg::crc32(lxg::ByteSpan(b.data(), 152)));
 }
 
 }  // namespace
@@ -164,6 +167,15 @@ TEST_CASE("config: every impossible setting is refused with its field's name") {
       {[](Config& c) { c.background.update_quiet_s = 86401; }, "background.update_quiet_s: must be 0..86400"},
       {[](Config& c) { c.background.update_interval_s = 0; }, "background.update_interval_s: must be 1..86400"},
       {[](Config& c) { c.background.update_step = 0; }, "background.update_step: must be 1..255"},
+      {[](Config& c) { c.background.range_margin_mm = 5001; }, "background.range_margin_mm: must be 0..5000"},
+      {[](Config& c) { c.background.range_min_sweeps = 0; }, "background.range_min_sweeps: must be 1..16"},
+      {[](Config& c) { c.background.range_min_sweeps = 17; }, "background.range_min_sweeps: must be 1..16"},
+      {[](Config& c) {
+         c.background.mode = lxg::BackgroundMode::kLearned;
+         c.background.calibration_frames = 3;
+         c.background.range_min_sweeps = 4;
+       },
+       "background.range_min_sweeps: must be at most background.calibration_frames"},
       {[](Config& c) { c.tracker.max_disappeared = 1001; }, "tracker.max_disappeared: must be 0..1000"},
       {[](Config& c) { c.tracker.gate_mm = 0; }, "tracker.gate_mm: must be 1..100000"},
       {[](Config& c) { c.tracker.gate_mm = 100001; }, "tracker.gate_mm: must be 1..100000"},
@@ -231,9 +243,9 @@ TEST_CASE("config blob: layout at the documented offsets") {
   const Config c = unusual();
   const auto b = blob_of(c);
   CHECK(std::memcmp(b.data(), "LXGC", 4) == 0);
-  CHECK(lxg::load_le16(b.data() + 4) == 2);
+  CHECK(lxg::load_le16(b.data() + 4) == 3);
   CHECK(lxg::load_le16(b.data() + 6) == 0);
-  CHECK(lxg::load_le32(b.data() + 8) == 152);
+  CHECK(lxg::load_le32(b.data() + 8) == 156);
   CHECK(lxg::load_le32(b.data() + 12) == lxg::ipv4(10, 0, 0, 7));
   CHECK(lxg::load_le16(b.data() + 16) == 2370);
   CHECK(lxg::load_le16(b.data() + 18) == 8310);
@@ -276,7 +288,10 @@ TEST_CASE("config blob: layout at the documented offsets") {
   CHECK(b[139] == 0);
   CHECK(lxg::load_le32(b.data() + 140) == 45000);
   CHECK(lxg::load_le32(b.data() + 144) == 30);
-  CHECK(lxg::load_le32(b.data() + 148) == lxg::crc32(lxg::ByteSpan(b.data(), 148)));
+  CHECK(b[148] == 0);  // range_gate off
+  CHECK(b[149] == 3);
+  CHECK(lxg::load_le16(b.data() + 150) == 350);
+  CHECK(lxg::load_le32(b.data() + 152) == lxg::crc32(lxg::ByteSpan(b.data(), 152)));
 }
 
 TEST_CASE("config blob: round trips default and unusual configs") {
@@ -335,7 +350,7 @@ TEST_CASE("config blob: every corruption is refused and named") {
   b = good;
   b.push_back(0);
   lxg::store_le32(b.data() + 8, static_cast<std::uint32_t>(b.size()));
-  CHECK(decode_reason(b) == "config blob: wrong length for version 2");
+  CHECK(decode_reason(b) == "config blob: wrong length for version 3");
 
   // Every single-bit flip in the body or CRC is caught.
   b = good;
@@ -365,6 +380,9 @@ TEST_CASE("config blob: every corruption is refused and named") {
       {129, 5, "background.tolerance_px: each must be 0..4"},
       {132, 0, "background.calibration_frames: must be 1..16"},
       {138, 0, "background.update_step: must be 1..255"},
+      {148, 2, "config blob: a flag byte is not 0 or 1"},
+      {149, 0, "background.range_min_sweeps: must be 1..16"},
+      {151, 0x20, "background.range_margin_mm: must be 0..5000"},
       {72, 0, "image.width: must be 1..256"},  // with byte 73 also cleared below: width 0
   };
   for (const Edit& e : edits) {

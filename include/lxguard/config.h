@@ -11,15 +11,16 @@
 // Units are in the member names. Angles in 0.01 deg (the JSON's rotation_deg is converted to
 // centidegrees, rounded half away from zero).
 //
-// Firmware blob, version 2 (little-endian, 152 bytes, layout defined once in config.cpp;
-// version 2 appended the background model's fields of calibrate.h, offsets 128..147):
+// Firmware blob, version 3 (little-endian, 156 bytes, layout defined once in config.cpp;
+// version 2 appended the background model's fields of calibrate.h, offsets 128..147, version 3
+// the range gate's, 148..151; an older blob is refused as an unsupported version):
 //
 // | offset | size | field                                                 |
 // |--------|------|-------------------------------------------------------|
 // | 0      | 4    | magic "LXGC" (4C 58 47 43)                            |
-// | 4      | 2    | version = 1                                           |
+// | 4      | 2    | version = 3                                           |
 // | 6      | 2    | reserved, 0                                           |
-// | 8      | 4    | total length in bytes = 132                           |
+// | 8      | 4    | total length in bytes = 156                           |
 // | 12     | 4    | lidar.source_ip (a.b.c.d as a << 24 | b << 16 ...)    |
 // | 16     | 2    | lidar.data_port                                       |
 // | 18     | 2    | lidar.position_port                                   |
@@ -59,7 +60,10 @@
 // | 139    | 1    | reserved, 0                                           |
 // | 140    | 4    | background.update_quiet_s                             |
 // | 144    | 4    | background.update_interval_s                          |
-// | 148    | 4    | CRC-32 (crc32.h) of bytes 0..147                      |
+// | 148    | 1    | background.range_gate (0 off, 1 on)                   |
+// | 149    | 1    | background.range_min_sweeps                           |
+// | 150    | 2    | background.range_margin_mm                            |
+// | 152    | 4    | CRC-32 (crc32.h) of bytes 0..151                      |
 //
 // node.key_file is a host path and is not in the blob: the node's key is provisioned into the
 // board's key storage separately, never next to settings that are copied around freely.
@@ -72,6 +76,7 @@
 #include "lxguard/alarm.h"
 #include "lxguard/calibrate.h"
 #include "lxguard/objects.h"
+#include "lxguard/range_gate.h"
 #include "lxguard/span.h"
 #include "lxguard/status.h"
 #include "lxguard/tracker.h"
@@ -162,6 +167,11 @@ struct BackgroundConfig {
   std::uint32_t update_quiet_s = UpdateParams{}.quiet_s;
   std::uint32_t update_interval_s = UpdateParams{}.interval_s;
   std::uint8_t update_step = UpdateParams{}.step;
+  // The per-ray range gate (range_gate.h), learned mode only: N sweeps learn it, then the next
+  // N (gated) sweeps learn the XZ band model.
+  bool range_gate = RangeGateParams{}.enabled;
+  std::uint16_t range_margin_mm = RangeGateParams{}.margin_mm;
+  std::uint8_t range_min_sweeps = RangeGateParams{}.min_sweeps;
   bool operator==(const BackgroundConfig&) const = default;
 };
 
@@ -250,6 +260,17 @@ inline UpdateParams update_params(const Config& c) {
   p.step = c.background.update_step;
   return p;
 }
+inline RangeGateParams range_gate_params(const Config& c) {
+  RangeGateParams p;
+  p.enabled = c.background.range_gate;
+  p.margin_mm = c.background.range_margin_mm;
+  p.min_sweeps = c.background.range_min_sweeps;
+  return p;
+}
+// The range gate is learned and used only by the learned background with range_gate on.
+inline bool range_gate_active(const Config& c) {
+  return c.background.mode == BackgroundMode::kLearned && c.background.range_gate;
+}
 inline AlarmParams alarm_params(const Config& c) {
   AlarmParams p;
   p.hold_off_frames = c.alarm.hold_off_frames;
@@ -261,8 +282,8 @@ inline AlarmParams alarm_params(const Config& c) {
 Status set_key_file(Config* c, const char* path, std::size_t length);
 
 inline constexpr std::uint8_t kConfigBlobMagic[4] = {'L', 'X', 'G', 'C'};
-inline constexpr std::uint16_t kConfigBlobVersion = 2;
-inline constexpr std::size_t kConfigBlobBytes = 152;
+inline constexpr std::uint16_t kConfigBlobVersion = 3;
+inline constexpr std::size_t kConfigBlobBytes = 156;
 
 // The pose, FoV and CR fields (24 + 4 + 24 bytes) in the order the config blob stores them,
 // and the calibration file too (calib_file.h): `c` is anything with pose, fov and cr members,

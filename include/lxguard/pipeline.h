@@ -25,6 +25,17 @@
 // absorbed: it keeps the alarm up and the update off for as long as it stands there. Updates
 // are counted and timed in every FrameReport (background).
 //
+// Range gate (range_gate.h; learned mode with settings.range_gate.enabled): calibration has two
+// phases. The first calibration.frames fully seen sweeps learn the per-ray range gate from their
+// CR points; the next calibration.frames sweeps, gated, learn the XZ band model with all its
+// self-checks (so its margin is measured on gated sweeps). From then on only the points the gate
+// calls foreground are rasterised and measured; FrameReport::gated_points counts the others.
+// Frames until both phases are done are kCalibrating. A frame not fully seen restarts the phase
+// in progress; a refused band calibration restarts both (the scene was not what the gate saw).
+// The guarded update works on the gated frames and never touches the gate: a stalled car must
+// never become static in range. A calibration file carries the gate with the model; a golden
+// background (given, or mode golden) has no gate and is the paper's chain bit for bit.
+//
 // A frame is "fully seen" when it covers at least min_coverage_pct of the window, no point was
 // dropped for lack of room, and labelling did not overflow; otherwise it is reported in state
 // kFault with the reason, its detections still raise the alarm, and it never counts towards
@@ -41,6 +52,7 @@
 #include "lxguard/message.h"
 #include "lxguard/net.h"
 #include "lxguard/objects.h"
+#include "lxguard/range_gate.h"
 #include "lxguard/raster.h"
 #include "lxguard/raster_map.h"
 #include "lxguard/span.h"
@@ -63,6 +75,7 @@ struct PipelineSettings {
   std::uint16_t min_coverage_pct = 90;
   CalibrationParams calibration;        // its min_coverage_pct is taken from the field above
   UpdateParams update;
+  RangeGateParams range_gate;           // learned mode only
   CalibrationGeometry geometry;         // what a calibration file must have been made for
 };
 
@@ -91,6 +104,11 @@ struct FrameReport {
   bool background_updated = false;        // this frame updated the reference
   // Set on the frame that completed (issue kNone) or refused a calibration, else null.
   const CalibrationReport* calibration = nullptr;
+  // The range gate: whether one filtered this frame, and how many CR points it took out (behind
+  // the static surface of their ray); set on the frame that completed learning it, else null.
+  bool range_gate = false;
+  std::uint32_t gated_points = 0;
+  const RangeGateReport* range_gate_learned = nullptr;
 };
 
 class Pipeline {
@@ -109,7 +127,8 @@ class Pipeline {
   // A calibration file (calib_file.h), refused unless made for settings().geometry.
   Status load_calibration(ByteSpan file, CalibrationFileInfo* info = nullptr);
   bool has_background() const { return background_.valid(); }
-  // CALIBRATE: drops the model and calibrates again from the next frame (settings' mode).
+  // CALIBRATE: drops the model (and the range gate) and calibrates again from the next frame
+  // (settings' mode).
   void start_calibration();
 
   // One Ethernet frame from the lidar's port (firmware). Returns a report when the frame
@@ -136,11 +155,17 @@ class Pipeline {
   const Background& background() const { return background_; }
   const Calibrator& calibrator() const { return calibrator_; }
   const DetectScratch& detect_scratch() const { return scratch_; }
-  Span<const Point> last_points() const { return last_points_; }
+  Span<const Point> last_points() const { return last_points_; }          // every CR point
+  Span<const Point> foreground_points() const { return foreground_; }    // those rasterised
+  const RangeGate& range_gate() const { return gate_; }
+  const RangeGateLearner& range_gate_learner() const { return gate_learner_; }
 
  private:
   const FrameReport* process(const Frame& frame);
   void calibrate_with(const Frame& frame, ConstImageView raw, FrameReport* r);
+  bool gate_wanted() const {
+    return settings_.range_gate.enabled && settings_.calibration.mode == BackgroundMode::kLearned;
+  }
   void guarded_update(ConstImageView raw, bool busy, std::uint32_t t_us, FrameReport* r);
   void model_set();
 
@@ -150,6 +175,10 @@ class Pipeline {
   Sweep sweep_;
   Point points_[kMaxFramePoints];
   Span<const Point> last_points_;
+  Span<const Point> foreground_;
+  RangeGate gate_;
+  RangeGateLearner gate_learner_;
+  Point foreground_points_[kMaxFramePoints];
   std::uint8_t raw_[kMaxImagePixels]{};
   Background background_;
   bool background_given_ = false;

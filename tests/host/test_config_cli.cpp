@@ -61,7 +61,7 @@ TEST_CASE("config cli: --blob writes the firmware blob, --show-blob reads it bac
   const std::string out = d.path() + "/site.blob";
   const auto w = run(kLxguard + " config --blob " + cfg + " " + out);
   REQUIRE(w.status == 0);
-  CHECK(w.out.find(std::to_string(lxg::kConfigBlobBytes) + " bytes, config blob version 2") != std::string::npos);
+  CHECK(w.out.find(std::to_string(lxg::kConfigBlobBytes) + " bytes, config blob version " + std::to_string(lxg::kConfigBlobVersion)) != std::string::npos);
   const auto blob = slurp(out);
   REQUIRE(blob.size() == lxg::kConfigBlobBytes);
   lxg::Config from_blob, from_json;

@@ -145,7 +145,8 @@ void read_config(const json& root, Config* c) {
       BackgroundConfig& b = c->background;
       walk(v, p, {"frame", "mode", "calibration_frames", "tolerance_px", "spread_gain_pct",
                   "min_returns_pct", "max_unstable_pct", "update", "update_quiet_s",
-                  "update_interval_s", "update_step"},
+                  "update_interval_s", "update_step", "range_gate", "range_margin_mm",
+                  "range_min_sweeps"},
            [&](const std::string& k, const json& f) {
         const std::string path = join(p, k);
         if (k == "frame") read_int(f, path, &b.frame);
@@ -156,13 +157,15 @@ void read_config(const json& root, Config* c) {
         if (k == "spread_gain_pct") read_int(f, path, &b.spread_gain_pct);
         if (k == "min_returns_pct") read_int(f, path, &b.min_returns_pct);
         if (k == "max_unstable_pct") read_int(f, path, &b.max_unstable_pct);
-        if (k == "update") {
+        if (k == "update" || k == "range_gate") {
           if (!f.is_boolean()) fail(path, "expected true or false");
-          b.update = f.get<bool>();
+          (k == "update" ? b.update : b.range_gate) = f.get<bool>();
         }
         if (k == "update_quiet_s") read_int(f, path, &b.update_quiet_s);
         if (k == "update_interval_s") read_int(f, path, &b.update_interval_s);
         if (k == "update_step") read_int(f, path, &b.update_step);
+        if (k == "range_margin_mm") read_int(f, path, &b.range_margin_mm);
+        if (k == "range_min_sweeps") read_int(f, path, &b.range_min_sweeps);
       });
     } else if (section == "tracker") {
       walk(v, p, {"max_disappeared", "gate_mm", "alpha_q15", "beta_q15", "max_gap_us"},
@@ -359,7 +362,10 @@ std::string config_to_json(const Config& c, int indent) {
                       {"update", c.background.update},
                       {"update_quiet_s", c.background.update_quiet_s},
                       {"update_interval_s", c.background.update_interval_s},
-                      {"update_step", c.background.update_step}}},
+                      {"update_step", c.background.update_step},
+                      {"range_gate", c.background.range_gate},
+                      {"range_margin_mm", c.background.range_margin_mm},
+                      {"range_min_sweeps", c.background.range_min_sweeps}}},
       {"tracker", {{"max_disappeared", c.tracker.max_disappeared},
                    {"gate_mm", c.tracker.gate_mm},
                    {"alpha_q15", c.tracker.alpha_q15},

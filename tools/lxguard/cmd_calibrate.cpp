@@ -33,13 +33,51 @@ void apply_overrides(Config* c) {
 
 std::string excess_text(int e) { return e == INT16_MIN ? "n/a" : (e > 0 ? "+" : "") + std::to_string(e); }
 
-nlohmann::ordered_json report_json(const CalibrationReport& r, const Config& c) {
+// The range gate's phase (range_gate.h): what it learned, and per later (band) sweep the points
+// it gated; null when the gate is off.
+struct GateSummary {
+  const RangeGateReport* report = nullptr;  // set on the frame that completed the gate
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> gated;  // (frame, gated points) of band sweeps
+  std::uint32_t gated_of(std::uint32_t frame) const {
+    for (const auto& [f, g] : gated)
+      if (f == frame) return g;
+    return 0;
+  }
+};
+
+nlohmann::ordered_json gate_json(const GateSummary& g) {
+  using ojson = nlohmann::ordered_json;
+  const RangeGateReport& r = *g.report;
+  ojson sweeps = ojson::array();
+  for (int k = 0; k < r.sweeps; ++k)
+    sweeps.push_back({{"sweep", k}, {"frame", r.sweep[k].frame}, {"points", r.sweep[k].points},
+                      {"cells", r.sweep[k].cells}});
+  return {{"margin_mm", r.margin_mm}, {"min_sweeps", r.min_sweeps}, {"bin_cdeg", kRangeGateBinCdeg},
+          {"cells", kRangeGateCells}, {"seen_cells", r.seen_cells}, {"static_cells", r.static_cells},
+          {"unsupported_cells", r.unsupported_cells}, {"nearest_static_mm", r.nearest_static_mm},
+          {"sweeps", sweeps}};
+}
+
+void print_gate(const GateSummary& g, std::FILE* out) {
+  const RangeGateReport& r = *g.report;
+  std::fprintf(out, "range gate from %u sweep%s (margin %u mm, a static range needs %u sweeps): %u of %zu cells "
+               "(16 lasers x %.1f deg) hold a static range, %u more saw returns no %u sweeps agreed on; "
+               "nearest static range %.2f m\n",
+               r.sweeps, r.sweeps == 1 ? "" : "s", r.margin_mm, r.min_sweeps, r.static_cells, kRangeGateCells,
+               kRangeGateBinCdeg / 100.0, r.unsupported_cells, r.min_sweeps, r.nearest_static_mm / 1000.0);
+  std::fprintf(out, "  sweep  frame  points  cells\n");
+  for (int k = 0; k < r.sweeps; ++k)
+    std::fprintf(out, "  %-5d  %-5u  %-6u  %u\n", k, r.sweep[k].frame, r.sweep[k].points, r.sweep[k].cells);
+}
+
+nlohmann::ordered_json report_json(const CalibrationReport& r, const Config& c, const GateSummary& g) {
   using ojson = nlohmann::ordered_json;
   ojson sweeps = ojson::array();
   for (int k = 0; k < r.sweeps; ++k) {
     const SweepCheck& s = r.sweep[k];
     ojson j = {{"sweep", k}, {"frame", s.frame}, {"t_us", s.t_us}, {"points", s.points},
                {"returns", s.returns}, {"coverage_pct", s.coverage_pct}, {"changed_px", s.changed_px}};
+    if (g.report) j["gated"] = g.gated_of(s.frame);
     if (r.leave_one_out) {
       j["outside_px"] = s.outside_px;
       j["max_excess"] = s.max_excess;
@@ -54,6 +92,7 @@ nlohmann::ordered_json report_json(const CalibrationReport& r, const Config& c) 
                {"spread_gain_pct", c.background.spread_gain_pct},
                {"sweeps", sweeps},
                {"issue", calibration_issue_name(r.issue)}};
+  if (g.report) out["range_gate"] = gate_json(g);
   if (r.failed_sweep >= 0) out["failed_sweep"] = r.failed_sweep;
   if (r.issue == CalibrationIssue::kNone) {
     out["learned"] = {{"lit_px", r.lit_px}, {"tolerant_px", r.tolerant_px},
@@ -68,16 +107,19 @@ nlohmann::ordered_json report_json(const CalibrationReport& r, const Config& c) 
   return out;
 }
 
-void print_text(const CalibrationReport& r, const Config& c, std::FILE* out) {
-  std::fprintf(out, "%s background from %u sweep%s at threshold %u (tolerance_px [%u, %u], spread_gain_pct %u)\n",
-               background_mode_name(r.mode), r.sweeps, r.sweeps == 1 ? "" : "s", c.detect.threshold,
-               c.background.tolerance_px[0], c.background.tolerance_px[1], c.background.spread_gain_pct);
-  std::fprintf(out, "  sweep  frame  t_us        points  returns  cover  changed  %s\n",
+void print_text(const CalibrationReport& r, const Config& c, const GateSummary& g, std::FILE* out) {
+  if (g.report) print_gate(g, out);
+  std::fprintf(out, "%s background from %u%s sweep%s at threshold %u (tolerance_px [%u, %u], spread_gain_pct %u)\n",
+               background_mode_name(r.mode), r.sweeps, g.report ? " gated" : "", r.sweeps == 1 ? "" : "s",
+               c.detect.threshold, c.background.tolerance_px[0], c.background.tolerance_px[1],
+               c.background.spread_gain_pct);
+  std::fprintf(out, "  sweep  frame  t_us        points  %sreturns  cover  changed  %s\n", g.report ? "gated   " : "",
                r.leave_one_out ? "leave-one-out: outside_px  max_excess  largest_area/limit  detections" : "");
   for (int k = 0; k < r.sweeps; ++k) {
     const SweepCheck& s = r.sweep[k];
-    std::fprintf(out, "  %-5d  %-5u  %-10u  %-6u  %-7u  %3u%%  %7u", k, s.frame, s.t_us, s.points, s.returns,
-                 s.coverage_pct, s.changed_px);
+    std::fprintf(out, "  %-5d  %-5u  %-10u  %-6u  ", k, s.frame, s.t_us, s.points);
+    if (g.report) std::fprintf(out, "%-6u  ", g.gated_of(s.frame));
+    std::fprintf(out, "%-7u  %3u%%  %7u", s.returns, s.coverage_pct, s.changed_px);
     if (r.leave_one_out)
       std::fprintf(out, "   %10u  %10s  %8.1f/%-8.1f  %u", s.outside_px, excess_text(s.max_excess).c_str(),
                    s.largest_area_x2 / 2.0, r.limit_area_x2 / 2.0, s.detections);
@@ -117,6 +159,9 @@ int cmd_calibrate(int argc, char** argv) {
       "detection chain against the model of the others, and a sweep that is not fully seen,\n"
       "has far fewer returns, holds something the others do not, or a scene that keeps moving,\n"
       "is refused, naming the sweep (exit 1). Golden mode: the paper's one frame, no tolerance.\n"
+      "With background.range_gate (default on, learned mode) the first N sweeps learn a per-ray\n"
+      "range gate (range_gate.h: a point counts only when clearly in front of the static surface\n"
+      "its ray saw) and the next N sweeps, gated, learn the model above: 2N sweeps in all.\n"
       "Prints what was learned and the margin: how far the sweeps stayed below detection.",
       {{"pcap", "F", "a pcap/pcapng capture of the empty scene (or raw payloads with --raw)"},
        {"raw", nullptr, "F is raw 1206-byte payloads back to back (vlp16-go recording.bin)"},
@@ -151,13 +196,21 @@ int cmd_calibrate(int argc, char** argv) {
   if (!file.open(pcap, &error, args->has("raw") ? kVlp16PacketBytes : 0)) return fail(error);
 
   const std::uint32_t first = cfg.background.frame;
-  const int needed = calibration_sweeps(calibration_params(cfg));
+  const int needed = calibration_sweeps(calibration_params(cfg)) * (range_gate_active(cfg) ? 2 : 1);
   std::vector<Point> cr_points;
   int sweeps_seen = 0;
   const FrameReport* done = nullptr;
   std::string refusal;
+  GateSummary gate;
+  RangeGateReport gate_report;  // (a copy: the pipeline's is reused by a restart)
   auto handle = [&](const FrameReport* r) {
     if (!r || done || !refusal.empty() || r->frame < first) return;
+    if (r->range_gate_learned) {
+      gate_report = *r->range_gate_learned;
+      gate.report = &gate_report;
+      gate.gated.clear();
+    }
+    if (r->range_gate) gate.gated.emplace_back(r->frame, r->gated_points);
     if (r->calibration == nullptr && r->state == NodeState::kFault) {
       refusal = "frame " + std::to_string(r->frame) + " (sweep " + std::to_string(sweeps_seen) +
                 "): not fully seen (" + r->fault_reason + "): calibration needs " + std::to_string(needed) +
@@ -187,11 +240,11 @@ int cmd_calibrate(int argc, char** argv) {
 
   const CalibrationReport& rep = *done->calibration;
   const bool json = args->has("json");
-  nlohmann::ordered_json j = report_json(rep, cfg);
+  nlohmann::ordered_json j = report_json(rep, cfg, gate);
   j["pcap"] = pcap;
   if (!json) {
     std::printf("lxguard calibrate: %s: ", pcap.c_str());
-    print_text(rep, cfg, stdout);
+    print_text(rep, cfg, gate, stdout);
   }
   if (args->has("suggest-cr")) {
     const tools::CrFloorSuggestion s = tools::suggest_cr_floor(cr_points, sweeps_seen, cfg.cr);
@@ -224,9 +277,14 @@ int cmd_calibrate(int argc, char** argv) {
     info.first_frame = rep.sweep[0].frame;
     info.first_t_us = rep.sweep[0].t_us;
     info.worst_excess = rep.leave_one_out ? rep.worst_excess : INT16_MIN;
+    const RangeGate& rg = pipeline.range_gate();
+    if (gate.report) {
+      info.range_min_sweeps = gate.report->min_sweeps;
+      info.range_gate_sweeps = gate.report->sweeps;
+    }
     const Background& bg = pipeline.background();
-    std::vector<std::uint8_t> bytes(calibration_file_bytes(bg.width, bg.height));
-    auto n = encode_calibration_file(bg, info, MutableByteSpan(bytes.data(), bytes.size()));
+    std::vector<std::uint8_t> bytes(calibration_file_bytes(bg.width, bg.height, rg.valid()));
+    auto n = encode_calibration_file(bg, info, MutableByteSpan(bytes.data(), bytes.size()), &rg);
     if (!n.is_ok()) return fail(std::string("calibration file: ") + n.status().reason(), 1);
     const std::string out = args->get("out");
     std::ofstream f(out, std::ios::binary);
