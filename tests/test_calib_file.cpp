@@ -80,10 +80,10 @@ TEST_CASE("calibration file: layout at the documented offsets") {
   const Config c = odd_config();
   fill(&g_bg, 37, 23, 1);
   const auto b = encode(g_bg, info_for(c));
-  CHECK(b.size() == 96 + 3 * 37 * 23);
+  CHECK(b.size() == 104 + 3 * 37 * 23);
   CHECK(std::memcmp(b.data(), "LXGB", 4) == 0);
-  CHECK(load_le16(b.data() + 4) == 1);
-  CHECK(load_le16(b.data() + 6) == 92);
+  CHECK(load_le16(b.data() + 4) == 2);
+  CHECK(load_le16(b.data() + 6) == 100);
   CHECK(load_le32(b.data() + 8) == b.size());
   CHECK(load_le16(b.data() + 12) == 37);
   CHECK(load_le16(b.data() + 14) == 23);
@@ -107,9 +107,10 @@ TEST_CASE("calibration file: layout at the documented offsets") {
   CHECK(load_le32(b.data() + 84) == 123456789);
   CHECK(static_cast<std::int16_t>(load_le16(b.data() + 88)) == -3);
   CHECK(load_le16(b.data() + 90) == 0);
-  CHECK(std::memcmp(b.data() + 92, g_bg.smoothed, 37 * 23) == 0);
-  CHECK(std::memcmp(b.data() + 92 + 37 * 23, g_bg.tolerance_up, 37 * 23) == 0);
-  CHECK(std::memcmp(b.data() + 92 + 2 * 37 * 23, g_bg.tolerance_down, 37 * 23) == 0);
+  for (std::size_t i = 92; i < 100; ++i) CHECK(b[i] == 0);  // no range gate
+  CHECK(std::memcmp(b.data() + 100, g_bg.smoothed, 37 * 23) == 0);
+  CHECK(std::memcmp(b.data() + 100 + 37 * 23, g_bg.tolerance_up, 37 * 23) == 0);
+  CHECK(std::memcmp(b.data() + 100 + 2 * 37 * 23, g_bg.tolerance_down, 37 * 23) == 0);
   CHECK(load_le32(b.data() + b.size() - 4) == crc32(ByteSpan(b.data(), b.size() - 4)));
 }
 
@@ -185,17 +186,19 @@ TEST_CASE("calibration file: every corruption is refused and named") {
     std::vector<std::uint8_t> cut(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n));
     REQUIRE(decode(cut, c) != "ok");
   }
-  CHECK(decode(std::vector<std::uint8_t>(good.begin(), good.begin() + 95), c) == "calibration file: truncated header");
+  CHECK(decode(std::vector<std::uint8_t>(good.begin(), good.begin() + 103), c) == "calibration file: truncated header");
   auto b = good;
   b[3] = 'C';  // a config blob is not a calibration
   CHECK(decode(b, c) == "calibration file: bad magic (not an lxguard calibration)");
   CHECK_FALSE(is_calibration_file(ByteSpan(b.data(), b.size())));
   b = good;
-  b[4] = 2;
+  b[4] = 3;
   CHECK(decode(b, c) == "calibration file: unsupported version");
+  b[4] = 1;  // before the range gate: refused with what to do
+  CHECK(decode(b, c) == "calibration file: version 1 (before the range gate) is no longer read: run lxguard calibrate again");
   b = good;
-  b[6] = 91;
-  CHECK(decode(b, c) == "calibration file: wrong header size for version 1");
+  b[6] = 92;
+  CHECK(decode(b, c) == "calibration file: wrong header size for version 2");
   b = good;
   b.push_back(0);
   CHECK(decode(b, c) == "calibration file: length field disagrees with the file size");
@@ -220,6 +223,11 @@ TEST_CASE("calibration file: every corruption is refused and named") {
       {17, 2, "calibration file: unknown mode"},
       {12, 0, "calibration file: image size outside 1..256 x 1..256"},
       {12, 36, "calibration file: length does not match the image size"},
+      {97, 1, "calibration file: reserved bytes not zero"},
+      {92, 1, "calibration file: range gate is not 16 lasers x 1800 bins"},
+      {94, 1, "calibration file: range gate fields set without a range gate"},
+      {96, 1, "calibration file: range gate fields set without a range gate"},
+      {98, 1, "calibration file: range gate fields set without a range gate"},
   };
   for (const Edit& e : edits) {
     b = good;
@@ -241,4 +249,85 @@ TEST_CASE("calibration file: encode refuses an unset model, a size mismatch, a s
   fill(&g_bg, 37, 23, 6);
   CHECK(encode_calibration_file(g_bg, info_for(c), MutableByteSpan(b.data(), b.size() - 1)).status().code() ==
         StatusCode::kResourceExhausted);
+}
+
+namespace {
+
+// A gate table with a pattern: cells with and without a static range.
+void fill_gate(RangeGate* gate, std::uint16_t margin_mm, unsigned seed) {
+  static std::uint16_t table[kRangeGateCells];
+  std::mt19937 rng(seed);
+  for (auto& v : table) v = rng() % 3 == 0 ? 0 : static_cast<std::uint16_t>(250 + rng() % 40000);
+  REQUIRE(gate->set(Span<const std::uint16_t>(table, kRangeGateCells), margin_mm).is_ok());
+}
+
+RangeGate g_gate, g_gate_out;
+
+}  // namespace
+
+TEST_CASE("calibration file: carries the range gate, its margin and sweeps, under the CRC") {
+  const Config c = odd_config();
+  fill(&g_bg, 37, 23, 8);
+  fill_gate(&g_gate, 350, 9);
+  CalibrationFileInfo info = info_for(c);
+  info.range_min_sweeps = 2;
+  info.range_gate_sweeps = 5;
+  info.range_margin_mm = 999;  // the gate's own margin is written
+  std::vector<std::uint8_t> b(calibration_file_bytes(37, 23, true));
+  REQUIRE(b.size() == 104 + 3 * 37 * 23 + 2 * 28800);
+  auto n = encode_calibration_file(g_bg, info, MutableByteSpan(b.data(), b.size()), &g_gate);
+  REQUIRE(n.is_ok());
+  REQUIRE(*n == b.size());
+  CHECK(load_le16(b.data() + 92) == 28800);
+  CHECK(load_le16(b.data() + 94) == 350);
+  CHECK(b[96] == 2);
+  CHECK(b[97] == 0);
+  CHECK(load_le16(b.data() + 98) == 5);
+  const std::size_t table_at = 100 + 3 * 37 * 23;
+  for (std::size_t i = 0; i < kRangeGateCells; i += 997) CHECK(load_le16(b.data() + table_at + 2 * i) == g_gate.table()[i]);
+
+  CalibrationFileInfo got;
+  REQUIRE(decode_calibration_file(ByteSpan(b.data(), b.size()), calibration_geometry(c), &g_out, &got, &g_gate_out)
+              .reason() == std::string("ok"));
+  CHECK(got.range_gate);
+  CHECK(got.range_margin_mm == 350);
+  CHECK(got.range_min_sweeps == 2);
+  CHECK(got.range_gate_sweeps == 5);
+  CHECK(got.range_static_cells == g_gate.static_cells());
+  REQUIRE(g_gate_out.valid());
+  CHECK(g_gate_out.margin_mm() == 350);
+  CHECK(std::memcmp(g_gate_out.table().data(), g_gate.table().data(), 2 * kRangeGateCells) == 0);
+  // A reader that takes no gate refuses a file that has one (the band was learned behind it).
+  CHECK(decode(b, c) == "calibration file: holds a range gate and the reader takes none");
+  // A file without a gate clears the reader's gate.
+  fill(&g_bg, 37, 23, 8);
+  const auto plain = encode(g_bg, info_for(c));
+  REQUIRE(decode_calibration_file(ByteSpan(plain.data(), plain.size()), calibration_geometry(c), &g_out, &got,
+                                  &g_gate_out).is_ok());
+  CHECK_FALSE(g_gate_out.valid());
+  CHECK_FALSE(got.range_gate);
+
+  // The table is under the CRC; bad gate fields are refused by name.
+  auto e = b;
+  e[table_at + 11] ^= 0x10;
+  CHECK(decode_calibration_file(ByteSpan(e.data(), e.size()), calibration_geometry(c), &g_out, &got, &g_gate_out)
+            .reason() == std::string("calibration file: bad CRC (corrupted)"));
+  struct Edit {
+    std::size_t offset;
+    std::uint8_t value;
+    const char* reason;
+  };
+  const Edit edits[] = {
+      {96, 0, "calibration file: range gate margin or sweeps out of range"},
+      {96, 6, "calibration file: range gate margin or sweeps out of range"},  // min_sweeps > sweeps
+      {95, 0x20, "calibration file: range gate margin or sweeps out of range"},  // margin 8542 mm
+      {17, 0, "calibration file: a range gate with a golden background"},
+  };
+  for (const Edit& ed : edits) {
+    e = b;
+    e[ed.offset] = ed.value;
+    fix_crc(e);
+    CHECK(decode_calibration_file(ByteSpan(e.data(), e.size()), calibration_geometry(c), &g_out, &got, &g_gate_out)
+              .reason() == std::string(ed.reason));
+  }
 }

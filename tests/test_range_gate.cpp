@@ -1,0 +1,299 @@
+// The per-ray range gate (range_gate.h): learning from hand-made sweeps (the supported-by-N
+// rule against one spurious near return, widening over neighbouring bins, empty cells, the
+// 0/360 deg wrap, every laser), the decision at the margin's edges, capacity, and the learned
+// table against a naive reference on random sweeps.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <map>
+#include <random>
+#include <vector>
+
+#include "lxguard/range_gate.h"
+
+using namespace lxg;
+
+namespace {
+
+RangeGateLearner g_learner;
+RangeGate g_gate;
+
+Point ray(std::uint8_t laser, std::uint16_t azimuth_cdeg, std::uint32_t distance_mm) {
+  Point p;
+  p.laser = laser;
+  p.azimuth_cdeg = azimuth_cdeg;
+  p.distance_mm = distance_mm;
+  return p;
+}
+
+using Sweep = std::vector<Point>;
+
+// Learns the gate from the sweeps with these params; returns the static range (mm) per point
+// asked for afterwards through static_mm().
+void learn(const std::vector<Sweep>& sweeps, RangeGateParams params = {}) {
+  REQUIRE(g_learner.begin(params, static_cast<std::uint16_t>(sweeps.size())).is_ok());
+  std::uint32_t frame = 10;
+  for (const Sweep& s : sweeps) REQUIRE(g_learner.add_sweep(Span<const Point>(s.data(), s.size()), frame++).is_ok());
+  REQUIRE(g_learner.complete());
+  REQUIRE(g_learner.finish(&g_gate).is_ok());
+  REQUIRE(g_gate.valid());
+}
+
+std::uint32_t static_mm(std::uint8_t laser, std::uint16_t azimuth_cdeg) {
+  const std::int32_t c = range_gate_cell(ray(laser, azimuth_cdeg, 0));
+  REQUIRE(c >= 0);
+  return std::uint32_t{g_gate.table()[static_cast<std::size_t>(c)]} * kRangeGateUnitMm;
+}
+
+bool fg(std::uint8_t laser, std::uint16_t azimuth_cdeg, std::uint32_t distance_mm) {
+  return g_gate.foreground(ray(laser, azimuth_cdeg, distance_mm));
+}
+
+}  // namespace
+
+TEST_CASE("range gate: cells are laser x 0.2 deg bins; points without a cell") {
+  CHECK(kRangeGateCells == 16 * 1800);
+  CHECK(range_gate_cell(ray(0, 0, 1)) == 0);
+  CHECK(range_gate_cell(ray(0, 19, 1)) == 0);
+  CHECK(range_gate_cell(ray(0, 20, 1)) == 1);
+  CHECK(range_gate_cell(ray(0, 35999, 1)) == 1799);
+  CHECK(range_gate_cell(ray(1, 0, 1)) == 1800);
+  CHECK(range_gate_cell(ray(15, 35999, 1)) == 28799);
+  CHECK(range_gate_cell(ray(16, 0, 1)) == -1);
+  CHECK(range_gate_cell(ray(3, 36000, 1)) == -1);
+  CHECK(range_gate_units(0) == 0);
+  CHECK(range_gate_units(3) == 1);
+  CHECK(range_gate_units(200000) == 65535);
+}
+
+TEST_CASE("range gate: a static range needs min_sweeps sweeps; one spurious near return is not one") {
+  // A wall at 10 m on laser 5 around 45 deg in all 5 sweeps; in sweep 2 a raindrop at 2 m in
+  // front of it, on the same ray.
+  std::vector<Sweep> sweeps(5);
+  for (int k = 0; k < 5; ++k) {
+    sweeps[k].push_back(ray(5, 4500, static_cast<std::uint32_t>(10000 + 10 * k)));
+    if (k == 2) sweeps[k].push_back(ray(5, 4505, 2000));
+  }
+  learn(sweeps);
+  CHECK(static_mm(5, 4500) == 10000);  // the nearest supported range, not the raindrop's
+  CHECK(fg(5, 4500, 2000));            // a target at the raindrop's place is seen
+  CHECK(fg(5, 4500, 9799));
+  CHECK_FALSE(fg(5, 4500, 9800));      // 10 m - 200 mm: background from here on
+  CHECK_FALSE(fg(5, 4500, 10030));
+  CHECK_FALSE(fg(5, 4500, 30000));     // (behind the wall: background too)
+
+  // Two raindrops on the same ray, at 2.0 m and 2.15 m in two sweeps: they support each other
+  // (within the margin) and make the cell static at 2 m (the dangerous direction): that is
+  // what min_sweeps = 3 is for.
+  sweeps[3].push_back(ray(5, 4510, 2150));
+  learn(sweeps);
+  CHECK(static_mm(5, 4500) == 2000);
+  RangeGateParams three;
+  three.min_sweeps = 3;
+  learn(sweeps, three);
+  CHECK(static_mm(5, 4500) == 10000);
+  // Two raindrops far apart in range support nothing.
+  sweeps[3].back().distance_mm = 3000;
+  learn(sweeps);
+  CHECK(static_mm(5, 4500) == 10000);
+}
+
+TEST_CASE("range gate: a surface seen in alternate bins from sweep to sweep is static in all of them") {
+  // Firings every 0.4 deg that shift by 0.2 deg between sweeps (1200 rpm): each bin is hit in
+  // every other sweep only, so only the widening over neighbouring bins gives it support.
+  std::vector<Sweep> sweeps(4);
+  for (int k = 0; k < 4; ++k)
+    for (int a = (k % 2) * 20; a < 2000; a += 40) sweeps[k].push_back(ray(9, static_cast<std::uint16_t>(a + 5), 7000));
+  learn(sweeps);
+  for (std::uint16_t a = 0; a < 2000; a += 20) {
+    INFO(a);
+    CHECK(static_mm(9, a) == 7000);
+  }
+  CHECK(static_mm(9, 2000) == 7000);   // next to the last bin hit (odd sweeps only: 2 of 4)
+  CHECK(static_mm(9, 2020) == 0);      // two bins away: nothing
+  CHECK(static_mm(9, 35980) == 7000);  // next to bin 0, across the wrap (even sweeps)
+  CHECK(static_mm(8, 1000) == 0);     // another laser: nothing
+
+  // Widening takes the nearest: a pole at 4 m in bin 50 makes bins 49..51 static at 4 m, the
+  // wall behind it stays at 7 m two bins away.
+  for (Sweep& s : sweeps) s.push_back(ray(9, 1005, 4000));
+  learn(sweeps);
+  CHECK(static_mm(9, 980) == 4000);
+  CHECK(static_mm(9, 1000) == 4000);
+  CHECK(static_mm(9, 1020) == 4000);
+  CHECK(static_mm(9, 960) == 7000);
+  CHECK(static_mm(9, 1040) == 7000);
+}
+
+TEST_CASE("range gate: cells that never saw a return let everything through") {
+  std::vector<Sweep> sweeps(3);
+  for (Sweep& s : sweeps) s.push_back(ray(0, 18000, 5000));
+  learn(sweeps);
+  CHECK(g_gate.static_cells() == 3);  // bins 899..901 of laser 0
+  CHECK(g_learner.report().seen_cells == 1);
+  CHECK(g_learner.report().static_cells == 3);
+  CHECK(g_learner.report().nearest_static_mm == 5000);
+  CHECK(fg(0, 17000, 1));
+  CHECK(fg(0, 17000, 131070));
+  CHECK(fg(1, 18000, 5000));
+  CHECK_FALSE(fg(0, 18000, 5000));
+  // A point with no cell (laser 16, an azimuth off the turn) is foreground.
+  CHECK(g_gate.foreground(ray(16, 18000, 5000)));
+  CHECK(g_gate.foreground(ray(0, 36000, 5000)));
+  // An invalid gate passes every point.
+  RangeGate none;
+  CHECK(none.foreground(ray(0, 18000, 5000)));
+}
+
+TEST_CASE("range gate: the margin's edges, a zero margin, a static range inside the margin") {
+  std::vector<Sweep> sweeps(2, Sweep{ray(7, 100, 3000)});
+  RangeGateParams p;
+  p.margin_mm = 0;
+  learn(sweeps, p);
+  CHECK(fg(7, 100, 2999));
+  CHECK_FALSE(fg(7, 100, 3000));
+  p.margin_mm = 200;
+  learn(sweeps, p);
+  CHECK(g_gate.margin_mm() == 200);
+  CHECK(fg(7, 100, 2799));
+  CHECK_FALSE(fg(7, 100, 2800));
+  // Odd distances round down to the 2 mm unit.
+  sweeps.assign(2, Sweep{ray(7, 100, 3001)});
+  learn(sweeps, p);
+  CHECK(static_mm(7, 100) == 3000);
+  // A static range closer than the margin gates every point of the cell.
+  sweeps.assign(2, Sweep{ray(7, 100, 150)});
+  learn(sweeps, p);
+  CHECK_FALSE(fg(7, 100, 0));
+  CHECK_FALSE(fg(7, 100, 100));
+  // Support is within the margin: 3.0 m and 3.25 m do not support each other at 200 mm.
+  sweeps = {Sweep{ray(7, 100, 3000)}, Sweep{ray(7, 100, 3250)}};
+  learn(sweeps, p);
+  CHECK(static_mm(7, 100) == 0);
+  sweeps = {Sweep{ray(7, 100, 3000)}, Sweep{ray(7, 100, 3200)}};
+  learn(sweeps, p);
+  CHECK(static_mm(7, 100) == 3000);
+}
+
+TEST_CASE("range gate: every laser, and the neighbours across 0/360 deg") {
+  std::vector<Sweep> sweeps(2);
+  for (Sweep& s : sweeps)
+    for (std::uint8_t l = 0; l < 16; ++l) {
+      s.push_back(ray(l, 35995, 1000u + 100u * l));  // last bin of the turn
+      s.push_back(ray(l, 9000, 20000u + l));
+    }
+  learn(sweeps);
+  for (std::uint8_t l = 0; l < 16; ++l) {
+    INFO(int(l));
+    CHECK(static_mm(l, 35990) == 1000u + 100u * l);
+    CHECK(static_mm(l, 0) == 1000u + 100u * l);      // the next bin, across the wrap
+    CHECK(static_mm(l, 35970) == 1000u + 100u * l);  // the previous one
+    CHECK(static_mm(l, 20) == 0);
+    CHECK(static_mm(l, 9000) == (20000u + l) / 2 * 2);
+  }
+  CHECK(g_gate.static_cells() == 16 * 6);
+}
+
+TEST_CASE("range gate: capacity and misuse") {
+  RangeGateParams p;
+  CHECK(g_learner.begin(p, 0).code() == StatusCode::kInvalidArgument);
+  CHECK(g_learner.begin(p, kMaxCalibrationFrames + 1).code() == StatusCode::kInvalidArgument);
+  p.min_sweeps = 3;
+  CHECK(g_learner.begin(p, 2).reason() ==
+        std::string("background.range_min_sweeps: must be at most background.calibration_frames"));
+  p.min_sweeps = 0;
+  CHECK(g_learner.begin(p, 2).reason() == std::string("background.range_min_sweeps: must be 1..16"));
+  p = RangeGateParams{};
+  p.margin_mm = kMaxRangeMarginMm + 1;
+  CHECK(g_learner.begin(p, 2).reason() == std::string("background.range_margin_mm: must be 0..5000"));
+  CHECK_FALSE(g_learner.started());
+  CHECK(g_learner.add_sweep({}, 0).code() == StatusCode::kFailedPrecondition);
+
+  // The most sweeps, each with many returns in the same cell: the nearest of each counts.
+  std::vector<Sweep> sweeps(kMaxCalibrationFrames);
+  for (std::size_t k = 0; k < sweeps.size(); ++k)
+    for (int i = 0; i < 50; ++i) sweeps[k].push_back(ray(2, 500, static_cast<std::uint32_t>(9000 + 100 * i + k)));
+  learn(sweeps);
+  CHECK(static_mm(2, 500) == 9000);
+  CHECK(g_learner.report().sweeps == kMaxCalibrationFrames);
+  CHECK(g_learner.report().sweep[3].points == 50);
+  CHECK(g_learner.report().sweep[3].cells == 1);
+  CHECK(g_learner.report().sweep[3].frame == 13);
+  CHECK(g_learner.add_sweep({}, 0).code() == StatusCode::kFailedPrecondition);  // already complete
+  REQUIRE(g_learner.begin(RangeGateParams{}, 2).is_ok());
+  CHECK(g_learner.finish(&g_gate).code() == StatusCode::kFailedPrecondition);  // not complete
+  // The table's size is checked when it is set from outside.
+  std::vector<std::uint16_t> short_table(kRangeGateCells - 1);
+  CHECK(g_gate.set(Span<const std::uint16_t>(short_table.data(), short_table.size()), 200).code() ==
+        StatusCode::kInvalidArgument);
+  CHECK_FALSE(g_gate.valid());
+}
+
+TEST_CASE("range gate: filter keeps the foreground points in order") {
+  std::vector<Sweep> sweeps(2, Sweep{ray(4, 1000, 8000), ray(4, 2000, 8000)});
+  learn(sweeps);
+  const std::vector<Point> in = {ray(4, 1000, 8000), ray(4, 1000, 5000), ray(4, 2000, 7900),
+                                 ray(4, 3000, 8000), ray(4, 2000, 100),  ray(4, 1000, 7801)};
+  std::vector<Point> out(in.size());
+  const std::size_t n = g_gate.filter(Span<const Point>(in.data(), in.size()), out.data());
+  REQUIRE(n == 3);
+  CHECK(out[0].distance_mm == 5000);
+  CHECK(out[1].azimuth_cdeg == 3000);
+  CHECK(out[2].distance_mm == 100);
+  RangeGate none;
+  CHECK(none.filter(Span<const Point>(in.data(), in.size()), out.data()) == in.size());
+}
+
+TEST_CASE("range gate: learned table equals a naive reference on random sweeps") {
+  std::mt19937 rng(42);
+  for (int trial = 0; trial < 4; ++trial) {
+    const int n = 2 + trial * 3;
+    RangeGateParams p;
+    p.min_sweeps = static_cast<std::uint8_t>(1 + trial % 3);
+    p.margin_mm = static_cast<std::uint16_t>(50 + 150 * trial);
+    std::vector<Sweep> sweeps(static_cast<std::size_t>(n));
+    for (Sweep& s : sweeps)
+      for (int i = 0; i < 3000; ++i) {
+        const auto l = static_cast<std::uint8_t>(rng() % 16);
+        const auto a = static_cast<std::uint16_t>(rng() % 400 < 200 ? rng() % 400 : 35600 + rng() % 400);
+        s.push_back(ray(l, a, 1000 + rng() % 3000));
+      }
+    learn(sweeps, p);
+    // Reference: per sweep, per (laser, bin) nearest in 2 mm units; per sweep the nearest over
+    // bin-1..bin+1; the smallest value with at least min_sweeps values in [v, v + margin].
+    std::vector<std::map<std::pair<int, int>, std::uint32_t>> nearest(sweeps.size());
+    for (std::size_t k = 0; k < sweeps.size(); ++k)
+      for (const Point& q : sweeps[k]) {
+        const auto key = std::make_pair(int(q.laser), int(q.azimuth_cdeg / 20));
+        const std::uint32_t u = q.distance_mm / 2;
+        auto it = nearest[k].find(key);
+        if (it == nearest[k].end() || u < it->second) nearest[k][key] = u;
+      }
+    std::size_t mismatches = 0, statics = 0;
+    for (int l = 0; l < 16; ++l)
+      for (int b = 0; b < 1800; ++b) {
+        std::vector<std::uint32_t> v;
+        for (const auto& m : nearest) {
+          std::uint32_t best = 0;
+          for (int d = -1; d <= 1; ++d) {
+            auto it = m.find({l, (b + d + 1800) % 1800});
+            if (it != m.end() && (best == 0 || it->second < best)) best = it->second;
+          }
+          if (best) v.push_back(best);
+        }
+        std::sort(v.begin(), v.end());
+        std::uint32_t want = 0;
+        for (std::size_t i = 0; i < v.size() && !want; ++i) {
+          std::size_t c = 0;
+          for (std::size_t j = i; j < v.size(); ++j) c += v[j] <= v[i] + p.margin_mm / 2;
+          if (c >= p.min_sweeps) want = v[i];
+        }
+        statics += want != 0;
+        mismatches += g_gate.table()[static_cast<std::size_t>(l * 1800 + b)] != want;
+      }
+    INFO("trial " << trial);
+    CHECK(mismatches == 0);
+    CHECK(statics > 300);  // (of the 16 x 42 cells near 0 deg)
+    CHECK(g_gate.static_cells() == statics);
+  }
+}
