@@ -6,6 +6,8 @@
 // paper's method alarms on nearly every sweep.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include <algorithm>
 #include <cstring>
 #include <random>
@@ -297,6 +299,8 @@ namespace {
 struct RunCount {
   int monitored = 0, detected = 0, alarmed = 0, faults = 0;
   std::uint32_t min_points = UINT32_MAX;
+  std::uint32_t min_gated = UINT32_MAX;  // gated points, monitored frames
+  std::uint32_t farthest_object_mm = 0;  // centroid distance of the farthest detection
   bool calibrated = false;
 };
 
@@ -314,6 +318,13 @@ RunCount run_capture(const std::string& path, const Config& c) {
     n.detected += !r->objects.empty();
     n.alarmed += r->alarm;
     n.min_points = std::min(n.min_points, r->sweep.points);
+    if (r->range_gate) n.min_gated = std::min(n.min_gated, r->gated_points);
+    for (const Object& o : r->objects) {
+      const double d = std::sqrt(double(o.centroid_mm[0]) * o.centroid_mm[0] +
+                                 double(o.centroid_mm[1]) * o.centroid_mm[1] +
+                                 double(o.centroid_mm[2]) * o.centroid_mm[2]);
+      n.farthest_object_mm = std::max(n.farthest_object_mm, static_cast<std::uint32_t>(d));
+    }
   };
   for (const auto& d : lxgtest::datagrams(path))
     count(g_pipe.on_datagram(d.kind, ByteSpan(d.payload.data(), d.payload.size())));
@@ -323,8 +334,9 @@ RunCount run_capture(const std::string& path, const Config& c) {
 
 // The CRs of the real-capture tests: thousands of static returns per sweep (the captures' first
 // sweep is partial, hence calibration from frame 1). tests/data/calib/ has the same as JSON.
-Config capture_config(bool veloview, BackgroundMode mode) {
+Config capture_config(bool veloview, BackgroundMode mode, bool gate = false) {
   Config c;
+  c.background.range_gate = gate;
   c.lidar.source_ip = 0;  // the captures come from 192.168.1.200 / 10.0.0.100
   if (veloview) {
     c.fov = {0, 36000};
@@ -341,6 +353,7 @@ Config capture_config(bool veloview, BackgroundMode mode) {
 
 }  // namespace
 
+// The XZ band model alone (no range gate), as issue 8 asks; with the gate see the next test.
 TEST_CASE("calibrate: real captures, calibrated on their first 5 sweeps, raise no false alarm") {
   for (bool veloview : {true, false}) {
     const std::string path = veloview ? lxgtest::kVeloview : lxgtest::kGoPcap;
@@ -359,9 +372,36 @@ TEST_CASE("calibrate: real captures, calibrated on their first 5 sweeps, raise n
   }
 }
 
+// With the range gate the same captures calibrate on 5 + 5 sweeps. The vlp16-go recording
+// stays clear. The VeloView capture is not an empty scene: from sweep 6 something stands
+// 0.8 m from the sensor (laser 12 at 185 deg reads 24 m in sweeps 1..5, 0.78 m in 6..36), and
+// from sweep 36 another surface comes to 0.9 m at 92 deg (9.4 m before). In XZ both fall on the
+// room's clutter and the band model alone never sees them; along their rays they are metres in
+// front of the static surface, and the gate finds them: every detection is one of those two,
+// within 1.2 m of the sensor (tests/data/calib/README.md has the per-ray evidence).
+TEST_CASE("calibrate: real captures with the range gate: clear, except real objects near the sensor") {
+  for (bool veloview : {true, false}) {
+    const std::string path = veloview ? lxgtest::kVeloview : lxgtest::kGoPcap;
+    INFO(path);
+    const RunCount n = run_capture(path, capture_config(veloview, BackgroundMode::kLearned, true));
+    CHECK(n.calibrated);
+    CHECK(n.monitored >= (veloview ? 39 : 1));
+    CHECK(n.min_points >= 3000);
+    CHECK(n.min_gated * 100 >= n.min_points * 95);  // the static returns are gated
+    if (!veloview) {
+      CHECK(n.detected == 0);
+      CHECK(n.alarmed == 0);
+    } else {
+      CHECK(n.detected >= 15);
+      CHECK(n.farthest_object_mm <= 1200);
+    }
+  }
+}
+
 TEST_CASE("calibrate: the pipeline calibrates from its input, refuses a moving scene, recalibrates") {
   Config c;
   c.background.mode = BackgroundMode::kLearned;
+  c.background.range_gate = false;  // the synthetic site's points carry no rays (test_pipeline_gate)
   c.background.frame = 2;
   c.background.calibration_frames = 4;
   PipelineSettings s;
@@ -404,6 +444,7 @@ TEST_CASE("calibrate: the pipeline calibrates from its input, refuses a moving s
 TEST_CASE("calibrate: guarded update runs only when quiet, and a stalled car stays detected") {
   Config c;
   c.background.mode = BackgroundMode::kLearned;
+  c.background.range_gate = false;  // (as above: no rays)
   c.background.frame = 0;
   c.background.update = true;
   c.background.update_quiet_s = 5;

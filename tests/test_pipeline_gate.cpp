@@ -1,0 +1,246 @@
+// The Pipeline with the range gate (pipeline.h, range_gate.h) on ray-cast sweeps made here: a
+// wall, a post, and a pedestrian in line with the post in XZ but four metres in front of it.
+// Without the gate the pedestrian's pixels fall on the post's, lit in the learned background
+// with a wide band, and it is missed; with the gate the post's points are background along
+// their own rays and the pedestrian is found. Also: the two calibration phases, restarts,
+// CALIBRATE, and that the golden mode never gates.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "lxguard/pipeline.h"
+
+using namespace lxg;
+
+namespace {
+
+Pipeline g_pipe;
+constexpr double kPi = 3.14159265358979323846;
+
+struct Box {
+  double x0, x1, y0, y1, z0, z1;  // m
+};
+
+// The scene (m, sensor at the origin, y the depth): a wall across the CR's far end, a post
+// 0.4 m wide at x = 3 m, and optionally a pedestrian 0.25 m wide at the post's x, 6 m away.
+const Box kWall{-12.5, 12.5, 13.5, 13.7, -1.7, 2.3};
+const Box kPost{2.8, 3.2, 10.0, 10.4, -1.7, 2.3};
+const Box kPedestrian{2.88, 3.13, 6.0, 6.3, -1.7, 0.05};
+
+// Distance along the ray (unit direction d) to the box, or a negative value for a miss.
+double hit(const Box& b, const double d[3]) {
+  const double lo[3] = {b.x0, b.y0, b.z0}, hi[3] = {b.x1, b.y1, b.z1};
+  double t0 = 0, t1 = 1e9;
+  for (int i = 0; i < 3; ++i) {
+    if (std::fabs(d[i]) < 1e-12) {
+      if (0 < lo[i] || 0 > hi[i]) return -1;
+      continue;
+    }
+    double a = lo[i] / d[i], c = hi[i] / d[i];
+    if (a > c) std::swap(a, c);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, c);
+  }
+  return t0 <= t1 ? t0 : -1;
+}
+
+// One sweep: the VLP-16's 16 lasers (-15..15 deg), firings every 0.2 deg from a phase that
+// moves from sweep to sweep, range noise of +-30 mm; CR points only.
+std::vector<Point> sweep(std::mt19937& rng, bool pedestrian) {
+  std::vector<Point> pts;
+  std::uniform_real_distribution<double> phase(0.0, 0.2), noise(-0.03, 0.03);
+  const double start = -70.0 + phase(rng);
+  for (double az = start; az < 70.0; az += 0.2) {
+    for (int l = 0; l < 16; ++l) {
+      const int elev_deg = l % 2 == 0 ? -15 + l : l;  // the VLP-16's order: -15, 1, -13, 3, ...
+      const double el = elev_deg * kPi / 180, a = az * kPi / 180;
+      const double d[3] = {std::cos(el) * std::sin(a), std::cos(el) * std::cos(a), std::sin(el)};
+      double best = -1;
+      for (const Box* b : {&kWall, &kPost, pedestrian ? &kPedestrian : nullptr}) {
+        if (b == nullptr) continue;
+        const double t = hit(*b, d);
+        if (t > 0 && (best < 0 || t < best)) best = t;
+      }
+      if (best < 0) continue;
+      const double r = best + noise(rng);
+      Point p;
+      p.x_mm = static_cast<std::int32_t>(std::lround(r * d[0] * 1000));
+      p.y_mm = static_cast<std::int32_t>(std::lround(r * d[1] * 1000));
+      p.z_mm = static_cast<std::int32_t>(std::lround(r * d[2] * 1000));
+      p.distance_mm = static_cast<std::uint32_t>(std::lround(r * 1000)) / 2 * 2;
+      p.laser = static_cast<std::uint8_t>(l);
+      p.azimuth_cdeg = static_cast<std::uint16_t>(std::lround((az < 0 ? az + 360 : az) * 100)) % 36000;
+      const Config c;
+      if (p.x_mm < c.cr.x.min_mm || p.x_mm > c.cr.x.max_mm || p.y_mm < c.cr.y.min_mm || p.y_mm > c.cr.y.max_mm ||
+          p.z_mm < c.cr.z.min_mm || p.z_mm > c.cr.z.max_mm)
+        continue;
+      pts.push_back(p);
+    }
+  }
+  return pts;
+}
+
+Frame frame_of(const std::vector<Point>& pts, std::uint32_t t_us) {
+  Frame f;
+  f.points = Span<const Point>(pts.data(), pts.size());
+  f.stats.t_us = t_us;
+  f.stats.points = static_cast<std::uint32_t>(pts.size());
+  f.stats.returns = static_cast<std::uint32_t>(pts.size()) + 5000;
+  f.stats.coverage_pct = 100;
+  f.stats.covered_cdeg = 18000;
+  f.stats.rpm = 600;
+  return f;
+}
+
+struct Feeder {
+  std::mt19937 rng{7};
+  std::uint32_t t = 1000000;
+  std::vector<Point> pts;
+  const FrameReport* operator()(bool pedestrian, std::uint16_t coverage = 100) {
+    pts = sweep(rng, pedestrian);
+    t += 100000;
+    Frame f = frame_of(pts, t);
+    f.stats.coverage_pct = coverage;
+    return g_pipe.on_frame(f);
+  }
+};
+
+void configure(BackgroundMode mode, bool gate) {
+  Config c;
+  c.background.mode = mode;
+  c.background.frame = 0;
+  c.background.range_gate = gate;
+  PipelineSettings s;
+  REQUIRE(pipeline_settings(c, &s).is_ok());
+  REQUIRE(g_pipe.configure(s).is_ok());
+}
+
+// Calibrates on empty sweeps, then counts the frames of `frames` with the pedestrian that
+// report an object holding most of its points.
+int detected_frames(bool gate, int frames) {
+  configure(BackgroundMode::kLearned, gate);
+  Feeder feed;
+  const int calibration = gate ? 10 : 5;
+  for (int k = 0; k < calibration; ++k) REQUIRE(feed(false)->state == NodeState::kCalibrating);
+  for (int k = 0; k < 20; ++k) {
+    const FrameReport* r = feed(false);
+    REQUIRE(r->state == NodeState::kMonitor);
+    REQUIRE(r->objects.empty());  // the empty scene stays clear either way
+  }
+  int found = 0;
+  for (int k = 0; k < frames; ++k) {
+    const FrameReport* r = feed(true);
+    REQUIRE(r->state == NodeState::kMonitor);
+    for (const Object& o : r->objects)
+      if (o.centroid_mm[0] > 2700 && o.centroid_mm[0] < 3300 && o.centroid_mm[1] < 7000) {
+        ++found;
+        break;
+      }
+  }
+  return found;
+}
+
+}  // namespace
+
+TEST_CASE("pipeline gate: a pedestrian in line with a post in XZ: found with the gate, missed without") {
+  const int frames = 30;
+  const int with_gate = detected_frames(true, frames);
+  const int without = detected_frames(false, frames);
+  CHECK(with_gate == frames);
+  CHECK(without == 0);  // the XZ chain alone cannot tell it from the post
+}
+
+TEST_CASE("pipeline gate: two calibration phases, gated frames, restarts, CALIBRATE") {
+  configure(BackgroundMode::kLearned, true);
+  Feeder feed;
+  const FrameReport* r = nullptr;
+  for (int k = 0; k < 4; ++k) {
+    r = feed(false);
+    CHECK(r->state == NodeState::kCalibrating);
+    CHECK_FALSE(r->range_gate);
+    CHECK(r->range_gate_learned == nullptr);
+  }
+  r = feed(false);  // sweep 5: the gate is learned
+  REQUIRE(r->range_gate_learned != nullptr);
+  CHECK(r->range_gate_learned->sweeps == 5);
+  CHECK(r->range_gate_learned->static_cells > 1000);
+  CHECK(r->calibration == nullptr);
+  CHECK(r->state == NodeState::kCalibrating);
+  CHECK(g_pipe.range_gate().valid());
+  // Phase 2: gated sweeps; almost every point of the empty scene is behind its static surface.
+  for (int k = 0; k < 2; ++k) {
+    r = feed(false);
+    CHECK(r->state == NodeState::kCalibrating);
+    CHECK(r->range_gate);
+    CHECK(r->gated_points * 100 >= r->sweep.points * 98);
+    CHECK(g_pipe.foreground_points().size() + r->gated_points == r->sweep.points);
+  }
+  // A frame not fully seen restarts phase 2 only (the gate stays).
+  r = feed(false, 50);
+  CHECK(r->state == NodeState::kFault);
+  CHECK(g_pipe.range_gate().valid());
+  for (int k = 0; k < 4; ++k) CHECK(feed(false)->state == NodeState::kCalibrating);
+  r = feed(false);
+  REQUIRE(r->calibration != nullptr);
+  CHECK(r->calibration->issue == CalibrationIssue::kNone);
+  CHECK(r->calibration->sweeps == 5);
+  CHECK(g_pipe.has_background());
+  r = feed(true);
+  CHECK(r->state == NodeState::kMonitor);
+  CHECK(r->range_gate);
+  CHECK_FALSE(r->objects.empty());
+
+  // CALIBRATE drops both: 5 sweeps for the gate again, then 5 for the band.
+  g_pipe.start_calibration();
+  CHECK_FALSE(g_pipe.range_gate().valid());
+  for (int k = 0; k < 4; ++k) CHECK(feed(false)->range_gate_learned == nullptr);
+  CHECK(feed(false)->range_gate_learned != nullptr);
+  for (int k = 0; k < 4; ++k) CHECK(feed(false)->state == NodeState::kCalibrating);
+  CHECK(feed(false)->calibration != nullptr);
+  CHECK(feed(false)->state == NodeState::kMonitor);
+
+  // A fault during phase 1 restarts it.
+  g_pipe.start_calibration();
+  for (int k = 0; k < 3; ++k) feed(false);
+  CHECK(feed(false, 10)->state == NodeState::kFault);
+  for (int k = 0; k < 4; ++k) CHECK(feed(false)->range_gate_learned == nullptr);
+  CHECK(feed(false)->range_gate_learned != nullptr);
+}
+
+TEST_CASE("pipeline gate: the pedestrian during band calibration is refused, and both phases restart") {
+  Config c;
+  c.background.mode = BackgroundMode::kLearned;
+  c.background.frame = 0;
+  PipelineSettings s;
+  REQUIRE(pipeline_settings(c, &s).is_ok());
+  REQUIRE(g_pipe.configure(s).is_ok());
+  Feeder feed;
+  for (int k = 0; k < 5; ++k) feed(false);
+  REQUIRE(g_pipe.range_gate().valid());
+  for (int k = 0; k < 4; ++k) feed(false);
+  const FrameReport* r = feed(true);  // the 5th band sweep holds the pedestrian
+  REQUIRE(r->calibration != nullptr);
+  // Refused: behind the gate few pixels are lit, so the pedestrian's are also a large share of
+  // them (kMoving, "the sweeps disagree") besides a detection (kNotEmpty).
+  CHECK((r->calibration->issue == CalibrationIssue::kNotEmpty || r->calibration->issue == CalibrationIssue::kMoving));
+  CHECK(r->state == NodeState::kFault);
+  CHECK_FALSE(g_pipe.range_gate().valid());  // learned again first
+  for (int k = 0; k < 4; ++k) CHECK(feed(false)->range_gate_learned == nullptr);
+  CHECK(feed(false)->range_gate_learned != nullptr);
+}
+
+TEST_CASE("pipeline gate: golden mode and a given background never gate") {
+  configure(BackgroundMode::kGolden, true);
+  Feeder feed;
+  const FrameReport* r = feed(false);
+  CHECK(g_pipe.has_background());  // frame 0 is the golden frame
+  for (int k = 0; k < 3; ++k) {
+    r = feed(true);
+    CHECK_FALSE(r->range_gate);
+    CHECK(r->gated_points == 0);
+    CHECK(g_pipe.foreground_points().size() == r->sweep.points);
+  }
+  CHECK_FALSE(g_pipe.range_gate().valid());
+}
