@@ -73,7 +73,7 @@ ExploreInput load(const Capture& cap, const Config& base) {
 }
 
 // Every setting of `grid` scored by explore, then by the eval path one by one.
-void check_grid_against_eval(const Capture& cap, const Config& base, const ExploreGrid& grid, unsigned threads) {
+void check_grid_against_eval(const Capture& cap, const Config& base, const ExploreGrid& grid, unsigned threads, std::size_t min_distinct = 0) {
   std::string error;
   REQUIRE(validate_grid(grid, base, &error));
   const ExploreInput in = load(cap, base);
@@ -97,7 +97,7 @@ void check_grid_against_eval(const Capture& cap, const Config& base, const Explo
     with_fn += scores[i].fn > 0;
   }
   // The comparison means something only if the settings really differ in outcome.
-  CHECK(distinct >= grid.size() / 4);
+  CHECK(distinct >= (min_distinct ? min_distinct : grid.size() / 4));
   CHECK(with_tp > 0);
   CHECK(with_tn > 0);
   CHECK(with_fp > 0);
@@ -150,6 +150,7 @@ TEST_CASE("explore: the learned background model (calibrate.h) scores as eval do
   // at 48 with 30; from 50 with threshold 9 never), so settings end up with different models.
   Config base;
   base.background.mode = lxg::BackgroundMode::kLearned;
+  base.background.range_gate = false;  // (the band model alone; with the gate: the next test)
   base.background.calibration_frames = 3;
   ExploreGrid g = ExploreGrid::single(setting_from_config(base));
   g[Param::kBackground] = {0, 35, 40, 50};
@@ -167,6 +168,34 @@ TEST_CASE("explore: the learned background model (calibrate.h) scores as eval do
   REQUIRE(evaluate_grid(golden, g, 2, nullptr, &b, &error));
   std::size_t differ = 0;
   for (std::size_t i = 0; i < g.size(); ++i) differ += a[i].tn != b[i].tn || a[i].fp() != b[i].fp();
+  CHECK(differ > g.size() / 4);
+}
+
+TEST_CASE("explore: the range gate's two calibration phases score as eval does") {
+  // Gate from 3 sweeps, then the band from the next 3 gated ones, per setting: from frame 35 on
+  // targets pass during calibration, refusals restart both phases at frames that depend on the
+  // detection settings, and gates learned from the same sweeps are shared.
+  Config base;
+  base.background.mode = lxg::BackgroundMode::kLearned;
+  base.background.calibration_frames = 3;
+  ExploreGrid g = ExploreGrid::single(setting_from_config(base));
+  g[Param::kBackground] = {0, 30, 35, 40};
+  g[Param::kThreshold] = {2, 9};
+  g[Param::kDilations] = {0, 13};
+  g[Param::kMinArea] = {20, 1100};
+  g[Param::kWidth] = {150, 160};
+  // Behind the gate far fewer settings differ in outcome (it removes what they disagreed on).
+  check_grid_against_eval(busy60(), base, g, 2, 6);
+  // Gate on and off differ.
+  Config off = base;
+  off.background.range_gate = false;
+  const ExploreInput gated = load(busy60(), base), plain = load(busy60(), off);
+  std::vector<Confusion> a, b;
+  std::string error;
+  REQUIRE(evaluate_grid(gated, g, 2, nullptr, &a, &error));
+  REQUIRE(evaluate_grid(plain, g, 2, nullptr, &b, &error));
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) differ += a[i].tp != b[i].tp || a[i].fp() != b[i].fp() || a[i].tn != b[i].tn;
   CHECK(differ > g.size() / 4);
 }
 

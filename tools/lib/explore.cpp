@@ -168,7 +168,10 @@ bool load_explore_input(const std::string& pcap, const std::vector<LabelFrame>& 
     ef.stats = f.stats;
     ef.fully_seen = f.stats.points_dropped == 0 && f.stats.coverage_pct >= in.settings.min_coverage_pct;
     ef.points.resize(f.points.size());
-    for (std::size_t i = 0; i < f.points.size(); ++i) ef.points[i] = {f.points[i].x_mm, f.points[i].z_mm};
+    for (std::size_t i = 0; i < f.points.size(); ++i) {
+      const Point& p = f.points[i];
+      ef.points[i] = {p.x_mm, p.z_mm, p.distance_mm, p.azimuth_cdeg, p.laser};
+    }
     in.points += f.points.size();
     in.frames.push_back(std::move(ef));
   };

@@ -22,7 +22,10 @@
 // With one background and one threshold per geometry (the paper's stages 3 and 4) the frame goes
 // through the Pipeline's fused gaussian_band_bits instead. The models come from one calibration
 // per (geometry, background frame), or per setting when the learned self-checks (3 sweeps or
-// more) depend on the detection settings; identical sweeps share one model.
+// more) depend on the detection settings; identical sweeps share one model. With the range gate
+// (learned mode, background.range_gate) each schedule first learns the gate as the Pipeline
+// does (its sweeps, restarts and the relearning after a refused band calibration); gates learned
+// from the same sweeps are shared, and a frame is rasterised once per (geometry, gate).
 // Frames are shared out to worker threads; each keeps its own scores, summed at the end, so the
 // result does not depend on the thread count.
 #pragma once
@@ -92,6 +95,9 @@ bool validate_grid(const ExploreGrid& grid, const Config& base, std::string* err
 struct ExplorePointXZ {
   std::int32_t x_mm = 0;
   std::int32_t z_mm = 0;
+  std::uint32_t distance_mm = 0;   // the ray, for the range gate (range_gate.h)
+  std::uint16_t azimuth_cdeg = 0;
+  std::uint8_t laser = 0;
 };
 struct ExploreFrame {
   std::uint32_t t_us = 0;

@@ -13,6 +13,7 @@
 #include "lxguard/detect.h"
 #include "lxguard/imageops.h"
 #include "lxguard/objects.h"
+#include "lxguard/range_gate.h"
 #include "lxguard/raster.h"
 #include "tools/lib/evaluation.h"
 #include "tools/lib/explore.h"
@@ -23,6 +24,7 @@ namespace {
 // Everything one worker thread needs (about 1.1 MB, most of it the labelling scratch).
 struct Worker {
   std::vector<Point> points;
+  std::vector<Point> foreground;  // points the range gate keeps
   std::uint8_t raw[kMaxImagePixels];
   std::uint8_t smoothed[kMaxImagePixels];
   std::uint8_t diff[kMaxImagePixels];
@@ -43,14 +45,25 @@ void load_points(const ExploreInput& in, std::size_t frame, std::vector<Point>* 
   const ExploreFrame& f = in.frames[frame];
   out->resize(f.points.size());
   for (std::size_t i = 0; i < f.points.size(); ++i) {
-    (*out)[i].x_mm = f.points[i].x_mm;
-    (*out)[i].z_mm = f.points[i].z_mm;
+    Point& p = (*out)[i];
+    p.x_mm = f.points[i].x_mm;
+    p.z_mm = f.points[i].z_mm;
+    p.distance_mm = f.points[i].distance_mm;
+    p.azimuth_cdeg = f.points[i].azimuth_cdeg;
+    p.laser = f.points[i].laser;
   }
 }
 
-Status raster_frame(const ExploreInput& in, std::size_t k, const RasterMap& m, std::uint8_t colour, Worker* w) {
+// Frame k's raster, of the points `gate` keeps (every point when null), as Pipeline::process.
+Status raster_frame(const ExploreInput& in, std::size_t k, const RasterMap& m, std::uint8_t colour, Worker* w,
+                    const RangeGate* gate = nullptr) {
   load_points(in, k, &w->points);
-  return raster_points(Span<const Point>(w->points.data(), w->points.size()), m, colour, view_of(w->raw, m));
+  Span<const Point> pts(w->points.data(), w->points.size());
+  if (gate) {
+    w->foreground.resize(w->points.size());
+    pts = Span<const Point>(w->foreground.data(), gate->filter(pts, w->foreground.data()));
+  }
+  return raster_points(pts, m, colour, view_of(w->raw, m));
 }
 
 // A background model as the Pipeline's calibration made it, for one geometry: the smoothed
@@ -59,6 +72,7 @@ Status raster_frame(const ExploreInput& in, std::size_t k, const RasterMap& m, s
 struct Model {
   std::vector<std::uint8_t> smoothed;
   bool learned = false;
+  int gate = -1;  // the range gate its sweeps went through (GridPlan::gate), -1 none
   std::vector<std::vector<std::uint8_t>> lower, upper;  // per threshold index
   std::vector<std::shared_ptr<BitImage>> above;
 };
@@ -99,6 +113,7 @@ class GridPlan {
   std::uint32_t schedule_index(std::size_t setting) const { return schedule_index_[setting]; }
   std::size_t schedules() const { return schedules_.size(); }
   const Model& model(int i) const { return *models_[static_cast<std::size_t>(i)]; }
+  const RangeGate* gate(int i) const { return i < 0 ? nullptr : gates_[static_cast<std::size_t>(i)].get(); }
   const std::vector<std::uint32_t>& empty_at(std::size_t frame) const { return empty_at_[frame]; }
   // The earliest frame after which some setting of geometry `geo` detects.
   std::ptrdiff_t first_model_set(std::size_t geo) const { return first_set_[geo]; }
@@ -106,6 +121,7 @@ class GridPlan {
   // Runs the Pipeline's calibration for every schedule the grid needs.
   bool prepare(Worker* w, std::string* error) {
     auto cal = std::make_unique<Calibrator>();
+    learner_ = std::make_unique<RangeGateLearner>();
     auto bg = std::make_unique<Background>();
     schedule_index_.assign(g_.size(), 0);
     first_set_.assign(geometries(), PTRDIFF_MAX);
@@ -115,7 +131,8 @@ class GridPlan {
       for (hi = 0; hi < g_[Param::kHeight].size(); ++hi)
         for (ci = 0; ci < g_[Param::kColour].size(); ++ci) {
           const std::size_t geo = geometry(wi, hi, ci);
-          std::vector<std::pair<std::size_t, int>> models_of_geo;  // (first sweep, model)
+          // (first sweep of the gate or -1, first sweep of the band) -> model
+          std::vector<std::pair<std::pair<std::ptrdiff_t, std::size_t>, int>> models_of_geo;
           for (bi = 0; bi < g_[Param::kBackground].size(); ++bi) {
             std::uint32_t shared = UINT32_MAX;  // the (geometry, background) schedule, when shared
             for (ti = 0; ti < g_[Param::kThreshold].size(); ++ti)
@@ -123,8 +140,9 @@ class GridPlan {
                 for (ai = 0; ai < g_[Param::kMinArea].size(); ++ai) {
                   if (per_setting_ || shared == UINT32_MAX) {
                     Schedule s;
-                    std::size_t first_sweep = 0;
-                    const Status st = simulate(map(wi, hi), ax, w, cal.get(), bg.get(), &s, &first_sweep);
+                    std::pair<std::ptrdiff_t, std::size_t> first_sweep{-1, 0};
+                    int gate = -1;
+                    const Status st = simulate(map(wi, hi), ax, w, cal.get(), bg.get(), &s, &first_sweep, &gate);
                     if (!st.is_ok()) {
                       *error = std::string("calibration: ") + st.reason();
                       return false;
@@ -136,6 +154,7 @@ class GridPlan {
                       if (it == models_of_geo.end()) {
                         models_.push_back(make_model(bg.get(), map(wi, hi), error));
                         if (!models_.back()) return false;
+                        models_.back()->gate = gate;
                         it = models_of_geo.insert(models_of_geo.end(),
                                                   {first_sweep, static_cast<int>(models_.size() - 1)});
                       }
@@ -159,7 +178,7 @@ class GridPlan {
   // The Pipeline's calibration (Pipeline::process, calibrate_with) for one setting, frame by
   // frame from the start, until a model is set; *bg gets the model, *first_sweep its first frame.
   Status simulate(const RasterMap& m, const std::array<std::size_t, kParamCount>& ax, Worker* w, Calibrator* cal,
-                  Background* bg, Schedule* out, std::size_t* first_sweep) const {
+                  Background* bg, Schedule* out, std::pair<std::ptrdiff_t, std::size_t>* first_sweep, int* gate_out) {
     const auto value = [&](Param p) { return g_[p][ax[param_index(p)]]; };
     const std::uint32_t from = value(Param::kBackground);
     DetectParams dp;
@@ -168,37 +187,74 @@ class GridPlan {
     ObjectParams op;
     op.min_area = value(Param::kMinArea);
     op.area_measure = in_.base.detect.area_measure;
+    const bool want_gate =
+        in_.settings.range_gate.enabled && in_.settings.calibration.mode == BackgroundMode::kLearned;
+    int gate = -1;  // the gate learned so far (phase 2 when set)
     cal->abort();
+    learner_->abort();
     for (std::size_t k = 0; k < in_.frames.size(); ++k) {
       const ExploreFrame& f = in_.frames[k];
       if (!f.fully_seen) {  // a fault: scored, and it breaks a collection of sweeps
         out->empty_frames.push_back(k);
-        if (k >= from) cal->abort();
+        if (k >= from) {
+          cal->abort();
+          learner_->abort();
+        }
         continue;
       }
       if (k < from) continue;
+      if (want_gate && gate < 0) {  // phase 1 (Pipeline::calibrate_with)
+        if (!learner_->started() &&
+            !learner_->begin(in_.settings.range_gate, in_.settings.calibration.frames).is_ok()) {
+          out->empty_frames.push_back(k);  // (a fault; validate() makes this unreachable)
+          continue;
+        }
+        load_points(in_, k, &w->points);
+        LXG_TRY(learner_->add_sweep(Span<const Point>(w->points.data(), w->points.size()),
+                                    static_cast<std::uint32_t>(k)));
+        if (learner_->complete()) {
+          gate = gate_from(k + 1 - learner_->report().sweeps);
+          if (gate < 0) return Status(StatusCode::kInternal, "explore: range gate refused its sweeps");
+          learner_->abort();
+        }
+        continue;
+      }
       if (!cal->started() && !cal->begin(in_.settings.calibration, m.width, m.height, dp, op).is_ok()) {
         out->empty_frames.push_back(k);  // (a fault; validate() makes this unreachable)
         continue;
       }
-      LXG_TRY(raster_frame(in_, k, m, static_cast<std::uint8_t>(value(Param::kColour)), w));
+      LXG_TRY(raster_frame(in_, k, m, static_cast<std::uint8_t>(value(Param::kColour)), w, this->gate(gate)));
       Status st = cal->add_sweep(ConstImageView(view_of(w->raw, m)), f.stats, static_cast<std::uint32_t>(k),
                                  &w->detect.gaussian);
       if (st.is_ok() && cal->complete()) {
         st = cal->finish(bg, &w->detect);
         if (st.is_ok()) {
           out->model_set = static_cast<std::ptrdiff_t>(k);
-          *first_sweep = cal->report().sweep[0].frame;
+          *first_sweep = {gate < 0 ? -1 : gate_first_[static_cast<std::size_t>(gate)], cal->report().sweep[0].frame};
+          *gate_out = gate;
           cal->abort();
           return Status::ok();
         }
       }
-      if (!st.is_ok()) {  // refused: this frame is a fault, the next one starts again
+      if (!st.is_ok()) {  // refused: this frame is a fault, the next one starts again (gate first)
         out->empty_frames.push_back(k);
         cal->abort();
+        gate = -1;
       }
     }
     return Status::ok();
+  }
+
+  // The gate the learner just learned from the sweeps starting at `first`: one per first sweep
+  // (the same sweeps make the same gate). -1 if finish() refused (never expected).
+  int gate_from(std::size_t first) {
+    for (std::size_t i = 0; i < gate_first_.size(); ++i)
+      if (gate_first_[i] == static_cast<std::ptrdiff_t>(first)) return static_cast<int>(i);
+    auto g = std::make_unique<RangeGate>();
+    if (!learner_->finish(g.get()).is_ok()) return -1;
+    gates_.push_back(std::move(g));
+    gate_first_.push_back(static_cast<std::ptrdiff_t>(first));
+    return static_cast<int>(gates_.size() - 1);
   }
 
   std::unique_ptr<Model> make_model(Background* bg, const RasterMap& m, std::string* error) const {
@@ -227,6 +283,9 @@ class GridPlan {
   bool per_setting_ = false;
   bool fused_ = false;
   std::vector<std::unique_ptr<Model>> models_;
+  std::unique_ptr<RangeGateLearner> learner_;
+  std::vector<std::unique_ptr<RangeGate>> gates_;
+  std::vector<std::ptrdiff_t> gate_first_;  // per gate: its first sweep
   std::vector<Schedule> schedules_;
   std::vector<std::uint32_t> schedule_index_;  // per setting
   std::vector<std::vector<std::uint32_t>> empty_at_;  // per frame: schedules scoring it empty
@@ -288,7 +347,7 @@ Status score_frame(const ExploreInput& in, const GridPlan& plan, std::size_t k, 
         const std::size_t geo = plan.geometry(wi, hi, ci);
         const bool detect = static_cast<std::ptrdiff_t>(k) > plan.first_model_set(geo);
         if (!detect && empties.empty()) continue;
-        if (detect) LXG_TRY(raster_frame(in, k, m, static_cast<std::uint8_t>(g[Param::kColour][ci]), w));
+        int raster_gate = -2;  // the gate w->raw was made behind (-1 none; -2 not made yet)
         bool smoothed = false;
         int diff_of = -1;  // the model w->diff was computed against
         for (bi = 0; bi < g[Param::kBackground].size(); ++bi)
@@ -314,6 +373,12 @@ Status score_frame(const ExploreInput& in, const GridPlan& plan, std::size_t k, 
             if (overflow) return Status(StatusCode::kResourceExhausted, "explore: too many background models");
             for (std::size_t mi = 0; mi < nm; ++mi) {
               const Model& md = plan.model(models[mi]);
+              if (raster_gate != md.gate) {  // (one gate per geometry, unless calibrations differ)
+                LXG_TRY(raster_frame(in, k, m, static_cast<std::uint8_t>(g[Param::kColour][ci]), w, plan.gate(md.gate)));
+                raster_gate = md.gate;
+                smoothed = false;
+                diff_of = -1;
+              }
               const ConstImageView raw(view_of(w->raw, m));
               if (plan.fused() && nm == 1) {
                 // One model and one threshold here: the Pipeline's own fused pass.
