@@ -20,8 +20,14 @@ Status pipeline_settings(const Config& c, PipelineSettings* out) {
   // (start == end there means the full circle, which the config spells [0, 36000)).
   s.sweep.fov.start_cdeg = c.fov.start_cdeg;
   s.sweep.fov.end_cdeg = static_cast<std::uint16_t>(c.fov.end_cdeg % kFullTurnCdeg);
-  s.sweep.crop = CropBox{c.cr.x.min_mm, c.cr.x.max_mm, c.cr.y.min_mm,
-                         c.cr.y.max_mm, c.cr.z.min_mm, c.cr.z.max_mm};
+  s.cr = CropBox{c.cr.x.min_mm, c.cr.x.max_mm, c.cr.y.min_mm,
+                 c.cr.y.max_mm, c.cr.z.min_mm, c.cr.z.max_mm};
+  s.sweep.crop = s.cr;
+  if (range_gate_active(c)) {
+    constexpr std::int32_t g = kRangeGateGuardMm;  // (validate() bounds the CR to +-100 m)
+    s.sweep.crop = CropBox{s.cr.x_min_mm - g, s.cr.x_max_mm + g, s.cr.y_min_mm - g,
+                           s.cr.y_max_mm + g, s.cr.z_min_mm - g, s.cr.z_max_mm + g};
+  }
   s.map = RasterMap{c.cr.x.min_mm, c.cr.x.max_mm, c.cr.z.min_mm,
                     c.cr.z.max_mm, c.image.width,  c.image.height};
   s.point_colour = c.image.point_colour;
@@ -43,6 +49,7 @@ Status Pipeline::configure(const PipelineSettings& s) {
   configured_ = false;
   if (!s.map.valid() || s.map.width > kMaxImageWidth || s.map.height > kMaxImageHeight)
     return Status(StatusCode::kInvalidArgument, "image: size must be 1..256 x 1..256");
+  if (!s.cr.valid()) return Status(StatusCode::kInvalidArgument, "cr_mm: min must be below max");
   if (s.min_coverage_pct > 100)
     return Status(StatusCode::kInvalidArgument, "min_coverage_pct: must be 0..100");
   CalibrationParams cal = s.calibration;
@@ -181,12 +188,22 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   r.t_us = frame.stats.t_us;
   r.sweep = frame.stats;
   last_points_ = frame.points;
-  foreground_ = frame.points;
+  if (!(settings_.sweep.crop == settings_.cr)) {  // guarded crop: keep the CR's own points
+    const CropBox& b = settings_.cr;
+    std::size_t n = 0;
+    for (const Point& p : frame.points) {
+      cr_points_[n] = p;
+      n += b.contains(p.x_mm, p.y_mm, p.z_mm) ? 1u : 0u;
+    }
+    last_points_ = Span<const Point>(cr_points_, n);
+    r.sweep.points = static_cast<std::uint32_t>(n);
+  }
+  foreground_ = last_points_;
   if (gate_.valid()) {
-    const std::size_t n = gate_.filter(frame.points, foreground_points_);
+    const std::size_t n = gate_.filter(last_points_, foreground_points_);
     foreground_ = Span<const Point>(foreground_points_, n);
     r.range_gate = true;
-    r.gated_points = static_cast<std::uint32_t>(frame.points.size() - n);
+    r.gated_points = static_cast<std::uint32_t>(last_points_.size() - n);
   }
 
   // What makes a frame not fully seen, most specific reason first.
@@ -202,7 +219,7 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   raster_points(foreground_, settings_.map, settings_.point_colour, raw).ignore();  // sizes checked in configure
 
   if (!background_.valid()) {
-    if (!background_given_ && r.frame >= calibrate_from_) calibrate_with(frame, raw, &r);
+    if (!background_given_ && r.frame >= calibrate_from_) calibrate_with(frame.points, raw, &r);
     r.state = r.fault == FaultCode::kNone ? NodeState::kCalibrating : NodeState::kFault;
     r.alarm_status = alarm_.status();
     r.background_mode = background_mode_;
@@ -241,7 +258,7 @@ const FrameReport* Pipeline::process(const Frame& frame) {
 }
 
 // One frame of a calibration in progress (no model yet). Frames not fully seen restart it.
-void Pipeline::calibrate_with(const Frame& frame, ConstImageView raw, FrameReport* r) {
+void Pipeline::calibrate_with(Span<const Point> guarded, ConstImageView raw, FrameReport* r) {
   if (r->fault != FaultCode::kNone) {  // restarts the phase in progress
     calibrator_.abort();
     gate_learner_.abort();
@@ -250,7 +267,7 @@ void Pipeline::calibrate_with(const Frame& frame, ConstImageView raw, FrameRepor
   if (gate_wanted() && !gate_.valid()) {  // phase 1: the range gate, from every CR point
     Status st = Status::ok();
     if (!gate_learner_.started()) st = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames);
-    if (st.is_ok()) st = gate_learner_.add_sweep(frame.points, r->frame);
+    if (st.is_ok()) st = gate_learner_.add_sweep(guarded, r->frame);
     if (st.is_ok() && gate_learner_.complete()) {
       st = gate_learner_.finish(&gate_);
       if (st.is_ok()) r->range_gate_learned = &gate_learner_.report();
@@ -272,7 +289,7 @@ void Pipeline::calibrate_with(const Frame& frame, ConstImageView raw, FrameRepor
       return;
     }
   }
-  Status st = calibrator_.add_sweep(raw, frame.stats, r->frame, &scratch_.gaussian);
+  Status st = calibrator_.add_sweep(raw, r->sweep, r->frame, &scratch_.gaussian);
   if (st.is_ok() && calibrator_.complete()) {
     st = calibrator_.finish(&background_, &scratch_);
     r->calibration = &calibrator_.report();

@@ -69,6 +69,7 @@ struct CropBox {
     return CropBox{INT32_MIN, INT32_MAX, INT32_MIN, INT32_MAX, INT32_MIN, INT32_MAX};
   }
   constexpr bool valid() const { return x_min_mm <= x_max_mm && y_min_mm <= y_max_mm && z_min_mm <= z_max_mm; }
+  bool operator==(const CropBox&) const = default;
   // Unsigned range trick: one subtract and one compare per axis.
   constexpr bool contains(std::int32_t x, std::int32_t y, std::int32_t z) const {
     return in(x, x_min_mm, x_max_mm) && in(y, y_min_mm, y_max_mm) && in(z, z_min_mm, z_max_mm);

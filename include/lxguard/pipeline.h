@@ -30,6 +30,9 @@
 // CR points; the next calibration.frames sweeps, gated, learn the XZ band model with all its
 // self-checks (so its margin is measured on gated sweeps). From then on only the points the gate
 // calls foreground are rasterised and measured; FrameReport::gated_points counts the others.
+// The gate learns from the returns of the CR grown by kRangeGateGuardMm (the sweep crops to that
+// box then, settings.sweep.crop; the Pipeline keeps the CR's own points, settings.cr, for
+// everything else and reports only those), so that surfaces on the CR's boundary are static.
 // Frames until both phases are done are kCalibrating. A frame not fully seen restarts the phase
 // in progress; a refused band calibration restarts both (the scene was not what the gate saw).
 // The guarded update works on the gated frames and never touches the gate: a stalled car must
@@ -64,7 +67,8 @@ namespace lxg {
 
 struct PipelineSettings {
   NetConfig net;
-  SweepConfig sweep;
+  SweepConfig sweep;  // its crop: the CR, or the CR grown by kRangeGateGuardMm (range gate on)
+  CropBox cr;         // the CR itself: what the Pipeline keeps of the sweep's points
   RasterMap map;
   std::uint8_t point_colour = 34;
   DetectParams detect;
@@ -162,7 +166,7 @@ class Pipeline {
 
  private:
   const FrameReport* process(const Frame& frame);
-  void calibrate_with(const Frame& frame, ConstImageView raw, FrameReport* r);
+  void calibrate_with(Span<const Point> guarded, ConstImageView raw, FrameReport* r);
   bool gate_wanted() const {
     return settings_.range_gate.enabled && settings_.calibration.mode == BackgroundMode::kLearned;
   }
@@ -179,6 +183,7 @@ class Pipeline {
   RangeGate gate_;
   RangeGateLearner gate_learner_;
   Point foreground_points_[kMaxFramePoints];
+  Point cr_points_[kMaxFramePoints];  // the CR's points when the sweep's crop is guarded
   std::uint8_t raw_[kMaxImagePixels]{};
   Background background_;
   bool background_given_ = false;

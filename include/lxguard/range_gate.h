@@ -58,6 +58,10 @@ inline constexpr std::size_t kRangeGateBins = 36000 / kRangeGateBinCdeg;      //
 inline constexpr std::size_t kRangeGateCells = kLasers * kRangeGateBins;      // 28800
 inline constexpr std::uint32_t kRangeGateUnitMm = 2;                           // the VLP-16's unit
 inline constexpr std::uint16_t kMaxRangeMarginMm = 5000;
+// The gate learns from the returns of a box kRangeGateGuardMm larger than the CR on every side:
+// a surface that straddles the CR's boundary (the ground at the CR floor, a wall at its edge)
+// falls inside in some sweeps and outside in others, and its rays must be static in all of them.
+inline constexpr std::int32_t kRangeGateGuardMm = 500;
 
 struct RangeGateParams {
   bool enabled = true;             // acts in learned mode only (the Pipeline)

@@ -168,11 +168,15 @@ bool load_explore_input(const std::string& pcap, const std::vector<LabelFrame>& 
     ef.stats = f.stats;
     ef.fully_seen = f.stats.points_dropped == 0 && f.stats.coverage_pct >= in.settings.min_coverage_pct;
     ef.points.resize(f.points.size());
+    std::uint32_t cr = 0;
     for (std::size_t i = 0; i < f.points.size(); ++i) {
       const Point& p = f.points[i];
-      ef.points[i] = {p.x_mm, p.z_mm, p.distance_mm, p.azimuth_cdeg, p.laser};
+      const bool inside = in.settings.cr.contains(p.x_mm, p.y_mm, p.z_mm);
+      ef.points[i] = {p.x_mm, p.z_mm, p.distance_mm, p.azimuth_cdeg, p.laser, inside};
+      cr += inside ? 1u : 0u;
     }
-    in.points += f.points.size();
+    ef.stats.points = cr;  // (the Pipeline reports the CR's own points)
+    in.points += cr;
     in.frames.push_back(std::move(ef));
   };
   UdpDatagram d;

@@ -98,6 +98,7 @@ struct ExplorePointXZ {
   std::uint32_t distance_mm = 0;   // the ray, for the range gate (range_gate.h)
   std::uint16_t azimuth_cdeg = 0;
   std::uint8_t laser = 0;
+  bool in_cr = true;  // false: in the range gate's guard band only (PipelineSettings::sweep)
 };
 struct ExploreFrame {
   std::uint32_t t_us = 0;

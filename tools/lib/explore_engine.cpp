@@ -41,17 +41,22 @@ ConstImageView cview_of(const std::vector<std::uint8_t>& v, const RasterMap& m) 
   return ConstImageView(v.data(), m.width, m.height, m.width);
 }
 
-void load_points(const ExploreInput& in, std::size_t frame, std::vector<Point>* out) {
+// Frame k's points: the CR's (as the Pipeline keeps them), or with `guard` also those of the
+// range gate's guard band (what the gate learns from).
+void load_points(const ExploreInput& in, std::size_t frame, std::vector<Point>* out, bool guard = false) {
   const ExploreFrame& f = in.frames[frame];
   out->resize(f.points.size());
+  std::size_t n = 0;
   for (std::size_t i = 0; i < f.points.size(); ++i) {
-    Point& p = (*out)[i];
+    if (!guard && !f.points[i].in_cr) continue;
+    Point& p = (*out)[n++];
     p.x_mm = f.points[i].x_mm;
     p.z_mm = f.points[i].z_mm;
     p.distance_mm = f.points[i].distance_mm;
     p.azimuth_cdeg = f.points[i].azimuth_cdeg;
     p.laser = f.points[i].laser;
   }
+  out->resize(n);
 }
 
 // Frame k's raster, of the points `gate` keeps (every point when null), as Pipeline::process.
@@ -209,7 +214,7 @@ class GridPlan {
           out->empty_frames.push_back(k);  // (a fault; validate() makes this unreachable)
           continue;
         }
-        load_points(in_, k, &w->points);
+        load_points(in_, k, &w->points, true);
         LXG_TRY(learner_->add_sweep(Span<const Point>(w->points.data(), w->points.size()),
                                     static_cast<std::uint32_t>(k)));
         if (learner_->complete()) {

@@ -43,6 +43,7 @@ std::string frame_report_json(const FrameReport& r) {
   }
   s += ",\"coverage_pct\":" + std::to_string(r.sweep.coverage_pct);
   s += ",\"cr_points\":" + std::to_string(r.sweep.points);
+  if (r.range_gate) s += ",\"gated_points\":" + std::to_string(r.gated_points);
   s += ",\"lost_packets\":" + std::to_string(r.sweep.lost_packets);
   s += ",\"rpm\":" + std::to_string(r.sweep.rpm);
   s += ",\"components\":" + std::to_string(r.components);
@@ -51,6 +52,8 @@ std::string frame_report_json(const FrameReport& r) {
   s += background_mode_name(r.background_mode);
   s += "\",\"learned\":";
   s += r.background_learned ? "true" : "false";
+  s += ",\"range_gate\":";
+  s += r.range_gate ? "true" : "false";
   s += ",\"updates\":" + std::to_string(r.background_updates) +
        ",\"last_update_t_us\":" + std::to_string(r.background_last_update_t_us) + "}";
   if (r.calibration) {
