@@ -4,6 +4,8 @@
 // that stays detected for 10 minutes of lidar time with the guarded update on.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -26,6 +28,7 @@ const std::string kCalib = "tests/data/calib/";
 struct Sweeps {
   int monitored = 0, detected = 0, alarmed = 0, calibrating = 0;
   int min_points = 1 << 30;
+  double farthest_object_m = 0;  // centroid distance from the sensor of the farthest detection
 };
 
 // Counts the fully seen (monitor) sweeps of a run's JSON Lines, from frame `from` on.
@@ -43,6 +46,11 @@ Sweeps count(const std::string& out, int from = 0) {
     s.detected += !j["objects"].empty();
     s.alarmed += j["alarm"].get<bool>();
     s.min_points = std::min(s.min_points, j["cr_points"].get<int>());
+    for (const auto& o : j["objects"]) {
+      const auto& c = o["centroid_mm"];
+      const double x = c[0].get<double>(), y = c[1].get<double>(), z = c[2].get<double>();
+      s.farthest_object_m = std::max(s.farthest_object_m, std::sqrt(x * x + y * y + z * z) / 1000);
+    }
   }
   return s;
 }
@@ -62,55 +70,86 @@ std::string with_background(const TempDir& d, const std::string& config, const s
 struct CaptureCase {
   const char* pcap;
   const char* config;
-  int min_monitored;
+  int min_monitored;        // sweeps after the 5 calibration sweeps (band model alone)
+  int min_monitored_gated;  // after 5 + 5 (range gate, then band)
+  bool near_objects;        // real objects next to the sensor (test_calibrate.cpp has the evidence)
 };
 const CaptureCase kCases[] = {
-    {"vlp16/veloview/vlp-16-test-90deg-1-50-frames.pcap", "veloview.json", 44},
-    {"vlp16/veloview/vlp-16-test-90deg-1-50-frames.pcap", "veloview-front.json", 44},
-    {"vlp16/vlp16-go/vlp16-go_recording_DERIVED.pcap", "vlp16-go.json", 7},
-    {"vlp16/vlp16-go/vlp16-go_recording_DERIVED.pcap", "vlp16-go-rear.json", 7},
+    {"vlp16/veloview/vlp-16-test-90deg-1-50-frames.pcap", "veloview.json", 44, 39, true},
+    {"vlp16/veloview/vlp-16-test-90deg-1-50-frames.pcap", "veloview-front.json", 44, 39, false},
+    {"vlp16/vlp16-go/vlp16-go_recording_DERIVED.pcap", "vlp16-go.json", 7, 2, false},
+    {"vlp16/vlp16-go/vlp16-go_recording_DERIVED.pcap", "vlp16-go-rear.json", 7, 2, false},
 };
 
 }  // namespace
 
+// Both with the XZ band model alone (range_gate off: issue 8's target, calibrated on the first
+// 5 sweeps) and with the range gate in front of it (the gate from sweeps 1..5, the band from
+// 6..10). The VeloView capture's full-circle CR holds a person standing 0.8 m from the sensor
+// from sweep 6 and a surface coming to 0.9 m from sweep 36: the band model alone never sees
+// them (they fall on the room's clutter in XZ), the gate does, and nothing else.
 TEST_CASE("calibrate cli: real captures, calibrated on their first 5 sweeps, raise no false alarm") {
   TempDir d;
   for (const CaptureCase& c : kCases) {
-    const std::string pcap = lxgtest::kData + c.pcap, config = kCalib + c.config;
-    INFO(c.config);
-    const std::string model = d.path() + "/model.lxgb";
-    auto cal = run(kLxguard + " calibrate --pcap " + pcap + " --config " + config + " --frames 5 --out " + model + " --json");
-    REQUIRE(cal.status == 0);
-    const auto rep = nlohmann::json::parse(cal.out.substr(cal.out.find('{')));
-    CHECK(rep["issue"] == "none");
-    CHECK(rep["sweeps"].size() == 5);
-    CHECK(rep["sweeps"][0]["frame"] == 1);
-    CHECK(rep["margin"]["leave_one_out"] == true);
-    CHECK(rep["margin"]["worst_area_x2"].get<int>() < rep["margin"]["limit_area_x2"].get<int>());
-    CHECK(rep["margin"]["in_sample_excess"].get<int>() <= -9);
-    for (const auto& s : rep["sweeps"]) CHECK(s["detections"] == 0);
+    for (bool gate : {false, true}) {
+      const std::string pcap = lxgtest::kData + c.pcap;
+      const std::string config = with_background(d, kCalib + c.config, std::string(R"({"frame": 1, "mode": "learned", "range_gate": )") +
+                                                                            (gate ? "true" : "false") + "}");
+      INFO(c.config << (gate ? " with the range gate" : " without the range gate"));
+      const std::string model = d.path() + "/model.lxgb";
+      auto cal = run(kLxguard + " calibrate --pcap " + pcap + " --config " + config + " --frames 5 --out " + model + " --json");
+      REQUIRE(cal.status == 0);
+      const auto rep = nlohmann::json::parse(cal.out.substr(cal.out.find('{')));
+      CHECK(rep["issue"] == "none");
+      CHECK(rep["sweeps"].size() == 5);
+      CHECK(rep["sweeps"][0]["frame"] == (gate ? 6 : 1));
+      CHECK(rep.contains("range_gate") == gate);
+      if (gate) {
+        CHECK(rep["range_gate"]["sweeps"][0]["frame"] == 1);
+        CHECK(rep["range_gate"]["static_cells"].get<int>() > 3000);
+        for (const auto& sw : rep["sweeps"]) CHECK(sw["gated"].get<int>() * 100 >= sw["points"].get<int>() * 95);
+      }
+      CHECK(rep["margin"]["leave_one_out"] == true);
+      CHECK(rep["margin"]["worst_area_x2"].get<int>() < rep["margin"]["limit_area_x2"].get<int>());
+      CHECK(rep["margin"]["in_sample_excess"].get<int>() <= -9);
+      for (const auto& sw : rep["sweeps"]) CHECK(sw["detections"] == 0);
 
-    // The node calibrating itself on its first 5 sweeps (frames 1..5): every later sweep clear.
-    auto r = run(kLxguard + " run --pcap " + pcap + " --config " + config);
-    REQUIRE(r.status == 0);
-    Sweeps s = count(r.out, 6);
-    CHECK(s.monitored >= c.min_monitored);
-    CHECK(s.min_points >= 3000);  // thousands of static returns in every sweep
-    CHECK(s.detected == 0);
-    CHECK(s.alarmed == 0);
-    CHECK(count(r.out).calibrating >= 5);
-    // The model from the file monitors from frame 0, where the capture starts in the middle of
-    // a sweep: the unseen part looks like vanished clutter, and that alarm is held while its
-    // track coasts (5 frames) and through the hold-off (3). Nothing is detected after frame 5.
-    r = run(kLxguard + " run --pcap " + pcap + " --config " + config + " --background " + model);
-    REQUIRE(r.status == 0);
-    s = count(r.out, 6);
-    CHECK(s.detected == 0);
-    CHECK(count(r.out, 1 + 5 + 3 + 1).alarmed == 0);
+      // The node calibrating itself (frames 1..5, or 1..10 with the gate): every later sweep
+      // clear, but for the real objects next to the sensor.
+      const int first = gate ? 11 : 6;
+      auto r = run(kLxguard + " run --pcap " + pcap + " --config " + config);
+      REQUIRE(r.status == 0);
+      Sweeps s = count(r.out, first);
+      CHECK(s.monitored >= (gate ? c.min_monitored_gated : c.min_monitored));
+      CHECK(s.min_points >= 3000);  // thousands of static returns in every sweep
+      if (gate && c.near_objects) {
+        CHECK(s.detected >= 15);
+        CHECK(s.farthest_object_m < 1.2);
+      } else {
+        CHECK(s.detected == 0);
+        CHECK(s.alarmed == 0);
+      }
+      CHECK(count(r.out).calibrating >= first - 1);
+      // The model from the file monitors from frame 0, where the capture starts in the middle
+      // of a sweep: the unseen part looks like vanished clutter, and that alarm is held while
+      // its track coasts (5 frames) and through the hold-off (3). Nothing is detected after
+      // frame 5.
+      r = run(kLxguard + " run --pcap " + pcap + " --config " + config + " --background " + model);
+      REQUIRE(r.status == 0);
+      s = count(r.out, 6);
+      if (gate && c.near_objects) {
+        CHECK(s.farthest_object_m < 1.2);
+      } else {
+        CHECK(s.detected == 0);
+        CHECK(count(r.out, 1 + 5 + 3 + 1).alarmed == 0);
+      }
+    }
     // The paper's method on the same CR: the golden frame 1 and threshold 9.
-    auto g = run(kLxguard + " run --pcap " + pcap + " --config " + with_background(d, config, R"({"frame": 1})"));
+    const std::string config = kCalib + c.config;
+    auto g = run(kLxguard + " run --pcap " + lxgtest::kData + c.pcap + " --config " +
+                 with_background(d, config, R"({"frame": 1})"));
     REQUIRE(g.status == 0);
-    s = count(g.out, 6);
+    const Sweeps s = count(g.out, 6);
     CHECK(s.monitored >= c.min_monitored);
     CHECK(s.alarmed * 10 >= s.monitored * 9);
     CHECK(s.detected * 10 >= s.monitored * 5);
@@ -123,7 +162,8 @@ TEST_CASE("calibrate cli: the model's report, and a model used with its own CR o
   const std::string model = d.path() + "/m.lxgb";
   auto cal = run(kLxguard + " calibrate --pcap " + pcap + " --config " + config + " --out " + model);
   REQUIRE(cal.status == 0);
-  CHECK(cal.out.find("learned background from 5 sweeps at threshold 9") != std::string::npos);
+  CHECK(cal.out.find("range gate from 5 sweeps (margin 200 mm, a static range needs 2 sweeps)") != std::string::npos);
+  CHECK(cal.out.find("learned background from 5 gated sweeps at threshold 9") != std::string::npos);
   CHECK(cal.out.find("margin: each sweep against the model of the others") != std::string::npos);
   CHECK(cal.out.find("wrote " + model) != std::string::npos);
   // Another CR: refused, naming the field.
@@ -153,8 +193,11 @@ TEST_CASE("calibrate cli: the model's report, and a model used with its own CR o
 TEST_CASE("calibrate cli: refusals name the sweep") {
   TempDir d;
   const std::string out = " --out " + d.path() + "/x.lxgb";
-  // vlp16-go with the region where returns vanish between sweeps 4 and 6 left in the CR.
-  auto r = run(kLxguard + " calibrate --pcap " + lxgtest::kGoPcap + " --config " + kCalib + "vlp16-go-moving.json" + out);
+  // vlp16-go with the region where returns vanish between sweeps 4 and 6 left in the CR (the
+  // band model's own check: with the range gate those sweeps would learn the gate instead).
+  const std::string moving = with_background(d, kCalib + "vlp16-go-moving.json",
+                                             R"({"frame": 2, "mode": "learned", "range_gate": false})");
+  auto r = run(kLxguard + " calibrate --pcap " + lxgtest::kGoPcap + " --config " + moving + out);
   CHECK(r.status == 1);
   CHECK(r.out.find("sweep 0 (frame 2, t_us ") != std::string::npos);
   CHECK(r.out.find("calibration: a sweep is not empty (it holds a detection the others do not)") != std::string::npos);
@@ -166,7 +209,7 @@ TEST_CASE("calibrate cli: refusals name the sweep") {
   // Too few sweeps in the input.
   r = run(kLxguard + " calibrate --pcap " + lxgtest::kMrpt + " --config " + kCalib + "vlp16-go.json --frames 16" + out);
   CHECK(r.status == 1);
-  CHECK(r.out.find("full sweeps from frame 1, need 16") != std::string::npos);
+  CHECK(r.out.find("full sweeps from frame 1, need 32") != std::string::npos);  // 16 + 16 (range gate)
   // Bad usage and bad config fields, named.
   r = run(kLxguard + " calibrate --pcap " + lxgtest::kVeloview + " --frames 17" + out);
   CHECK(r.status == 2);
