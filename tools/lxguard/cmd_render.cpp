@@ -11,6 +11,7 @@
 #include "lxguard/gaussian.h"
 #include "lxguard/imageops.h"
 #include "lxguard/objects.h"
+#include "lxguard/raster.h"
 #include "tools/lib/args.h"
 #include "tools/lib/evaluation.h"
 #include "tools/lib/labels.h"
@@ -182,8 +183,12 @@ int cmd_render(int argc, char** argv) {
     std::string what;
   };
   const std::string t = std::to_string(s.detect.threshold), n = std::to_string(s.detect.dilate_iterations);
-  const std::vector<Out> planes = {
-      {"1-projection", raw, "XZ projection of the CR points (raw raster)"},
+  std::vector<Out> planes = {
+      {"1-projection", raw,
+       r->range_gate ? "XZ projection of the foreground CR points: " + std::to_string(r->sweep.points - r->gated_points) +
+                           " of " + std::to_string(r->sweep.points) + " (the range gate took out " +
+                           std::to_string(r->gated_points) + " behind the static surface of their ray)"
+                     : std::string("XZ projection of the CR points (raw raster)")},
       {"2-smoothed", smoothed.view, "GaussianBlur 11x11 of the projection"},
       {"3-background", p.background().view(),
        p.background().learned ? "the learned reference (median of the calibration sweeps)" : "the smoothed golden background"},
@@ -193,6 +198,14 @@ int cmd_render(int argc, char** argv) {
                                     " + tolerance"
                               : "difference > " + t},
       {"6-dilated", dilated.view, "threshold mask dilated " + n + " times (3x3)"}};
+  // With the range gate, also every CR point before it: the difference is what it took out.
+  Plane all(m.width, m.height);
+  if (r->range_gate) {
+    if (!raster_points(p.last_points(), m, s.point_colour, all.view).is_ok()) return fail("raster: refused", 1);
+    planes.insert(planes.begin(), {"0-all-points", all.view,
+                                   "XZ projection of every CR point, before the range gate (" +
+                                       std::to_string(r->sweep.points) + " points)"});
+  }
   std::printf("lxguard render: frame %llu (t_us %u, state %s): %zu objects kept of %zu components "
               "(%zu under min_area %u), %zu labelled targets; images %d x %d (x%d):\n",
               static_cast<unsigned long long>(*frame), r->t_us, node_state_name(r->state), r->objects.size(),
