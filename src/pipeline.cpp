@@ -1,5 +1,7 @@
 #include "lxguard/pipeline.h"
 
+#include "lxguard/isolated.h"
+
 #include "lxguard/lidar_time.h"
 
 namespace lxg {
@@ -200,7 +202,8 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   }
   foreground_ = last_points_;
   if (gate_.valid()) {
-    const std::size_t n = gate_.filter(last_points_, foreground_points_);
+    std::size_t n = gate_.filter(last_points_, foreground_points_);
+    n = drop_isolated(foreground_points_, n, settings_.isolated, isolated_marks_);
     foreground_ = Span<const Point>(foreground_points_, n);
     r.range_gate = true;
     r.gated_points = static_cast<std::uint32_t>(last_points_.size() - n);

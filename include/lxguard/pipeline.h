@@ -55,6 +55,7 @@
 #include "lxguard/message.h"
 #include "lxguard/net.h"
 #include "lxguard/objects.h"
+#include "lxguard/isolated.h"
 #include "lxguard/range_gate.h"
 #include "lxguard/raster.h"
 #include "lxguard/raster_map.h"
@@ -80,6 +81,7 @@ struct PipelineSettings {
   CalibrationParams calibration;        // its min_coverage_pct is taken from the field above
   UpdateParams update;
   RangeGateParams range_gate;           // learned mode only
+  IsolatedParams isolated;              // with the range gate only
   CalibrationGeometry geometry;         // what a calibration file must have been made for
 };
 
@@ -183,6 +185,7 @@ class Pipeline {
   RangeGate gate_;
   RangeGateLearner gate_learner_;
   Point foreground_points_[kMaxFramePoints];
+  std::uint8_t isolated_marks_[kMaxFramePoints];
   Point cr_points_[kMaxFramePoints];  // the CR's points when the sweep's crop is guarded
   std::uint8_t raw_[kMaxImagePixels]{};
   Background background_;
