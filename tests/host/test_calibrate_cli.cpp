@@ -280,6 +280,8 @@ TEST_CASE("calibrate: a stalled car stays detected for 10 minutes with the guard
   lxg::Config c;
   c.background.mode = lxg::BackgroundMode::kLearned;
   c.background.frame = 0;
+  c.background.range_gate = false;  // the synthetic site's points carry no rays; with the gate:
+                                    // lxguard sim's stalled car below
   c.background.update = true;  // defaults: 60 s quiet, one update every 10 s, step 1
   lxg::PipelineSettings s;
   REQUIRE(lxg::pipeline_settings(c, &s).is_ok());
@@ -381,13 +383,16 @@ TEST_CASE("calibrate: lxguard sim's stalled car stays detected with the guarded 
   }
   REQUIRE(first_car > 0);
   std::istringstream out(r.out);
-  int updates_at_car = -1, updates_last = -1;
+  int updates_at_car = -1, updates_last = -1, gated_frames = 0, monitored = 0;
   while (std::getline(out, line)) {
     const auto f = nlohmann::json::parse(line);
     if (!f.contains("frame") || f["state"] != "monitor") continue;
+    ++monitored;
+    gated_frames += f["background"]["range_gate"].get<bool>() && f["gated_points"].get<int>() > 0;
     if (f["frame"].get<int>() == first_car) updates_at_car = f["background"]["updates"].get<int>();
     updates_last = f["background"]["updates"].get<int>();
   }
   CHECK(updates_at_car >= 3);
   CHECK(updates_last == updates_at_car);
+  CHECK(gated_frames == monitored);  // (the range gate was on: learned mode's default)
 }
