@@ -57,6 +57,13 @@ std::string decode(const std::vector<std::uint8_t>& b, const Config& c, Calibrat
   return decode_calibration_file(ByteSpan(b.data(), b.size()), calibration_geometry(c), &g_out, info).reason();
 }
 
+// A byte set to a value with the CRC fixed, and the refusal it must give.
+struct Edit {
+  std::size_t offset;
+  std::uint8_t value;
+  const char* reason;
+};
+
 void fix_crc(std::vector<std::uint8_t>& b) {
   store_le32(b.data() + b.size() - 4, crc32(ByteSpan(b.data(), b.size() - 4)));
 }
@@ -210,11 +217,6 @@ TEST_CASE("calibration file: every corruption is refused and named") {
     b[i] = good[i];
   }
   // A correct CRC over bad contents.
-  struct Edit {
-    std::size_t offset;
-    std::uint8_t value;
-    const char* reason;
-  };
   const Edit edits[] = {
       {78, 1, "calibration file: reserved bytes not zero"},
       {90, 1, "calibration file: reserved bytes not zero"},
@@ -312,11 +314,6 @@ TEST_CASE("calibration file: carries the range gate, its margin and sweeps, unde
   e[table_at + 11] ^= 0x10;
   CHECK(decode_calibration_file(ByteSpan(e.data(), e.size()), calibration_geometry(c), &g_out, &got, &g_gate_out)
             .reason() == std::string("calibration file: bad CRC (corrupted)"));
-  struct Edit {
-    std::size_t offset;
-    std::uint8_t value;
-    const char* reason;
-  };
   const Edit edits[] = {
       {96, 0, "calibration file: range gate margin or sweeps out of range"},
       {96, 6, "calibration file: range gate margin or sweeps out of range"},  // min_sweeps > sweeps
