@@ -61,11 +61,9 @@ std::size_t RangeGate::filter(Span<const Point> in, Point* out) const {
     if (!in.empty()) std::memcpy(out, in.data(), in.size() * sizeof(Point));
     return in.size();
   }
-  for (const Point& p : in) {
-    // Branch-free copy: write every point, advance only past the foreground ones.
-    out[n] = p;
-    n += foreground(p) ? 1u : 0u;
-  }
+  // Most CR points of a site are background: copy only the foreground ones.
+  for (const Point& p : in)
+    if (foreground(p)) out[n++] = p;
   return n;
 }
 
