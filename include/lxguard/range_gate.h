@@ -39,8 +39,9 @@
 // learned background: calibrate on an empty scene (the band model's self-checks still run on the
 // gated sweeps that follow).
 //
-// Memory: RangeGate 56 KB; RangeGateLearner N x 56 KB (kMaxCalibrationFrames: 900 KB), static.
-// Cost per point: one table load and a compare.
+// Memory: RangeGate 170 KB (the table and its cut in mm); RangeGateLearner 16 x 56 KB + 56 KB,
+// static. Cost per point: one table load and a compare; filter() measured 24 ARM instructions per
+// point (Cortex-A7 model, 13 % foreground), about 60k per frame of 2500 CR points.
 #pragma once
 
 #include <cstddef>
