@@ -64,6 +64,11 @@ void blob_fields(Io& io, C& c) {
   io.flag(c.background.range_gate);
   io.u8(c.background.range_min_sweeps);
   io.u16(c.background.range_margin_mm);
+  io.flag(c.background.isolated);
+  io.u8(c.background.isolated_range_pct);
+  io.u16(c.background.isolated_gap_cdeg);
+  io.u16(c.background.isolated_range_mm);
+  io.reserved16();
 }
 
 struct BlobWriter : FieldWriter {
@@ -131,6 +136,7 @@ Status validate(const Config& c) {
   LXG_TRY(validate(calibration_params(c)));  // mode, calibration_frames, tolerance_px, ...
   LXG_TRY(validate(update_params(c)));
   LXG_TRY(validate(range_gate_params(c)));
+  LXG_TRY(validate(isolated_params(c)));
   if (range_gate_active(c) && c.background.range_min_sweeps > c.background.calibration_frames)
     return bad("background.range_min_sweeps: must be at most background.calibration_frames");
   if (c.tracker.max_disappeared > kMaxDisappearedFrames)
@@ -189,7 +195,7 @@ Status decode_config_blob(ByteSpan blob, Config* out) {
   if (length != blob.size())
     return Status(StatusCode::kMalformed, "config blob: length field disagrees with the blob size");
   if (length != kConfigBlobBytes)
-    return Status(StatusCode::kMalformed, "config blob: wrong length for version 3");
+    return Status(StatusCode::kMalformed, "config blob: wrong length for version 4");
   const std::size_t body = kConfigBlobBytes - kBlobCrcBytes;
   if (crc32(blob.first(body)) != load_le32(blob.data() + body))
     return Status(StatusCode::kDataLoss, "config blob: bad CRC (corrupted)");

@@ -42,6 +42,7 @@ Status pipeline_settings(const Config& c, PipelineSettings* out) {
   s.calibration = calibration_params(c);
   s.update = update_params(c);
   s.range_gate = range_gate_params(c);
+  s.isolated = isolated_params(c);
   s.geometry = calibration_geometry(c);
   *out = s;
   return Status::ok();
@@ -59,6 +60,7 @@ Status Pipeline::configure(const PipelineSettings& s) {
   LXG_TRY(validate(cal));
   LXG_TRY(validate(s.update));
   LXG_TRY(validate(s.range_gate));
+  LXG_TRY(validate(s.isolated));
   if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned &&
       s.range_gate.min_sweeps > s.calibration.frames)
     return Status(StatusCode::kInvalidArgument,
@@ -202,11 +204,12 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   }
   foreground_ = last_points_;
   if (gate_.valid()) {
-    std::size_t n = gate_.filter(last_points_, foreground_points_);
-    n = drop_isolated(foreground_points_, n, settings_.isolated, isolated_marks_);
-    foreground_ = Span<const Point>(foreground_points_, n);
+    const std::size_t n = gate_.filter(last_points_, foreground_points_);
+    const std::size_t kept = drop_isolated(foreground_points_, n, settings_.isolated, isolated_marks_);
+    foreground_ = Span<const Point>(foreground_points_, kept);
     r.range_gate = true;
     r.gated_points = static_cast<std::uint32_t>(last_points_.size() - n);
+    r.isolated_points = static_cast<std::uint32_t>(n - kept);
   }
 
   // What makes a frame not fully seen, most specific reason first.

@@ -46,6 +46,10 @@ Config unusual() {
   c.background.update_step = 3;
   c.background.range_gate = false;
   c.background.range_margin_mm = 350;
+  c.background.isolated = false;
+  c.background.isolated_gap_cdeg = 700;
+  c.background.isolated_range_mm = 420;
+  c.background.isolated_range_pct = 9;
   c.background.range_min_sweeps = 3;
   c.tracker = {7, 2500, 20000, 9000, 1500000};
   c.alarm.hold_off_frames = 10;
@@ -68,7 +72,7 @@ std::string decode_reason(const std::vector<std::uint8_t>& b, Config* out = null
 }
 
 void fix_crc(std::vector<std::uint8_t>& b) {
-  lxg::store_le32(b.data() + 152, lxg::crc32(lxg::ByteSpan(b.data(), 152)));
+  lxg::store_le32(b.data() + 160, lxg::crc32(lxg::ByteSpan(b.data(), 160)));
 }
 
 }  // namespace
@@ -168,6 +172,9 @@ TEST_CASE("config: every impossible setting is refused with its field's name") {
       {[](Config& c) { c.background.update_interval_s = 0; }, "background.update_interval_s: must be 1..86400"},
       {[](Config& c) { c.background.update_step = 0; }, "background.update_step: must be 1..255"},
       {[](Config& c) { c.background.range_margin_mm = 5001; }, "background.range_margin_mm: must be 0..5000"},
+      {[](Config& c) { c.background.isolated_gap_cdeg = 0; }, "background.isolated_gap_cdeg: must be 1..1000"},
+      {[](Config& c) { c.background.isolated_range_mm = 10001; }, "background.isolated_range_mm: must be 0..10000"},
+      {[](Config& c) { c.background.isolated_range_pct = 51; }, "background.isolated_range_pct: must be 0..50"},
       {[](Config& c) { c.background.range_min_sweeps = 0; }, "background.range_min_sweeps: must be 1..16"},
       {[](Config& c) { c.background.range_min_sweeps = 17; }, "background.range_min_sweeps: must be 1..16"},
       {[](Config& c) {
@@ -243,9 +250,9 @@ TEST_CASE("config blob: layout at the documented offsets") {
   const Config c = unusual();
   const auto b = blob_of(c);
   CHECK(std::memcmp(b.data(), "LXGC", 4) == 0);
-  CHECK(lxg::load_le16(b.data() + 4) == 3);
+  CHECK(lxg::load_le16(b.data() + 4) == 4);
   CHECK(lxg::load_le16(b.data() + 6) == 0);
-  CHECK(lxg::load_le32(b.data() + 8) == 156);
+  CHECK(lxg::load_le32(b.data() + 8) == 164);
   CHECK(lxg::load_le32(b.data() + 12) == lxg::ipv4(10, 0, 0, 7));
   CHECK(lxg::load_le16(b.data() + 16) == 2370);
   CHECK(lxg::load_le16(b.data() + 18) == 8310);
@@ -291,7 +298,12 @@ TEST_CASE("config blob: layout at the documented offsets") {
   CHECK(b[148] == 0);  // range_gate off
   CHECK(b[149] == 3);
   CHECK(lxg::load_le16(b.data() + 150) == 350);
-  CHECK(lxg::load_le32(b.data() + 152) == lxg::crc32(lxg::ByteSpan(b.data(), 152)));
+  CHECK(b[152] == 0);  // isolated off
+  CHECK(b[153] == 9);
+  CHECK(lxg::load_le16(b.data() + 154) == 700);
+  CHECK(lxg::load_le16(b.data() + 156) == 420);
+  CHECK(lxg::load_le16(b.data() + 158) == 0);
+  CHECK(lxg::load_le32(b.data() + 160) == lxg::crc32(lxg::ByteSpan(b.data(), 160)));
 }
 
 TEST_CASE("config blob: round trips default and unusual configs") {
@@ -350,7 +362,7 @@ TEST_CASE("config blob: every corruption is refused and named") {
   b = good;
   b.push_back(0);
   lxg::store_le32(b.data() + 8, static_cast<std::uint32_t>(b.size()));
-  CHECK(decode_reason(b) == "config blob: wrong length for version 3");
+  CHECK(decode_reason(b) == "config blob: wrong length for version 4");
 
   // Every single-bit flip in the body or CRC is caught.
   b = good;
@@ -383,6 +395,11 @@ TEST_CASE("config blob: every corruption is refused and named") {
       {148, 2, "config blob: a flag byte is not 0 or 1"},
       {149, 0, "background.range_min_sweeps: must be 1..16"},
       {151, 0x20, "background.range_margin_mm: must be 0..5000"},
+      {152, 2, "config blob: a flag byte is not 0 or 1"},
+      {153, 51, "background.isolated_range_pct: must be 0..50"},
+      {155, 0x10, "background.isolated_gap_cdeg: must be 1..1000"},
+      {157, 0x30, "background.isolated_range_mm: must be 0..10000"},
+      {158, 1, "config blob: reserved bytes not zero"},
       {72, 0, "image.width: must be 1..256"},  // with byte 73 also cleared below: width 0
   };
   for (const Edit& e : edits) {

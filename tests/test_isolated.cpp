@@ -19,7 +19,13 @@ lxg::Point pt(std::uint8_t laser, std::uint16_t az, std::uint32_t d_mm) {
   return p;
 }
 
-std::vector<lxg::Point> run(std::vector<lxg::Point> pts, const lxg::IsolatedParams& prm = {}) {
+lxg::IsolatedParams on() {
+  lxg::IsolatedParams p;
+  p.enabled = true;
+  return p;
+}
+
+std::vector<lxg::Point> run(std::vector<lxg::Point> pts, const lxg::IsolatedParams& prm = on()) {
   std::vector<std::uint8_t> marks(pts.size() + 1);
   const std::size_t n = lxg::drop_isolated(pts.data(), pts.size(), prm, marks.data());
   pts.resize(n);
@@ -89,7 +95,7 @@ TEST_CASE("isolated: neighbours above and below count, two lasers apart do not")
 }
 
 TEST_CASE("isolated: the azimuth window and the range tolerance are edges, both ways") {
-  lxg::IsolatedParams prm;
+  lxg::IsolatedParams prm = on();
   prm.max_gap_cdeg = 100;
   prm.range_tolerance_mm = 300;
   prm.range_tolerance_pct = 0;
@@ -105,21 +111,24 @@ TEST_CASE("isolated: the azimuth window and the range tolerance are edges, both 
 TEST_CASE("isolated: the window crosses 0/360 deg (the paper's FoV wraps there)") {
   CHECK(run({pt(0, 35990, 6000), pt(0, 30, 6010)}).size() == 2);
   CHECK(run({pt(0, 35900, 6000), pt(0, 200, 6010)}).empty());
+  // The defaults: 60 cdeg, 150 mm or 2 %.
+  CHECK(run({pt(0, 100, 6000), pt(0, 160, 6150)}).size() == 2);
+  CHECK(run({pt(0, 100, 6000), pt(0, 161, 6000)}).empty());
 }
 
 TEST_CASE("isolated: disabled keeps everything; empty input") {
   lxg::IsolatedParams off;
-  off.enabled = false;
+  CHECK_FALSE(off.enabled);  // off by default (isolated.h says why)
   CHECK(run({pt(3, 10, 4000)}, off).size() == 1);
   CHECK(run({}).empty());
   std::uint8_t mark = 0;
-  CHECK(lxg::drop_isolated(nullptr, 0, {}, &mark) == 0);
+  CHECK(lxg::drop_isolated(nullptr, 0, on(), &mark) == 0);
 }
 
 TEST_CASE("isolated: equals the pairwise definition on random firing-ordered frames") {
   std::mt19937 rng(20261214);
   for (int trial = 0; trial < 300; ++trial) {
-    lxg::IsolatedParams prm;
+    lxg::IsolatedParams prm = on();
     prm.max_gap_cdeg = static_cast<std::uint16_t>(20 + rng() % 200);
     prm.range_tolerance_mm = static_cast<std::uint16_t>(rng() % 600);
     prm.range_tolerance_pct = static_cast<std::uint8_t>(rng() % 6);

@@ -6,6 +6,7 @@
 // CALIBRATE, and that the golden mode never gates.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -107,11 +108,12 @@ struct Feeder {
   }
 };
 
-void configure(BackgroundMode mode, bool gate) {
+void configure(BackgroundMode mode, bool gate, bool isolated = false) {
   Config c;
   c.background.mode = mode;
   c.background.frame = 0;
   c.background.range_gate = gate;
+  c.background.isolated = isolated;
   PipelineSettings s;
   REQUIRE(pipeline_settings(c, &s).is_ok());
   REQUIRE(g_pipe.configure(s).is_ok());
@@ -119,8 +121,8 @@ void configure(BackgroundMode mode, bool gate) {
 
 // Calibrates on empty sweeps, then counts the frames of `frames` with the pedestrian that
 // report an object holding most of its points.
-int detected_frames(bool gate, int frames) {
-  configure(BackgroundMode::kLearned, gate);
+int detected_frames(bool gate, int frames, bool isolated = false) {
+  configure(BackgroundMode::kLearned, gate, isolated);
   Feeder feed;
   const int calibration = gate ? 10 : 5;
   for (int k = 0; k < calibration; ++k) REQUIRE(feed(false)->state == NodeState::kCalibrating);
@@ -150,6 +152,59 @@ TEST_CASE("pipeline gate: a pedestrian in line with a post in XZ: found with the
   const int without = detected_frames(false, frames);
   CHECK(with_gate == frames);
   CHECK(without == 0);  // the XZ chain alone cannot tell it from the post
+}
+
+// Stray returns (snow, rain) that are alone in 3D but line up in XZ: one return each on rays
+// through x = -6 m, z rising by 50 mm a return (a blob tall enough for the min area), at depths
+// 4..12 m: a laser and a few degrees of azimuth apart.
+std::vector<Point> strays(std::uint32_t depth_offset_mm) {
+  std::vector<Point> out;
+  for (int k = 0; k < 17; ++k) {
+    Point p;
+    p.x_mm = -6000;
+    p.y_mm = static_cast<std::int32_t>(4000 + 500 * k + depth_offset_mm);
+    p.z_mm = -1200 + 50 * k;
+    const double r_xy = std::hypot(p.x_mm, p.y_mm);
+    p.distance_mm = static_cast<std::uint32_t>(std::lround(std::hypot(r_xy, p.z_mm))) / 2 * 2;
+    const double az = std::atan2(p.x_mm, p.y_mm) * 180 / kPi;
+    p.azimuth_cdeg = static_cast<std::uint16_t>(std::lround((az < 0 ? az + 360 : az) * 100)) % 36000;
+    p.laser = static_cast<std::uint8_t>(2 * (k % 8));  // downward lasers, an even id apart
+    out.push_back(p);
+  }
+  return out;
+}
+
+int frames_with_objects(bool isolated, int frames) {
+  configure(BackgroundMode::kLearned, true, isolated);
+  Feeder feed;
+  for (int k = 0; k < 10; ++k) REQUIRE(feed(false)->state == NodeState::kCalibrating);
+  int with = 0;
+  for (int k = 0; k < frames; ++k) {
+    std::vector<Point> pts = sweep(feed.rng, false);
+    const std::vector<Point> s = strays(static_cast<std::uint32_t>(37 * k % 200));
+    // In firing order: each stray goes where its azimuth falls among the sweep's points.
+    for (const Point& q : s) {
+      auto at = std::find_if(pts.begin(), pts.end(), [&](const Point& p) {
+        const int a = p.azimuth_cdeg > 18000 ? p.azimuth_cdeg - 36000 : p.azimuth_cdeg;
+        const int b = q.azimuth_cdeg > 18000 ? q.azimuth_cdeg - 36000 : q.azimuth_cdeg;
+        return a > b;
+      });
+      pts.insert(at, q);
+    }
+    feed.t += 100000;
+    const FrameReport* r = g_pipe.on_frame(frame_of(pts, feed.t));
+    REQUIRE(r->state == NodeState::kMonitor);
+    if (isolated) CHECK(r->isolated_points >= s.size());
+    with += r->objects.empty() ? 0 : 1;
+  }
+  return with;
+}
+
+TEST_CASE("pipeline gate: stray returns that line up in XZ: a detection, unless the isolated filter is on") {
+  CHECK(frames_with_objects(false, 10) == 10);  // the XZ projection adds them up
+  CHECK(frames_with_objects(true, 10) == 0);    // alone in 3D: dropped before the raster
+  // The filter keeps what a target's surface returns: the pedestrian by the post is still found.
+  CHECK(detected_frames(true, 30, true) == 30);
 }
 
 TEST_CASE("pipeline gate: two calibration phases, gated frames, restarts, CALIBRATE") {

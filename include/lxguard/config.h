@@ -11,16 +11,17 @@
 // Units are in the member names. Angles in 0.01 deg (the JSON's rotation_deg is converted to
 // centidegrees, rounded half away from zero).
 //
-// Firmware blob, version 3 (little-endian, 156 bytes, layout defined once in config.cpp;
+// Firmware blob, version 4 (little-endian, 164 bytes, layout defined once in config.cpp;
 // version 2 appended the background model's fields of calibrate.h, offsets 128..147, version 3
-// the range gate's, 148..151; an older blob is refused as an unsupported version):
+// the range gate's, 148..151, version 4 the isolated-return filter's (isolated.h), 152..159;
+// an older blob is refused as an unsupported version):
 //
 // | offset | size | field                                                 |
 // |--------|------|-------------------------------------------------------|
 // | 0      | 4    | magic "LXGC" (4C 58 47 43)                            |
-// | 4      | 2    | version = 3                                           |
+// | 4      | 2    | version = 4                                           |
 // | 6      | 2    | reserved, 0                                           |
-// | 8      | 4    | total length in bytes = 156                           |
+// | 8      | 4    | total length in bytes = 164                           |
 // | 12     | 4    | lidar.source_ip (a.b.c.d as a << 24 | b << 16 ...)    |
 // | 16     | 2    | lidar.data_port                                       |
 // | 18     | 2    | lidar.position_port                                   |
@@ -63,7 +64,12 @@
 // | 148    | 1    | background.range_gate (0 off, 1 on)                   |
 // | 149    | 1    | background.range_min_sweeps                           |
 // | 150    | 2    | background.range_margin_mm                            |
-// | 152    | 4    | CRC-32 (crc32.h) of bytes 0..151                      |
+// | 152    | 1    | background.isolated (0 off, 1 on)                     |
+// | 153    | 1    | background.isolated_range_pct                         |
+// | 154    | 2    | background.isolated_gap_cdeg                          |
+// | 156    | 2    | background.isolated_range_mm                          |
+// | 158    | 2    | reserved, 0                                           |
+// | 160    | 4    | CRC-32 (crc32.h) of bytes 0..159                      |
 //
 // node.key_file is a host path and is not in the blob: the node's key is provisioned into the
 // board's key storage separately, never next to settings that are copied around freely.
@@ -75,6 +81,7 @@
 
 #include "lxguard/alarm.h"
 #include "lxguard/calibrate.h"
+#include "lxguard/isolated.h"
 #include "lxguard/objects.h"
 #include "lxguard/range_gate.h"
 #include "lxguard/span.h"
@@ -172,6 +179,12 @@ struct BackgroundConfig {
   bool range_gate = RangeGateParams{}.enabled;
   std::uint16_t range_margin_mm = RangeGateParams{}.margin_mm;
   std::uint8_t range_min_sweeps = RangeGateParams{}.min_sweeps;
+  // The isolated-return filter behind the gate (isolated.h): a foreground return is kept only
+  // when another one backs it up.
+  bool isolated = IsolatedParams{}.enabled;
+  std::uint16_t isolated_gap_cdeg = IsolatedParams{}.max_gap_cdeg;
+  std::uint16_t isolated_range_mm = IsolatedParams{}.range_tolerance_mm;
+  std::uint8_t isolated_range_pct = IsolatedParams{}.range_tolerance_pct;
   bool operator==(const BackgroundConfig&) const = default;
 };
 
@@ -267,6 +280,14 @@ inline RangeGateParams range_gate_params(const Config& c) {
   p.min_sweeps = c.background.range_min_sweeps;
   return p;
 }
+inline IsolatedParams isolated_params(const Config& c) {
+  IsolatedParams p;
+  p.enabled = c.background.isolated;
+  p.max_gap_cdeg = c.background.isolated_gap_cdeg;
+  p.range_tolerance_mm = c.background.isolated_range_mm;
+  p.range_tolerance_pct = c.background.isolated_range_pct;
+  return p;
+}
 // The range gate is learned and used only by the learned background with range_gate on.
 inline bool range_gate_active(const Config& c) {
   return c.background.mode == BackgroundMode::kLearned && c.background.range_gate;
@@ -282,8 +303,8 @@ inline AlarmParams alarm_params(const Config& c) {
 Status set_key_file(Config* c, const char* path, std::size_t length);
 
 inline constexpr std::uint8_t kConfigBlobMagic[4] = {'L', 'X', 'G', 'C'};
-inline constexpr std::uint16_t kConfigBlobVersion = 3;
-inline constexpr std::size_t kConfigBlobBytes = 156;
+inline constexpr std::uint16_t kConfigBlobVersion = 4;
+inline constexpr std::size_t kConfigBlobBytes = 164;
 
 // The pose, FoV and CR fields (24 + 4 + 24 bytes) in the order the config blob stores them,
 // and the calibration file too (calib_file.h): `c` is anything with pose, fov and cr members,

@@ -114,6 +114,7 @@ struct FrameReport {
   // the static surface of their ray); set on the frame that completed learning it, else null.
   bool range_gate = false;
   std::uint32_t gated_points = 0;
+  std::uint32_t isolated_points = 0;  // foreground returns no other backed up (isolated.h)
   const RangeGateReport* range_gate_learned = nullptr;
 };
 

@@ -146,7 +146,8 @@ void read_config(const json& root, Config* c) {
       walk(v, p, {"frame", "mode", "calibration_frames", "tolerance_px", "spread_gain_pct",
                   "min_returns_pct", "max_unstable_pct", "update", "update_quiet_s",
                   "update_interval_s", "update_step", "range_gate", "range_margin_mm",
-                  "range_min_sweeps"},
+                  "range_min_sweeps", "isolated", "isolated_gap_cdeg", "isolated_range_mm",
+                  "isolated_range_pct"},
            [&](const std::string& k, const json& f) {
         const std::string path = join(p, k);
         if (k == "frame") read_int(f, path, &b.frame);
@@ -157,15 +158,18 @@ void read_config(const json& root, Config* c) {
         if (k == "spread_gain_pct") read_int(f, path, &b.spread_gain_pct);
         if (k == "min_returns_pct") read_int(f, path, &b.min_returns_pct);
         if (k == "max_unstable_pct") read_int(f, path, &b.max_unstable_pct);
-        if (k == "update" || k == "range_gate") {
+        if (k == "update" || k == "range_gate" || k == "isolated") {
           if (!f.is_boolean()) fail(path, "expected true or false");
-          (k == "update" ? b.update : b.range_gate) = f.get<bool>();
+          (k == "update" ? b.update : k == "range_gate" ? b.range_gate : b.isolated) = f.get<bool>();
         }
         if (k == "update_quiet_s") read_int(f, path, &b.update_quiet_s);
         if (k == "update_interval_s") read_int(f, path, &b.update_interval_s);
         if (k == "update_step") read_int(f, path, &b.update_step);
         if (k == "range_margin_mm") read_int(f, path, &b.range_margin_mm);
         if (k == "range_min_sweeps") read_int(f, path, &b.range_min_sweeps);
+        if (k == "isolated_gap_cdeg") read_int(f, path, &b.isolated_gap_cdeg);
+        if (k == "isolated_range_mm") read_int(f, path, &b.isolated_range_mm);
+        if (k == "isolated_range_pct") read_int(f, path, &b.isolated_range_pct);
       });
     } else if (section == "tracker") {
       walk(v, p, {"max_disappeared", "gate_mm", "alpha_q15", "beta_q15", "max_gap_us"},
@@ -365,7 +369,11 @@ std::string config_to_json(const Config& c, int indent) {
                       {"update_step", c.background.update_step},
                       {"range_gate", c.background.range_gate},
                       {"range_margin_mm", c.background.range_margin_mm},
-                      {"range_min_sweeps", c.background.range_min_sweeps}}},
+                      {"range_min_sweeps", c.background.range_min_sweeps},
+                      {"isolated", c.background.isolated},
+                      {"isolated_gap_cdeg", c.background.isolated_gap_cdeg},
+                      {"isolated_range_mm", c.background.isolated_range_mm},
+                      {"isolated_range_pct", c.background.isolated_range_pct}}},
       {"tracker", {{"max_disappeared", c.tracker.max_disappeared},
                    {"gate_mm", c.tracker.gate_mm},
                    {"alpha_q15", c.tracker.alpha_q15},

@@ -43,7 +43,10 @@ std::string frame_report_json(const FrameReport& r) {
   }
   s += ",\"coverage_pct\":" + std::to_string(r.sweep.coverage_pct);
   s += ",\"cr_points\":" + std::to_string(r.sweep.points);
-  if (r.range_gate) s += ",\"gated_points\":" + std::to_string(r.gated_points);
+  if (r.range_gate) {
+    s += ",\"gated_points\":" + std::to_string(r.gated_points);
+    s += ",\"isolated_points\":" + std::to_string(r.isolated_points);
+  }
   s += ",\"lost_packets\":" + std::to_string(r.sweep.lost_packets);
   s += ",\"rpm\":" + std::to_string(r.sweep.rpm);
   s += ",\"components\":" + std::to_string(r.components);

@@ -185,9 +185,11 @@ int cmd_render(int argc, char** argv) {
   const std::string t = std::to_string(s.detect.threshold), n = std::to_string(s.detect.dilate_iterations);
   std::vector<Out> planes = {
       {"1-projection", raw,
-       r->range_gate ? "XZ projection of the foreground CR points: " + std::to_string(r->sweep.points - r->gated_points) +
-                           " of " + std::to_string(r->sweep.points) + " (the range gate took out " +
-                           std::to_string(r->gated_points) + " behind the static surface of their ray)"
+       r->range_gate ? "XZ projection of the foreground CR points: " +
+                           std::to_string(r->sweep.points - r->gated_points - r->isolated_points) + " of " +
+                           std::to_string(r->sweep.points) + " (the range gate took out " +
+                           std::to_string(r->gated_points) + " behind the static surface of their ray, " +
+                           std::to_string(r->isolated_points) + " isolated returns went)"
                      : std::string("XZ projection of the CR points (raw raster)")},
       {"2-smoothed", smoothed.view, "GaussianBlur 11x11 of the projection"},
       {"3-background", p.background().view(),
