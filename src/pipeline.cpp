@@ -1,5 +1,7 @@
 #include "lxguard/pipeline.h"
 
+#include "lxguard/isolated.h"
+
 #include "lxguard/lidar_time.h"
 
 namespace lxg {
@@ -20,8 +22,14 @@ Status pipeline_settings(const Config& c, PipelineSettings* out) {
   // (start == end there means the full circle, which the config spells [0, 36000)).
   s.sweep.fov.start_cdeg = c.fov.start_cdeg;
   s.sweep.fov.end_cdeg = static_cast<std::uint16_t>(c.fov.end_cdeg % kFullTurnCdeg);
-  s.sweep.crop = CropBox{c.cr.x.min_mm, c.cr.x.max_mm, c.cr.y.min_mm,
-                         c.cr.y.max_mm, c.cr.z.min_mm, c.cr.z.max_mm};
+  s.cr = CropBox{c.cr.x.min_mm, c.cr.x.max_mm, c.cr.y.min_mm,
+                 c.cr.y.max_mm, c.cr.z.min_mm, c.cr.z.max_mm};
+  s.sweep.crop = s.cr;
+  if (range_gate_active(c)) {
+    constexpr std::int32_t g = kRangeGateGuardMm;  // (validate() bounds the CR to +-100 m)
+    s.sweep.crop = CropBox{s.cr.x_min_mm - g, s.cr.x_max_mm + g, s.cr.y_min_mm - g,
+                           s.cr.y_max_mm + g, s.cr.z_min_mm - g, s.cr.z_max_mm + g};
+  }
   s.map = RasterMap{c.cr.x.min_mm, c.cr.x.max_mm, c.cr.z.min_mm,
                     c.cr.z.max_mm, c.image.width,  c.image.height};
   s.point_colour = c.image.point_colour;
@@ -33,6 +41,8 @@ Status pipeline_settings(const Config& c, PipelineSettings* out) {
   s.background_frame = c.background.frame;
   s.calibration = calibration_params(c);
   s.update = update_params(c);
+  s.range_gate = range_gate_params(c);
+  s.isolated = isolated_params(c);
   s.geometry = calibration_geometry(c);
   *out = s;
   return Status::ok();
@@ -42,12 +52,19 @@ Status Pipeline::configure(const PipelineSettings& s) {
   configured_ = false;
   if (!s.map.valid() || s.map.width > kMaxImageWidth || s.map.height > kMaxImageHeight)
     return Status(StatusCode::kInvalidArgument, "image: size must be 1..256 x 1..256");
+  if (!s.cr.valid()) return Status(StatusCode::kInvalidArgument, "cr_mm: min must be below max");
   if (s.min_coverage_pct > 100)
     return Status(StatusCode::kInvalidArgument, "min_coverage_pct: must be 0..100");
   CalibrationParams cal = s.calibration;
   cal.min_coverage_pct = s.min_coverage_pct;
   LXG_TRY(validate(cal));
   LXG_TRY(validate(s.update));
+  LXG_TRY(validate(s.range_gate));
+  LXG_TRY(validate(s.isolated));
+  if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned &&
+      s.range_gate.min_sweeps > s.calibration.frames)
+    return Status(StatusCode::kInvalidArgument,
+                  "background.range_min_sweeps: must be at most background.calibration_frames");
   LXG_TRY(sweep_.configure(s.sweep, Span<Point>(points_, kMaxFramePoints)));
   LXG_TRY(tracker_.configure(s.tracker));
   LXG_TRY(alarm_.configure(s.alarm));
@@ -59,12 +76,15 @@ Status Pipeline::configure(const PipelineSettings& s) {
   background_mode_ = s.calibration.mode;
   calibrate_from_ = s.background_frame;
   calibrator_.abort();
+  gate_.clear();
+  gate_learner_.abort();
   updates_ = 0;
   last_update_t_us_ = 0;
   tracker_.reset();
   alarm_.reset();
   frames_ = 0;
   last_points_ = {};
+  foreground_ = {};
   configured_ = true;
   return Status::ok();
 }
@@ -73,6 +93,7 @@ Status Pipeline::set_background_raw(ConstImageView raw) {
   if (raw.width != settings_.map.width || raw.height != settings_.map.height)
     return Status(StatusCode::kInvalidArgument, "background: size differs from image.width x height");
   LXG_TRY(background_from_raw(raw, &background_, &scratch_.gaussian));
+  gate_.clear();
   background_given_ = true;
   background_mode_ = BackgroundMode::kGolden;
   model_set();
@@ -83,6 +104,7 @@ Status Pipeline::set_background_smoothed(ConstImageView smoothed) {
   if (smoothed.width != settings_.map.width || smoothed.height != settings_.map.height)
     return Status(StatusCode::kInvalidArgument, "background: size differs from image.width x height");
   LXG_TRY(background_from_smoothed(smoothed, &background_));
+  gate_.clear();
   background_given_ = true;
   background_mode_ = BackgroundMode::kGolden;
   model_set();
@@ -92,7 +114,7 @@ Status Pipeline::set_background_smoothed(ConstImageView smoothed) {
 Status Pipeline::load_calibration(ByteSpan file, CalibrationFileInfo* info) {
   if (!configured_) return Status(StatusCode::kFailedPrecondition, "pipeline: not configured");
   CalibrationFileInfo got;
-  LXG_TRY(decode_calibration_file(file, settings_.geometry, &background_, &got));
+  LXG_TRY(decode_calibration_file(file, settings_.geometry, &background_, &got, &gate_));
   background_given_ = true;
   background_mode_ = got.mode;
   model_set();
@@ -106,6 +128,8 @@ void Pipeline::start_calibration() {
   background_mode_ = settings_.calibration.mode;
   calibrate_from_ = frames_;
   calibrator_.abort();
+  gate_.clear();
+  gate_learner_.abort();
   tracker_.reset();
   alarm_.reset();
 }
@@ -168,6 +192,25 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   r.t_us = frame.stats.t_us;
   r.sweep = frame.stats;
   last_points_ = frame.points;
+  if (!(settings_.sweep.crop == settings_.cr)) {  // guarded crop: keep the CR's own points
+    const CropBox& b = settings_.cr;
+    std::size_t n = 0;
+    for (const Point& p : frame.points) {
+      cr_points_[n] = p;
+      n += b.contains(p.x_mm, p.y_mm, p.z_mm) ? 1u : 0u;
+    }
+    last_points_ = Span<const Point>(cr_points_, n);
+    r.sweep.points = static_cast<std::uint32_t>(n);
+  }
+  foreground_ = last_points_;
+  if (gate_.valid()) {
+    const std::size_t n = gate_.filter(last_points_, foreground_points_);
+    const std::size_t kept = drop_isolated(foreground_points_, n, settings_.isolated, isolated_marks_);
+    foreground_ = Span<const Point>(foreground_points_, kept);
+    r.range_gate = true;
+    r.gated_points = static_cast<std::uint32_t>(last_points_.size() - n);
+    r.isolated_points = static_cast<std::uint32_t>(n - kept);
+  }
 
   // What makes a frame not fully seen, most specific reason first.
   if (frame.stats.points_dropped > 0) {
@@ -179,10 +222,10 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   }
 
   const ImageView raw{raw_, settings_.map.width, settings_.map.height, settings_.map.width};
-  raster_points(frame.points, settings_.map, settings_.point_colour, raw).ignore();  // sizes checked in configure
+  raster_points(foreground_, settings_.map, settings_.point_colour, raw).ignore();  // sizes checked in configure
 
   if (!background_.valid()) {
-    if (!background_given_ && r.frame >= calibrate_from_) calibrate_with(frame, raw, &r);
+    if (!background_given_ && r.frame >= calibrate_from_) calibrate_with(frame.points, raw, &r);
     r.state = r.fault == FaultCode::kNone ? NodeState::kCalibrating : NodeState::kFault;
     r.alarm_status = alarm_.status();
     r.background_mode = background_mode_;
@@ -196,7 +239,7 @@ const FrameReport* Pipeline::process(const Frame& frame) {
     r.fault = det.code() == StatusCode::kResourceExhausted ? FaultCode::kOverload : FaultCode::kInternal;
     r.fault_reason = det.reason();
   }
-  const Status obj = measure_objects(components_.span(), frame.points, settings_.map, settings_.objects, &objects_);
+  const Status obj = measure_objects(components_.span(), foreground_, settings_.map, settings_.objects, &objects_);
   if (!obj.is_ok() && obj.code() != StatusCode::kResourceExhausted && r.fault == FaultCode::kNone) {
     r.fault = FaultCode::kInternal;
     r.fault_reason = obj.reason();
@@ -221,9 +264,26 @@ const FrameReport* Pipeline::process(const Frame& frame) {
 }
 
 // One frame of a calibration in progress (no model yet). Frames not fully seen restart it.
-void Pipeline::calibrate_with(const Frame& frame, ConstImageView raw, FrameReport* r) {
-  if (r->fault != FaultCode::kNone) {
+void Pipeline::calibrate_with(Span<const Point> guarded, ConstImageView raw, FrameReport* r) {
+  if (r->fault != FaultCode::kNone) {  // restarts the phase in progress
     calibrator_.abort();
+    gate_learner_.abort();
+    return;
+  }
+  if (gate_wanted() && !gate_.valid()) {  // phase 1: the range gate, from every CR point
+    Status st = Status::ok();
+    if (!gate_learner_.started()) st = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames);
+    if (st.is_ok()) st = gate_learner_.add_sweep(guarded, r->frame);
+    if (st.is_ok() && gate_learner_.complete()) {
+      st = gate_learner_.finish(&gate_);
+      if (st.is_ok()) r->range_gate_learned = &gate_learner_.report();
+      gate_learner_.abort();  // (the report stays readable)
+    }
+    if (!st.is_ok()) {
+      r->fault = FaultCode::kBackground;
+      r->fault_reason = st.reason();
+      gate_learner_.abort();
+    }
     return;
   }
   if (!calibrator_.started()) {
@@ -235,7 +295,7 @@ void Pipeline::calibrate_with(const Frame& frame, ConstImageView raw, FrameRepor
       return;
     }
   }
-  Status st = calibrator_.add_sweep(raw, frame.stats, r->frame, &scratch_.gaussian);
+  Status st = calibrator_.add_sweep(raw, r->sweep, r->frame, &scratch_.gaussian);
   if (st.is_ok() && calibrator_.complete()) {
     st = calibrator_.finish(&background_, &scratch_);
     r->calibration = &calibrator_.report();
@@ -252,6 +312,7 @@ void Pipeline::calibrate_with(const Frame& frame, ConstImageView raw, FrameRepor
     r->fault = FaultCode::kBackground;
     r->fault_reason = st.reason();
     calibrator_.abort();  // the report stays readable until the next begin()
+    gate_.clear();        // and the gate is learned again first
   }
 }
 
