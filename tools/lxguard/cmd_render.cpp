@@ -193,7 +193,10 @@ int cmd_render(int argc, char** argv) {
                      : std::string("XZ projection of the CR points (raw raster)")},
       {"2-smoothed", smoothed.view, "GaussianBlur 11x11 of the projection"},
       {"3-background", p.background().view(),
-       p.background().learned ? "the learned reference (median of the calibration sweeps)" : "the smoothed golden background"},
+       p.background().learned ? "the learned reference (median of the calibration sweeps)"
+       : r->background_mode == BackgroundMode::kLearned
+           ? "the learned reference (median of the calibration sweeps; no pixel needed a tolerance)"
+           : "the smoothed golden background"},
       {"4-difference", shown_diff.view, "|smoothed - background| x " + std::to_string(*gain)},
       {"5-threshold", binary.view,
        p.background().learned ? "outside the learned band: reference - " + t + " - tolerance .. reference + " + t +
