@@ -1,6 +1,8 @@
 // net: Ethernet II / 802.1Q / IPv4 / UDP checks (see net.h for the contract).
 #include "lxguard/net.h"
 
+#include <cstring>
+
 #include "lxguard/fixed.h"
 
 namespace lxg {
@@ -34,19 +36,75 @@ bool position_length_quirk(const std::uint8_t* udp, std::size_t available, const
 
 }  // namespace
 
+// Word at a time: 32-bit aligned loads summed into a 64-bit accumulator (on 32-bit ARM one
+// adds/adc pair per word), the end-around carries folded once at the end. A native load gives
+// every byte the weight 256^(address mod 2) in the ones'-complement sum (little endian; big
+// endian 256^(address + 1 mod 2)); since 256 * 256 = 1 mod 0xFFFF, the RFC 1071 weights (the
+// first byte of the buffer high) differ from these by at most a byte swap of the folded sum,
+// which preserves the ones'-complement value (a swap is multiplication by 256 mod 0xFFFF).
+// The head is consumed up to 4-byte alignment first so no load is unaligned: the firmware runs
+// parts of memory where an unaligned access faults, and Ethernet puts IPv4 at offset 14.
 std::uint32_t ones_complement_add(std::uint32_t sum, ByteSpan bytes) {
   const std::uint8_t* p = bytes.data();
   std::size_t n = bytes.size();
-  // 64-bit accumulator: no fold needed inside the loop for any frame we can receive.
-  std::uint64_t s = sum;
-  while (n >= 2) {
-    s += load_be16(p);
+  if (n == 0) return sum;
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+  constexpr bool kLittle = false;
+#else
+  constexpr bool kLittle = true;
+#endif
+  const bool odd_start = (reinterpret_cast<std::uintptr_t>(p) & 1u) != 0;
+  std::uint64_t s = 0;
+  if (odd_start) {
+    s += kLittle ? static_cast<std::uint32_t>(p[0]) << 8 : p[0];
+    ++p;
+    --n;
+  }
+  if (n >= 2 && (reinterpret_cast<std::uintptr_t>(p) & 2u) != 0) {
+    std::uint16_t h;
+    std::memcpy(&h, p, 2);
+    s += h;
     p += 2;
     n -= 2;
   }
-  if (n) s += static_cast<std::uint32_t>(p[0]) << 8;  // odd length: pad with a zero byte
-  while (s >> 32) s = (s & 0xFFFFFFFFu) + (s >> 32);
-  return static_cast<std::uint32_t>(s);
+  const std::uint8_t* w = static_cast<const std::uint8_t*>(__builtin_assume_aligned(p, 4));
+  while (n >= 16) {
+    std::uint32_t a, b, c, d;
+    std::memcpy(&a, w, 4);
+    std::memcpy(&b, w + 4, 4);
+    std::memcpy(&c, w + 8, 4);
+    std::memcpy(&d, w + 12, 4);
+    s += a;
+    s += b;
+    s += c;
+    s += d;
+    w += 16;
+    n -= 16;
+  }
+  while (n >= 4) {
+    std::uint32_t a;
+    std::memcpy(&a, w, 4);
+    s += a;
+    w += 4;
+    n -= 4;
+  }
+  if (n >= 2) {
+    std::uint16_t h;
+    std::memcpy(&h, w, 2);
+    s += h;
+    w += 2;
+    n -= 2;
+  }
+  if (n) s += kLittle ? w[0] : static_cast<std::uint32_t>(w[0]) << 8;  // last byte, even address
+  // Fold to 16 bits (a non-zero sum never folds to 0, as in RFC 1071's end-around carry).
+  s = (s & 0xFFFFFFFFu) + (s >> 32);
+  s = (s & 0xFFFFFFFFu) + (s >> 32);
+  std::uint32_t r = static_cast<std::uint32_t>(s);
+  r = (r & 0xFFFFu) + (r >> 16);
+  r = (r & 0xFFFFu) + (r >> 16);
+  if (odd_start != kLittle) r = ((r & 0xFFu) << 8) | (r >> 8);
+  const std::uint64_t t = static_cast<std::uint64_t>(sum) + r;
+  return static_cast<std::uint32_t>((t & 0xFFFFFFFFu) + (t >> 32));
 }
 
 std::uint16_t ones_complement_finish(std::uint32_t sum) {

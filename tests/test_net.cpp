@@ -2,11 +2,13 @@
 // lidar filter, the VLP-16 position-length quirk, real captures, and hostile bytes.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 #include <set>
 #include <string>
 
+#include "lxguard/fixed.h"
 #include "lxguard/net.h"
 #include "tests/support/lidar_test_data.h"
 
@@ -245,6 +247,103 @@ TEST_CASE("net: parse_ipv4") {
   for (const char* bad : {"", "1.2.3", "1.2.3.4.5", "256.1.1.1", "1.2.3.4 ", "a.b.c.d", "1..2.3", "1234.1.1.1"})
     CHECK_FALSE(parse_ipv4(bad, &a));
   CHECK_FALSE(parse_ipv4(nullptr, &a));
+}
+
+namespace {
+
+// RFC 1071 as written: big-endian 16-bit words added one at a time, the carries folded at the end.
+std::uint32_t rfc1071_sum(std::uint32_t start, const std::uint8_t* p, std::size_t n) {
+  std::uint64_t s = start;
+  for (std::size_t i = 0; i < n; i += 2) s += (std::uint32_t(p[i]) << 8) | (i + 1 < n ? p[i + 1] : 0u);
+  while (s >> 16) s = (s & 0xFFFF) + (s >> 16);
+  return static_cast<std::uint32_t>(s);
+}
+
+}  // namespace
+
+TEST_CASE("net: the word-at-a-time sum equals RFC 1071 on every length, offset and start sum") {
+  std::mt19937 rng(1071);
+  std::vector<std::uint8_t> buf(1500 + 16);
+  std::uint32_t cases = 0;
+  for (std::size_t n = 0; n <= 1500; ++n) {
+    for (std::size_t off = 0; off < 8; ++off) {  // every alignment of the start, odd ones too
+      for (auto& b : buf) b = static_cast<std::uint8_t>(rng());
+      const std::uint8_t* p = buf.data() + off;
+      const std::uint32_t start = (off & 1) ? static_cast<std::uint32_t>(rng()) : rng() % 0x20000u;
+      const std::uint32_t got = ones_complement_add(start, ByteSpan(p, n));
+      INFO("n " << n << " offset " << off << " start " << start);
+      // The same ones'-complement value: the same checksum, and the same folded sum (0 and 0xFFFF
+      // are distinct here: only a zero start over zero bytes gives 0).
+      REQUIRE(ones_complement_finish(got) == static_cast<std::uint16_t>(~rfc1071_sum(start, p, n)));
+      // Sums chain: a split at an even length gives the sum of the whole.
+      const std::size_t cut = (n / 2) & ~std::size_t{1};
+      const std::uint32_t chained = ones_complement_add(ones_complement_add(start, ByteSpan(p, cut)),
+                                                        ByteSpan(p + cut, n - cut));
+      REQUIRE(ones_complement_finish(chained) == ones_complement_finish(got));
+      ++cases;
+    }
+  }
+  CHECK(cases == 1501 * 8);
+  // Extremes: all ones (a carry out of every word), all zeros (0 stays 0, not 0xFFFF).
+  for (const std::uint8_t fill : {std::uint8_t{0xFF}, std::uint8_t{0x00}}) {
+    std::fill(buf.begin(), buf.end(), fill);
+    for (std::size_t n = 0; n <= 1500; n += 7) {
+      for (std::size_t off = 0; off < 4; ++off) {
+        INFO("fill " << int(fill) << " n " << n << " offset " << off);
+        const std::uint32_t got = ones_complement_add(0, ByteSpan(buf.data() + off, n));
+        REQUIRE(ones_complement_finish(got) == static_cast<std::uint16_t>(~rfc1071_sum(0, buf.data() + off, n)));
+        if (fill == 0) REQUIRE(got == 0);
+      }
+    }
+  }
+  CHECK(ones_complement_add(0xFFFFFFFFu, ByteSpan(buf.data(), 0)) == 0xFFFFFFFFu);
+}
+
+TEST_CASE("net: every real frame's checksums agree with RFC 1071 at any buffer alignment") {
+  // Each capture's frames, copied to every offset 0..3 of a buffer, must give parse_frame's
+  // verdict the reference's: both checksums right (every real frame), and a flipped payload bit
+  // caught when the frame carries a UDP checksum (mrpt's position packets do).
+  std::uint32_t udp_checked = 0, frames = 0;
+  for (const std::string& path : {lxgtest::kVeloview, lxgtest::kMrpt, lxgtest::kNebula, lxgtest::kGoPcap,
+                                  lxgtest::kRustVlp16}) {
+    INFO(path);
+    const auto bytes = lxgtest::read_file(path);
+    CaptureReader r;
+    REQUIRE(r.open(ByteSpan(bytes.data(), bytes.size())));
+    CaptureRecord rec;
+    std::vector<std::uint8_t> buf;
+    while (r.next(&rec)) {
+      const std::size_t n = rec.data.size();
+      if (n < 42 || rec.data[12] != 0x08 || rec.data[13] != 0x00 || rec.data[14] != 0x45) continue;
+      const std::uint8_t* h = rec.data.data() + 14;
+      REQUIRE(rfc1071_sum(0, h, 20) == 0xFFFF);
+      const std::size_t ulen = load_be16(h + 24);
+      const bool has_udp_sum = load_be16(h + 26) != 0;
+      REQUIRE(ulen > 8);
+      if (has_udp_sum) {
+        const std::uint32_t pseudo = rfc1071_sum(17 + static_cast<std::uint32_t>(ulen), h + 12, 8);
+        REQUIRE(rfc1071_sum(pseudo, h + 20, ulen) == 0xFFFF);
+      }
+      for (std::size_t off = 0; off < 4; ++off) {
+        buf.assign(off, 0);
+        buf.insert(buf.end(), rec.data.begin(), rec.data.end());
+        NetConfig cfg;
+        cfg.source_ip = 0;
+        NetCounters c;
+        UdpDatagram d;
+        CHECK(parse_frame(ByteSpan(buf.data() + off, n), cfg, &c, &d).is_ok());
+        if (has_udp_sum) {
+          buf[off + 42 + (ulen - 8) / 2] ^= 0x10;
+          CHECK_FALSE(parse_frame(ByteSpan(buf.data() + off, n), cfg, &c, &d).is_ok());
+          CHECK(c.dropped[NetDrop::kBadUdpChecksum] == 1);
+          ++udp_checked;
+        }
+      }
+      ++frames;
+    }
+  }
+  CHECK(frames == 2269 + 350 + 603 + 1000 + 100);
+  CHECK(udp_checked == 57 * 4);
 }
 
 TEST_CASE("net: the real captures pass every check") {
