@@ -177,6 +177,129 @@ static inline void decode_block(const DataPacket& p, std::size_t b, std::int32_t
   *count = n;
 }
 
+// Smallest raw distance in 1..65535 for which `holds` (false below it, true from it on); 65536
+// when none.
+template <typename Pred>
+static std::uint32_t first_raw(Pred&& holds) {
+  std::uint32_t lo = 1, hi = 65536;  // the answer is in [lo, hi]
+  while (lo < hi) {
+    const std::uint32_t mid = (lo + hi) / 2;
+    if (holds(mid)) hi = mid;
+    else lo = mid + 1;
+  }
+  return lo;
+}
+
+// The no-pose records: the geometry, and the gate intersected with the raw distances whose z is
+// in [z_min, z_max]. z_mm_of is monotonic in raw for a fixed laser (the sign of sin2 is fixed),
+// so those distances are one interval, found by bisection on the very formula the decode uses.
+static void fill_laser_terms(const LaserGeometry& g, const RawGate& gate, const CropBox& crop,
+                             LaserTerms terms[kLasers]) {
+  for (std::size_t l = 0; l < kLasers; ++l) {
+    LaserTerms& t = terms[l];
+    t.cos2_hi = static_cast<std::uint32_t>(g.cos2_q24[l]) >> 16;
+    t.cos2_lo = static_cast<std::uint32_t>(g.cos2_q24[l]) & 0xFFFFu;
+    t.sin2_q24 = g.sin2_q24[l];
+    t.z_bias_q24 = g.z_bias_q24[l];
+    const auto z = [&](std::uint32_t raw) { return z_mm_of(raw, t.sin2_q24, t.z_bias_q24); };
+    std::uint32_t a, b_end;  // z inside for raw in [a, b_end)
+    if (t.sin2_q24 >= 0) {
+      a = first_raw([&](std::uint32_t r) { return z(r) >= crop.z_min_mm; });
+      b_end = first_raw([&](std::uint32_t r) { return z(r) > crop.z_max_mm; });
+    } else {
+      a = first_raw([&](std::uint32_t r) { return z(r) <= crop.z_max_mm; });
+      b_end = first_raw([&](std::uint32_t r) { return z(r) < crop.z_min_mm; });
+    }
+    const std::uint32_t lo = a > gate.lo[l] ? a : gate.lo[l];
+    const std::uint32_t gate_end = static_cast<std::uint32_t>(gate.lo[l]) + gate.span[l] + 1;
+    const std::uint32_t end = b_end < gate_end ? b_end : gate_end;
+    if (lo < end) {
+      t.gate_lo = lo;
+      t.gate_span = end - 1 - lo;
+    } else {
+      t.gate_lo = 0x10000;  // above every raw distance: nothing passes
+      t.gate_span = 0;
+    }
+  }
+}
+
+// decode_block<false, false> written out for the common case (no pose, the block inside the
+// window, no azimuth or clock wrap inside it), where nearly every return of a dense scene goes:
+// the same returns, points and order (test_sweep compares them with geom's formulas), but one
+// per-laser record with the z test folded into the gate, the block step's azimuth offsets from
+// a table, x and y tested as soon as they are known, and the time only for kept points. Through
+// the generic lambda GCC spills most of the per-return state (about 100 instructions per return
+// on the Cortex-A5 build; this path takes about half).
+template <bool kDual>
+static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTerms* terms,
+                               const std::uint8_t* delta, const CropBox& crop, Point* base,
+                               std::size_t* count, std::size_t cap, FrameStats* st) {
+  const std::uint8_t* rec = p.bytes + b * 100 + 4;
+  const std::uint32_t az_block = p.azimuth_cdeg[b];
+  const std::uint32_t ts = p.timestamp_us;
+  // The block's two firing sequences are consecutive rows: offset of channel ch = off[ch].
+  const std::uint16_t* off = kFiringTables.offset_us[kDual ? b : 2 * b];
+  const std::uint32_t x_lo = static_cast<std::uint32_t>(crop.x_min_mm);
+  const std::uint32_t x_span = static_cast<std::uint32_t>(crop.x_max_mm) - x_lo;
+  const std::uint32_t y_lo = static_cast<std::uint32_t>(crop.y_min_mm);
+  const std::uint32_t y_span = static_cast<std::uint32_t>(crop.y_max_mm) - y_lo;
+  Point* o = base + *count;
+  Point* const end = base + cap;
+  std::uint32_t returns = 0, dropped = 0;
+  const auto emit = [&](std::uint32_t raw, std::size_t ch, std::uint8_t refl, ReturnKind kind)
+                        __attribute__((always_inline)) {
+    const LaserTerms& l = terms[ch & 15];
+    ++returns;
+    const std::int32_t rxy = rxy_q8_split(raw, l.cos2_hi, l.cos2_lo);
+    const std::uint32_t az = az_block + delta[ch];  // < 36000: the caller checked the block
+    const std::int32_t x = x_mm_of(rxy, az);
+    if (static_cast<std::uint32_t>(x) - x_lo > x_span) return;
+    const std::int32_t y = y_mm_of(rxy, az);
+    if (static_cast<std::uint32_t>(y) - y_lo > y_span) return;
+    if (o == end) {
+      ++dropped;
+      return;
+    }
+    o->x_mm = x;
+    o->y_mm = y;
+    o->z_mm = z_mm_of(raw, l.sin2_q24, l.z_bias_q24);  // inside: the gate holds only those
+    o->distance_mm = 2u * raw;
+    o->t_us = ts + off[ch];  // < one hour: the caller checked the block
+    o->azimuth_cdeg = static_cast<std::uint16_t>(az);
+    o->laser = static_cast<std::uint8_t>(ch & 15);
+    o->reflectivity = refl;
+    o->return_kind = kind;
+    ++o;
+  };
+  const auto gate = [&](std::uint32_t raw, std::size_t ch) __attribute__((always_inline)) {
+    const LaserTerms& l = terms[ch & 15];
+    return raw - l.gate_lo <= l.gate_span;  // unsigned: below the gate wraps high
+  };
+  if constexpr (!kDual) {
+    const ReturnKind kind = p.mode == ReturnMode::kLast ? ReturnKind::kLast : ReturnKind::kStrongest;
+    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += 3) {
+      const std::uint32_t raw = load_le16(rec);
+      if (gate(raw, ch)) emit(raw, ch, rec[2], kind);
+    }
+  } else {
+    // As for_block_returns_mode<true>: the even block holds the last return, the odd one the
+    // strongest (or the second strongest); identical records are one return.
+    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += 3) {
+      const std::uint32_t raw = load_le16(rec), raw2 = load_le16(rec + 100);
+      const std::uint8_t refl = rec[2], refl2 = rec[102];
+      const bool same = raw == raw2 && refl == refl2;
+      if (gate(raw, ch)) emit(raw, ch, refl, same ? ReturnKind::kLastAndStrongest : ReturnKind::kLast);
+      if (!same && gate(raw2, ch))
+        emit(raw2, ch, refl2, (raw == 0 || refl2 > refl) ? ReturnKind::kStrongest : ReturnKind::kSecond);
+    }
+  }
+  const std::size_t n = static_cast<std::size_t>(o - base);
+  st->points += static_cast<std::uint32_t>(n - *count);
+  st->returns += returns;
+  st->points_dropped += dropped;
+  *count = n;
+}
+
 void Sweep::process_packet(const DataPacket& p) {
   ++counters_.data_packets;
   last_mode_ = p.mode;
@@ -276,8 +399,20 @@ void Sweep::process_packet(const DataPacket& p) {
           if (pose) decode_block<true, true>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
           else decode_block<true, false>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
         } else {
-          if (pose) decode_block<false, true>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
-          else decode_block<false, false>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
+          if (pose) {
+            decode_block<false, true>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
+          } else {
+            const std::uint8_t* delta = kAzimuthDeltas.cdeg[p.step_cdeg[b]];  // step <= 200: checked
+            // The last channel has the largest azimuth offset and firing time of the block.
+            const bool wraps = p.azimuth_cdeg[b] + delta[kChannelsPerBlock - 1] >= kFullTurnCdeg ||
+                               p.timestamp_us + kFiringTables.offset_us[p.dual() ? b + 1 : 2 * b + 1][kLasers - 1] >= kHourUs;
+            if (wraps)
+              decode_block<false, false>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
+            else if (p.dual())
+              decode_block_plain<true>(p, b, terms_, delta, config_.crop, base, count, cap, &cur_);
+            else
+              decode_block_plain<false>(p, b, terms_, delta, config_.crop, base, count, cap, &cur_);
+          }
         }
       }
       if (state_ == FrameState::kCollecting && hi >= width) complete_frame(false);  // left the window
@@ -297,6 +432,7 @@ void Sweep::decode_known(const DataPacket& p) {
     if (!g) return;  // unreachable: kKnown implies a decodable model
     geometry_ = with_vertical_offsets(*g, config_.vertical_offset_mm);
     gate_ = make_raw_gate(geometry_, config_.crop, config_.pose);
+    fill_laser_terms(geometry_, gate_, config_.crop, terms_);
     geometry_model_ = id_.model();
   }
   process_packet(p);

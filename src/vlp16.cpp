@@ -25,6 +25,14 @@ constexpr FiringTables make_firing_tables() {
   return t;
 }
 
+constexpr AzimuthDeltaTable make_azimuth_deltas(const FiringTables& f) {
+  AzimuthDeltaTable t{};
+  for (std::uint32_t step = 0; step <= kMaxBlockStepCdeg; ++step)
+    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch)
+      t.cdeg[step][ch] = static_cast<std::uint8_t>(interpolate_delta_slot(step, f.slot[ch]));
+  return t;
+}
+
 // |a - b| <= tol for microsecond periods.
 constexpr bool near(std::uint32_t a, std::uint32_t b, std::uint32_t tol) {
   return a > b ? a - b <= tol : b - a <= tol;
@@ -34,6 +42,9 @@ constexpr bool near(std::uint32_t a, std::uint32_t b, std::uint32_t tol) {
 
 constexpr FiringTables kFiringTablesValue = make_firing_tables();
 const FiringTables kFiringTables = kFiringTablesValue;
+constexpr AzimuthDeltaTable kAzimuthDeltasValue = make_azimuth_deltas(kFiringTablesValue);
+const AzimuthDeltaTable kAzimuthDeltas = kAzimuthDeltasValue;
+static_assert(interpolate_delta_slot(kMaxBlockStepCdeg, 39) <= 255, "the deltas fit a byte");
 static_assert(kSequenceNs == 24 * kFiringNs && kBlockNs == kSlotsPerBlock * kFiringNs);
 static_assert(kFiringTablesValue.slot[31] == 39, "channel 31 fires in slot 24 + 15 of 48");
 static_assert(kFiringTablesValue.offset_us[23][15] == 1306, "last firing 1306 us after the first");

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include "lxguard/geom.h"
 
@@ -83,6 +84,34 @@ TEST_CASE("geom: worst-case Cartesian error is 0.51 mm over every azimuth, laser
   }
   INFO("worst error " << worst << " mm");
   CHECK(worst <= 0.51);
+}
+
+TEST_CASE("geom: the 32-bit forms of r_xy and of the x, y rounding equal the 64-bit formulas") {
+  // rxy_q8 (split multiplier) against (raw cos2 + 2^15) >> 16 for every distance and laser of
+  // both models; round_shift_38 against round_shift(v, 38) at the edges and on random products.
+  for (const LaserGeometry* g : {&kVlp16Geometry, &kPuckHiResGeometry}) {
+    for (std::size_t l = 0; l < 16; ++l) {
+      const auto c = static_cast<std::uint64_t>(static_cast<std::uint32_t>(g->cos2_q24[l]));
+      std::uint32_t bad = 0;
+      for (std::uint32_t raw = 0; raw <= 65535; ++raw)
+        bad += rxy_q8(raw, g->cos2_q24[l]) != static_cast<std::int32_t>((raw * c + (1u << 15)) >> 16);
+      CHECK(bad == 0);
+    }
+  }
+  std::mt19937_64 rng(38);
+  std::vector<std::int64_t> vs;
+  for (std::int64_t hi : {-(1ll << 31), -65ll, -64ll, -33ll, -32ll, -31ll, -1ll, 0ll, 31ll, 32ll, 33ll, 63ll, 64ll, (1ll << 31) - 1})
+    for (std::uint64_t lo : {0ull, 1ull, (1ull << 31), (1ull << 32) - 1})
+      vs.push_back(static_cast<std::int64_t>(static_cast<std::uint64_t>(hi) << 32 | lo));
+  for (int i = 0; i < 200000; ++i) {  // the products the decode forms: |r_xy| < 2^26, |sin| <= 2^30
+    const std::int64_t a = static_cast<std::int64_t>(rng() % (1u << 26)) - (1 << 25);
+    const std::int64_t b = static_cast<std::int64_t>(rng() % ((1u << 31) + 1)) - (1 << 30);
+    vs.push_back(a * b);
+  }
+  for (const std::int64_t v : vs) {
+    INFO(v);
+    REQUIRE(round_shift_38(v) == round_shift(v, 38));
+  }
 }
 
 TEST_CASE("geom: the Q8 path agrees with the direct path; vertical offsets add to z") {

@@ -583,3 +583,64 @@ TEST_CASE("sweep: hostile payloads never crash, every payload is counted once") 
     }
   }
 }
+
+TEST_CASE("sweep: every point is exactly geom's decode of its return, and every return in the box is kept") {
+  // The sweep's per-return path (the fast one without a pose, the generic one at window edges
+  // and wraps) against the plainest use of the pieces: every return of every packet, geom's
+  // spherical_to_mm, the box test. Full circle, so every return belongs to some frame; boxes
+  // whose faces cut through the data on every axis (z above all: the fast path folds the z test
+  // into its raw-distance gate).
+  struct Case {
+    std::string path;
+    CropBox box;
+  };
+  const Case cases[] = {{lxgtest::kGoPcap, CropBox{-8000, 8000, 300, 6000, -600, 2000}},
+                        {lxgtest::kGoPcap, CropBox{-3000, 2500, -4000, 2000, -300, 150}},
+                        {lxgtest::kGoPcap, CropBox{-8000, 8000, -8000, 8000, 200, 1500}},
+                        {lxgtest::kNebula, CropBox{-8000, 8000, 300, 6000, -600, 2000}},
+                        {lxgtest::kNebula, CropBox{-20000, 20000, -20000, 20000, -1200, -100}},
+                        {lxgtest::kVeloview, CropBox{}},
+                        {lxgtest::kVeloview, CropBox::everything()}};
+  for (const Case& c : cases) {
+    INFO(c.path << " box x " << c.box.x_min_mm << ".." << c.box.x_max_mm << " z " << c.box.z_min_mm << ".."
+                << c.box.z_max_mm);
+    const Payloads ps = lxgtest::data_payloads(c.path);
+    SweepConfig cfg = full_circle();
+    cfg.crop = c.box;
+    const Run r = run(ps, cfg);
+    std::vector<Point> got;
+    for (const auto& f : r.frames) got.insert(got.end(), f.points.begin(), f.points.end());
+    const LaserGeometry* geometry = laser_geometry(r.id_model);
+    REQUIRE(geometry != nullptr);
+    std::vector<Point> expect;
+    Vlp16Counters counters;
+    for (const auto& payload : ps) {
+      DataPacket p;
+      REQUIRE(parse_data_packet(ByteSpan(payload.data(), payload.size()), &p, &counters));
+      for_each_return(p, [](const BlockInfo&) { return true; }, [&](const Return& ret) {
+        Point q;
+        spherical_to_mm(*geometry, ret.raw_distance, ret.laser, ret.azimuth_cdeg, &q.x_mm, &q.y_mm, &q.z_mm);
+        if (!c.box.contains(q.x_mm, q.y_mm, q.z_mm)) return;
+        q.distance_mm = 2u * ret.raw_distance;
+        q.t_us = ret.t_us;
+        q.azimuth_cdeg = ret.azimuth_cdeg;
+        q.laser = ret.laser;
+        q.reflectivity = ret.reflectivity;
+        q.return_kind = ret.kind;
+        expect.push_back(q);
+      });
+    }
+    REQUIRE(got.size() == expect.size());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      const Point& a = got[i];
+      const Point& b = expect[i];
+      if (a.x_mm != b.x_mm || a.y_mm != b.y_mm || a.z_mm != b.z_mm || a.distance_mm != b.distance_mm ||
+          a.t_us != b.t_us || a.azimuth_cdeg != b.azimuth_cdeg || a.laser != b.laser ||
+          a.reflectivity != b.reflectivity || a.return_kind != b.return_kind)
+        ++differ;
+    }
+    CHECK(differ == 0);
+    CHECK(got.size() > 1000);
+  }
+}

@@ -139,6 +139,17 @@ TEST_CASE("vlp16: interpolated azimuth and firing time match a double-precision 
   CHECK(checked > 5000);
 }
 
+TEST_CASE("vlp16: the azimuth delta table is interpolate_delta_cdeg for every step and channel") {
+  for (std::uint16_t step = 0; step <= kMaxBlockStepCdeg; ++step)
+    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch) {
+      INFO("step " << step << " channel " << ch);
+      REQUIRE(kAzimuthDeltas.cdeg[step][ch] == interpolate_delta_cdeg(step, ch));
+      // and the rounded step * (firing slot / 48), written out
+      const std::uint32_t slot = (ch / 16) * 24 + ch % 16;
+      REQUIRE(kAzimuthDeltas.cdeg[step][ch] == (step * slot * 2 + 48) / 96);
+    }
+}
+
 TEST_CASE("vlp16: firing times wrap at the hour; interpolation wraps at 36000") {
   auto b = synthetic(35990, 40, 3599999000u);
   DataPacket p;

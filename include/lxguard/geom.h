@@ -120,14 +120,39 @@ inline Q8Xyz spherical_to_q8(const LaserGeometry& g, std::uint16_t raw, std::siz
                    g.vertical_offset_mm_q8[laser]};
 }
 
+// The no-pose arithmetic one coordinate at a time (sweep.cpp tests the crop between them):
+// r_xy = raw * 2cos(w) in Q8 mm, then x, y from it and the azimuth, z from raw alone.
+// r_xy rounded to Q8 without a 64-bit product: with cos2 = hi 2^16 + lo, (raw cos2 + 2^15) >> 16
+// = raw hi + ((raw lo + 2^15) >> 16) exactly, and raw lo + 2^15 < 2^32 (raw, lo < 2^16).
+inline std::int32_t rxy_q8_split(std::uint32_t raw, std::uint32_t cos2_hi, std::uint32_t cos2_lo) {
+  return static_cast<std::int32_t>(raw * cos2_hi + ((raw * cos2_lo + (1u << 15)) >> 16));
+}
+inline std::int32_t rxy_q8(std::uint32_t raw, std::int32_t cos2_q24) {
+  const auto c = static_cast<std::uint32_t>(cos2_q24);
+  return rxy_q8_split(raw, c >> 16, c & 0xFFFFu);
+}
+// round_shift(v, 38) from the high word of v alone: with v = hi 2^32 + lo (0 <= lo < 2^32),
+// floor((v + 2^37) / 2^38) = floor((hi + 32) / 64), as lo / 2^38 < 1 / 64 never carries.
+inline std::int32_t round_shift_38(std::int64_t v) {
+  return (static_cast<std::int32_t>(v >> 32) + 32) >> 6;
+}
+inline std::int32_t x_mm_of(std::int32_t rxy_q8_mm, std::uint32_t az_cdeg) {
+  return round_shift_38(static_cast<std::int64_t>(rxy_q8_mm) * kSinQ30[az_cdeg]);
+}
+inline std::int32_t y_mm_of(std::int32_t rxy_q8_mm, std::uint32_t az_cdeg) {
+  return round_shift_38(static_cast<std::int64_t>(rxy_q8_mm) * kSinQ30[az_cdeg + 9000]);
+}
+inline std::int32_t z_mm_of(std::uint32_t raw, std::int32_t sin2_q24, std::int64_t z_bias_q24) {
+  return static_cast<std::int32_t>((static_cast<std::int64_t>(raw) * sin2_q24 + z_bias_q24) >> 24);
+}
+
 // Cartesian mm in the sensor frame, no pose (the fast path: each coordinate rounded once).
 inline void spherical_to_mm(const LaserGeometry& g, std::uint16_t raw, std::size_t laser, std::uint32_t az_cdeg,
                             std::int32_t* x, std::int32_t* y, std::int32_t* z) {
-  const std::int32_t rxy = static_cast<std::int32_t>(
-      (static_cast<std::uint64_t>(raw) * static_cast<std::uint32_t>(g.cos2_q24[laser]) + (1u << 15)) >> 16);
-  *x = static_cast<std::int32_t>(round_shift(static_cast<std::int64_t>(rxy) * kSinQ30[az_cdeg], 38));
-  *y = static_cast<std::int32_t>(round_shift(static_cast<std::int64_t>(rxy) * kSinQ30[az_cdeg + 9000], 38));
-  *z = static_cast<std::int32_t>((static_cast<std::int64_t>(raw) * g.sin2_q24[laser] + g.z_bias_q24[laser]) >> 24);
+  const std::int32_t rxy = rxy_q8(raw, g.cos2_q24[laser]);
+  *x = x_mm_of(rxy, az_cdeg);
+  *y = y_mm_of(rxy, az_cdeg);
+  *z = z_mm_of(raw, g.sin2_q24[laser], g.z_bias_q24[laser]);
 }
 
 // Applies the pose to Q8 sensor coordinates and rounds to mm.

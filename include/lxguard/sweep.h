@@ -89,6 +89,19 @@ inline constexpr const char* kSweepEventNames[static_cast<std::size_t>(SweepEven
     "frames", "frames_dropped", "discontinuities", "lost_packets", "model_changes", "clock_jumps"};
 using SweepCounters = CounterSet<SweepEvent, static_cast<std::size_t>(SweepEvent::kCount)>;
 
+// Per-laser constants of the decode without a pose (sweep.cpp), one 32-byte record per laser so
+// that the per-return path needs one base register for the gate and the geometry. The gate here
+// is the RawGate narrowed to the distances whose z (a function of the distance alone) is inside
+// the crop: exact, so the z test of the crop needs no code per return. Empty: gate_lo = 65536.
+struct LaserTerms {
+  std::uint32_t gate_lo = 0x10000, gate_span = 0;
+  std::uint32_t cos2_hi = 0, cos2_lo = 0;  // LaserGeometry's cos2_q24 split (geom.h rxy_q8_split)
+  std::int64_t z_bias_q24 = 0;             // and its z terms
+  std::int32_t sin2_q24 = 0;
+  std::uint32_t unused = 0;
+};
+static_assert(sizeof(LaserTerms) == 32, "a shift indexes the records");
+
 class Sweep {
  public:
   static constexpr std::size_t kSpillPoints = 2 * kPointsPerPacket;
@@ -148,6 +161,7 @@ class Sweep {
   LaserGeometry geometry_{};
   Model geometry_model_ = Model::kUnknown;
   RawGate gate_ = kOpenGate;               // make_raw_gate(geometry_, crop, pose)
+  LaserTerms terms_[kLasers];              // geometry_, gate_ and the crop's z, per laser
   std::uint8_t held_[kVlp16PacketBytes] = {};
   bool have_held_ = false;
 

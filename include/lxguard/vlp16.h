@@ -178,10 +178,19 @@ struct Return {
 
 // Interpolated azimuth offset of `channel` within a block advancing `step_cdeg`: the exact
 // step * slot / 48, rounded half up (an integer division by a constant: a multiply and a shift).
-inline std::uint16_t interpolate_delta_cdeg(std::uint16_t step_cdeg, std::size_t channel) {
-  return static_cast<std::uint16_t>(
-      (static_cast<std::uint32_t>(step_cdeg) * kFiringTables.slot[channel] + kSlotsPerBlock / 2) / kSlotsPerBlock);
+constexpr std::uint16_t interpolate_delta_slot(std::uint32_t step_cdeg, std::uint32_t slot) {
+  return static_cast<std::uint16_t>((step_cdeg * slot + kSlotsPerBlock / 2) / kSlotsPerBlock);
 }
+inline std::uint16_t interpolate_delta_cdeg(std::uint16_t step_cdeg, std::size_t channel) {
+  return interpolate_delta_slot(step_cdeg, kFiringTables.slot[channel]);
+}
+// The same for every step a valid packet can have (0..kMaxBlockStepCdeg), as a table (6.4 KB of
+// flash): the sweep's per-return path reads it (the step often alternates between two values,
+// so a table per step seen would be rebuilt several times a packet).
+struct AzimuthDeltaTable {
+  std::uint8_t cdeg[kMaxBlockStepCdeg + 1][kChannelsPerBlock];  // <= 200 * 39 / 48: fits
+};
+extern const AzimuthDeltaTable kAzimuthDeltas;
 
 // A per-laser window of raw distances [lo, lo + span] (2 mm units, lo >= 1) outside of which a
 // return is skipped before any other work. The open gate passes every non-zero distance; geom's
