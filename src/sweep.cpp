@@ -233,7 +233,7 @@ static void fill_laser_terms(const LaserGeometry& g, const RawGate& gate, const 
 template <bool kDual>
 static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTerms* terms,
                                const std::uint8_t* delta, const CropBox& crop, Point* base,
-                               std::size_t* count, std::size_t cap, FrameStats* st) {
+                               std::size_t* count, FrameStats* st) {
   const std::uint8_t* rec = p.bytes + b * 100 + 4;
   const std::uint32_t az_block = p.azimuth_cdeg[b];
   const std::uint32_t ts = p.timestamp_us;
@@ -243,21 +243,19 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
   const std::uint32_t x_span = static_cast<std::uint32_t>(crop.x_max_mm) - x_lo;
   const std::uint32_t y_lo = static_cast<std::uint32_t>(crop.y_min_mm);
   const std::uint32_t y_span = static_cast<std::uint32_t>(crop.y_max_mm) - y_lo;
-  Point* o = base + *count;
-  Point* const end = base + cap;
-  std::uint32_t returns = 0, dropped = 0;
+  Point* const first = base + *count;
+  Point* o = first;  // the caller made room for every return of the block
+  // Returns = kept + cut by x or y: counted on the rejecting side, which is rare in a dense scene.
+  std::uint32_t cut = 0;
   const auto emit = [&](std::uint32_t raw, std::size_t ch, std::uint8_t refl, ReturnKind kind)
                         __attribute__((always_inline)) {
     const LaserTerms& l = terms[ch & 15];
-    ++returns;
     const std::int32_t rxy = rxy_q8_split(raw, l.cos2_hi, l.cos2_lo);
     const std::uint32_t az = az_block + delta[ch];  // < 36000: the caller checked the block
     const std::int32_t x = x_mm_of(rxy, az);
-    if (static_cast<std::uint32_t>(x) - x_lo > x_span) return;
     const std::int32_t y = y_mm_of(rxy, az);
-    if (static_cast<std::uint32_t>(y) - y_lo > y_span) return;
-    if (o == end) {
-      ++dropped;
+    if (static_cast<std::uint32_t>(x) - x_lo > x_span || static_cast<std::uint32_t>(y) - y_lo > y_span) {
+      ++cut;
       return;
     }
     o->x_mm = x;
@@ -293,11 +291,10 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
         emit(raw2, ch, refl2, (raw == 0 || refl2 > refl) ? ReturnKind::kStrongest : ReturnKind::kSecond);
     }
   }
-  const std::size_t n = static_cast<std::size_t>(o - base);
-  st->points += static_cast<std::uint32_t>(n - *count);
-  st->returns += returns;
-  st->points_dropped += dropped;
-  *count = n;
+  const auto kept = static_cast<std::uint32_t>(o - first);
+  st->points += kept;
+  st->returns += kept + cut;
+  *count += kept;
 }
 
 void Sweep::process_packet(const DataPacket& p) {
@@ -403,15 +400,22 @@ void Sweep::process_packet(const DataPacket& p) {
             decode_block<false, true>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
           } else {
             const std::uint8_t* delta = kAzimuthDeltas.cdeg[p.step_cdeg[b]];  // step <= 200: checked
-            // The last channel has the largest azimuth offset and firing time of the block.
-            const bool wraps = p.azimuth_cdeg[b] + delta[kChannelsPerBlock - 1] >= kFullTurnCdeg ||
-                               p.timestamp_us + kFiringTables.offset_us[p.dual() ? b + 1 : 2 * b + 1][kLasers - 1] >= kHourUs;
-            if (wraps)
+            // The fast path needs room for every return of the block (it has no drop test) and
+            // no wrap inside it: the last channel has the block's largest azimuth offset and
+            // firing time. Otherwise (a frame buffer nearly full, a block at 0 deg or at the
+            // hour) the generic path.
+            const std::size_t most = (p.dual() ? 2 : 1) * kChannelsPerBlock;
+            const std::uint32_t last_t_us =
+                p.timestamp_us + kFiringTables.offset_us[p.dual() ? b + 1 : 2 * b + 1][kLasers - 1];
+            const bool slow = cap - *count < most ||
+                              p.azimuth_cdeg[b] + delta[kChannelsPerBlock - 1] >= kFullTurnCdeg ||
+                              last_t_us >= kHourUs;
+            if (slow)
               decode_block<false, false>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
             else if (p.dual())
-              decode_block_plain<true>(p, b, terms_, delta, config_.crop, base, count, cap, &cur_);
+              decode_block_plain<true>(p, b, terms_, delta, config_.crop, base, count, &cur_);
             else
-              decode_block_plain<false>(p, b, terms_, delta, config_.crop, base, count, cap, &cur_);
+              decode_block_plain<false>(p, b, terms_, delta, config_.crop, base, count, &cur_);
           }
         }
       }
