@@ -58,6 +58,25 @@ class PixelMapper {
     if (off > span_x_) return -1;
     return quotient(off * map_.width, span_x_, recip_x_, map_.width);
   }
+  // The pieces of col_fast / row_fast for loops that test the extent and the image border
+  // together: the offset into the extent (> span_x() / span_z(): outside), and its pixel
+  // floor(offset * size / span) not yet clamped, i.e. width (height) exactly when the offset is
+  // the span (the far edge, which col_fast / row_fast clamp onto the last pixel).
+  constexpr std::uint32_t x_offset(std::int32_t x_mm) const {
+    return static_cast<std::uint32_t>(x_mm) - static_cast<std::uint32_t>(map_.x_min_mm);
+  }
+  constexpr std::uint32_t z_offset(std::int32_t z_mm) const {
+    return static_cast<std::uint32_t>(map_.z_max_mm) - static_cast<std::uint32_t>(z_mm);
+  }
+  constexpr std::uint32_t span_x() const { return span_x_; }
+  constexpr std::uint32_t span_z() const { return span_z_; }
+  constexpr std::uint32_t col_unclamped(std::uint32_t x_off) const {
+    return floor_div(x_off * map_.width, span_x_, recip_x_);
+  }
+  constexpr std::uint32_t row_unclamped(std::uint32_t z_off) const {
+    return floor_div(z_off * map_.height, span_z_, recip_z_);
+  }
+
   constexpr std::int32_t row_fast(std::int32_t z_mm) const {
     const std::uint32_t off = static_cast<std::uint32_t>(map_.z_max_mm) - static_cast<std::uint32_t>(z_mm);
     if (off > span_z_) return -1;
@@ -70,10 +89,16 @@ class PixelMapper {
     return d == 1 ? 0xFFFF'FFFFu : static_cast<std::uint32_t>((std::uint64_t{1} << 32) / d);
   }
   // min(floor(n / d), limit - 1) for n < 2^32 and r = reciprocal(d).
-  static constexpr std::int32_t quotient(std::uint32_t n, std::uint32_t d, std::uint32_t r,
-                                         std::uint16_t limit) {
+  // floor(n / d) for n < 2^32 and r = reciprocal(d).
+  static constexpr std::uint32_t floor_div(std::uint32_t n, std::uint32_t d, std::uint32_t r) {
     std::uint32_t q = static_cast<std::uint32_t>((std::uint64_t{n} * r) >> 32);
     if (n - q * d >= d) ++q;
+    return q;
+  }
+  // min(floor(n / d), limit - 1).
+  static constexpr std::int32_t quotient(std::uint32_t n, std::uint32_t d, std::uint32_t r,
+                                         std::uint16_t limit) {
+    const std::uint32_t q = floor_div(n, d, r);
     return static_cast<std::int32_t>(q >= limit ? limit - 1u : q);
   }
 
