@@ -115,6 +115,14 @@ TEST_CASE("raster: agrees with a per-pixel hit count at odd sizes") {
     const std::uint8_t colour = static_cast<std::uint8_t>(rng() % 256);
     std::vector<Point> pts;
     for (int i = 0; i < 200; ++i) pts.push_back(at(-4000 + static_cast<int>(rng() % 12000), -2000 + static_cast<int>(rng() % 5000)));
+    // The extent's edges and one mm past them (the far edges map onto the last pixel).
+    for (int dx : {-1, 0, 1})
+      for (int dz : {-1, 0, 1}) {
+        pts.push_back(at(m.x_max_mm + dx, m.z_max_mm + dz));
+        pts.push_back(at(m.x_min_mm + dx, m.z_min_mm + dz));
+        pts.push_back(at(m.x_max_mm + dx, m.z_min_mm + dz));
+        pts.push_back(at(m.x_min_mm + dx, (m.z_min_mm + m.z_max_mm) / 2 + dz));
+      }
     TestImage img(w, h);
     REQUIRE(draw(pts, m, colour, img).is_ok());
     std::vector<int> hits(static_cast<std::size_t>(w) * h, 0);
