@@ -29,41 +29,55 @@ Status GaussianRows::begin(ConstImageView src, GaussianScratch* scratch) {
   return Status::ok();
 }
 
+// Calls f(offset) for each nonzero byte of the 8 bytes at p, in order (byte k of a little-endian
+// word is bits 8k..8k+7; two 32-bit halves, as the Cortex-A5 has no 64-bit count-zeros).
+template <typename F>
+inline void for_each_nonzero_byte(const std::uint8_t* p, F&& f) {
+  for (int half = 0; half < 2; ++half) {
+    std::uint32_t w;
+    std::memcpy(&w, p + 4 * half, sizeof w);
+    while (w != 0) {
+      const int k = __builtin_ctz(w) >> 3;
+      f(4 * half + k);
+      w &= ~(0xFFu << (8 * k));
+    }
+  }
+}
+
 // Horizontal pass of source row r into its ring slot; an all-zero row costs only the scan.
 // H[x] != 0 exactly where a nonzero pixel lies within 5 columns (reflected taps never reach
 // further), so the row's mask is the blocks meeting [first - 5, last + 5] of each source block;
-// only those are cleared and only nonzero pixels are scattered (a few hundred per frame).
+// only those are cleared and only nonzero pixels are scattered (a few hundred per frame). Whole
+// blocks are scanned a word at a time: no test per zero pixel.
 void GaussianRows::compute_row(int r) {
   const std::size_t slot = static_cast<std::size_t>(r) & (GaussianScratch::kRing - 1);
   const std::uint8_t* s = src_.row(static_cast<std::size_t>(r));
   const int width = src_.width;
 
   std::uint32_t m = 0;
-  std::uint64_t any = 0;  // most rows are empty: one OR pass tells
-  int x = 0;
-  for (; x + 8 <= width; x += 8) {
-    std::uint64_t w;
-    std::memcpy(&w, s + x, sizeof w);
-    any |= w;
-  }
-  for (; x < width; ++x) any |= s[x];
-  for (int x0 = 0; any != 0 && x0 < width; x0 += kGaussianBlock) {
-    const int n = width - x0 < kGaussianBlock ? width - x0 : kGaussianBlock;
-    if (n == kGaussianBlock) {
-      std::uint64_t w;
-      std::memcpy(&w, s + x0, sizeof w);
-      if (w == 0) continue;
-    }
-    int first = -1, last = -1;
-    for (int l = 0; l < n; ++l)
-      if (s[x0 + l] != 0) {
-        if (first < 0) first = x0 + l;
-        last = x0 + l;
-      }
-    if (first < 0) continue;
+  const auto mark = [&](int first, int last) {
     const int lo = first - kGaussianRadius < 0 ? 0 : first - kGaussianRadius;
     const int hi = last + kGaussianRadius >= width ? width - 1 : last + kGaussianRadius;
     m |= block_range(lo / kGaussianBlock, hi / kGaussianBlock);
+  };
+  int x0 = 0;
+  for (; x0 + kGaussianBlock <= width; x0 += kGaussianBlock) {
+    std::uint32_t lo, hi;
+    std::memcpy(&lo, s + x0, sizeof lo);
+    std::memcpy(&hi, s + x0 + 4, sizeof hi);
+    if ((lo | hi) == 0) continue;
+    const int first = lo ? __builtin_ctz(lo) >> 3 : 4 + (__builtin_ctz(hi) >> 3);
+    const int last = hi ? 7 - (__builtin_clz(hi) >> 3) : 3 - (__builtin_clz(lo) >> 3);
+    mark(x0 + first, x0 + last);
+  }
+  if (x0 < width) {  // a last block narrower than 8
+    int first = -1, last = -1;
+    for (int x = x0; x < width; ++x)
+      if (s[x] != 0) {
+        if (first < 0) first = x;
+        last = x;
+      }
+    if (first >= 0) mark(first, last);
   }
   s_->hmask[slot] = m;
   if (m == 0) return;  // H row all zero: never read
@@ -75,10 +89,13 @@ void GaussianRows::compute_row(int r) {
   for (std::uint32_t bm = m; bm != 0; bm &= bm - 1)
     std::memset(h + __builtin_ctz(bm) * kGaussianBlock, 0, kGaussianBlock * sizeof(std::uint16_t));
   for (std::uint32_t bm = m; bm != 0; bm &= bm - 1) {
-    const int x0 = __builtin_ctz(bm) * kGaussianBlock;
-    const int x1 = x0 + kGaussianBlock < width ? x0 + kGaussianBlock : width;
-    for (int c = x0; c < x1; ++c)
-      if (s[c] != 0) scatter(h, c, s[c]);
+    const int b0 = __builtin_ctz(bm) * kGaussianBlock;
+    if (b0 + kGaussianBlock <= width) {
+      for_each_nonzero_byte(s + b0, [&](int k) { scatter(h, b0 + k, s[b0 + k]); });
+    } else {
+      for (int c = b0; c < width; ++c)
+        if (s[c] != 0) scatter(h, c, s[c]);
+    }
   }
   // The reflected copies a gather would read beyond either edge, scattered from where they sit.
   for (int q = -kGaussianRadius; q < 0; ++q)
