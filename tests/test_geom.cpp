@@ -100,7 +100,8 @@ TEST_CASE("geom: the 32-bit forms of r_xy and of the x, y rounding equal the 64-
   }
   std::mt19937_64 rng(38);
   std::vector<std::int64_t> vs;
-  for (std::int64_t hi : {-(1ll << 31), -65ll, -64ll, -33ll, -32ll, -31ll, -1ll, 0ll, 31ll, 32ll, 33ll, 63ll, 64ll, (1ll << 31) - 1})
+  // (|v| < 2^62 here: round_shift's own v + 2^37 must not overflow.)
+  for (std::int64_t hi : {-(1ll << 29), -65ll, -64ll, -33ll, -32ll, -31ll, -1ll, 0ll, 31ll, 32ll, 33ll, 63ll, 64ll, (1ll << 29) - 1})
     for (std::uint64_t lo : {0ull, 1ull, (1ull << 31), (1ull << 32) - 1})
       vs.push_back(static_cast<std::int64_t>(static_cast<std::uint64_t>(hi) << 32 | lo));
   for (int i = 0; i < 200000; ++i) {  // the products the decode forms: |r_xy| < 2^26, |sin| <= 2^30
