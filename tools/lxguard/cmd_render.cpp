@@ -188,8 +188,9 @@ int cmd_render(int argc, char** argv) {
        r->range_gate ? "XZ projection of the foreground CR points: " +
                            std::to_string(r->sweep.points - r->gated_points - r->isolated_points) + " of " +
                            std::to_string(r->sweep.points) + " (the range gate took out " +
-                           std::to_string(r->gated_points) + " behind the static surface of their ray, " +
-                           std::to_string(r->isolated_points) + " isolated returns went)"
+                           std::to_string(r->gated_points) + " behind the static surface of their ray" +
+                           (s.isolated.enabled ? ", " + std::to_string(r->isolated_points) + " isolated returns went)"
+                                               : std::string(")"))
                      : std::string("XZ projection of the CR points (raw raster)")},
       {"2-smoothed", smoothed.view, "GaussianBlur 11x11 of the projection"},
       {"3-background", p.background().view(),
