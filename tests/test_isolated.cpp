@@ -8,15 +8,12 @@
 #include <vector>
 
 #include "lxguard/isolated.h"
+#include "tests/support/ray_point.h"
 
 namespace {
 
 lxg::Point pt(std::uint8_t laser, std::uint16_t az, std::uint32_t d_mm) {
-  lxg::Point p;
-  p.laser = laser;
-  p.azimuth_cdeg = az;
-  p.distance_mm = d_mm;
-  return p;
+  return lxgtest::ray_point(laser, az, d_mm);
 }
 
 lxg::IsolatedParams on() {

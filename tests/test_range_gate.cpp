@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "lxguard/range_gate.h"
+#include "tests/support/ray_point.h"
 
 using namespace lxg;
 
@@ -19,11 +20,7 @@ RangeGateLearner g_learner;
 RangeGate g_gate;
 
 Point ray(std::uint8_t laser, std::uint16_t azimuth_cdeg, std::uint32_t distance_mm) {
-  Point p;
-  p.laser = laser;
-  p.azimuth_cdeg = azimuth_cdeg;
-  p.distance_mm = distance_mm;
-  return p;
+  return lxgtest::ray_point(laser, azimuth_cdeg, distance_mm);
 }
 
 using Sweep = std::vector<Point>;
