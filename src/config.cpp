@@ -36,8 +36,8 @@ void blob_fields(Io& io, C& c) {
   io.u16(c.detect.dilate_iterations);
   io.u32(c.detect.min_area);
   io.area(c.detect.area_measure);
-  io.reserved8();
-  io.reserved16();
+  io.u8(c.detect.small_points);
+  io.u16(c.detect.small_size_mm);
   io.u32(c.background.frame);
   io.u32(c.tracker.max_disappeared);
   io.u32(c.tracker.gate_mm);
@@ -68,7 +68,7 @@ void blob_fields(Io& io, C& c) {
   io.u8(c.background.isolated_range_pct);
   io.u16(c.background.isolated_gap_cdeg);
   io.u16(c.background.isolated_range_mm);
-  io.reserved16();
+  io.u16(c.detect.small_depth_mm);
 }
 
 struct BlobWriter : FieldWriter {
@@ -137,6 +137,13 @@ Status validate(const Config& c) {
   LXG_TRY(validate(update_params(c)));
   LXG_TRY(validate(range_gate_params(c)));
   LXG_TRY(validate(isolated_params(c)));
+  {
+    ObjectParams small;  // judged as written, whether or not the range gate makes it act
+    small.small_size_mm = c.detect.small_size_mm;
+    small.small_points = c.detect.small_points;
+    LXG_TRY(validate(small));
+    if (c.detect.small_depth_mm > kMaxSmallSizeMm) return bad("detect.small_depth_mm: must be 0..5000");
+  }
   if (range_gate_active(c) && c.background.range_min_sweeps > c.background.calibration_frames)
     return bad("background.range_min_sweeps: must be at most background.calibration_frames");
   if (c.tracker.max_disappeared > kMaxDisappearedFrames)

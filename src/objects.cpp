@@ -45,32 +45,120 @@ Range rows_mm(const RasterMap& m, std::uint32_t r0, std::uint32_t n) {
   return {static_cast<std::int32_t>(lo), static_cast<std::int32_t>(hi)};
 }
 
-// Per-object running sums while the points are scanned.
+// Per-box running sums while the points are scanned.
 struct Accumulator {
   std::int32_t min[3];
   std::int32_t max[3];
   std::int64_t sum[3];  // 131072 points x 2^31 mm fits easily
+  std::uint32_t points;
+  void reset() {
+    for (int a = 0; a < 3; ++a) {
+      min[a] = std::numeric_limits<std::int32_t>::max();
+      max[a] = std::numeric_limits<std::int32_t>::min();
+      sum[a] = 0;
+    }
+    points = 0;
+  }
+  void add(const Point& p) {
+    const std::int32_t v[3] = {p.x_mm, p.y_mm, p.z_mm};
+    for (int j = 0; j < 3; ++j) {
+      if (v[j] < min[j]) min[j] = v[j];
+      if (v[j] > max[j]) max[j] = v[j];
+      sum[j] += v[j];
+    }
+    ++points;
+  }
 };
 
-// The one pass over the points. `mask_of(point)` gives the boxes holding the point's pixel
-// (map_point's pixel); it is a template parameter so that the hot loop holds no fallback.
+// Which boxes cover each column and row: toggle a box's bit where it starts and one past where
+// it ends, then a running XOR leaves the bit set exactly over the box.
+struct BoxMasks {
+  BoxMask col[kMaxImageWidth + 1];
+  BoxMask row[kMaxImageHeight + 1];
+  template <typename BoxOf>
+  BoxMasks(const RasterMap& map, std::size_t n, const BoxOf& box_of) : col{}, row{} {
+    for (std::size_t k = 0; k < n; ++k) {
+      const Object& o = box_of(k);
+      const BoxMask bit = BoxMask{1} << k;
+      col[o.box_x] ^= bit;
+      col[o.box_x + o.box_w] ^= bit;
+      row[o.box_y] ^= bit;
+      row[o.box_y + o.box_h] ^= bit;
+    }
+    for (std::size_t c = 1; c < map.width; ++c) col[c] ^= col[c - 1];
+    for (std::size_t r = 1; r < map.height; ++r) row[r] ^= row[r - 1];
+  }
+};
+
+// The one pass over the points: each point's pixel (map_point's) goes to the boxes holding it,
+// acc[k] for box k. The mapping is a template parameter so that the hot loop holds no fallback.
 template <typename MaskOf>
-void scan_points(Span<const Point> points, Accumulator* acc, ObjectList* out, const MaskOf& mask_of) {
+void scan_with(Span<const Point> points, Accumulator* acc, const MaskOf& mask_of) {
   for (const Point& p : points) {
     BoxMask mask = mask_of(p);
     if (mask == 0) continue;  // the common case: a point in no box
-    const std::int32_t v[3] = {p.x_mm, p.y_mm, p.z_mm};
     do {
       const int k = std::countr_zero(mask);
       mask &= mask - 1;
-      Accumulator& a = acc[k];
-      for (int j = 0; j < 3; ++j) {
-        if (v[j] < a.min[j]) a.min[j] = v[j];
-        if (v[j] > a.max[j]) a.max[j] = v[j];
-        a.sum[j] += v[j];
-      }
-      ++(*out)[static_cast<std::size_t>(k)].points;
+      acc[k].add(p);
     } while (mask != 0);
+  }
+}
+void scan_points(Span<const Point> points, const RasterMap& map, const BoxMasks& m, Accumulator* acc) {
+  const PixelMapper mapper(map);  // map_point's results without its 64-bit divisions
+  if (mapper.fast()) {
+    // Column first: most points lie in no box's columns and skip the row entirely.
+    scan_with(points, acc, [&](const Point& p) -> BoxMask {
+      const std::int32_t col = mapper.col_fast(p.x_mm);
+      if (col < 0) return 0;
+      const BoxMask c = m.col[col];
+      if (c == 0) return 0;
+      const std::int32_t row = mapper.row_fast(p.z_mm);
+      return row < 0 ? 0 : c & m.row[row];
+    });
+  } else {
+    scan_with(points, acc, [&](const Point& p) -> BoxMask {
+      Pixel px;
+      return map_point(map, p.x_mm, p.z_mm, &px) ? m.col[px.col] & m.row[px.row] : 0;
+    });
+  }
+}
+
+Object object_of(const Component& c, std::size_t i) {
+  Object o;
+  o.box_x = c.x;
+  o.box_y = c.y;
+  o.box_w = c.w;
+  o.box_h = c.h;
+  o.component = static_cast<std::uint16_t>(i < 0xFFFF ? i : 0xFFFF);
+  return o;
+}
+
+// The small candidates (components the area rule does not keep) that the evidence backs, in
+// input order, into *out; at most kMaxObjects are judged, the rest count as dropped objects.
+void small_objects(Span<const Component> components, Span<const Point> evidence, const RasterMap& map,
+                   const ObjectParams& params, ObjectList* out) {
+  Object cand[kMaxObjects];
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < components.size(); ++i) {
+    if (component_kept(components[i], params)) continue;
+    if (n == kMaxObjects) {
+      out->add_dropped(1);  // unjudged: it may be an obstacle, so the frame is not reported clear
+      continue;
+    }
+    cand[n++] = object_of(components[i], i);
+  }
+  if (n == 0) return;
+  const BoxMasks masks(map, n, [&](std::size_t k) -> const Object& { return cand[k]; });
+  Accumulator acc[kMaxObjects];
+  for (std::size_t k = 0; k < n; ++k) acc[k].reset();
+  scan_points(evidence, map, masks, acc);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Accumulator& a = acc[k];
+    const bool backed = a.points >= params.small_points &&
+                        (std::int64_t{a.max[0]} - a.min[0] >= params.small_size_mm ||
+                         std::int64_t{a.max[2]} - a.min[2] >= params.small_size_mm);
+    if (backed) out->push_back(cand[k]).ignore();
   }
 }
 
@@ -96,6 +184,15 @@ bool parse_area_measure(const char* name, AreaMeasure* out) {
   return false;
 }
 
+Status validate(const ObjectParams& p) {
+  if (p.small_size_mm > kMaxSmallSizeMm)
+    return Status(StatusCode::kInvalidArgument, "detect.small_size_mm: must be 0..5000");
+  if (p.small_points == 0)
+    return Status(StatusCode::kInvalidArgument, "detect.small_points: must be 1..255");
+  static_assert(kMaxSmallSizeMm == 5000, "update the message above");
+  return Status::ok();
+}
+
 bool component_kept(const Component& c, const ObjectParams& params) {
   const std::uint64_t limit = params.min_area;
   switch (params.area_measure) {
@@ -107,7 +204,8 @@ bool component_kept(const Component& c, const ObjectParams& params) {
 }
 
 Status measure_objects(Span<const Component> components, Span<const Point> points,
-                       const RasterMap& map, const ObjectParams& params, ObjectList* out) {
+                       const RasterMap& map, const ObjectParams& params, ObjectList* out,
+                       Span<const Point> evidence) {
   out->clear();
   if (!map.valid()) return Status(StatusCode::kInvalidArgument, "objects: invalid raster map");
   if (map.width > kMaxImageWidth || map.height > kMaxImageHeight)
@@ -118,65 +216,32 @@ Status measure_objects(Span<const Component> components, Span<const Point> point
       return Status(StatusCode::kInvalidArgument, "objects: component box outside the image");
   }
 
+  // The small objects first (into *out, to be merged): the evidence backs them or not.
+  ObjectList small;
+  if (params.small_size_mm > 0) small_objects(components, evidence, map, params, &small);
+  // Area-kept and small objects, in input order; whatever does not fit counts as dropped.
+  out->add_dropped(small.dropped());
+  std::size_t si = 0;
   for (std::size_t i = 0; i < components.size(); ++i) {
-    const Component& c = components[i];
-    if (!component_kept(c, params)) continue;
-    Object o;
-    o.box_x = c.x;
-    o.box_y = c.y;
-    o.box_w = c.w;
-    o.box_h = c.h;
-    o.component = static_cast<std::uint16_t>(i < 0xFFFF ? i : 0xFFFF);
-    out->push_back(o).ignore();  // a refusal is counted in out->dropped()
+    if (si < small.size() && small[si].component == i) {
+      out->push_back(small[si++]).ignore();  // a refusal is counted in out->dropped()
+    } else if (component_kept(components[i], params)) {
+      out->push_back(object_of(components[i], i)).ignore();
+    }
   }
   const std::size_t n = out->size();
 
-  // Column and row masks: toggle an object's bit where its box starts and one past where it
-  // ends, then a running XOR leaves the bit set exactly over the box.
-  BoxMask col_mask[kMaxImageWidth + 1] = {};
-  BoxMask row_mask[kMaxImageHeight + 1] = {};
-  for (std::size_t k = 0; k < n; ++k) {
-    const Object& o = (*out)[k];
-    const BoxMask bit = BoxMask{1} << k;
-    col_mask[o.box_x] ^= bit;
-    col_mask[o.box_x + o.box_w] ^= bit;
-    row_mask[o.box_y] ^= bit;
-    row_mask[o.box_y + o.box_h] ^= bit;
-  }
-  for (std::size_t c = 1; c < map.width; ++c) col_mask[c] ^= col_mask[c - 1];
-  for (std::size_t r = 1; r < map.height; ++r) row_mask[r] ^= row_mask[r - 1];
-
   Accumulator acc[kMaxObjects];
-  for (std::size_t k = 0; k < n; ++k) {
-    for (int a = 0; a < 3; ++a) {
-      acc[k].min[a] = std::numeric_limits<std::int32_t>::max();
-      acc[k].max[a] = std::numeric_limits<std::int32_t>::min();
-      acc[k].sum[a] = 0;
-    }
-  }
+  for (std::size_t k = 0; k < n; ++k) acc[k].reset();
   if (n > 0) {
-    const PixelMapper mapper(map);  // map_point's results without its 64-bit divisions
-    if (mapper.fast()) {
-      // Column first: most points lie in no box's columns and skip the row entirely.
-      scan_points(points, acc, out, [&](const Point& p) -> BoxMask {
-        const std::int32_t col = mapper.col_fast(p.x_mm);
-        if (col < 0) return 0;
-        const BoxMask m = col_mask[col];
-        if (m == 0) return 0;
-        const std::int32_t row = mapper.row_fast(p.z_mm);
-        return row < 0 ? 0 : m & row_mask[row];
-      });
-    } else {
-      scan_points(points, acc, out, [&](const Point& p) -> BoxMask {
-        Pixel px;
-        return map_point(map, p.x_mm, p.z_mm, &px) ? col_mask[px.col] & row_mask[px.row] : 0;
-      });
-    }
+    const BoxMasks masks(map, n, [&](std::size_t k) -> const Object& { return (*out)[k]; });
+    scan_points(points, map, masks, acc);
   }
 
   for (std::size_t k = 0; k < n; ++k) {
     Object& o = (*out)[k];
     const Accumulator& a = acc[k];
+    o.points = a.points;
     if (o.points > 0) {
       for (int j = 0; j < 3; ++j) {
         o.bbox_mm[static_cast<std::size_t>(j)] = a.min[j];

@@ -36,6 +36,7 @@ Status pipeline_settings(const Config& c, PipelineSettings* out) {
   s.detect.threshold = c.detect.threshold;
   s.detect.dilate_iterations = c.detect.dilate_iterations;
   s.objects = object_params(c);
+  s.small_depth_mm = c.detect.small_depth_mm;
   s.tracker = tracker_params(c);
   s.alarm = alarm_params(c);
   s.background_frame = c.background.frame;
@@ -61,6 +62,7 @@ Status Pipeline::configure(const PipelineSettings& s) {
   LXG_TRY(validate(s.update));
   LXG_TRY(validate(s.range_gate));
   LXG_TRY(validate(s.isolated));
+  LXG_TRY(validate(s.objects));
   if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned &&
       s.range_gate.min_sweeps > s.calibration.frames)
     return Status(StatusCode::kInvalidArgument,
@@ -85,6 +87,7 @@ Status Pipeline::configure(const PipelineSettings& s) {
   frames_ = 0;
   last_points_ = {};
   foreground_ = {};
+  evidence_ = {};
   configured_ = true;
   return Status::ok();
 }
@@ -203,10 +206,14 @@ const FrameReport* Pipeline::process(const Frame& frame) {
     r.sweep.points = static_cast<std::uint32_t>(n);
   }
   foreground_ = last_points_;
+  evidence_ = {};
   if (gate_.valid()) {
     const std::size_t n = gate_.filter(last_points_, foreground_points_);
     const std::size_t kept = drop_isolated(foreground_points_, n, settings_.isolated, isolated_marks_);
     foreground_ = Span<const Point>(foreground_points_, kept);
+    // The deep ones first: the small-object rule's evidence (nothing else minds the order).
+    evidence_ = Span<const Point>(foreground_points_,
+                                  gate_.partition_deep(foreground_points_, kept, settings_.small_depth_mm));
     r.range_gate = true;
     r.gated_points = static_cast<std::uint32_t>(last_points_.size() - n);
     r.isolated_points = static_cast<std::uint32_t>(n - kept);
@@ -239,7 +246,10 @@ const FrameReport* Pipeline::process(const Frame& frame) {
     r.fault = det.code() == StatusCode::kResourceExhausted ? FaultCode::kOverload : FaultCode::kInternal;
     r.fault_reason = det.reason();
   }
-  const Status obj = measure_objects(components_.span(), foreground_, settings_.map, settings_.objects, &objects_);
+  // The small-object rule asks the points, which must then be foreground points (objects.h).
+  ObjectParams op = settings_.objects;
+  if (!gate_.valid()) op.small_size_mm = 0;
+  const Status obj = measure_objects(components_.span(), foreground_, settings_.map, op, &objects_, evidence_);
   if (!obj.is_ok() && obj.code() != StatusCode::kResourceExhausted && r.fault == FaultCode::kNone) {
     r.fault = FaultCode::kInternal;
     r.fault_reason = obj.reason();

@@ -67,6 +67,20 @@ std::size_t RangeGate::filter(Span<const Point> in, Point* out) const {
   return n;
 }
 
+std::size_t RangeGate::partition_deep(Point* points, std::size_t n, std::uint32_t depth_mm) const {
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!deep(points[i], depth_mm)) continue;
+    if (i != k) {
+      const Point t = points[k];
+      points[k] = points[i];
+      points[i] = t;
+    }
+    ++k;
+  }
+  return k;
+}
+
 Status RangeGateLearner::begin(const RangeGateParams& params, std::uint16_t sweeps) {
   target_ = 0;
   LXG_TRY(validate(params));
@@ -118,6 +132,43 @@ inline std::uint16_t nearest3(std::uint16_t a, std::uint16_t b, std::uint16_t c)
 
 }  // namespace
 
+void RangeGateLearner::fill_weak_cells() {
+  // From the supported table only (filled cells do not fill others): a fill never reaches
+  // further than kRangeGateFillBins from a surface that was seen steadily.
+  std::memcpy(filled_, table_, sizeof table_);
+  report_.filled_cells = 0;
+  const std::uint16_t n = report_.sweeps;
+  const std::uint32_t tol = params_.margin_mm / kRangeGateUnitMm;
+  constexpr std::int32_t kBins = static_cast<std::int32_t>(kRangeGateBins);
+  constexpr std::int32_t kReach = static_cast<std::int32_t>(kRangeGateFillBins);
+  for (std::int32_t l = 0; l < static_cast<std::int32_t>(kLasers); ++l) {
+    const std::uint16_t* row = table_ + l * kBins;
+    for (std::int32_t b = 0; b < kBins; ++b) {
+      if (row[b] != 0) continue;
+      const std::size_t c = static_cast<std::size_t>(l * kBins + b);
+      const std::size_t lo = static_cast<std::size_t>(l * kBins + (b == 0 ? kBins - 1 : b - 1));
+      const std::size_t hi = static_cast<std::size_t>(l * kBins + (b + 1 == kBins ? 0 : b + 1));
+      // The cell's own (widened) values, each checked against the supported neighbours; the
+      // first agreement wins, the farther of the two (the one that hides less).
+      std::uint16_t s = 0;
+      for (std::uint16_t k = 0; k < n && s == 0; ++k) {
+        const std::uint16_t v = nearest3(nearest_[k][lo], nearest_[k][c], nearest_[k][hi]);
+        if (v == 0) continue;
+        for (std::int32_t d = -kReach; d <= kReach && s == 0; ++d) {
+          const std::uint16_t u = row[(b + d + kBins) % kBins];
+          if (u == 0) continue;
+          const std::uint32_t gap = v > u ? std::uint32_t{v} - u : std::uint32_t{u} - v;
+          if (gap <= tol) s = v > u ? v : u;
+        }
+      }
+      if (s == 0) continue;
+      filled_[c] = s;
+      ++report_.filled_cells;
+    }
+  }
+  std::memcpy(table_, filled_, sizeof table_);
+}
+
 Status RangeGateLearner::finish(RangeGate* out) {
   if (!complete()) return Status(StatusCode::kFailedPrecondition, "range gate: learning not complete");
   const std::uint16_t n = report_.sweeps;
@@ -159,6 +210,7 @@ Status RangeGateLearner::finish(RangeGate* out) {
       }
     }
   }
+  fill_weak_cells();
   report_.nearest_static_mm = std::uint32_t{nearest_static} * kRangeGateUnitMm;
   return out->set(Span<const std::uint16_t>(table_, kRangeGateCells), params_.margin_mm);
 }

@@ -31,7 +31,7 @@ Config unusual() {
   c.cr.y = {-5000, 30000};
   c.cr.z = {-3000, -100};
   c.image = {200, 150, 40};
-  c.detect = {11, 8, 900, lxg::AreaMeasure::kBox};
+  c.detect = {11, 8, 900, lxg::AreaMeasure::kBox, 275, 7, 1200};
   c.background.frame = 23;
   c.background.mode = lxg::BackgroundMode::kLearned;
   c.background.calibration_frames = 7;
@@ -112,6 +112,12 @@ TEST_CASE("config: defaults are the paper's values and valid") {
   CHECK(lxg::alarm_params(c).hold_off_frames == 3);
   CHECK(lxg::object_params(c).min_area == 1100);
   CHECK(lxg::object_params(c).area_measure == lxg::AreaMeasure::kContour);
+  // Ours, not the paper's (the Pipeline applies them behind the range gate only).
+  CHECK(c.detect.small_size_mm == 150);
+  CHECK(c.detect.small_points == 3);
+  CHECK(c.detect.small_depth_mm == 500);
+  CHECK(lxg::object_params(c).small_size_mm == 150);
+  CHECK(c.background.isolated);
   CHECK(c.node.id == 1);
   CHECK(std::string(c.node.key_file) == "node.key");
   CHECK(c.uplink.heartbeat_ms == 250);
@@ -127,6 +133,9 @@ TEST_CASE("config: every impossible setting is refused with its field's name") {
   };
   const Rule rules[] = {
       {[](Config& c) { c.lidar.data_port = 0; }, "lidar.data_port: must be 1..65535"},
+      {[](Config& c) { c.detect.small_size_mm = 5001; }, "detect.small_size_mm: must be 0..5000"},
+      {[](Config& c) { c.detect.small_points = 0; }, "detect.small_points: must be 1..255"},
+      {[](Config& c) { c.detect.small_depth_mm = 5001; }, "detect.small_depth_mm: must be 0..5000"},
       {[](Config& c) { c.lidar.position_port = 0; }, "lidar.position_port: must be 1..65535"},
       {[](Config& c) { c.lidar.position_port = c.lidar.data_port; },
        "lidar.position_port: must differ from lidar.data_port"},
@@ -250,7 +259,7 @@ TEST_CASE("config blob: layout at the documented offsets") {
   const Config c = unusual();
   const auto b = blob_of(c);
   CHECK(std::memcmp(b.data(), "LXGC", 4) == 0);
-  CHECK(lxg::load_le16(b.data() + 4) == 4);
+  CHECK(lxg::load_le16(b.data() + 4) == 5);
   CHECK(lxg::load_le16(b.data() + 6) == 0);
   CHECK(lxg::load_le32(b.data() + 8) == 164);
   CHECK(lxg::load_le32(b.data() + 12) == lxg::ipv4(10, 0, 0, 7));
@@ -269,9 +278,8 @@ TEST_CASE("config blob: layout at the documented offsets") {
   CHECK(lxg::load_le16(b.data() + 78) == 8);
   CHECK(lxg::load_le32(b.data() + 80) == 900);
   CHECK(b[84] == 2);
-  CHECK(b[85] == 0);
-  CHECK(b[86] == 0);
-  CHECK(b[87] == 0);
+  CHECK(b[85] == 7);
+  CHECK(lxg::load_le16(b.data() + 86) == 275);
   CHECK(lxg::load_le32(b.data() + 88) == 23);
   CHECK(lxg::load_le32(b.data() + 92) == 7);
   CHECK(lxg::load_le32(b.data() + 96) == 2500);
@@ -302,7 +310,7 @@ TEST_CASE("config blob: layout at the documented offsets") {
   CHECK(b[153] == 9);
   CHECK(lxg::load_le16(b.data() + 154) == 700);
   CHECK(lxg::load_le16(b.data() + 156) == 420);
-  CHECK(lxg::load_le16(b.data() + 158) == 0);
+  CHECK(lxg::load_le16(b.data() + 158) == 1200);
   CHECK(lxg::load_le32(b.data() + 160) == lxg::crc32(lxg::ByteSpan(b.data(), 160)));
 }
 
@@ -382,8 +390,8 @@ TEST_CASE("config blob: every corruption is refused and named") {
     const char* reason;
   };
   const Edit edits[] = {
-      {85, 1, "config blob: reserved bytes not zero"},
-      {87, 1, "config blob: reserved bytes not zero"},
+      {85, 0, "detect.small_points: must be 1..255"},
+      {87, 0x20, "detect.small_size_mm: must be 0..5000"},
       {77, 255, "detect.threshold: must be 0..254 (nothing is above 255)"},
       {84, 7, "detect.area_measure: must be contour, pixels or box"},
       {139, 1, "config blob: reserved bytes not zero"},
@@ -399,7 +407,7 @@ TEST_CASE("config blob: every corruption is refused and named") {
       {153, 51, "background.isolated_range_pct: must be 0..50"},
       {155, 0x10, "background.isolated_gap_cdeg: must be 1..1000"},
       {157, 0x30, "background.isolated_range_mm: must be 0..10000"},
-      {158, 1, "config blob: reserved bytes not zero"},
+      {159, 0x20, "detect.small_depth_mm: must be 0..5000"},
       {72, 0, "image.width: must be 1..256"},  // with byte 73 also cleared below: width 0
   };
   for (const Edit& e : edits) {

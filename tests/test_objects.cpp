@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "lxguard/objects.h"
@@ -354,4 +355,137 @@ TEST_CASE("objects: agrees with a naive per-box reference on random scenes") {
       CHECK(out.dropped() == dropped);
     }
   }
+}
+
+namespace {
+
+// The small-object rule's scene: a default map (the paper's CR, 160 x 160), component 0 big
+// (kept by area), 1 and 2 small (area 600 px^2, under the 1100 limit) with 3 points each.
+ObjectParams small_rule() {
+  ObjectParams p;  // min_area 1100, contour
+  p.small_size_mm = 100;
+  p.small_points = 3;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("objects: a component under the min area is kept when its evidence backs it") {
+  const RasterMap map;
+  const std::vector<Component> cs = {comp(10, 10, 40, 40, 2 * 1500), comp(80, 80, 20, 20, 2 * 600),
+                                     comp(120, 20, 20, 20, 2 * 600)};
+  // Three points 0.3 m apart in x inside component 1's box (pixels 85..95 are 1.72 m wide);
+  // three points within 20 mm inside component 2's.
+  std::vector<Point> pts;
+  for (int i = 0; i < 3; ++i) pts.push_back(pixel_centre(map, 88, 90, 8000 + 10 * i));
+  pts[1].x_mm += 150;
+  pts[2].x_mm += 300;
+  for (int i = 0; i < 3; ++i) {
+    Point p = pixel_centre(map, 130, 30, 6000);
+    p.x_mm += 10 * i;
+    pts.push_back(p);
+  }
+  const Span<const Point> all(pts.data(), pts.size());
+  ObjectList out;
+
+  // The paper's rule alone (small_size_mm 0): component 0 only.
+  REQUIRE(measure_objects({cs.data(), cs.size()}, all, map, ObjectParams{}, &out, all).is_ok());
+  REQUIRE(out.size() == 1);
+  CHECK(out[0].component == 0);
+
+  // With the rule: 1 is backed (3 points spanning 300 mm), 2 is not (20 mm).
+  REQUIRE(measure_objects({cs.data(), cs.size()}, all, map, small_rule(), &out, all).is_ok());
+  REQUIRE(out.size() == 2);
+  CHECK(out[0].component == 0);
+  CHECK(out[1].component == 1);
+  CHECK(out[1].points == 3);
+  CHECK(out[1].size_mm[0] == 300);
+  CHECK(out[0].points == 0);  // (component 0's box holds none of the points)
+
+  // The span may be in z instead of x.
+  std::vector<Point> tall = pts;
+  tall[1].x_mm -= 150;
+  tall[2].x_mm -= 300;
+  tall[2].z_mm -= 100;
+  REQUIRE(measure_objects({cs.data(), cs.size()}, {tall.data(), tall.size()}, map, small_rule(), &out,
+                          {tall.data(), tall.size()})
+              .is_ok());
+  REQUIRE(out.size() == 2);
+  CHECK(out[1].size_mm[2] == 100);
+  tall[2].z_mm += 1;  // 99 mm: not enough
+  REQUIRE(measure_objects({cs.data(), cs.size()}, {tall.data(), tall.size()}, map, small_rule(), &out,
+                          {tall.data(), tall.size()})
+              .is_ok());
+  CHECK(out.size() == 1);
+
+  // Two points are not enough, however far apart.
+  ObjectParams four = small_rule();
+  four.small_points = 4;
+  REQUIRE(measure_objects({cs.data(), cs.size()}, all, map, four, &out, all).is_ok());
+  CHECK(out.size() == 1);
+
+  // Only the evidence speaks: the same points measured, but none of them evidence.
+  REQUIRE(measure_objects({cs.data(), cs.size()}, all, map, small_rule(), &out, Span<const Point>()).is_ok());
+  CHECK(out.size() == 1);
+  // Evidence of two of the three points: not backed; the object, when kept, is measured from all.
+  REQUIRE(measure_objects({cs.data(), cs.size()}, all, map, small_rule(), &out, Span<const Point>(pts.data(), 2))
+              .is_ok());
+  CHECK(out.size() == 1);
+  ObjectParams two = small_rule();
+  two.small_points = 2;
+  REQUIRE(measure_objects({cs.data(), cs.size()}, all, map, two, &out, Span<const Point>(pts.data(), 2)).is_ok());
+  REQUIRE(out.size() == 2);
+  CHECK(out[1].points == 3);          // measured from every point in the box
+  CHECK(out[1].size_mm[0] == 300);
+}
+
+TEST_CASE("objects: small objects keep input order among the kept; overflow is counted, not hidden") {
+  const RasterMap map;
+  // 40 components along the diagonal, 4 x 4 px each; even ones kept by area, odd ones small
+  // with 3 points 120 mm apart (evidence).
+  std::vector<Component> cs;
+  std::vector<Point> pts;
+  for (int i = 0; i < 40; ++i) {
+    const auto at = static_cast<std::uint16_t>(i * 4);
+    cs.push_back(comp(at, at, 4, 4, i % 2 == 0 ? 2 * 2000 : 2 * 9));
+    if (i % 2 == 1)
+      for (int k = 0; k < 3; ++k) {
+        Point p = pixel_centre(map, at + 1, at + 1, 5000);
+        p.x_mm += 60 * k;
+        pts.push_back(p);
+      }
+  }
+  ObjectList out;
+  const Span<const Point> all(pts.data(), pts.size());
+  // 20 kept by area + 20 small = 40 > 32: the first 32 in input order, 8 dropped.
+  const Status s = measure_objects({cs.data(), cs.size()}, all, map, small_rule(), &out, all);
+  CHECK(s.code() == StatusCode::kResourceExhausted);
+  REQUIRE(out.size() == kMaxObjects);
+  CHECK(out.dropped() == 8);
+  for (std::size_t k = 0; k < out.size(); ++k) CHECK(out[k].component == k);
+  // A few components only: the small ones between the big ones, in order.
+  REQUIRE(measure_objects(Span<const Component>(cs.data(), 5), all, map, small_rule(), &out, all).is_ok());
+  REQUIRE(out.size() == 5);
+  for (std::size_t k = 0; k < 5; ++k) CHECK(out[k].component == k);
+
+  // More small candidates than can be judged: the unjudged ones count as dropped objects (the
+  // frame is not reported clear on their account).
+  std::vector<Component> many;
+  for (int i = 0; i < 40; ++i)
+    many.push_back(comp(static_cast<std::uint16_t>(i * 4), static_cast<std::uint16_t>(i * 4), 4, 4, 2 * 9));
+  REQUIRE(measure_objects({many.data(), many.size()}, Span<const Point>(), map, small_rule(), &out,
+                          Span<const Point>())
+              .code() == StatusCode::kResourceExhausted);
+  CHECK(out.size() == 0);
+  CHECK(out.dropped() == 40 - kMaxObjects);
+}
+
+TEST_CASE("objects: the small-object rule's settings are validated with their names") {
+  ObjectParams p;
+  CHECK(validate(p).is_ok());
+  p.small_size_mm = kMaxSmallSizeMm + 1;
+  CHECK(std::string(validate(p).reason()) == "detect.small_size_mm: must be 0..5000");
+  p.small_size_mm = 100;
+  p.small_points = 0;
+  CHECK(std::string(validate(p).reason()) == "detect.small_points: must be 1..255");
 }

@@ -122,6 +122,73 @@ TEST_CASE("range gate: a surface seen in alternate bins from sweep to sweep is s
   CHECK(static_mm(9, 1040) == 7000);
 }
 
+TEST_CASE("range gate: a weak cell of a steady surface takes its range; a cell with no return never") {
+  // A dark wall at 4.5 m on laser 12, 10 bins wide (bins 900..909), returns in every sweep
+  // except in bin 905, which returns in sweep 0 only (as the real vlp16-go wall did): too weak
+  // to be static by itself.
+  std::vector<Sweep> sweeps(5);
+  for (int k = 0; k < 5; ++k)
+    for (int b = 900; b < 910; ++b) {
+      if (b >= 904 && b <= 906 && k > 0) continue;  // (904 and 906 too: else widening fills 905)
+      sweeps[k].push_back(ray(12, static_cast<std::uint16_t>(b * 20 + 5), static_cast<std::uint32_t>(4500 + 4 * k)));
+    }
+  learn(sweeps);
+  // Bins 903 and 907 are supported (widened from 902/904 and 906/908... in all sweeps).
+  CHECK(static_mm(12, 903 * 20) == 4500);
+  CHECK(static_mm(12, 907 * 20) == 4500);
+  // 904..906 saw the wall in sweep 0 only: weak, and within the margin of the steady
+  // neighbours: static (the farther of the two values, both 4500 here).
+  CHECK(static_mm(12, 905 * 20) == 4500);
+  CHECK(g_learner.report().filled_cells >= 1);
+  CHECK_FALSE(fg(12, 905 * 20 + 7, 4480));  // the wall's own later returns are background
+  CHECK(fg(12, 905 * 20 + 7, 4000));        // a target 0.5 m in front of it is not
+
+  // Next to a thin pole against the sky: bins without any return stay open, so a pedestrian
+  // walking behind the pole's edge is not hidden by the pole's range.
+  std::vector<Sweep> pole(5);
+  for (Sweep& sw : pole) sw.push_back(ray(3, 20005, 6500));  // bin 1000 only
+  learn(pole);
+  CHECK(static_mm(3, 19980) == 6500);  // 999..1001 by widening
+  CHECK(static_mm(3, 20040) == 0);     // 1002: no return ever: never filled
+  CHECK(static_mm(3, 19960) == 0);
+  CHECK(fg(3, 20045, 12000));          // a pedestrian at 12 m just past the pole's edge
+
+  // A weak value that disagrees with the steady neighbours (a raindrop at 2 m in one sweep
+  // where the wall gave nothing) does not fill the cell: the margin decides.
+  std::vector<Sweep> rain = sweeps;
+  for (Sweep& sw : rain)
+    sw.erase(std::remove_if(sw.begin(), sw.end(), [](const Point& q) { return q.azimuth_cdeg / 20 >= 904 && q.azimuth_cdeg / 20 <= 906; }),
+             sw.end());
+  rain[2].push_back(ray(12, 905 * 20 + 5, 2000));
+  learn(rain);
+  CHECK(static_mm(12, 905 * 20) == 0);
+  CHECK(fg(12, 905 * 20, 4400));
+}
+
+TEST_CASE("range gate: deep points and their partition") {
+  std::vector<Sweep> sweeps(3);
+  for (Sweep& sw : sweeps) sw.push_back(ray(4, 9000, 8000));
+  learn(sweeps);
+  CHECK(g_gate.deep(ray(4, 9000, 7500), 500));
+  CHECK_FALSE(g_gate.deep(ray(4, 9000, 7501), 500));
+  CHECK(g_gate.deep(ray(5, 9000, 7999), 500));  // no static range: deep
+  CHECK(g_gate.deep(ray(4, 9000, 0), 0));
+  CHECK(g_gate.deep(ray(4, 9000, 8000), 0));
+  CHECK_FALSE(g_gate.deep(ray(4, 9000, 8001), 0));
+  std::vector<Point> pts = {ray(4, 9000, 7700), ray(4, 9000, 3000), ray(4, 9000, 7600), ray(6, 9000, 7900),
+                            ray(4, 9000, 7400)};
+  const std::size_t n = g_gate.partition_deep(pts.data(), pts.size(), 500);
+  REQUIRE(n == 3);
+  std::vector<std::uint32_t> front, back;
+  for (std::size_t i = 0; i < pts.size(); ++i) (i < n ? front : back).push_back(pts[i].distance_mm * 10 + pts[i].laser);
+  std::sort(front.begin(), front.end());
+  std::sort(back.begin(), back.end());
+  CHECK(front == std::vector<std::uint32_t>{30004, 74004, 79006});
+  CHECK(back == std::vector<std::uint32_t>{76004, 77004});
+  RangeGate none;  // an invalid gate: every point is deep
+  CHECK(none.partition_deep(pts.data(), pts.size(), 500) == pts.size());
+}
+
 TEST_CASE("range gate: cells that never saw a return let everything through") {
   std::vector<Sweep> sweeps(3);
   for (Sweep& s : sweeps) s.push_back(ray(0, 18000, 5000));
@@ -243,6 +310,7 @@ TEST_CASE("range gate: filter keeps the foreground points in order") {
 
 TEST_CASE("range gate: learned table equals a naive reference on random sweeps") {
   std::mt19937 rng(42);
+  std::size_t total_filled = 0;
   for (int trial = 0; trial < 4; ++trial) {
     const int n = 2 + trial * 3;
     RangeGateParams p;
@@ -250,7 +318,7 @@ TEST_CASE("range gate: learned table equals a naive reference on random sweeps")
     p.margin_mm = static_cast<std::uint16_t>(50 + 150 * trial);
     std::vector<Sweep> sweeps(static_cast<std::size_t>(n));
     for (Sweep& s : sweeps)
-      for (int i = 0; i < 3000; ++i) {
+      for (int i = 0; i < (trial % 3 == 0 ? 3000 : 600); ++i) {
         const auto l = static_cast<std::uint8_t>(rng() % 16);
         const auto a = static_cast<std::uint16_t>(rng() % 400 < 200 ? rng() % 400 : 35600 + rng() % 400);
         s.push_back(ray(l, a, 1000 + rng() % 3000));
@@ -266,7 +334,9 @@ TEST_CASE("range gate: learned table equals a naive reference on random sweeps")
         auto it = nearest[k].find(key);
         if (it == nearest[k].end() || u < it->second) nearest[k][key] = u;
       }
-    std::size_t mismatches = 0, statics = 0;
+    std::size_t mismatches = 0, statics = 0, filled = 0;
+    std::vector<std::uint32_t> want(16 * 1800, 0);
+    std::vector<std::vector<std::uint32_t>> own(16 * 1800);  // widened values, in sweep order
     for (int l = 0; l < 16; ++l)
       for (int b = 0; b < 1800; ++b) {
         std::vector<std::uint32_t> v;
@@ -278,19 +348,41 @@ TEST_CASE("range gate: learned table equals a naive reference on random sweeps")
           }
           if (best) v.push_back(best);
         }
+        own[static_cast<std::size_t>(l * 1800 + b)] = v;
         std::sort(v.begin(), v.end());
-        std::uint32_t want = 0;
-        for (std::size_t i = 0; i < v.size() && !want; ++i) {
+        std::uint32_t w = 0;
+        for (std::size_t i = 0; i < v.size() && !w; ++i) {
           std::size_t c = 0;
           for (std::size_t j = i; j < v.size(); ++j) c += v[j] <= v[i] + p.margin_mm / 2;
-          if (c >= p.min_sweeps) want = v[i];
+          if (c >= p.min_sweeps) w = v[i];
         }
-        statics += want != 0;
-        mismatches += g_gate.table()[static_cast<std::size_t>(l * 1800 + b)] != want;
+        want[static_cast<std::size_t>(l * 1800 + b)] = w;
+        statics += w != 0;
       }
+    // Weak cells: no static range, but a value of the cell's own within the margin of a
+    // supported cell of the same laser within 2 bins; the first such pair, the farther value.
+    std::vector<std::uint32_t> table = want;
+    for (int l = 0; l < 16; ++l)
+      for (int b = 0; b < 1800; ++b) {
+        const std::size_t c = static_cast<std::size_t>(l * 1800 + b);
+        if (want[c] != 0) continue;
+        std::uint32_t f = 0;
+        for (std::size_t k = 0; k < own[c].size() && !f; ++k)
+          for (int d = -2; d <= 2 && !f; ++d) {
+            const std::uint32_t u = want[static_cast<std::size_t>(l * 1800 + (b + d + 1800) % 1800)];
+            const std::uint32_t v = own[c][k];
+            if (u != 0 && (v > u ? v - u : u - v) <= p.margin_mm / 2u) f = std::max(u, v);
+          }
+        table[c] = f;
+        filled += f != 0;
+      }
+    for (std::size_t c = 0; c < table.size(); ++c) mismatches += g_gate.table()[c] != table[c];
+    total_filled += filled;
+    CHECK(g_learner.report().filled_cells == filled);
     INFO("trial " << trial);
     CHECK(mismatches == 0);
-    CHECK(statics > 300);  // (of the 16 x 42 cells near 0 deg)
-    CHECK(g_gate.static_cells() == statics);
+    CHECK(statics > (trial % 3 == 0 ? 300u : 30u));  // (of the 16 x 42 cells near 0 deg)
+    CHECK(g_gate.static_cells() == statics + filled);
   }
+  CHECK(total_filled > 0);  // the weak-cell rule was exercised
 }

@@ -11,15 +11,16 @@
 // Units are in the member names. Angles in 0.01 deg (the JSON's rotation_deg is converted to
 // centidegrees, rounded half away from zero).
 //
-// Firmware blob, version 4 (little-endian, 164 bytes, layout defined once in config.cpp;
+// Firmware blob, version 5 (little-endian, 164 bytes, layout defined once in config.cpp;
 // version 2 appended the background model's fields of calibrate.h, offsets 128..147, version 3
-// the range gate's, 148..151, version 4 the isolated-return filter's (isolated.h), 152..159;
-// an older blob is refused as an unsupported version):
+// the range gate's, 148..151, version 4 the isolated-return filter's (isolated.h), 152..159,
+// version 5 the small-object rule's (objects.h) in the reserved bytes 85..87 and 158..159; an
+// older blob is refused as an unsupported version):
 //
 // | offset | size | field                                                 |
 // |--------|------|-------------------------------------------------------|
 // | 0      | 4    | magic "LXGC" (4C 58 47 43)                            |
-// | 4      | 2    | version = 4                                           |
+// | 4      | 2    | version = 5                                           |
 // | 6      | 2    | reserved, 0                                           |
 // | 8      | 4    | total length in bytes = 164                           |
 // | 12     | 4    | lidar.source_ip (a.b.c.d as a << 24 | b << 16 ...)    |
@@ -37,7 +38,8 @@
 // | 78     | 2    | detect.dilate_iterations                              |
 // | 80     | 4    | detect.min_area                                       |
 // | 84     | 1    | detect.area_measure (0 contour, 1 pixels, 2 box)      |
-// | 85     | 3    | reserved, 0                                           |
+// | 85     | 1    | detect.small_points                                   |
+// | 86     | 2    | detect.small_size_mm                                  |
 // | 88     | 4    | background.frame                                      |
 // | 92     | 4    | tracker.max_disappeared                               |
 // | 96     | 4    | tracker.gate_mm                                       |
@@ -68,7 +70,7 @@
 // | 153    | 1    | background.isolated_range_pct                         |
 // | 154    | 2    | background.isolated_gap_cdeg                          |
 // | 156    | 2    | background.isolated_range_mm                          |
-// | 158    | 2    | reserved, 0                                           |
+// | 158    | 2    | detect.small_depth_mm                                 |
 // | 160    | 4    | CRC-32 (crc32.h) of bytes 0..159                      |
 //
 // node.key_file is a host path and is not in the blob: the node's key is provisioned into the
@@ -155,6 +157,14 @@ struct DetectConfig {
   std::uint16_t dilate_iterations = 13; // one (2N+1) x (2N+1) dilation
   std::uint32_t min_area = 1100;        // px^2; an object is kept when its area exceeds it
   AreaMeasure area_measure = AreaMeasure::kContour;
+  // Small objects (objects.h): behind the range gate only (learned mode), a component under the
+  // min area is kept when its foreground points lying at least small_depth_mm in front of the
+  // static scene number at least small_points and span at least small_size_mm in x or z.
+  // small_size_mm 0 turns it off (the paper's area rule alone). Not the paper's: the paper's
+  // min area loses a 0.3 m object, and the paper had no foreground points to ask.
+  std::uint16_t small_size_mm = 150;
+  std::uint8_t small_points = 3;
+  std::uint16_t small_depth_mm = 500;
   bool operator==(const DetectConfig&) const = default;
 };
 
@@ -180,8 +190,9 @@ struct BackgroundConfig {
   std::uint16_t range_margin_mm = RangeGateParams{}.margin_mm;
   std::uint8_t range_min_sweeps = RangeGateParams{}.min_sweeps;
   // The isolated-return filter behind the gate (isolated.h): a foreground return is kept only
-  // when another one backs it up.
-  bool isolated = IsolatedParams{}.enabled;
+  // when another one backs it up. On by default here (the filter module's own default is off):
+  // the small-object rule (detect.small_size_mm) must not be fed lone rain or snow returns.
+  bool isolated = true;
   std::uint16_t isolated_gap_cdeg = IsolatedParams{}.max_gap_cdeg;
   std::uint16_t isolated_range_mm = IsolatedParams{}.range_tolerance_mm;
   std::uint8_t isolated_range_pct = IsolatedParams{}.range_tolerance_pct;
@@ -239,10 +250,18 @@ struct Config {
 Status validate(const Config& c);
 
 // The settings each module takes, from one config.
+// The range gate is learned and used only by the learned background with range_gate on.
+inline bool range_gate_active(const Config& c) {
+  return c.background.mode == BackgroundMode::kLearned && c.background.range_gate;
+}
+// The small-object rule needs foreground points: whoever measures objects turns it off where the
+// points are not foreground points (the Pipeline: when no range gate is set).
 inline ObjectParams object_params(const Config& c) {
   ObjectParams p;
   p.min_area = c.detect.min_area;
   p.area_measure = c.detect.area_measure;
+  p.small_size_mm = c.detect.small_size_mm;
+  p.small_points = c.detect.small_points;
   return p;
 }
 inline TrackerParams tracker_params(const Config& c) {
@@ -288,10 +307,6 @@ inline IsolatedParams isolated_params(const Config& c) {
   p.range_tolerance_pct = c.background.isolated_range_pct;
   return p;
 }
-// The range gate is learned and used only by the learned background with range_gate on.
-inline bool range_gate_active(const Config& c) {
-  return c.background.mode == BackgroundMode::kLearned && c.background.range_gate;
-}
 inline AlarmParams alarm_params(const Config& c) {
   AlarmParams p;
   p.hold_off_frames = c.alarm.hold_off_frames;
@@ -303,7 +318,7 @@ inline AlarmParams alarm_params(const Config& c) {
 Status set_key_file(Config* c, const char* path, std::size_t length);
 
 inline constexpr std::uint8_t kConfigBlobMagic[4] = {'L', 'X', 'G', 'C'};
-inline constexpr std::uint16_t kConfigBlobVersion = 4;
+inline constexpr std::uint16_t kConfigBlobVersion = 5;
 inline constexpr std::size_t kConfigBlobBytes = 164;
 
 // The pose, FoV and CR fields (24 + 4 + 24 bytes) in the order the config blob stores them,

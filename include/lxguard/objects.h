@@ -15,6 +15,20 @@
 // cover (inverse of map_point), y is unknown and reported as 0 (bbox y 0..0, length 0,
 // centroid y 0). Consumers tell the two cases apart by `points`.
 //
+// Small objects (params.small_size_mm > 0): the paper's area limit is what loses a 0.3 m object
+// or a person lying end-on (a blob dilated 13 times is at least 676 px^2, and such a target's is
+// hardly more). Behind the range gate (range_gate.h) the points can speak for a component: one
+// whose area does not exceed min_area is still kept when at least small_points `evidence`
+// points lie inside its box and span at least small_size_mm in x or in z (the projection
+// plane). The Pipeline's evidence is the foreground points that lie at least
+// detect.small_depth_mm in front of their ray's static surface (RangeGate::deep): what leaks
+// through the gate from static clutter (a dark or grazing surface whose range wanders between
+// sweeps) lies just in front of it, while a 0.3 m object on the ground stands metres in front
+// of the ground its rays would otherwise reach. Where the points are not foreground points
+// (golden mode: every CR point) the caller turns the rule off (0).
+// At most kMaxObjects candidates are judged; one more counts in out->dropped() unjudged (it
+// may be an obstacle). Objects are then measured from `points`, as the area-kept ones.
+//
 // Order: kept components in the order of the input span (ccl's documented order), so the
 // output is deterministic. At most kMaxObjects are kept; later kept components are counted in
 // out->dropped() and the call returns kResourceExhausted with the first kMaxObjects measured.
@@ -50,7 +64,12 @@ bool parse_area_measure(const char* name, AreaMeasure* out);
 struct ObjectParams {
   std::uint32_t min_area = 1100;                 // px^2 (paper: 1100); kept when area > this
   AreaMeasure area_measure = AreaMeasure::kContour;
+  std::uint16_t small_size_mm = 0;  // small objects (above): 0 off, else the least x or z span
+  std::uint8_t small_points = 3;    // and the least number of points, 1..255
 };
+inline constexpr std::uint16_t kMaxSmallSizeMm = 5000;
+// Names the field as the config spells it ("detect.small_size_mm: ...").
+Status validate(const ObjectParams& params);
 
 struct Object {
   // Box in pixels (the component's bounding rectangle): top-left column, row, width, height.
@@ -67,7 +86,8 @@ struct Object {
 
 using ObjectList = StaticVector<Object, kMaxObjects>;
 
-// True when the component's area by params.area_measure exceeds params.min_area.
+// True when the component's area by params.area_measure exceeds params.min_area (the small-object
+// rule needs the points: measure_objects applies it).
 bool component_kept(const Component& c, const ObjectParams& params);
 
 // Measures the kept components into *out (cleared first).
@@ -75,7 +95,10 @@ bool component_kept(const Component& c, const ObjectParams& params);
 // kMaxImageHeight, or a component box that is empty or leaves the map's image (nothing is
 // measured then); kResourceExhausted when more than kMaxObjects components were kept (the
 // first kMaxObjects are measured, out->dropped() counts the rest); ok otherwise.
+// `evidence` is what the small-object rule asks (empty: it keeps nothing); the Pipeline passes
+// the foreground points that lie deep in front of the static scene (RangeGate::partition_deep).
 Status measure_objects(Span<const Component> components, Span<const Point> points,
-                       const RasterMap& map, const ObjectParams& params, ObjectList* out);
+                       const RasterMap& map, const ObjectParams& params, ObjectList* out,
+                       Span<const Point> evidence = {});
 
 }  // namespace lxg

@@ -74,6 +74,7 @@ struct PipelineSettings {
   std::uint8_t point_colour = 34;
   DetectParams detect;
   ObjectParams objects;
+  std::uint16_t small_depth_mm = 500;  // the small-object rule's evidence (objects.h)
   TrackerParams tracker;
   AlarmParams alarm;
   std::uint32_t background_frame = 5;  // used when no background was given
@@ -183,6 +184,7 @@ class Pipeline {
   Point points_[kMaxFramePoints];
   Span<const Point> last_points_;
   Span<const Point> foreground_;
+  Span<const Point> evidence_;  // the deep prefix of foreground_ (small-object rule)
   RangeGate gate_;
   RangeGateLearner gate_learner_;
   Point foreground_points_[kMaxFramePoints];

@@ -63,6 +63,8 @@ inline constexpr std::uint16_t kMaxRangeMarginMm = 5000;
 // a surface that straddles the CR's boundary (the ground at the CR floor, a wall at its edge)
 // falls inside in some sweeps and outside in others, and its rays must be static in all of them.
 inline constexpr std::int32_t kRangeGateGuardMm = 500;
+// Reach of the weak-cell fill (step 4 below): 2 bins, 0.4 deg.
+inline constexpr std::size_t kRangeGateFillBins = 2;
 
 struct RangeGateParams {
   bool enabled = true;             // acts in learned mode only (the Pipeline)
@@ -109,6 +111,19 @@ class RangeGate {
     return p.distance_mm < cut_[c];
   }
 
+  // How far in front of its cell's static surface p lies is at least depth_mm (true too when the
+  // cell has no static range). The small-object rule (objects.h) takes only such points as
+  // evidence: what leaks through the gate from static clutter lies just in front of it.
+  bool deep(const Point& p, std::uint32_t depth_mm) const {
+    if (!valid_) return true;
+    const std::int32_t c = range_gate_cell(p);
+    if (c < 0 || static_[c] == 0) return true;
+    return std::uint64_t{p.distance_mm} + depth_mm <= std::uint64_t{static_[c]} * kRangeGateUnitMm;
+  }
+  // Moves the points of points[0, n) that are deep (above) to the front, in no particular order;
+  // returns how many there are.
+  std::size_t partition_deep(Point* points, std::size_t n, std::uint32_t depth_mm) const;
+
   // Copies the foreground points of `in` into `out` (in order); returns how many it copied.
   // `out` must hold in.size() points.
   std::size_t filter(Span<const Point> in, Point* out) const;
@@ -141,6 +156,7 @@ struct RangeGateReport {
   std::uint32_t seen_cells = 0;       // cells some sweep saw a return in (before widening)
   std::uint32_t static_cells = 0;     // cells with a supported static range
   std::uint32_t unsupported_cells = 0;  // cells some sweep saw (widened) that no support made static
+  std::uint32_t filled_cells = 0;       // of those, cells the weak-cell fill made static
   std::uint32_t nearest_static_mm = 0;  // over static cells (0: none)
 };
 
@@ -164,11 +180,14 @@ class RangeGateLearner {
   const RangeGateReport& report() const { return report_; }
 
  private:
+  void fill_weak_cells();
+
   RangeGateParams params_;
   std::uint16_t target_ = 0;
   RangeGateReport report_;
   std::uint16_t nearest_[kMaxCalibrationFrames][kRangeGateCells]{};  // 2 mm units, 0 = none
   std::uint16_t table_[kRangeGateCells]{};
+  std::uint16_t filled_[kRangeGateCells]{};
 };
 
 }  // namespace lxg

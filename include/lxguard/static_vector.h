@@ -37,6 +37,8 @@ class StaticVector {
     items_[size_++] = value;
     return Status::ok();
   }
+  // Counts n items refused without offering them (a caller that knows they cannot be held).
+  constexpr void add_dropped(std::uint32_t n) { dropped_ += n; }
   // Removes the last element; no-op when empty.
   constexpr void pop_back() {
     if (size_ > 0) --size_;

@@ -202,6 +202,9 @@ TEST_CASE("explore: the range gate's two calibration phases score as eval does")
 TEST_CASE("explore: learned model of five sweeps through the fused kernel") {
   Config base;
   base.background.mode = lxg::BackgroundMode::kLearned;
+  // The band model alone (the fused kernel's concern; the gate has its own test below): behind
+  // the gate every setting of this grid scores alike on this capture.
+  base.background.range_gate = false;
   base.background.calibration_frames = 5;
   base.background.tolerance_px[1] = 1;
   ExploreGrid g = ExploreGrid::single(setting_from_config(base));

@@ -132,11 +132,15 @@ void read_config(const json& root, Config* c) {
         if (k == "point_colour") read_int(f, join(p, k), &c->image.point_colour);
       });
     } else if (section == "detect") {
-      walk(v, p, {"threshold", "dilate_iterations", "min_area", "area_measure"},
+      walk(v, p, {"threshold", "dilate_iterations", "min_area", "area_measure", "small_size_mm", "small_points",
+                  "small_depth_mm"},
            [&](const std::string& k, const json& f) {
         if (k == "threshold") read_int(f, join(p, k), &c->detect.threshold);
         if (k == "dilate_iterations") read_int(f, join(p, k), &c->detect.dilate_iterations);
         if (k == "min_area") read_int(f, join(p, k), &c->detect.min_area);
+        if (k == "small_size_mm") read_int(f, join(p, k), &c->detect.small_size_mm);
+        if (k == "small_points") read_int(f, join(p, k), &c->detect.small_points);
+        if (k == "small_depth_mm") read_int(f, join(p, k), &c->detect.small_depth_mm);
         if (k == "area_measure" &&
             !(f.is_string() && parse_area_measure(f.get<std::string>().c_str(), &c->detect.area_measure)))
           fail(join(p, k), "expected \"contour\", \"pixels\" or \"box\"");
@@ -355,7 +359,10 @@ std::string config_to_json(const Config& c, int indent) {
       {"detect", {{"threshold", c.detect.threshold},
                   {"dilate_iterations", c.detect.dilate_iterations},
                   {"min_area", c.detect.min_area},
-                  {"area_measure", area_measure_name(c.detect.area_measure)}}},
+                  {"area_measure", area_measure_name(c.detect.area_measure)},
+                  {"small_size_mm", c.detect.small_size_mm},
+                  {"small_points", c.detect.small_points},
+                  {"small_depth_mm", c.detect.small_depth_mm}}},
       {"background", {{"frame", c.background.frame},
                       {"mode", background_mode_name(c.background.mode)},
                       {"calibration_frames", c.background.calibration_frames},

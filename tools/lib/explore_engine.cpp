@@ -12,6 +12,7 @@
 #include "lxguard/calibrate.h"
 #include "lxguard/detect.h"
 #include "lxguard/imageops.h"
+#include "lxguard/isolated.h"
 #include "lxguard/objects.h"
 #include "lxguard/range_gate.h"
 #include "lxguard/raster.h"
@@ -24,7 +25,10 @@ namespace {
 // Everything one worker thread needs (about 1.1 MB, most of it the labelling scratch).
 struct Worker {
   std::vector<Point> points;
-  std::vector<Point> foreground;  // points the range gate keeps
+  std::vector<Point> foreground;  // points the range gate keeps (and the isolated filter)
+  std::vector<std::uint8_t> isolated_marks;
+  Span<const Point> rastered;     // the points w->raw was made of
+  Span<const Point> evidence;     // their deep prefix (the small-object rule's, objects.h)
   std::uint8_t raw[kMaxImagePixels];
   std::uint8_t smoothed[kMaxImagePixels];
   std::uint8_t diff[kMaxImagePixels];
@@ -32,6 +36,7 @@ struct Worker {
   ComponentList components;
   std::vector<BoxXZ> component_boxes;
   std::vector<BoxXZ> detections;
+  ObjectList objects;
   std::vector<Confusion> scores;
   std::vector<char> empty_now;  // per schedule: frame k is scored with no detections
 };
@@ -59,15 +64,24 @@ void load_points(const ExploreInput& in, std::size_t frame, std::vector<Point>* 
   out->resize(n);
 }
 
-// Frame k's raster, of the points `gate` keeps (every point when null), as Pipeline::process.
+// Frame k's raster, of the points `gate` keeps (every point when null) and the isolated-return
+// filter behind it leaves, as Pipeline::process.
 Status raster_frame(const ExploreInput& in, std::size_t k, const RasterMap& m, std::uint8_t colour, Worker* w,
                     const RangeGate* gate = nullptr) {
   load_points(in, k, &w->points);
   Span<const Point> pts(w->points.data(), w->points.size());
   if (gate) {
     w->foreground.resize(w->points.size());
-    pts = Span<const Point>(w->foreground.data(), gate->filter(pts, w->foreground.data()));
+    w->isolated_marks.resize(w->points.size());
+    const std::size_t n = gate->filter(pts, w->foreground.data());
+    const std::size_t kept = drop_isolated(w->foreground.data(), n, in.settings.isolated, w->isolated_marks.data());
+    pts = Span<const Point>(w->foreground.data(), kept);
+    w->evidence = Span<const Point>(w->foreground.data(),
+                                    gate->partition_deep(w->foreground.data(), kept, in.settings.small_depth_mm));
+  } else {
+    w->evidence = {};
   }
+  w->rastered = pts;
   return raster_points(pts, m, colour, view_of(w->raw, m));
 }
 
@@ -309,8 +323,10 @@ Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, c
     const Schedule& s = plan.schedule_of(g.index_of(*ax));
     return s.model == model && static_cast<std::ptrdiff_t>(k) > s.model_set;
   };
-  ObjectParams op;
-  op.area_measure = in.base.detect.area_measure;
+  ObjectParams op = object_params(in.base);
+  // The small-object rule asks the foreground points, as the Pipeline does behind a gate only.
+  const bool small = plan.model(model).gate >= 0 && op.small_size_mm > 0;
+  if (!small) op.small_size_mm = 0;
   for (ni = 0; ni < g[Param::kDilations].size(); ++ni) {
     bool any = false;
     for (ai = 0; ai < g[Param::kMinArea].size() && !any; ++ai) any = detects();
@@ -325,10 +341,17 @@ Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, c
     for (ai = 0; ai < g[Param::kMinArea].size(); ++ai) {
       if (!detects()) continue;
       op.min_area = g[Param::kMinArea][ai];
-      // The Pipeline's objects: the first kMaxObjects kept components, in ccl order.
+      // The Pipeline's objects: the first kMaxObjects kept components, in ccl order; with the
+      // small-object rule, measure_objects itself (it needs the points).
       w->detections.clear();
-      for (std::size_t i = 0; i < w->components.size() && w->detections.size() < kMaxObjects; ++i)
-        if (component_kept(w->components[i], op)) w->detections.push_back(w->component_boxes[i]);
+      if (small) {
+        const Status os = measure_objects(w->components.span(), w->rastered, m, op, &w->objects, w->evidence);
+        if (!os.is_ok() && os.code() != StatusCode::kResourceExhausted) return os;
+        for (const Object& o : w->objects) w->detections.push_back(w->component_boxes[o.component]);
+      } else {
+        for (std::size_t i = 0; i < w->components.size() && w->detections.size() < kMaxObjects; ++i)
+          if (component_kept(w->components[i], op)) w->detections.push_back(w->component_boxes[i]);
+      }
       Confusion& score = w->scores[g.index_of(*ax)];
       for (const auto& targets : f.label_targets) score.add(classify_frame(targets, w->detections));
     }

@@ -54,7 +54,8 @@ nlohmann::ordered_json gate_json(const GateSummary& g) {
                       {"cells", r.sweep[k].cells}});
   return {{"margin_mm", r.margin_mm}, {"min_sweeps", r.min_sweeps}, {"bin_cdeg", kRangeGateBinCdeg},
           {"cells", kRangeGateCells}, {"seen_cells", r.seen_cells}, {"static_cells", r.static_cells},
-          {"unsupported_cells", r.unsupported_cells}, {"nearest_static_mm", r.nearest_static_mm},
+          {"unsupported_cells", r.unsupported_cells}, {"filled_cells", r.filled_cells},
+          {"nearest_static_mm", r.nearest_static_mm},
           {"sweeps", sweeps}};
 }
 
@@ -62,9 +63,10 @@ void print_gate(const GateSummary& g, std::FILE* out) {
   const RangeGateReport& r = *g.report;
   std::fprintf(out, "range gate from %u sweep%s (margin %u mm, a static range needs %u sweeps): %u of %zu cells "
                "(16 lasers x %.1f deg) hold a static range, %u more saw returns no %u sweeps agreed on; "
-               "nearest static range %.2f m\n",
+               "%u of those took a steady neighbour's (weak cells); nearest static range %.2f m\n",
                r.sweeps, r.sweeps == 1 ? "" : "s", r.margin_mm, r.min_sweeps, r.static_cells, kRangeGateCells,
-               kRangeGateBinCdeg / 100.0, r.unsupported_cells, r.min_sweeps, r.nearest_static_mm / 1000.0);
+               kRangeGateBinCdeg / 100.0, r.unsupported_cells, r.min_sweeps, r.filled_cells,
+               r.nearest_static_mm / 1000.0);
   std::fprintf(out, "  sweep  frame  points  cells\n");
   for (int k = 0; k < r.sweeps; ++k)
     std::fprintf(out, "  %-5d  %-5u  %-6u  %u\n", k, r.sweep[k].frame, r.sweep[k].points, r.sweep[k].cells);

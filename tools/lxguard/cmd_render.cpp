@@ -138,13 +138,17 @@ int cmd_render(int argc, char** argv) {
         px[1] = static_cast<std::uint8_t>(px[1] * 3 / 5);
         px[2] = static_cast<std::uint8_t>(std::min(255, px[2] * 3 / 5 + 110));
       }
-  const ObjectParams op = object_params(setup->config());
+  // Rejected: the components the frame's objects do not come from (under the min area, and not
+  // kept by the small-object rule either).
   std::size_t rejected = 0;
-  for (const Component& c : components)
-    if (!component_kept(c, op)) {
-      tools::draw_box(&overview, c.x, c.y, c.w, c.h, scale, 1, kRejected);
-      ++rejected;
-    }
+  for (std::size_t i = 0; i < components.size(); ++i) {
+    bool kept = false;
+    for (const Object& o : r->objects) kept = kept || o.component == i;
+    if (kept) continue;
+    const Component& c = components[i];
+    tools::draw_box(&overview, c.x, c.y, c.w, c.h, scale, 1, kRejected);
+    ++rejected;
+  }
   std::size_t labelled = 0;
   if (!labels.empty()) {
     const std::vector<std::ptrdiff_t> lined = tools::line_up_frames(labels, {r->t_us});
