@@ -19,9 +19,11 @@ inline std::uint32_t forward_cdeg(std::uint16_t a, std::uint16_t b) {
   return (static_cast<std::uint32_t>(b) + 36000u - a) % 36000u;
 }
 
+}  // namespace
+
 // Symmetric: the tolerance is the farther point's (it grows with range), so p backs up q
 // exactly when q backs up p, and a point found by a neighbour's search need not search again.
-inline bool backs_up(const Point& p, const Point& q, const IsolatedParams& prm) {
+bool backs_up(const Point& p, const Point& q, const IsolatedParams& prm) {
   const int dr = static_cast<int>(elevation_rank(p.laser)) - static_cast<int>(elevation_rank(q.laser));
   if (dr < -1 || dr > 1) return false;
   const std::uint32_t d = p.distance_mm > q.distance_mm ? p.distance_mm - q.distance_mm
@@ -30,8 +32,6 @@ inline bool backs_up(const Point& p, const Point& q, const IsolatedParams& prm) 
   const std::uint32_t pct_mm = far_mm / 100u * prm.range_tolerance_pct;
   return d <= (pct_mm > prm.range_tolerance_mm ? pct_mm : prm.range_tolerance_mm);
 }
-
-}  // namespace
 
 std::size_t drop_isolated(Point* points, std::size_t count, const IsolatedParams& params,
                           std::uint8_t* marks) {

@@ -1,5 +1,6 @@
 #include "lxguard/pipeline.h"
 
+#include "lxguard/clusters.h"
 #include "lxguard/isolated.h"
 
 #include "lxguard/lidar_time.h"
@@ -211,9 +212,6 @@ const FrameReport* Pipeline::process(const Frame& frame) {
     const std::size_t n = gate_.filter(last_points_, foreground_points_);
     const std::size_t kept = drop_isolated(foreground_points_, n, settings_.isolated, isolated_marks_);
     foreground_ = Span<const Point>(foreground_points_, kept);
-    // The deep ones first: the small-object rule's evidence (nothing else minds the order).
-    evidence_ = Span<const Point>(foreground_points_,
-                                  gate_.partition_deep(foreground_points_, kept, settings_.small_depth_mm));
     r.range_gate = true;
     r.gated_points = static_cast<std::uint32_t>(last_points_.size() - n);
     r.isolated_points = static_cast<std::uint32_t>(n - kept);
@@ -246,9 +244,27 @@ const FrameReport* Pipeline::process(const Frame& frame) {
     r.fault = det.code() == StatusCode::kResourceExhausted ? FaultCode::kOverload : FaultCode::kInternal;
     r.fault_reason = det.reason();
   }
-  // The small-object rule asks the points, which must then be foreground points (objects.h).
+  // The small-object rule asks the points, which must then be foreground points (objects.h);
+  // the compact targets the image missed come from 3D clusters of them (clusters.h), found in
+  // firing order; then the deep points go first, as the rule's evidence (nothing else minds
+  // the order of foreground_ from here on).
   ObjectParams op = settings_.objects;
   if (!gate_.valid()) op.small_size_mm = 0;
+  if (op.small_size_mm > 0) {
+    ClusterParams cp;
+    cp.link = settings_.isolated;
+    cp.depth_mm = settings_.small_depth_mm;
+    cp.min_points = op.small_points;
+    cp.min_size_mm = op.small_size_mm;
+    clusters_.find(foreground_, gate_, cp, settings_.map);
+    append_clusters(clusters_.boxes(), &components_);
+    if (components_.dropped() > 0 && r.fault == FaultCode::kNone) {
+      r.fault = FaultCode::kOverload;
+      r.fault_reason = "clusters: more components than kMaxComponents";
+    }
+    evidence_ = Span<const Point>(foreground_points_,
+                                  gate_.partition_deep(foreground_points_, foreground_.size(), settings_.small_depth_mm));
+  }
   const Status obj = measure_objects(components_.span(), foreground_, settings_.map, op, &objects_, evidence_);
   if (!obj.is_ok() && obj.code() != StatusCode::kResourceExhausted && r.fault == FaultCode::kNone) {
     r.fault = FaultCode::kInternal;

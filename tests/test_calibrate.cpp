@@ -300,7 +300,10 @@ struct RunCount {
   int monitored = 0, detected = 0, alarmed = 0, faults = 0;
   std::uint32_t min_points = UINT32_MAX;
   std::uint32_t min_gated = UINT32_MAX;  // gated points, monitored frames
-  std::uint32_t farthest_object_mm = 0;  // centroid distance of the farthest detection
+  std::uint32_t farthest_object_mm = 0;  // centroid distance of the farthest detection before
+                                         // sweep 36 (the VeloView scene moves from there on)
+  int off_drifting_wall = 0;  // detections from sweep 36 on neither near the sensor nor on the
+                              // VeloView wall that moves (test_calibrate_cli.cpp: kDriftFrom)
   bool calibrated = false;
 };
 
@@ -323,7 +326,10 @@ RunCount run_capture(const std::string& path, const Config& c) {
       const double d = std::sqrt(double(o.centroid_mm[0]) * o.centroid_mm[0] +
                                  double(o.centroid_mm[1]) * o.centroid_mm[1] +
                                  double(o.centroid_mm[2]) * o.centroid_mm[2]);
-      n.farthest_object_mm = std::max(n.farthest_object_mm, static_cast<std::uint32_t>(d));
+      if (r->frame < 36)
+        n.farthest_object_mm = std::max(n.farthest_object_mm, static_cast<std::uint32_t>(d));
+      else if (!(d <= 1200 || (d > 6800 && d < 7600)))
+        ++n.off_drifting_wall;
     }
   };
   for (const auto& d : lxgtest::datagrams(path))
@@ -378,7 +384,9 @@ TEST_CASE("calibrate: real captures, calibrated on their first 5 sweeps, raise n
 // from sweep 36 another surface comes to 0.9 m at 92 deg (9.4 m before). In XZ both fall on the
 // room's clutter and the band model alone never sees them; along their rays they are metres in
 // front of the static surface, and the gate finds them: every detection is one of those two,
-// within 1.2 m of the sensor (tests/data/calib/README.md has the per-ray evidence).
+// within 1.2 m of the sensor (tests/data/calib/README.md has the per-ray evidence). From sweep
+// 36 the scene itself moves (a wall at 7.4 m comes 130 mm nearer by sweep 50), and the
+// small-object rule may see that wall's edge: allowed there, 6.8..7.6 m out.
 TEST_CASE("calibrate: real captures with the range gate: clear, except real objects near the sensor") {
   for (bool veloview : {true, false}) {
     const std::string path = veloview ? lxgtest::kVeloview : lxgtest::kGoPcap;
@@ -394,6 +402,7 @@ TEST_CASE("calibrate: real captures with the range gate: clear, except real obje
     } else {
       CHECK(n.detected >= 15);
       CHECK(n.farthest_object_mm <= 1200);
+      CHECK(n.off_drifting_wall == 0);
     }
   }
 }

@@ -113,10 +113,10 @@ TEST_CASE("config: defaults are the paper's values and valid") {
   CHECK(lxg::object_params(c).min_area == 1100);
   CHECK(lxg::object_params(c).area_measure == lxg::AreaMeasure::kContour);
   // Ours, not the paper's (the Pipeline applies them behind the range gate only).
-  CHECK(c.detect.small_size_mm == 150);
+  CHECK(c.detect.small_size_mm == 60);
   CHECK(c.detect.small_points == 3);
   CHECK(c.detect.small_depth_mm == 500);
-  CHECK(lxg::object_params(c).small_size_mm == 150);
+  CHECK(lxg::object_params(c).small_size_mm == 60);
   CHECK(c.background.isolated);
   CHECK(c.node.id == 1);
   CHECK(std::string(c.node.key_file) == "node.key");

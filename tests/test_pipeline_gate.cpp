@@ -49,7 +49,7 @@ double hit(const Box& b, const double d[3]) {
 
 // One sweep: the VLP-16's 16 lasers (-15..15 deg), firings every 0.2 deg from a phase that
 // moves from sweep to sweep, range noise of +-30 mm; CR points only.
-std::vector<Point> sweep(std::mt19937& rng, bool pedestrian) {
+std::vector<Point> sweep(std::mt19937& rng, const Box* target) {
   std::vector<Point> pts;
   std::uniform_real_distribution<double> phase(0.0, 0.2), noise(-0.03, 0.03);
   const double start = -70.0 + phase(rng);
@@ -59,7 +59,7 @@ std::vector<Point> sweep(std::mt19937& rng, bool pedestrian) {
       const double el = elev_deg * kPi / 180, a = az * kPi / 180;
       const double d[3] = {std::cos(el) * std::sin(a), std::cos(el) * std::cos(a), std::sin(el)};
       double best = -1;
-      for (const Box* b : {&kWall, &kPost, pedestrian ? &kPedestrian : nullptr}) {
+      for (const Box* b : {&kWall, &kPost, target}) {
         if (b == nullptr) continue;
         const double t = hit(*b, d);
         if (t > 0 && (best < 0 || t < best)) best = t;
@@ -100,7 +100,10 @@ struct Feeder {
   std::uint32_t t = 1000000;
   std::vector<Point> pts;
   const FrameReport* operator()(bool pedestrian, std::uint16_t coverage = 100) {
-    pts = sweep(rng, pedestrian);
+    return (*this)(pedestrian ? &kPedestrian : nullptr, coverage);
+  }
+  const FrameReport* operator()(const Box* target, std::uint16_t coverage = 100) {
+    pts = sweep(rng, target);
     t += 100000;
     Frame f = frame_of(pts, t);
     f.stats.coverage_pct = coverage;
@@ -180,7 +183,7 @@ int frames_with_objects(bool isolated, int frames) {
   for (int k = 0; k < 10; ++k) REQUIRE(feed(false)->state == NodeState::kCalibrating);
   int with = 0;
   for (int k = 0; k < frames; ++k) {
-    std::vector<Point> pts = sweep(feed.rng, false);
+    std::vector<Point> pts = sweep(feed.rng, nullptr);
     const std::vector<Point> s = strays(static_cast<std::uint32_t>(37 * k % 200));
     // In firing order: each stray goes where its azimuth falls among the sweep's points.
     for (const Point& q : s) {
@@ -298,4 +301,63 @@ TEST_CASE("pipeline gate: golden mode and a given background never gate") {
     CHECK(g_pipe.foreground_points().size() == r->sweep.points);
   }
   CHECK_FALSE(g_pipe.range_gate().valid());
+}
+
+namespace {
+
+// The built-in detection defaults in learned mode (gate, isolated filter, small-object rule),
+// with the small-object rule's span set (0: the paper's area rule alone). Of `frames` frames
+// with `target`, counts those that report an object whose centroid lies within 0.5 m of the
+// target's, and (in *seen) those in which the target is hit at least 3 times (what the
+// simulator labels as seen).
+struct Found {
+  int found = 0;
+  int seen = 0;
+};
+Found frames_found(const Box& target, std::uint16_t small_size_mm, int frames) {
+  Config c;
+  c.background.mode = BackgroundMode::kLearned;
+  c.background.frame = 0;
+  c.detect.small_size_mm = small_size_mm;
+  PipelineSettings s;
+  REQUIRE(pipeline_settings(c, &s).is_ok());
+  REQUIRE(g_pipe.configure(s).is_ok());
+  Feeder feed;
+  for (int k = 0; k < 10; ++k) REQUIRE(feed(nullptr)->state == NodeState::kCalibrating);
+  for (int k = 0; k < 10; ++k) REQUIRE(feed(nullptr)->objects.empty());
+  const double cx = (target.x0 + target.x1) / 2 * 1000, cy = (target.y0 + target.y1) / 2 * 1000;
+  Found n;
+  for (int k = 0; k < frames; ++k) {
+    const FrameReport* r = feed(&target);
+    REQUIRE(r->state == NodeState::kMonitor);
+    int hits = 0;
+    for (const Point& p : feed.pts)
+      hits += std::fabs(p.x_mm - cx) < 100 && std::fabs(p.y_mm - cy) < 300 ? 1 : 0;
+    n.seen += hits >= 3 ? 1 : 0;
+    for (const Object& o : r->objects)
+      if (std::fabs(o.centroid_mm[0] - cx) < 500 && std::fabs(o.centroid_mm[1] - cy) < 500) {
+        ++n.found;
+        break;
+      }
+  }
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("pipeline gate: a 0.3 m object and a sparse target: found by the small-object rule, lost by area alone") {
+  // A 0.3 m box on the CR floor 9 m out: its blob stays under the paper's min area.
+  const Box small{-4.15, -3.85, 9.0, 9.3, -1.7, -1.4};
+  CHECK(frames_found(small, 0, 20).found == 0);
+  const Found s = frames_found(small, 60, 20);
+  CHECK(s.seen == 20);
+  CHECK(s.found == 20);
+  // A pole 2 cm thin at 11 m: at most one firing of each laser (0.2 deg is 38 mm there), its
+  // crosses 0.38 m apart in z, too far apart in the XZ image to pass the threshold; in 3D a
+  // column of neighbours (clusters.h).
+  const Box thin{5.0, 5.02, 11.0, 11.02, -1.7, 0.3};
+  CHECK(frames_found(thin, 0, 40).found == 0);
+  const Found t = frames_found(thin, 60, 40);
+  CHECK(t.seen >= 10);  // (the firings miss it altogether in some sweeps)
+  CHECK(t.found == t.seen);
 }

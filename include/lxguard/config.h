@@ -162,7 +162,7 @@ struct DetectConfig {
   // static scene number at least small_points and span at least small_size_mm in x or z.
   // small_size_mm 0 turns it off (the paper's area rule alone). Not the paper's: the paper's
   // min area loses a 0.3 m object, and the paper had no foreground points to ask.
-  std::uint16_t small_size_mm = 150;
+  std::uint16_t small_size_mm = 60;
   std::uint8_t small_points = 3;
   std::uint16_t small_depth_mm = 500;
   bool operator==(const DetectConfig&) const = default;

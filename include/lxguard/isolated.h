@@ -50,6 +50,10 @@ inline constexpr std::uint8_t elevation_rank(std::uint8_t laser) {
   return static_cast<std::uint8_t>((laser & 1u) ? 8u + laser / 2u : laser / 2u);
 }
 
+// The neighbour relation above (symmetric; the azimuth window is the caller's to check): q is on
+// p's laser or the one just above or below it, at a range within the tolerance of p's.
+bool backs_up(const Point& p, const Point& q, const IsolatedParams& params);
+
 // Compacts points[0..count) in place to the returns that have a neighbour (order kept) and
 // returns how many are left. `marks` is the caller's scratch of `count` bytes (the decision of
 // every point is taken on the whole frame before any point moves). With params.enabled false,

@@ -50,6 +50,7 @@
 #include "lxguard/alarm.h"
 #include "lxguard/calib_file.h"
 #include "lxguard/calibrate.h"
+#include "lxguard/clusters.h"
 #include "lxguard/config.h"
 #include "lxguard/detect.h"
 #include "lxguard/message.h"
@@ -185,6 +186,7 @@ class Pipeline {
   Span<const Point> last_points_;
   Span<const Point> foreground_;
   Span<const Point> evidence_;  // the deep prefix of foreground_ (small-object rule)
+  ClusterFinder clusters_;
   RangeGate gate_;
   RangeGateLearner gate_learner_;
   Point foreground_points_[kMaxFramePoints];

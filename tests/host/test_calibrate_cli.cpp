@@ -29,17 +29,18 @@ struct Sweeps {
   int monitored = 0, detected = 0, alarmed = 0, calibrating = 0;
   int min_points = 1 << 30;
   double farthest_object_m = 0;  // centroid distance from the sensor of the farthest detection
+  std::vector<double> object_m;  // every detection's
 };
 
-// Counts the fully seen (monitor) sweeps of a run's JSON Lines, from frame `from` on.
-Sweeps count(const std::string& out, int from = 0) {
+// Counts the fully seen (monitor) sweeps of a run's JSON Lines, frames from..to.
+Sweeps count(const std::string& out, int from = 0, int to = 1 << 30) {
   Sweeps s;
   std::istringstream in(out);
   std::string line;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] != '{') continue;
     const auto j = nlohmann::json::parse(line);
-    if (!j.contains("frame") || j["frame"].get<int>() < from) continue;
+    if (!j.contains("frame") || j["frame"].get<int>() < from || j["frame"].get<int>() > to) continue;
     if (j["state"] == "calibrating") ++s.calibrating;
     if (j["state"] != "monitor") continue;
     ++s.monitored;
@@ -49,7 +50,8 @@ Sweeps count(const std::string& out, int from = 0) {
     for (const auto& o : j["objects"]) {
       const auto& c = o["centroid_mm"];
       const double x = c[0].get<double>(), y = c[1].get<double>(), z = c[2].get<double>();
-      s.farthest_object_m = std::max(s.farthest_object_m, std::sqrt(x * x + y * y + z * z) / 1000);
+      s.object_m.push_back(std::sqrt(x * x + y * y + z * z) / 1000);
+      s.farthest_object_m = std::max(s.farthest_object_m, s.object_m.back());
     }
   }
   return s;
@@ -73,12 +75,22 @@ struct CaptureCase {
   int min_monitored;        // sweeps after the 5 calibration sweeps (band model alone)
   int min_monitored_gated;  // after 5 + 5 (range gate, then band)
   bool near_objects;        // real objects next to the sensor (test_calibrate.cpp has the evidence)
+  bool drifts;              // the VeloView scene moves from sweep 36 (kDriftFrom, below)
 };
+// From sweep 36 the VeloView capture's static scene moves: the wall 7.4 m away at 15..17 deg
+// comes 130 mm nearer by sweep 50, steadily (laser 4: 7.43 m in sweeps 1..35, 7.40 at 40,
+// 7.35 at 45, 7.31 at 50), and a surface comes to 0.9 m at 92 deg. Behind the gate the
+// small-object rule (clusters.h) sees the wall's edge move onto rays that saw the far room in
+// calibration: 3 returns 0.5 m or more in front of it. That is a real change of the scene (a
+// fixed installation would not move; one that does must be recalibrated), so from sweep 36 a
+// detection is allowed there, 6.8..7.6 m out, and nowhere else.
+constexpr int kDriftFrom = 36;
+bool on_drifting_wall(double m) { return m > 6.8 && m < 7.6; }
 const CaptureCase kCases[] = {
-    {"vlp16/veloview/vlp-16-test-90deg-1-50-frames.pcap", "veloview.json", 44, 39, true},
-    {"vlp16/veloview/vlp-16-test-90deg-1-50-frames.pcap", "veloview-front.json", 44, 39, false},
-    {"vlp16/vlp16-go/vlp16-go_recording_DERIVED.pcap", "vlp16-go.json", 7, 2, false},
-    {"vlp16/vlp16-go/vlp16-go_recording_DERIVED.pcap", "vlp16-go-rear.json", 7, 2, false},
+    {"vlp16/veloview/vlp-16-test-90deg-1-50-frames.pcap", "veloview.json", 44, 39, true, true},
+    {"vlp16/veloview/vlp-16-test-90deg-1-50-frames.pcap", "veloview-front.json", 44, 39, false, true},
+    {"vlp16/vlp16-go/vlp16-go_recording_DERIVED.pcap", "vlp16-go.json", 7, 2, false, false},
+    {"vlp16/vlp16-go/vlp16-go_recording_DERIVED.pcap", "vlp16-go-rear.json", 7, 2, false, false},
 };
 
 }  // namespace
@@ -122,13 +134,16 @@ TEST_CASE("calibrate cli: real captures, calibrated on their first 5 sweeps, rai
       Sweeps s = count(r.out, first);
       CHECK(s.monitored >= (gate ? c.min_monitored_gated : c.min_monitored));
       CHECK(s.min_points >= 3000);  // thousands of static returns in every sweep
+      // Before the VeloView scene moves: clear, but for the real objects near the sensor.
+      const Sweeps still = count(r.out, first, c.drifts && gate ? kDriftFrom - 1 : 1 << 30);
       if (gate && c.near_objects) {
         CHECK(s.detected >= 15);
-        CHECK(s.farthest_object_m < 1.2);
+        CHECK(still.farthest_object_m < 1.2);
       } else {
-        CHECK(s.detected == 0);
-        CHECK(s.alarmed == 0);
+        CHECK(still.detected == 0);
+        CHECK(still.alarmed == 0);
       }
+      for (double m : count(r.out, kDriftFrom).object_m) CHECK(((m < 1.2 && c.near_objects) || (c.drifts && gate && on_drifting_wall(m))));
       CHECK(count(r.out).calibrating >= first - 1);
       // The model from the file monitors from frame 0, where the capture starts in the middle
       // of a sweep: the unseen part looks like vanished clutter, and that alarm is held while
@@ -136,13 +151,14 @@ TEST_CASE("calibrate cli: real captures, calibrated on their first 5 sweeps, rai
       // frame 5.
       r = run(kLxguard + " run --pcap " + pcap + " --config " + config + " --background " + model);
       REQUIRE(r.status == 0);
-      s = count(r.out, 6);
+      s = count(r.out, 6, c.drifts && gate ? kDriftFrom - 1 : 1 << 30);
       if (gate && c.near_objects) {
         CHECK(s.farthest_object_m < 1.2);
       } else {
         CHECK(s.detected == 0);
-        CHECK(count(r.out, 1 + 5 + 3 + 1).alarmed == 0);
+        CHECK(count(r.out, 1 + 5 + 3 + 1, c.drifts && gate ? kDriftFrom - 1 : 1 << 30).alarmed == 0);
       }
+      for (double m : count(r.out, kDriftFrom).object_m) CHECK(((m < 1.2 && c.near_objects) || (c.drifts && gate && on_drifting_wall(m))));
     }
     // The paper's method on the same CR: the golden frame 1 and threshold 9.
     const std::string config = kCalib + c.config;

@@ -10,6 +10,7 @@
 
 #include "lxguard/band.h"
 #include "lxguard/calibrate.h"
+#include "lxguard/clusters.h"
 #include "lxguard/detect.h"
 #include "lxguard/imageops.h"
 #include "lxguard/isolated.h"
@@ -37,6 +38,7 @@ struct Worker {
   std::vector<BoxXZ> component_boxes;
   std::vector<BoxXZ> detections;
   ObjectList objects;
+  ClusterFinder clusters;
   std::vector<Confusion> scores;
   std::vector<char> empty_now;  // per schedule: frame k is scored with no detections
 };
@@ -76,6 +78,15 @@ Status raster_frame(const ExploreInput& in, std::size_t k, const RasterMap& m, s
     const std::size_t n = gate->filter(pts, w->foreground.data());
     const std::size_t kept = drop_isolated(w->foreground.data(), n, in.settings.isolated, w->isolated_marks.data());
     pts = Span<const Point>(w->foreground.data(), kept);
+    // As Pipeline::process: the clusters in firing order, then the deep points go first.
+    if (in.settings.objects.small_size_mm > 0) {
+      ClusterParams cp;
+      cp.link = in.settings.isolated;
+      cp.depth_mm = in.settings.small_depth_mm;
+      cp.min_points = in.settings.objects.small_points;
+      cp.min_size_mm = in.settings.objects.small_size_mm;
+      w->clusters.find(pts, *gate, cp, m);
+    }
     w->evidence = Span<const Point>(w->foreground.data(),
                                     gate->partition_deep(w->foreground.data(), kept, in.settings.small_depth_mm));
   } else {
@@ -336,6 +347,7 @@ Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, c
     // Pipeline does.
     const Status cs = find_external_components(w->detect.dilated, &w->detect.ccl, &w->components);
     if (!cs.is_ok() && cs.code() != StatusCode::kResourceExhausted) return cs;
+    if (small) append_clusters(w->clusters.boxes(), &w->components);
     w->component_boxes.clear();
     for (const Component& c : w->components) w->component_boxes.push_back(pixel_box_to_mm(m, c.x, c.y, c.w, c.h));
     for (ai = 0; ai < g[Param::kMinArea].size(); ++ai) {
