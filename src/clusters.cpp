@@ -77,10 +77,13 @@ void ClusterFinder::find(Span<const Point> points, const RangeGate& gate, const 
     const Point& p = points[index_[i]];
     if (count_[r] == 0) {
       x_min_[r] = x_max_[r] = p.x_mm;
+      y_min_[r] = y_max_[r] = p.y_mm;
       z_min_[r] = z_max_[r] = p.z_mm;
     } else {
       if (p.x_mm < x_min_[r]) x_min_[r] = p.x_mm;
       if (p.x_mm > x_max_[r]) x_max_[r] = p.x_mm;
+      if (p.y_mm < y_min_[r]) y_min_[r] = p.y_mm;
+      if (p.y_mm > y_max_[r]) y_max_[r] = p.y_mm;
       if (p.z_mm < z_min_[r]) z_min_[r] = p.z_mm;
       if (p.z_mm > z_max_[r]) z_max_[r] = p.z_mm;
     }
@@ -89,6 +92,7 @@ void ClusterFinder::find(Span<const Point> points, const RangeGate& gate, const 
   for (std::size_t r = 0; r < n; ++r) {
     if (parent_[r] != r || count_[r] < params.min_points) continue;
     const bool wide = std::int64_t{x_max_[r]} - x_min_[r] >= params.min_size_mm ||
+                      std::int64_t{y_max_[r]} - y_min_[r] >= params.min_size_mm ||
                       std::int64_t{z_max_[r]} - z_min_[r] >= params.min_size_mm;
     if (!wide) continue;
     boxes_.push_back(box_of(map, x_min_[r], x_max_[r], z_min_[r], z_max_[r])).ignore();  // (counted)

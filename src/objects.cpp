@@ -155,9 +155,9 @@ void small_objects(Span<const Component> components, Span<const Point> evidence,
   scan_points(evidence, map, masks, acc);
   for (std::size_t k = 0; k < n; ++k) {
     const Accumulator& a = acc[k];
-    const bool backed = a.points >= params.small_points &&
-                        (std::int64_t{a.max[0]} - a.min[0] >= params.small_size_mm ||
-                         std::int64_t{a.max[2]} - a.min[2] >= params.small_size_mm);
+    bool wide = false;  // in x, y or z
+    for (int j = 0; j < 3; ++j) wide = wide || std::int64_t{a.max[j]} - a.min[j] >= params.small_size_mm;
+    const bool backed = a.points >= params.small_points && wide;
     if (backed) out->push_back(cand[k]).ignore();
   }
 }

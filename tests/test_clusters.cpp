@@ -77,6 +77,11 @@ TEST_CASE("clusters: a column of deep returns on neighbouring lasers is a cluste
   // A span under the minimum (200 mm in z here) keeps nothing.
   g_finder.find(Span<const Point>(pts.data(), pts.size()), g_gate, params(3, 201), map);
   CHECK(g_finder.boxes().empty());
+  // A span in depth counts too: a run along y of 3 returns of one laser, 100 mm apart in range.
+  const std::vector<Point> along = {at(12, 500, 6000, 1000, -200), at(12, 520, 6100, 1000, -200),
+                                    at(12, 540, 6200, 1000, -200)};
+  g_finder.find(Span<const Point>(along.data(), along.size()), g_gate, params(3, 200), map);
+  CHECK(g_finder.boxes().size() == 1);
   // min_size_mm 0: no clusters at all.
   g_finder.find(Span<const Point>(pts.data(), pts.size()), g_gate, params(1, 0), map);
   CHECK(g_finder.boxes().empty());

@@ -418,6 +418,18 @@ TEST_CASE("objects: a component under the min area is kept when its evidence bac
               .is_ok());
   CHECK(out.size() == 1);
 
+  // Or in depth (y) only: a cyclist seen end-on.
+  std::vector<Point> deep = pts;
+  for (int i = 0; i < 3; ++i) {
+    deep[static_cast<std::size_t>(i)] = pixel_centre(map, 88, 90, 8000 + 150 * i);
+  }
+  REQUIRE(measure_objects({cs.data(), cs.size()}, {deep.data(), deep.size()}, map, small_rule(), &out,
+                          {deep.data(), deep.size()})
+              .is_ok());
+  REQUIRE(out.size() == 2);
+  CHECK(out[1].size_mm[0] == 0);
+  CHECK(out[1].size_mm[1] == 300);
+
   // Two points are not enough, however far apart.
   ObjectParams four = small_rule();
   four.small_points = 4;

@@ -13,7 +13,7 @@
 // small-object rule's evidence) are linked by the isolated filter's neighbour relation
 // (isolated.h: within max_gap_cdeg of azimuth, adjacent lasers in elevation, the range
 // tolerance), and each connected group is a cluster. A cluster of at least small_points points
-// spanning at least small_size_mm in x or z, whose pixel box meets no component of the image
+// spanning at least small_size_mm in x, y or z, whose pixel box meets no component of the image
 // chain, becomes a component of area 0 (appended after the image's): measure_objects then keeps
 // it as a small object backed by its own points. What leaks through the gate from static
 // clutter lies just in front of it (not deep), and rain or snow returns are alone in 3D.
@@ -67,6 +67,7 @@ class ClusterFinder {
   std::uint16_t parent_[kMaxClusterPoints];
   std::uint16_t count_[kMaxClusterPoints];
   std::int32_t x_min_[kMaxClusterPoints], x_max_[kMaxClusterPoints];
+  std::int32_t y_min_[kMaxClusterPoints], y_max_[kMaxClusterPoints];
   std::int32_t z_min_[kMaxClusterPoints], z_max_[kMaxClusterPoints];
   ComponentList boxes_;
   std::uint32_t clustered_ = 0;

@@ -159,7 +159,7 @@ struct DetectConfig {
   AreaMeasure area_measure = AreaMeasure::kContour;
   // Small objects (objects.h): behind the range gate only (learned mode), a component under the
   // min area is kept when its foreground points lying at least small_depth_mm in front of the
-  // static scene number at least small_points and span at least small_size_mm in x or z.
+  // static scene number at least small_points and span at least small_size_mm in x, y or z.
   // small_size_mm 0 turns it off (the paper's area rule alone). Not the paper's: the paper's
   // min area loses a 0.3 m object, and the paper had no foreground points to ask.
   std::uint16_t small_size_mm = 60;

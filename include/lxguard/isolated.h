@@ -10,11 +10,12 @@
 // foreground return of the same frame lies within `max_gap_cdeg` of azimuth, on the same laser
 // or the one just above or below it in elevation, at a range no further than
 // max(range_tolerance_mm, range_tolerance_pct of its range) away. Measured on the simulator's
-// snow and rain scenarios (README, "Range gate"): it takes the snow's false alarms out, but on a
-// real capture it made one calibration self-check refuse (a leave-one-out component of 1128
-// against the 1100 limit: the lone leaks it drops from the other sweeps no longer widen the
-// band where a backed-up leak of one sweep lands), so it is off by default: turn it on at a
-// site with snow or heavy rain and check that `lxguard calibrate` accepts the site.
+// snow and rain scenarios (README, "Range gate"): it takes the snow's false alarms out. It is on
+// by default in the config (background.isolated; this module's own default is off): the
+// small-object rule and the clusters behind it (objects.h, clusters.h) must not be fed lone
+// strays. (It once made a real capture's calibration self-check refuse: the lone leaks it drops
+// from the other sweeps no longer widened the band where a backed-up leak of one sweep landed;
+// the range gate's weak-cell rule took those leaks out, range_gate.h step 4.)
 //
 // What it costs in sensitivity: a target has to be hit twice. At the VLP-16's resolution a
 // 0.3 m object is hit 5 to 15 times per laser within 25 m, and a lone return never made a
@@ -36,7 +37,7 @@
 namespace lxg {
 
 struct IsolatedParams {
-  bool enabled = false;                   // acts with the range gate only; off by default (README)
+  bool enabled = false;                   // acts with the range gate only (the config turns it on)
   std::uint16_t max_gap_cdeg = 60;        // 1..1000: three firings at 600 rpm, 1.5 at 1200
   std::uint16_t range_tolerance_mm = 150; // 0..10000
   std::uint8_t range_tolerance_pct = 2;   // 0..50, of the farther point's range

@@ -19,13 +19,14 @@
 // or a person lying end-on (a blob dilated 13 times is at least 676 px^2, and such a target's is
 // hardly more). Behind the range gate (range_gate.h) the points can speak for a component: one
 // whose area does not exceed min_area is still kept when at least small_points `evidence`
-// points lie inside its box and span at least small_size_mm in x or in z (the projection
-// plane). The Pipeline's evidence is the foreground points that lie at least
-// detect.small_depth_mm in front of their ray's static surface (RangeGate::deep): what leaks
-// through the gate from static clutter (a dark or grazing surface whose range wanders between
-// sweeps) lies just in front of it, while a 0.3 m object on the ground stands metres in front
-// of the ground its rays would otherwise reach. Where the points are not foreground points
-// (golden mode: every CR point) the caller turns the rule off (0).
+// points lie inside its box and span at least small_size_mm in x, y or z (a cyclist seen
+// end-on spans decimetres in depth only). The Pipeline's evidence is the foreground points
+// that lie at least detect.small_depth_mm in front of their ray's static surface
+// (RangeGate::deep): what leaks through the gate from static clutter (a dark or grazing
+// surface whose range wanders between sweeps) lies just in front of it, while a 0.3 m object
+// on the ground stands metres in front of the ground its rays would otherwise reach. Where the
+// points are not foreground points (golden mode: every CR point) the caller turns the rule
+// off (0). Components of area 0 from clusters.h (3D groups the image missed) come this way.
 // At most kMaxObjects candidates are judged; one more counts in out->dropped() unjudged (it
 // may be an obstacle). Objects are then measured from `points`, as the area-kept ones.
 //
@@ -64,7 +65,7 @@ bool parse_area_measure(const char* name, AreaMeasure* out);
 struct ObjectParams {
   std::uint32_t min_area = 1100;                 // px^2 (paper: 1100); kept when area > this
   AreaMeasure area_measure = AreaMeasure::kContour;
-  std::uint16_t small_size_mm = 0;  // small objects (above): 0 off, else the least x or z span
+  std::uint16_t small_size_mm = 0;  // small objects (above): 0 off, else the least x, y or z span
   std::uint8_t small_points = 3;    // and the least number of points, 1..255
 };
 inline constexpr std::uint16_t kMaxSmallSizeMm = 5000;
