@@ -64,8 +64,9 @@ int cmd_render(int argc, char** argv) {
       "Runs the pipeline up to frame N and writes PNG images of its stages (the paper's Figs. 4\n"
       "and 5): the XZ projection, the smoothed frame, the smoothed golden background, the\n"
       "difference, the threshold mask, the dilated mask, and an overview with the kept boxes and\n"
-      "their track IDs (green), components under the min area (red) and, with --labels, the\n"
-      "labelled targets (yellow). Images are upscaled by nearest neighbour. Prints the files.",
+      "their track IDs (green), rejected components (red: under the min area and not backed by\n"
+      "the points) and, with --labels, the labelled targets (yellow). Images are upscaled by\n"
+      "nearest neighbour. Prints the files.",
       {{"pcap", "F", "the capture"},
        {"frame", "N", "the frame to draw (counted from 0, as lxguard run numbers them)"},
        {"out", "DIR", "output directory (made if missing)"},
@@ -217,7 +218,8 @@ int cmd_render(int argc, char** argv) {
                                        std::to_string(r->sweep.points) + " points)"});
   }
   std::printf("lxguard render: frame %llu (t_us %u, state %s): %zu objects kept of %zu components "
-              "(%zu under min_area %u), %zu labelled targets; images %d x %d (x%d):\n",
+              "(%zu rejected: under min_area %u and not backed by the points), %zu labelled targets; "
+              "images %d x %d (x%d):\n",
               static_cast<unsigned long long>(*frame), r->t_us, node_state_name(r->state), r->objects.size(),
               components.size(), rejected, s.objects.min_area, labelled, ow, oh, scale);
   for (const Out& o : planes) {
@@ -227,8 +229,8 @@ int cmd_render(int argc, char** argv) {
   }
   const std::string path = stem + "7-overview.png";
   if (!tools::write_png_rgb(path, overview, &error)) return fail(error, 1);
-  std::printf("  %s  projection, dilated mask (blue), kept boxes with track IDs (green), components under "
-              "the min area (red)%s\n",
+  std::printf("  %s  projection, dilated mask (blue), kept boxes with track IDs (green), rejected "
+              "components (red)%s\n",
               path.c_str(), labels.empty() ? "" : ", labelled targets (yellow)");
   return 0;
 }
