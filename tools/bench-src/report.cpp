@@ -301,7 +301,7 @@ std::string format_table(const ojson& b) {
   t.row("ingest per packet (net+decode)", cells(ds, "/host/ns_per_packet/ingest", g));
   t.row("ingest per packet, full circle", cells(ds, "/host/ns_per_packet/ingest_full", g));
   for (const char* k : {"raster", "gaussian", "diff_threshold", "smooth_diff_threshold", "dilate", "label", "detect",
-                        "objects", "tracker", "alarm", "message", "pipeline"}) {
+                        "objects", "tracker", "alarm", "message", "pipeline", "gate"}) {
     Stage st;
     find_stage(k, &st);
     t.row(stage_info(st).label, cells(ds, std::string("/host/ns_per_frame/") + k, g));
@@ -347,7 +347,7 @@ std::string format_table(const ojson& b) {
   t.row("ingest per packet, full circle", cells(ds, "/arm/instructions_per_packet/ingest_full", g),
         "(worst case: every block in the FoV)");
   for (const char* k : {"raster", "gaussian", "diff_threshold", "smooth_diff_threshold", "dilate", "label", "detect",
-                        "objects", "tracker", "alarm", "message", "pipeline"}) {
+                        "objects", "tracker", "alarm", "message", "pipeline", "gate"}) {
     Stage st;
     find_stage(k, &st);
     t.row(stage_info(st).label, cells(ds, std::string("/arm/instructions_per_frame/") + k, g));

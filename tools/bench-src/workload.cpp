@@ -1,11 +1,15 @@
 #include "tools/bench-src/workload.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include "lxguard/capture.h"
+#include "lxguard/clusters.h"
 #include "lxguard/gaussian.h"
 #include "lxguard/imageops.h"
+#include "lxguard/isolated.h"
 #include "lxguard/net.h"
+#include "lxguard/range_gate.h"
 #include "lxguard/raster.h"
 #include "lxguard/sweep.h"
 
@@ -29,6 +33,7 @@ constexpr StageInfo kStages[kStageCount] = {
     {Stage::kAlarm, "alarm", "alarm", Per::kFrame},
     {Stage::kMessage, "message", "message: encode+HMAC", Per::kFrame},
     {Stage::kPipeline, "pipeline", "pipeline (net..alarm)", Per::kFrame},
+    {Stage::kGate, "gate", "learned mode: gate+isolated+clusters", Per::kFrame},
 };
 
 bool fail(std::string* error, const std::string& why) {
@@ -77,6 +82,12 @@ struct Workload::Impl {
   Alert alert;
   std::uint8_t message[kMaxMessageBytes];
   std::uint64_t node_time_us = 0;
+  // Learned mode's front (kGate): a gate learned from the first monitor frames' CR points.
+  RangeGateLearner learner;
+  RangeGate gate;
+  Point foreground[kMaxFramePoints];
+  std::uint8_t marks[kMaxFramePoints];
+  ClusterFinder clusters;
 };
 
 Workload::Workload() : impl_(std::make_unique<Impl>()) {}
@@ -201,6 +212,22 @@ bool Workload::prepare(std::size_t max_frames, std::string* error) {
   if (!m.sender.init(ByteSpan(kBenchKey, sizeof kBenchKey), config_.node.id, 1))
     return fail(error, "message: sender init failed");
 
+  // kGate's range gate: learned from the first (up to 5) monitor frames' CR points, as a
+  // calibration would from sweeps of the empty scene (the node also learns from a 0.5 m guard
+  // band around the CR, which the frames here do not hold: the cost per point is the same).
+  {
+    const std::size_t k = std::min<std::size_t>(5, frames_.size());
+    RangeGateParams gp = settings_.range_gate;
+    if (gp.min_sweeps > k) gp.min_sweeps = static_cast<std::uint8_t>(k);
+    if (!m.learner.begin(gp, static_cast<std::uint16_t>(k)))
+      return fail(error, "range gate: learning refused");
+    for (std::size_t i = 0; i < k; ++i)
+      m.learner.add_sweep(Span<const Point>(frames_[i].points.data(), frames_[i].points.size()),
+                          static_cast<std::uint32_t>(i))
+          .ignore();
+    if (!m.learner.finish(&m.gate)) return fail(error, "range gate: learning failed");
+  }
+
   // Frame counts of the stages whose figure is also quoted per frame.
   run(Stage::kDecode);
   stats_.decode_frames = m.sweep.events()[SweepEvent::kFrames];
@@ -319,6 +346,22 @@ std::uint64_t Workload::run(Stage s) {
         acc += m.objects.size();
       }
       break;
+    case Stage::kGate: {
+      // As Pipeline::process behind a gate: the foreground, the isolated filter, the clusters
+      // (firing order), then the evidence partition.
+      ClusterParams cp;
+      cp.link = ps.isolated;
+      cp.depth_mm = ps.small_depth_mm;
+      cp.min_points = ps.objects.small_points;
+      cp.min_size_mm = ps.objects.small_size_mm;
+      for (const FrameData& f : frames_) {
+        const std::size_t n = m.gate.filter(Span<const Point>(f.points.data(), f.points.size()), m.foreground);
+        const std::size_t kept = drop_isolated(m.foreground, n, ps.isolated, m.marks);
+        m.clusters.find(Span<const Point>(m.foreground, kept), m.gate, cp, ps.map);
+        acc += kept + m.clusters.boxes().size() + m.gate.partition_deep(m.foreground, kept, ps.small_depth_mm);
+      }
+      break;
+    }
     case Stage::kTracker:
       m.tracker.configure(ps.tracker).ignore();
       m.tracker.reset();

@@ -51,6 +51,7 @@ enum class Stage : std::uint8_t {
   kAlarm,                // Alarm::update over the frame sequence
   kMessage,              // fill_alert + AlertSender::send (encode + HMAC-SHA256)
   kPipeline,             // Pipeline::on_ethernet_frame over the capture, background given
+  kGate,                 // learned mode's front: RangeGate::filter, drop_isolated, clusters, evidence
   kCount
 };
 inline constexpr std::size_t kStageCount = static_cast<std::size_t>(Stage::kCount);
