@@ -4,11 +4,6 @@
 namespace lxg {
 namespace {
 
-// Azimuth from a to b going forward (the direction of rotation), 0..35999.
-inline std::uint32_t forward_cdeg(std::uint16_t a, std::uint16_t b) {
-  return (static_cast<std::uint32_t>(b) + 36000u - a) % 36000u;
-}
-
 // The pixel box of an mm box (clamped to the map: every point of a CR lies in it).
 Component box_of(const RasterMap& m, std::int32_t x0, std::int32_t x1, std::int32_t z0, std::int32_t z1) {
   const auto clamp = [](std::int32_t v, std::int32_t lo, std::int32_t hi) { return v < lo ? lo : v > hi ? hi : v; };

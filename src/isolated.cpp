@@ -14,11 +14,6 @@ Status validate(const IsolatedParams& p) {
 
 namespace {
 
-// Azimuth from a to b going forward (the direction of rotation), 0..35999.
-inline std::uint32_t forward_cdeg(std::uint16_t a, std::uint16_t b) {
-  return (static_cast<std::uint32_t>(b) + 36000u - a) % 36000u;
-}
-
 }  // namespace
 
 // Symmetric: the tolerance is the farther point's (it grows with range), so p backs up q

@@ -251,12 +251,7 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   ObjectParams op = settings_.objects;
   if (!gate_.valid()) op.small_size_mm = 0;
   if (op.small_size_mm > 0) {
-    ClusterParams cp;
-    cp.link = settings_.isolated;
-    cp.depth_mm = settings_.small_depth_mm;
-    cp.min_points = op.small_points;
-    cp.min_size_mm = op.small_size_mm;
-    clusters_.find(foreground_, gate_, cp, settings_.map);
+    clusters_.find(foreground_, gate_, cluster_params(settings_), settings_.map);
     append_clusters(clusters_.boxes(), &components_);
     if (components_.dropped() > 0 && r.fault == FaultCode::kNone) {
       r.fault = FaultCode::kOverload;

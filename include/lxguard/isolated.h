@@ -51,6 +51,11 @@ inline constexpr std::uint8_t elevation_rank(std::uint8_t laser) {
   return static_cast<std::uint8_t>((laser & 1u) ? 8u + laser / 2u : laser / 2u);
 }
 
+// Azimuth from a to b going forward (the direction of rotation), 0..35999.
+inline constexpr std::uint32_t forward_cdeg(std::uint16_t a, std::uint16_t b) {
+  return (static_cast<std::uint32_t>(b) + 36000u - a) % 36000u;
+}
+
 // The neighbour relation above (symmetric; the azimuth window is the caller's to check): q is on
 // p's laser or the one just above or below it, at a range within the tolerance of p's.
 bool backs_up(const Point& p, const Point& q, const IsolatedParams& params);

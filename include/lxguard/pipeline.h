@@ -87,6 +87,16 @@ struct PipelineSettings {
   CalibrationGeometry geometry;         // what a calibration file must have been made for
 };
 
+// The clusters' settings (clusters.h) from the small-object rule's and the isolated filter's.
+inline ClusterParams cluster_params(const PipelineSettings& s) {
+  ClusterParams cp;
+  cp.link = s.isolated;
+  cp.depth_mm = s.small_depth_mm;
+  cp.min_points = s.objects.small_points;
+  cp.min_size_mm = s.objects.small_size_mm;
+  return cp;
+}
+
 // Maps a validated Config onto the pipeline's settings (pose matrix, FoV window, CR box, ...).
 Status pipeline_settings(const Config& config, PipelineSettings* out);
 

@@ -349,11 +349,7 @@ std::uint64_t Workload::run(Stage s) {
     case Stage::kGate: {
       // As Pipeline::process behind a gate: the foreground, the isolated filter, the clusters
       // (firing order), then the evidence partition.
-      ClusterParams cp;
-      cp.link = ps.isolated;
-      cp.depth_mm = ps.small_depth_mm;
-      cp.min_points = ps.objects.small_points;
-      cp.min_size_mm = ps.objects.small_size_mm;
+      const ClusterParams cp = cluster_params(ps);
       for (const FrameData& f : frames_) {
         const std::size_t n = m.gate.filter(Span<const Point>(f.points.data(), f.points.size()), m.foreground);
         const std::size_t kept = drop_isolated(m.foreground, n, ps.isolated, m.marks);

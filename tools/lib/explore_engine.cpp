@@ -80,12 +80,7 @@ Status raster_frame(const ExploreInput& in, std::size_t k, const RasterMap& m, s
     pts = Span<const Point>(w->foreground.data(), kept);
     // As Pipeline::process: the clusters in firing order, then the deep points go first.
     if (in.settings.objects.small_size_mm > 0) {
-      ClusterParams cp;
-      cp.link = in.settings.isolated;
-      cp.depth_mm = in.settings.small_depth_mm;
-      cp.min_points = in.settings.objects.small_points;
-      cp.min_size_mm = in.settings.objects.small_size_mm;
-      w->clusters.find(pts, *gate, cp, m);
+      w->clusters.find(pts, *gate, cluster_params(in.settings), m);
     }
     w->evidence = Span<const Point>(w->foreground.data(),
                                     gate->partition_deep(w->foreground.data(), kept, in.settings.small_depth_mm));
