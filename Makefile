@@ -6,7 +6,7 @@
 #   make firmware BOARD=sama5d3|zynq-qemu
 #   make demo | bench | clean
 #
-# New modules need no Makefile edits: src/*.cpp is the portable core, tests/test_*.cpp the
+# New modules need no Makefile edits: src/STAGE/*.cpp is the portable core, tests/test_*.cpp the
 # portable unit tests (host, ARM, sanitizers), tests/host/test_*.cpp the host-only tests
 # (OpenSSL, files, CLI), tools/lib/*.cpp host tool code shared by the CLI and host tests,
 # tools/lxguard/*.cpp the CLI itself.
@@ -19,7 +19,7 @@ SHELL := /bin/bash
 
 # ---------------------------------------------------------------------------------------------
 # Sources
-CORE_SRCS     := $(sort $(wildcard src/*.cpp))
+CORE_SRCS     := $(sort $(wildcard src/*/*.cpp))
 HOSTHAL_SRCS  := $(sort $(wildcard hal/host/*.cpp))
 TOOLLIB_SRCS  := $(sort $(wildcard tools/lib/*.cpp tools/lib/*/*.cpp))
 CLI_SRCS      := $(sort $(wildcard tools/lxguard/*.cpp))

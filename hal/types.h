@@ -10,8 +10,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lxguard/span.h"
-#include "lxguard/status.h"
+#include "lxguard/base/span.h"
+#include "lxguard/base/status.h"
 
 namespace hal {
 

@@ -10,10 +10,10 @@
 #include <utility>
 #include <vector>
 
-#include "lxguard/bitimage.h"
-#include "lxguard/component.h"
-#include "lxguard/gaussian.h"
-#include "lxguard/image.h"
+#include "lxguard/image/bitimage.h"
+#include "lxguard/image/component.h"
+#include "lxguard/image/gaussian.h"
+#include "lxguard/image/image.h"
 #include "tests/golden.h"
 
 namespace lxg::testing {

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/alarm.h"
-#include "lxguard/lidar_time.h"
+#include "lxguard/track/alarm.h"
+#include "lxguard/base/lidar_time.h"
 
 using namespace lxg;
 

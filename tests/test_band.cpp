@@ -4,8 +4,8 @@
 
 #include <random>
 
-#include "lxguard/band.h"
-#include "lxguard/imageops.h"
+#include "lxguard/image/band.h"
+#include "lxguard/image/imageops.h"
 #include "tests/kernel_testing.h"
 
 using namespace lxg;

@@ -1,7 +1,7 @@
 // ByteWriter / ByteReader: little-endian order, and the latching refusal at the end of the buffer.
 #include <catch2/catch.hpp>
 
-#include "lxguard/byte_io.h"
+#include "lxguard/base/byte_io.h"
 
 TEST_CASE("byte_io: little-endian round trip of every width") {
   std::uint8_t buf[19] = {};

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/byte_io.h"
-#include "lxguard/calib_file.h"
-#include "lxguard/crc32.h"
+#include "lxguard/base/byte_io.h"
+#include "lxguard/site/calib_file.h"
+#include "lxguard/base/crc32.h"
 
 using namespace lxg;
 

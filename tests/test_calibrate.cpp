@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/calibrate.h"
-#include "lxguard/imageops.h"
-#include "lxguard/pipeline.h"
-#include "lxguard/raster.h"
+#include "lxguard/site/calibrate.h"
+#include "lxguard/image/imageops.h"
+#include "lxguard/app/pipeline.h"
+#include "lxguard/image/raster.h"
 #include "tests/kernel_testing.h"
 #include "tests/support/lidar_test_data.h"
 #include "tests/support/synthetic_site.h"

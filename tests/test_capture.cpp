@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/capture.h"
+#include "lxguard/ingest/capture.h"
 #include "tests/support/capture_files.h"
 
 using namespace lxg;

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/ccl.h"
+#include "lxguard/image/ccl.h"
 #include "tests/kernel_testing.h"
 
 using namespace lxg;

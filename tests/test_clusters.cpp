@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "lxguard/clusters.h"
+#include "lxguard/scene/clusters.h"
 #include "tests/support/ray_point.h"
 
 using namespace lxg;

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/config.h"
-#include "lxguard/crc32.h"
-#include "lxguard/fixed.h"
+#include "lxguard/site/config.h"
+#include "lxguard/base/crc32.h"
+#include "lxguard/base/fixed.h"
 
 using lxg::Config;
 

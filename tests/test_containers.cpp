@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 
-#include "lxguard/span.h"
-#include "lxguard/static_vector.h"
+#include "lxguard/base/span.h"
+#include "lxguard/base/static_vector.h"
 
 using namespace lxg;
 

@@ -5,7 +5,7 @@
 #include <cstring>
 #include <string>
 
-#include "lxguard/crc32.h"
+#include "lxguard/base/crc32.h"
 
 namespace {
 lxg::ByteSpan bytes(const std::string& s) {

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <string>
 
-#include "lxguard/crypto.h"
+#include "lxguard/link/crypto.h"
 
 namespace {
 

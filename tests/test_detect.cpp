@@ -3,9 +3,9 @@
 #include <random>
 #include <vector>
 
-#include "lxguard/detect.h"
-#include "lxguard/imageops.h"
-#include "lxguard/raster.h"
+#include "lxguard/image/detect.h"
+#include "lxguard/image/imageops.h"
+#include "lxguard/image/raster.h"
 #include "tests/kernel_testing.h"
 
 using namespace lxg;

@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "lxguard/dilate.h"
+#include "lxguard/image/dilate.h"
 #include "tests/kernel_testing.h"
 
 using namespace lxg;

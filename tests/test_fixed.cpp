@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "lxguard/fixed.h"
+#include "lxguard/base/fixed.h"
 
 using namespace lxg;
 

@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "lxguard/gaussian.h"
+#include "lxguard/image/gaussian.h"
 #include "tests/kernel_testing.h"
 
 using namespace lxg;

@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "lxguard/geom.h"
+#include "lxguard/ingest/geom.h"
 
 using namespace lxg;
 

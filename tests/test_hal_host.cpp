@@ -12,7 +12,7 @@
 #include "hal/power.h"
 #include "hal/uplink.h"
 #include "hal/watchdog.h"
-#include "lxguard/limits.h"
+#include "lxguard/base/limits.h"
 
 using lxg::StatusCode;
 

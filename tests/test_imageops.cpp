@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "lxguard/imageops.h"
+#include "lxguard/image/imageops.h"
 #include "tests/kernel_testing.h"
 
 using namespace lxg;

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/isolated.h"
+#include "lxguard/scene/isolated.h"
 #include "tests/support/ray_point.h"
 
 namespace {

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/crypto.h"
-#include "lxguard/fixed.h"
-#include "lxguard/message.h"
+#include "lxguard/link/crypto.h"
+#include "lxguard/base/fixed.h"
+#include "lxguard/link/message.h"
 
 using lxg::Alert;
 using lxg::AlertObject;

@@ -8,8 +8,8 @@
 #include <set>
 #include <string>
 
-#include "lxguard/fixed.h"
-#include "lxguard/net.h"
+#include "lxguard/base/fixed.h"
+#include "lxguard/ingest/net.h"
 #include "tests/support/lidar_test_data.h"
 
 using namespace lxg;

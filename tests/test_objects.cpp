@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/objects.h"
+#include "lxguard/scene/objects.h"
 
 using namespace lxg;
 

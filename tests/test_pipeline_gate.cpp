@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "lxguard/pipeline.h"
+#include "lxguard/app/pipeline.h"
 
 using namespace lxg;
 

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "lxguard/pixel_mapper.h"
+#include "lxguard/image/pixel_mapper.h"
 
 using namespace lxg;
 

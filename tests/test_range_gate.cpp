@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "lxguard/range_gate.h"
+#include "lxguard/scene/range_gate.h"
 #include "tests/support/ray_point.h"
 
 using namespace lxg;

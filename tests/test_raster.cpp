@@ -3,7 +3,7 @@
 #include <random>
 #include <vector>
 
-#include "lxguard/raster.h"
+#include "lxguard/image/raster.h"
 #include "tests/kernel_testing.h"
 
 using namespace lxg;

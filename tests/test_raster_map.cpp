@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "lxguard/raster_map.h"
+#include "lxguard/image/raster_map.h"
 
 using namespace lxg;
 

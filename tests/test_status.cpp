@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "lxguard/status.h"
+#include "lxguard/base/status.h"
 
 using namespace lxg;
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/sweep.h"
+#include "lxguard/ingest/sweep.h"
 #include "tests/support/lidar_test_data.h"
 
 using namespace lxg;

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/fixed.h"
-#include "lxguard/lidar_time.h"
-#include "lxguard/tracker.h"
+#include "lxguard/base/fixed.h"
+#include "lxguard/base/lidar_time.h"
+#include "lxguard/track/tracker.h"
 
 using namespace lxg;
 

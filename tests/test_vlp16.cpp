@@ -8,7 +8,7 @@
 #include <random>
 #include <string>
 
-#include "lxguard/vlp16.h"
+#include "lxguard/ingest/vlp16.h"
 #include "tests/support/lidar_test_data.h"
 
 using namespace lxg;

@@ -13,10 +13,10 @@
 #include "boards/common/pipeline_check.h"
 #include "boards/common/print.h"
 #include "hal/clock.h"
-#include "lxguard/fixed.h"
-#include "lxguard/static_vector.h"
-#include "lxguard/status.h"
-#include "lxguard/version.h"
+#include "lxguard/base/fixed.h"
+#include "lxguard/base/static_vector.h"
+#include "lxguard/base/status.h"
+#include "lxguard/base/version.h"
 
 extern "C" char __bss_start[], __bss_end[];
 extern "C" char __svc_stack_bottom[], __svc_stack_top[];

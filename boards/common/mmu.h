@@ -10,7 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lxguard/span.h"
+#include "lxguard/base/span.h"
 
 namespace lxg::arm {
 

@@ -4,12 +4,12 @@
 #include <cstring>
 
 #include "boards/common/print.h"
-#include "lxguard/config.h"
-#include "lxguard/geom.h"
-#include "lxguard/message.h"
-#include "lxguard/net.h"
-#include "lxguard/pipeline.h"
-#include "lxguard/raster_map.h"
+#include "lxguard/site/config.h"
+#include "lxguard/ingest/geom.h"
+#include "lxguard/link/message.h"
+#include "lxguard/ingest/net.h"
+#include "lxguard/app/pipeline.h"
+#include "lxguard/image/raster_map.h"
 
 namespace lxg::fw {
 namespace {

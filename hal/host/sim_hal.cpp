@@ -11,7 +11,7 @@
 #include "hal/power.h"
 #include "hal/uplink.h"
 #include "hal/watchdog.h"
-#include "lxguard/limits.h"
+#include "lxguard/base/limits.h"
 
 namespace hal {
 namespace {

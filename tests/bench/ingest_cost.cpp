@@ -15,7 +15,7 @@
 #include <cstring>
 #include <vector>
 
-#include "lxguard/sweep.h"
+#include "lxguard/ingest/sweep.h"
 #include "tests/support/lidar_test_data.h"
 
 using namespace lxg;

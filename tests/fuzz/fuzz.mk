@@ -7,15 +7,15 @@ FUZZ_DIR     := $(BUILD)/fuzz
 FUZZ_CXX     := clang++
 FUZZ_FLAGS   := -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
                 -fconstexpr-steps=100000000 $(INCS)
-FUZZ_CORE    := src/capture.cpp src/geom.cpp src/net.cpp src/status.cpp src/sweep.cpp src/vlp16.cpp
+FUZZ_CORE    := src/ingest/capture.cpp src/ingest/geom.cpp src/ingest/net.cpp src/base/status.cpp src/ingest/sweep.cpp src/ingest/vlp16.cpp
 FUZZ_SECONDS ?= 600
 
-$(FUZZ_DIR)/fuzz_ingest: tests/fuzz/fuzz_ingest.cpp $(FUZZ_CORE) $(wildcard include/lxguard/*.h)
+$(FUZZ_DIR)/fuzz_ingest: tests/fuzz/fuzz_ingest.cpp $(FUZZ_CORE) $(wildcard include/lxguard/*/*.h)
 	@mkdir -p $(@D)
 	$(FUZZ_CXX) $(FUZZ_FLAGS) tests/fuzz/fuzz_ingest.cpp $(FUZZ_CORE) -o $@
-$(FUZZ_DIR)/make_seeds: tests/fuzz/make_seeds.cpp tests/support/lidar_test_data.h src/capture.cpp src/net.cpp
+$(FUZZ_DIR)/make_seeds: tests/fuzz/make_seeds.cpp tests/support/lidar_test_data.h src/ingest/capture.cpp src/ingest/net.cpp
 	@mkdir -p $(@D)
-	$(CXX) $(CXXSTD) -O1 $(INCS) tests/fuzz/make_seeds.cpp src/capture.cpp src/net.cpp src/status.cpp -o $@
+	$(CXX) $(CXXSTD) -O1 $(INCS) tests/fuzz/make_seeds.cpp src/ingest/capture.cpp src/ingest/net.cpp src/base/status.cpp -o $@
 $(FUZZ_DIR)/seeds/.done: $(FUZZ_DIR)/make_seeds
 	@rm -rf $(FUZZ_DIR)/seeds && mkdir -p $(FUZZ_DIR)/seeds
 	$(FUZZ_DIR)/make_seeds $(FUZZ_DIR)/seeds && touch $@

@@ -16,10 +16,10 @@
 #include <cstring>
 #include <vector>
 
-#include "lxguard/capture.h"
-#include "lxguard/net.h"
-#include "lxguard/sweep.h"
-#include "lxguard/vlp16.h"
+#include "lxguard/ingest/capture.h"
+#include "lxguard/ingest/net.h"
+#include "lxguard/ingest/sweep.h"
+#include "lxguard/ingest/vlp16.h"
 
 using namespace lxg;
 

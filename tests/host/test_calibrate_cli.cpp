@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/pipeline.h"
+#include "lxguard/app/pipeline.h"
 #include "tests/host/cli_helpers.h"
 #include "tests/support/lidar_test_data.h"
 #include "tests/support/synthetic_site.h"

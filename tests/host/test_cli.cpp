@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "lxguard/version.h"
+#include "lxguard/base/version.h"
 #include "tests/host/cli_helpers.h"
 #include "tools/lib/args.h"
 

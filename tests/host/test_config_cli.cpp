@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/config.h"
+#include "lxguard/site/config.h"
 #include "tests/host/cli_helpers.h"
 #include "tools/lib/config_json.h"
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/config.h"
+#include "lxguard/site/config.h"
 #include "tools/lib/config_json.h"
 #include "tools/lib/ipv4_addr.h"
 #include "tests/host/cli_helpers.h"

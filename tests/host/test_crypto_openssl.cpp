@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "lxguard/crypto.h"
+#include "lxguard/link/crypto.h"
 
 namespace {
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/pipeline.h"
+#include "lxguard/app/pipeline.h"
 #include "tests/host/cli_helpers.h"
 #include "tests/host/sim_capture.h"
 #include "tools/lib/evaluation.h"

@@ -11,10 +11,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "lxguard/ccl.h"
-#include "lxguard/dilate.h"
-#include "lxguard/gaussian.h"
-#include "lxguard/imageops.h"
+#include "lxguard/image/ccl.h"
+#include "lxguard/image/dilate.h"
+#include "lxguard/image/gaussian.h"
+#include "lxguard/image/imageops.h"
 #include "tests/golden.h"
 #include "tests/host/cli_helpers.h"
 #include "tools/lib/pgm.h"

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/config.h"
-#include "lxguard/crypto.h"
-#include "lxguard/message.h"
+#include "lxguard/site/config.h"
+#include "lxguard/link/crypto.h"
+#include "lxguard/link/message.h"
 #include "tests/host/cli_helpers.h"
 #include "tools/lib/udp_recv.h"
 #include "tools/lib/udp_send.h"

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/dilate.h"
-#include "lxguard/gaussian.h"
-#include "lxguard/imageops.h"
+#include "lxguard/image/dilate.h"
+#include "lxguard/image/gaussian.h"
+#include "lxguard/image/imageops.h"
 #include "tests/host/cli_helpers.h"
 #include "tests/host/sim_capture.h"
 #include "tools/lib/labels.h"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/capture.h"
+#include "lxguard/ingest/capture.h"
 #include "tests/support/lidar_test_data.h"
 
 namespace lxgtest {

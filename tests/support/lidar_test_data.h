@@ -1,6 +1,6 @@
 // Test support (not a test file): reading the real captures under ../shared/data without
 // libpcap, and building Ethernet/IPv4/UDP frames with checksums computed independently of
-// src/net.cpp. Header-only; used by the portable tests and the fuzz seed corpus writer.
+// src/ingest/net.cpp. Header-only; used by the portable tests and the fuzz seed corpus writer.
 #pragma once
 
 #include <cstdint>
@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/capture.h"
-#include "lxguard/net.h"
+#include "lxguard/ingest/capture.h"
+#include "lxguard/ingest/net.h"
 
 namespace lxgtest {
 

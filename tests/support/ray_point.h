@@ -4,7 +4,7 @@
 
 #include <cstdint>
 
-#include "lxguard/point.h"
+#include "lxguard/base/point.h"
 
 namespace lxgtest {
 

@@ -9,8 +9,8 @@
 #include <random>
 #include <vector>
 
-#include "lxguard/point.h"
-#include "lxguard/sweep.h"
+#include "lxguard/base/point.h"
+#include "lxguard/ingest/sweep.h"
 
 namespace lxgtest {
 

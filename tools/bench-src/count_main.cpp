@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/config.h"
+#include "lxguard/site/config.h"
 #include "tools/bench-src/workload.h"
 
 namespace {

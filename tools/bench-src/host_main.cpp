@@ -22,7 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "lxguard/config.h"
+#include "lxguard/site/config.h"
 #include "tools/bench-src/harness.h"
 #include "tools/bench-src/ocv_chain.h"
 #include "tools/bench-src/report.h"

@@ -3,15 +3,15 @@
 #include <algorithm>
 #include <cstring>
 
-#include "lxguard/capture.h"
-#include "lxguard/clusters.h"
-#include "lxguard/gaussian.h"
-#include "lxguard/imageops.h"
-#include "lxguard/isolated.h"
-#include "lxguard/net.h"
-#include "lxguard/range_gate.h"
-#include "lxguard/raster.h"
-#include "lxguard/sweep.h"
+#include "lxguard/ingest/capture.h"
+#include "lxguard/scene/clusters.h"
+#include "lxguard/image/gaussian.h"
+#include "lxguard/image/imageops.h"
+#include "lxguard/scene/isolated.h"
+#include "lxguard/ingest/net.h"
+#include "lxguard/scene/range_gate.h"
+#include "lxguard/image/raster.h"
+#include "lxguard/ingest/sweep.h"
 
 namespace lxg::bench {
 namespace {

@@ -19,15 +19,15 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/bitimage.h"
-#include "lxguard/ccl.h"
-#include "lxguard/config.h"
-#include "lxguard/detect.h"
-#include "lxguard/message.h"
-#include "lxguard/objects.h"
-#include "lxguard/pipeline.h"
-#include "lxguard/point.h"
-#include "lxguard/tracker.h"
+#include "lxguard/image/bitimage.h"
+#include "lxguard/image/ccl.h"
+#include "lxguard/site/config.h"
+#include "lxguard/image/detect.h"
+#include "lxguard/link/message.h"
+#include "lxguard/scene/objects.h"
+#include "lxguard/app/pipeline.h"
+#include "lxguard/base/point.h"
+#include "lxguard/track/tracker.h"
 
 namespace lxg::bench {
 

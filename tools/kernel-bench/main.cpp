@@ -15,8 +15,8 @@
 #include <random>
 #include <vector>
 
-#include "lxguard/detect.h"
-#include "lxguard/raster.h"
+#include "lxguard/image/detect.h"
+#include "lxguard/image/raster.h"
 #include "tools/kernel-bench/scene.h"
 
 using namespace lxg;

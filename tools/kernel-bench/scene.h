@@ -9,7 +9,7 @@
 #include <random>
 #include <vector>
 
-#include "lxguard/point.h"
+#include "lxguard/base/point.h"
 
 namespace lxg::ref {
 

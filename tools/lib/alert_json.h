@@ -10,7 +10,7 @@
 
 #include <string>
 
-#include "lxguard/message.h"
+#include "lxguard/link/message.h"
 
 namespace lxg::tools {
 

@@ -13,7 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "lxguard/message.h"
+#include "lxguard/link/message.h"
 #include "tools/lib/ipv4_addr.h"
 
 namespace lxg::tools {

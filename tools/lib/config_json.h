@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/config.h"
+#include "lxguard/site/config.h"
 
 namespace lxg::tools {
 

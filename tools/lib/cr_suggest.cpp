@@ -1,6 +1,6 @@
 #include "tools/lib/cr_suggest.h"
 
-#include "lxguard/limits.h"
+#include "lxguard/base/limits.h"
 
 #include <algorithm>
 #include <array>

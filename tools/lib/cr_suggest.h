@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/config.h"
-#include "lxguard/point.h"
+#include "lxguard/site/config.h"
+#include "lxguard/base/point.h"
 
 namespace lxg::tools {
 

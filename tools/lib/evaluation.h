@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/pipeline.h"
+#include "lxguard/app/pipeline.h"
 #include "tools/lib/eval_metrics.h"
 #include "tools/lib/labels.h"
 

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <memory>
 
-#include "lxguard/sweep.h"
+#include "lxguard/ingest/sweep.h"
 #include "tools/lib/evaluation.h"
 #include "tools/lib/pcap_reader.h"
 

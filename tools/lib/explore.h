@@ -37,8 +37,8 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/config.h"
-#include "lxguard/pipeline.h"
+#include "lxguard/site/config.h"
+#include "lxguard/app/pipeline.h"
 #include "tools/lib/eval_metrics.h"
 #include "tools/lib/labels.h"
 

@@ -8,15 +8,15 @@
 #include <mutex>
 #include <thread>
 
-#include "lxguard/band.h"
-#include "lxguard/calibrate.h"
-#include "lxguard/clusters.h"
-#include "lxguard/detect.h"
-#include "lxguard/imageops.h"
-#include "lxguard/isolated.h"
-#include "lxguard/objects.h"
-#include "lxguard/range_gate.h"
-#include "lxguard/raster.h"
+#include "lxguard/image/band.h"
+#include "lxguard/site/calibrate.h"
+#include "lxguard/scene/clusters.h"
+#include "lxguard/image/detect.h"
+#include "lxguard/image/imageops.h"
+#include "lxguard/scene/isolated.h"
+#include "lxguard/scene/objects.h"
+#include "lxguard/scene/range_gate.h"
+#include "lxguard/image/raster.h"
 #include "tools/lib/evaluation.h"
 #include "tools/lib/explore.h"
 

@@ -1,14 +1,14 @@
 // Host input from files: pcap / pcapng captures and raw payload files (recording.bin), read with
-// the core parser (lxguard/capture.h) over a memory-mapped file, plus the Ethernet/IP/UDP step
-// (lxguard/net.h) that turns captured frames into lidar datagrams. Errors name the file.
+// the core parser (lxguard/ingest/capture.h) over a memory-mapped file, plus the Ethernet/IP/UDP step
+// (lxguard/ingest/net.h) that turns captured frames into lidar datagrams. Errors name the file.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
-#include "lxguard/capture.h"
-#include "lxguard/net.h"
+#include "lxguard/ingest/capture.h"
+#include "lxguard/ingest/net.h"
 
 namespace lxg::tools {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/image.h"
+#include "lxguard/image/image.h"
 
 namespace lxg::tools {
 

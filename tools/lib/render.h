@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/image.h"
+#include "lxguard/image/image.h"
 
 namespace lxg::tools {
 

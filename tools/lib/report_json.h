@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "lxguard/pipeline.h"
+#include "lxguard/app/pipeline.h"
 
 namespace lxg::tools {
 

@@ -6,8 +6,8 @@
 #include <optional>
 #include <string>
 
-#include "lxguard/config.h"
-#include "lxguard/pipeline.h"
+#include "lxguard/site/config.h"
+#include "lxguard/app/pipeline.h"
 
 namespace lxg::tools {
 

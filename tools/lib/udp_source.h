@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <string>
 
-#include "lxguard/span.h"
+#include "lxguard/base/span.h"
 
 namespace lxg::tools {
 

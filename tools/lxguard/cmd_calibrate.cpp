@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/calib_file.h"
-#include "lxguard/pipeline.h"
+#include "lxguard/site/calib_file.h"
+#include "lxguard/app/pipeline.h"
 #include "tools/lib/args.h"
 #include "tools/lib/cr_suggest.h"
 #include "tools/lib/pcap_reader.h"

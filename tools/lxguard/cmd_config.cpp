@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/config.h"
+#include "lxguard/site/config.h"
 #include "tools/lib/args.h"
 #include "tools/lib/config_json.h"
 #include "tools/lxguard/commands.h"

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/sweep.h"
+#include "lxguard/ingest/sweep.h"
 #include "tools/lib/args.h"
 #include "tools/lib/pcap_reader.h"
 #include "tools/lxguard/commands.h"

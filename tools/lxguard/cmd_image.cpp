@@ -13,12 +13,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "lxguard/ccl.h"
-#include "lxguard/dilate.h"
-#include "lxguard/gaussian.h"
-#include "lxguard/imageops.h"
-#include "lxguard/limits.h"
-#include "lxguard/raster.h"
+#include "lxguard/image/ccl.h"
+#include "lxguard/image/dilate.h"
+#include "lxguard/image/gaussian.h"
+#include "lxguard/image/imageops.h"
+#include "lxguard/base/limits.h"
+#include "lxguard/image/raster.h"
 #include "tools/lib/args.h"
 #include "tools/lib/pgm.h"
 #include "tools/lxguard/commands.h"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/message.h"
+#include "lxguard/link/message.h"
 #include "tools/lib/alert_json.h"
 #include "tools/lib/args.h"
 #include "tools/lib/config_json.h"

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/ccl.h"
-#include "lxguard/gaussian.h"
-#include "lxguard/imageops.h"
-#include "lxguard/objects.h"
-#include "lxguard/raster.h"
+#include "lxguard/image/ccl.h"
+#include "lxguard/image/gaussian.h"
+#include "lxguard/image/imageops.h"
+#include "lxguard/scene/objects.h"
+#include "lxguard/image/raster.h"
 #include "tools/lib/args.h"
 #include "tools/lib/evaluation.h"
 #include "tools/lib/labels.h"

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "lxguard/message.h"
-#include "lxguard/pipeline.h"
+#include "lxguard/link/message.h"
+#include "lxguard/app/pipeline.h"
 #include "tools/lib/args.h"
 #include "tools/lib/config_json.h"
 #include "tools/lib/pcap_reader.h"

@@ -2,7 +2,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "lxguard/version.h"
+#include "lxguard/base/version.h"
 #include "tools/lxguard/commands.h"
 
 namespace {

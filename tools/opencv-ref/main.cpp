@@ -15,12 +15,12 @@
 
 #include <opencv2/core/utility.hpp>
 
-#include "lxguard/ccl.h"
-#include "lxguard/detect.h"
-#include "lxguard/dilate.h"
-#include "lxguard/gaussian.h"
-#include "lxguard/imageops.h"
-#include "lxguard/raster.h"
+#include "lxguard/image/ccl.h"
+#include "lxguard/image/detect.h"
+#include "lxguard/image/dilate.h"
+#include "lxguard/image/gaussian.h"
+#include "lxguard/image/imageops.h"
+#include "lxguard/image/raster.h"
 #include "tools/opencv-ref/ocv.h"
 #include "tools/kernel-bench/scene.h"
 

@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
-#include "lxguard/image.h"
+#include "lxguard/image/image.h"
 #include "tests/golden.h"
 
 namespace lxg::ref {

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "lxguard/limits.h"
+#include "lxguard/base/limits.h"
 #include "tools/lib/sim/rng.h"
 #include "tools/lib/sim/scene.h"
 

@@ -1,0 +1,233 @@
+// The detection pipeline of one node: UDP payloads in, one report per field-of-view frame out.
+//
+//   net -> sweep (vlp16 decode, geom pose + CR crop, FoV frames) -> raster -> detect (gaussian,
+//   absdiff vs the smoothed background, threshold, dilate, ccl) -> objects -> tracker -> alarm
+//
+// The Pipeline owns every buffer it needs (several MB, mostly the frame's points and the
+// labelling scratch): make it a static object. Nothing allocates, nothing throws, nothing
+// touches hardware; the node's state machine (app) and the host tools drive it.
+//
+// Background: either given (set_background_* or load_calibration: from a calibration file) or
+// calibrated from the input itself (calibrate.h), from frame `background_frame` on: in golden
+// mode that one frame, as the paper does; in learned mode `calibration.frames` fully seen
+// sweeps, self-checked. Frames until the model is set are reported in state kCalibrating and
+// never as clear; a refused calibration is reported as a kBackground fault on the frame that
+// ended it (FrameReport::calibration says why and which sweep) and starts again with the next
+// frame. start_calibration() is the node's CALIBRATE command: drop the model, learn a new one.
+// A frame that is not fully seen during calibration restarts the collection (sweeps of one
+// calibration are consecutive).
+//
+// Guarded update (settings.update, calibrate.h): once the model is set, while every frame is
+// fully seen, nothing is detected or tracked and the alarm is clear, for update.quiet_s
+// seconds, the reference moves towards the current smoothed frame by at most update.step per
+// pixel, once per update.interval_s, outside the frame's dilated detection mask. Any frame with
+// a detection, a track, an alarm or a fault restarts the quiet time, so a stalled car is never
+// absorbed: it keeps the alarm up and the update off for as long as it stands there. Updates
+// are counted and timed in every FrameReport (background).
+//
+// Range gate (range_gate.h; learned mode with settings.range_gate.enabled): calibration has two
+// phases. The first calibration.frames fully seen sweeps learn the per-ray range gate from their
+// CR points; the next calibration.frames sweeps, gated, learn the XZ band model with all its
+// self-checks (so its margin is measured on gated sweeps). From then on only the points the gate
+// calls foreground are rasterised and measured; FrameReport::gated_points counts the others.
+// The gate learns from the returns of the CR grown by kRangeGateGuardMm (the sweep crops to that
+// box then, settings.sweep.crop; the Pipeline keeps the CR's own points, settings.cr, for
+// everything else and reports only those), so that surfaces on the CR's boundary are static.
+// Frames until both phases are done are kCalibrating. A frame not fully seen restarts the phase
+// in progress; a refused band calibration restarts both (the scene was not what the gate saw).
+// The guarded update works on the gated frames and never touches the gate: a stalled car must
+// never become static in range. A calibration file carries the gate with the model; a golden
+// background (given, or mode golden) has no gate and is the paper's chain bit for bit.
+//
+// A frame is "fully seen" when it covers at least min_coverage_pct of the window, no point was
+// dropped for lack of room, and labelling did not overflow; otherwise it is reported in state
+// kFault with the reason, its detections still raise the alarm, and it never counts towards
+// clearing one (alarm.h).
+#pragma once
+
+#include <cstdint>
+
+#include "lxguard/track/alarm.h"
+#include "lxguard/site/calib_file.h"
+#include "lxguard/site/calibrate.h"
+#include "lxguard/scene/clusters.h"
+#include "lxguard/site/config.h"
+#include "lxguard/image/detect.h"
+#include "lxguard/link/message.h"
+#include "lxguard/ingest/net.h"
+#include "lxguard/scene/objects.h"
+#include "lxguard/scene/isolated.h"
+#include "lxguard/scene/range_gate.h"
+#include "lxguard/image/raster.h"
+#include "lxguard/image/raster_map.h"
+#include "lxguard/base/span.h"
+#include "lxguard/base/status.h"
+#include "lxguard/ingest/sweep.h"
+#include "lxguard/track/tracker.h"
+
+namespace lxg {
+
+struct PipelineSettings {
+  NetConfig net;
+  SweepConfig sweep;  // its crop: the CR, or the CR grown by kRangeGateGuardMm (range gate on)
+  CropBox cr;         // the CR itself: what the Pipeline keeps of the sweep's points
+  RasterMap map;
+  std::uint8_t point_colour = 34;
+  DetectParams detect;
+  ObjectParams objects;
+  std::uint16_t small_depth_mm = 500;  // the small-object rule's evidence (objects.h)
+  TrackerParams tracker;
+  AlarmParams alarm;
+  std::uint32_t background_frame = 5;  // used when no background was given
+  std::uint16_t min_coverage_pct = 90;
+  CalibrationParams calibration;        // its min_coverage_pct is taken from the field above
+  UpdateParams update;
+  RangeGateParams range_gate;           // learned mode only
+  IsolatedParams isolated;              // with the range gate only
+  CalibrationGeometry geometry;         // what a calibration file must have been made for
+};
+
+// The clusters' settings (clusters.h) from the small-object rule's and the isolated filter's.
+inline ClusterParams cluster_params(const PipelineSettings& s) {
+  ClusterParams cp;
+  cp.link = s.isolated;
+  cp.depth_mm = s.small_depth_mm;
+  cp.min_points = s.objects.small_points;
+  cp.min_size_mm = s.objects.small_size_mm;
+  return cp;
+}
+
+// Maps a validated Config onto the pipeline's settings (pose matrix, FoV window, CR box, ...).
+Status pipeline_settings(const Config& config, PipelineSettings* out);
+
+struct FrameReport {
+  std::uint32_t frame = 0;  // FoV frames since configure(), from 0 (the labels' numbering)
+  std::uint32_t t_us = 0;   // lidar time of the frame's first packet
+  NodeState state = NodeState::kCalibrating;
+  FaultCode fault = FaultCode::kNone;
+  const char* fault_reason = "";  // one line when fault != kNone
+  bool alarm = false;
+  AlarmStatus alarm_status;
+  FrameStats sweep;
+  std::uint32_t components = 0;           // external components found (before the area limit)
+  std::uint32_t objects_dropped = 0;      // kept components beyond kMaxObjects
+  Span<const Object> objects;             // kept objects, in ccl order
+  Span<const std::uint32_t> object_ids;   // track id per object (0: untracked)
+  Span<const Track> tracks;               // every live track, coasting ones included
+  // The background model in use and its guarded updates.
+  BackgroundMode background_mode = BackgroundMode::kGolden;
+  bool background_learned = false;        // the model has a learned tolerance
+  std::uint32_t background_updates = 0;   // guarded updates since the model was set
+  std::uint32_t background_last_update_t_us = 0;  // lidar time of the last one (0: none)
+  bool background_updated = false;        // this frame updated the reference
+  // Set on the frame that completed (issue kNone) or refused a calibration, else null.
+  const CalibrationReport* calibration = nullptr;
+  // The range gate: whether one filtered this frame, and how many CR points it took out (behind
+  // the static surface of their ray); set on the frame that completed learning it, else null.
+  bool range_gate = false;
+  std::uint32_t gated_points = 0;
+  std::uint32_t isolated_points = 0;  // foreground returns no other backed up (isolated.h)
+  const RangeGateReport* range_gate_learned = nullptr;
+};
+
+class Pipeline {
+ public:
+  Pipeline() = default;
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
+  // Validates and applies settings; forgets the stream, the background, tracks and alarm.
+  Status configure(const PipelineSettings& settings);
+
+  // A golden background given from outside: a raw raster (smoothed here) or an image already
+  // smoothed; must be map.width x map.height.
+  Status set_background_raw(ConstImageView raw);
+  Status set_background_smoothed(ConstImageView smoothed);
+  // A calibration file (calib_file.h), refused unless made for settings().geometry.
+  Status load_calibration(ByteSpan file, CalibrationFileInfo* info = nullptr);
+  bool has_background() const { return background_.valid(); }
+  // CALIBRATE: drops the model (and the range gate) and calibrates again from the next frame
+  // (settings' mode).
+  void start_calibration();
+
+  // One Ethernet frame from the lidar's port (firmware). Returns a report when the frame
+  // completed a FoV frame, else nullptr (also for dropped input: see net_counters()).
+  const FrameReport* on_ethernet_frame(ByteSpan frame);
+  // One UDP payload already received by the OS (host live input, pcap replay).
+  const FrameReport* on_datagram(PayloadKind kind, ByteSpan payload);
+  // One UDP payload received by the OS, filtered here by source address and destination port
+  // like a frame from the wire (counted in net_counters()).
+  const FrameReport* on_received_datagram(std::uint32_t source_ip, std::uint16_t destination_port,
+                                          ByteSpan payload);
+  // End of input: the frame being collected, if any (reported as a fault when incomplete).
+  const FrameReport* flush();
+  // One frame assembled elsewhere (its CR points and stats), processed exactly as the frames
+  // the sweep completes: for tools and tests that make their own frames. The points must stay
+  // valid until the next call (last_points() refers to them).
+  const FrameReport* on_frame(const Frame& frame);
+
+  const NetCounters& net_counters() const { return net_counters_; }
+  const Sweep& sweep() const { return sweep_; }
+  const PipelineSettings& settings() const { return settings_; }
+  // The last processed frame's images (for render and calibration tools).
+  ConstImageView last_raw() const;
+  const Background& background() const { return background_; }
+  const Calibrator& calibrator() const { return calibrator_; }
+  const DetectScratch& detect_scratch() const { return scratch_; }
+  Span<const Point> last_points() const { return last_points_; }          // every CR point
+  Span<const Point> foreground_points() const { return foreground_; }    // those rasterised
+  const RangeGate& range_gate() const { return gate_; }
+  const RangeGateLearner& range_gate_learner() const { return gate_learner_; }
+
+ private:
+  const FrameReport* process(const Frame& frame);
+  void calibrate_with(Span<const Point> guarded, ConstImageView raw, FrameReport* r);
+  bool gate_wanted() const {
+    return settings_.range_gate.enabled && settings_.calibration.mode == BackgroundMode::kLearned;
+  }
+  void guarded_update(ConstImageView raw, bool busy, std::uint32_t t_us, FrameReport* r);
+  void model_set();
+
+  PipelineSettings settings_;
+  bool configured_ = false;
+  NetCounters net_counters_;
+  Sweep sweep_;
+  Point points_[kMaxFramePoints];
+  Span<const Point> last_points_;
+  Span<const Point> foreground_;
+  Span<const Point> evidence_;  // the deep prefix of foreground_ (small-object rule)
+  ClusterFinder clusters_;
+  RangeGate gate_;
+  RangeGateLearner gate_learner_;
+  Point foreground_points_[kMaxFramePoints];
+  std::uint8_t isolated_marks_[kMaxFramePoints];
+  Point cr_points_[kMaxFramePoints];  // the CR's points when the sweep's crop is guarded
+  std::uint8_t raw_[kMaxImagePixels]{};
+  Background background_;
+  bool background_given_ = false;
+  BackgroundMode background_mode_ = BackgroundMode::kGolden;
+  std::uint32_t calibrate_from_ = 0;  // first frame calibration may use
+  Calibrator calibrator_;
+  // Guarded update state (lidar-time sums, so hours wrap correctly: lidar_time.h).
+  std::uint64_t quiet_us_ = 0;
+  std::uint64_t since_update_us_ = 0;
+  std::uint32_t prev_t_us_ = 0;
+  bool have_prev_t_ = false;
+  std::uint32_t updates_ = 0;
+  std::uint32_t last_update_t_us_ = 0;
+  std::uint8_t update_frame_[kMaxImagePixels]{};  // the smoothed frame an update moves towards
+  DetectScratch scratch_;
+  ComponentList components_;
+  ObjectList objects_;
+  Tracker tracker_;
+  Alarm alarm_;
+  std::uint32_t frames_ = 0;
+  FrameReport report_;
+};
+
+// The alert of one frame (message.h): state, alarm, fault, and every live track (coasting
+// ones too) followed by detected objects no track took. Node id, sequence and node time are
+// the sender's (AlertSender::send).
+void fill_alert(const FrameReport& report, Alert* out);
+
+}  // namespace lxg

@@ -1,0 +1,82 @@
+// clusters: compact targets in 3D that the XZ image chain does not see (learned mode, behind the
+// range gate), handed to objects.h's small-object rule as boxes.
+//
+// Why: the paper's chain finds a target only where its returns pile up in the smoothed XZ
+// image above the threshold. A target seen by a few returns spread over neighbouring lasers (a
+// cyclist end-on at 12 m, a wheelchair at 11 m, a pedestrian's legs stepping into the CR) makes
+// one 5-pixel cross per return, each alone in the image: under the threshold (the smoothed
+// peak of one cross of colour 34 is 6), so no component, and nothing for the min area or the
+// small-object rule to judge. In 3D those returns are neighbours: consecutive firings of one
+// laser, or the lasers just above and below, at nearly the same range.
+//
+// So: the foreground points that lie deep in front of the static scene (RangeGate::deep, the
+// small-object rule's evidence) are linked by the isolated filter's neighbour relation
+// (isolated.h: within max_gap_cdeg of azimuth, adjacent lasers in elevation, the range
+// tolerance), and each connected group is a cluster. A cluster of at least small_points points
+// spanning at least small_size_mm in x, y or z, whose pixel box meets no component of the image
+// chain, becomes a component of area 0 (appended after the image's): measure_objects then keeps
+// it as a small object backed by its own points. What leaks through the gate from static
+// clutter lies just in front of it (not deep), and rain or snow returns are alone in 3D.
+//
+// Input order: the points in firing order (Sweep's), so a point's neighbours are near it in the
+// array (as drop_isolated relies on). At most kMaxClusterPoints deep points are clustered; a
+// frame with more counts the rest in skipped() (the image chain sees such a crowd anyway).
+// Memory: about 200 KB, static. Cost: O(deep points x window), a union-find over them.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "lxguard/image/ccl.h"
+#include "lxguard/image/component.h"
+#include "lxguard/scene/isolated.h"
+#include "lxguard/base/point.h"
+#include "lxguard/scene/range_gate.h"
+#include "lxguard/image/raster_map.h"
+#include "lxguard/base/span.h"
+
+namespace lxg {
+
+inline constexpr std::size_t kMaxClusterPoints = 8192;
+
+struct ClusterParams {
+  IsolatedParams link;             // the neighbour relation (its `enabled` is not asked)
+  std::uint32_t depth_mm = 500;    // RangeGate::deep
+  std::uint8_t min_points = 3;     // objects.h small_points
+  std::uint16_t min_size_mm = 60;  // objects.h small_size_mm (0: no clusters)
+};
+
+class ClusterFinder {
+ public:
+  ClusterFinder() = default;
+  ClusterFinder(const ClusterFinder&) = delete;
+  ClusterFinder& operator=(const ClusterFinder&) = delete;
+
+  // Finds the qualifying clusters of `points` (above), as pixel boxes of `map` in the order of
+  // their first point (boxes(); more than kMaxComponents count in boxes().dropped()).
+  void find(Span<const Point> points, const RangeGate& gate, const ClusterParams& params, const RasterMap& map);
+  const ComponentList& boxes() const { return boxes_; }
+
+  std::uint32_t clustered() const { return clustered_; }  // deep points of the last call
+  std::uint32_t skipped() const { return skipped_; }      // deep points beyond kMaxClusterPoints
+
+ private:
+  std::uint16_t find(std::uint16_t i);
+
+  std::uint32_t index_[kMaxClusterPoints];  // into the points span
+  std::uint16_t parent_[kMaxClusterPoints];
+  std::uint16_t count_[kMaxClusterPoints];
+  std::int32_t x_min_[kMaxClusterPoints], x_max_[kMaxClusterPoints];
+  std::int32_t y_min_[kMaxClusterPoints], y_max_[kMaxClusterPoints];
+  std::int32_t z_min_[kMaxClusterPoints], z_max_[kMaxClusterPoints];
+  ComponentList boxes_;
+  std::uint32_t clustered_ = 0;
+  std::uint32_t skipped_ = 0;
+};
+
+// Appends to *components (the image chain's) the cluster boxes that meet none of them; returns
+// how many. A full list counts the rest in components->dropped(), as do the clusters that
+// boxes() could not hold.
+std::size_t append_clusters(const ComponentList& clusters, ComponentList* components);
+
+}  // namespace lxg

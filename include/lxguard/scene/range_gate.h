@@ -1,0 +1,193 @@
+// range_gate: per-ray background subtraction in range, learned in calibration, in front of the
+// paper's XZ chain (learned mode only).
+//
+// Why: the XZ projection loses depth. A pedestrian walking in line (in XZ) with a static pole
+// lands on the pole's pixels, lit in the learned background with a wide tolerance band, and
+// vanishes into them; no threshold can fix that. Along the pedestrian's own rays, though, the
+// pole is metres behind. So a CR point is *foreground* only when it lies clearly in front of the
+// static surface its own ray saw during calibration; background points are not rasterised, and
+// the XZ chain (gaussian, band, dilation, ccl, min area) filters what noise remains.
+//
+// Table: one cell per laser (16) and azimuth bin of kRangeGateBinCdeg (0.2 deg, 1800 bins: the
+// VLP-16 fires every ~0.2 deg at 600 rpm, 0.1 at 300, 0.4 at 1200), each holding the static
+// range in the sensor's own unit, 2 mm (uint16, up to 131 m; 0 = no static range). Ranges are
+// the lidar's own distances (before the pose), so the table does not depend on the pose.
+//
+// Learning, from the CR points of N sweeps (RangeGateLearner):
+//   1. per sweep and cell, the nearest return;
+//   2. per sweep, widened over the neighbouring bins (b - 1, b, b + 1, wrapping at 0/360 deg):
+//      the nearest return of the three. The firing azimuths shift between sweeps by up to a
+//      step, so one surface lands in neighbouring bins from sweep to sweep;
+//   3. per cell, the static range is the nearest of those N values that at least min_sweeps of
+//      them support: lie within [v, v + margin]. One raindrop or a bird passing during
+//      calibration is seen in one sweep only and cannot make a cell "static at 2 m" and hide
+//      everything behind it. A too-near static range is the dangerous direction (it hides
+//      targets: false negatives); a too-far one, or none, only lets static points through to
+//      the XZ chain, whose band model (learned on gated sweeps) absorbs them.
+//   A cell no sweep supports has no static range: every CR point there is foreground.
+// Decision: foreground when distance < static - margin (margin_mm, 200 mm by default; the
+// VLP-16 scatters by about +-3 cm, the support rule and widening take the nearest, so the
+// surface's own returns stay well behind static - margin). The margin also gives the support
+// tolerance of the learning, and is part of the learned gate (a calibration file carries it):
+// the band model behind it was learned with exactly that cut.
+//
+// The gate is never updated after calibration (the guarded background update leaves it alone):
+// a stalled car that became "static" in range would hide everything at and behind it for good;
+// the XZ band's bounded, guarded update is the only slow adaptation.
+//
+// A static object present during the whole calibration is learned as background, as with any
+// learned background: calibrate on an empty scene (the band model's self-checks still run on the
+// gated sweeps that follow).
+//
+// Memory: RangeGate 170 KB (the table and its cut in mm); RangeGateLearner 16 x 56 KB + 56 KB,
+// static. Cost per point: one table load and a compare; filter() measured 24 ARM instructions per
+// point (Cortex-A7 model, 13 % foreground), about 60k per frame of 2500 CR points.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "lxguard/base/limits.h"
+#include "lxguard/base/point.h"
+#include "lxguard/base/span.h"
+#include "lxguard/base/status.h"
+
+namespace lxg {
+
+inline constexpr std::uint32_t kRangeGateBinCdeg = 20;
+inline constexpr std::size_t kRangeGateBins = 36000 / kRangeGateBinCdeg;      // 1800
+inline constexpr std::size_t kRangeGateCells = kLasers * kRangeGateBins;      // 28800
+inline constexpr std::uint32_t kRangeGateUnitMm = 2;                           // the VLP-16's unit
+inline constexpr std::uint16_t kMaxRangeMarginMm = 5000;
+// The gate learns from the returns of a box kRangeGateGuardMm larger than the CR on every side:
+// a surface that straddles the CR's boundary (the ground at the CR floor, a wall at its edge)
+// falls inside in some sweeps and outside in others, and its rays must be static in all of them.
+inline constexpr std::int32_t kRangeGateGuardMm = 500;
+// Reach of the weak-cell fill (step 4 below): 2 bins, 0.4 deg.
+inline constexpr std::size_t kRangeGateFillBins = 2;
+
+struct RangeGateParams {
+  bool enabled = true;             // acts in learned mode only (the Pipeline)
+  std::uint16_t margin_mm = 200;   // 0..kMaxRangeMarginMm
+  std::uint8_t min_sweeps = 2;     // 1..kMaxCalibrationFrames, at most the sweeps learned from
+};
+// Names the field as the config spells it ("background.range_margin_mm: ...").
+Status validate(const RangeGateParams& params);
+
+// The cell of a point, or -1 when it has none (laser outside 0..15, azimuth outside 0..35999).
+inline std::int32_t range_gate_cell(const Point& p) {
+  if (p.laser >= kLasers || p.azimuth_cdeg >= 36000) return -1;
+  return static_cast<std::int32_t>(p.laser * kRangeGateBins + p.azimuth_cdeg / kRangeGateBinCdeg);
+}
+// A distance in the table's unit (rounded down, saturating).
+inline std::uint16_t range_gate_units(std::uint32_t distance_mm) {
+  const std::uint32_t u = distance_mm / kRangeGateUnitMm;
+  return u > 0xFFFFu ? std::uint16_t{0xFFFF} : static_cast<std::uint16_t>(u);
+}
+
+class RangeGate {
+ public:
+  RangeGate() = default;
+  RangeGate(const RangeGate&) = delete;
+  RangeGate& operator=(const RangeGate&) = delete;
+
+  void clear();
+  bool valid() const { return valid_; }
+  std::uint16_t margin_mm() const { return margin_mm_; }
+
+  // Sets the gate from a table (kRangeGateCells values, 2 mm units, 0 = none) and its margin.
+  Status set(Span<const std::uint16_t> static_range_2mm, std::uint16_t margin_mm);
+  // The same table as little-endian bytes (2 x kRangeGateCells), as a calibration file holds it.
+  Status set_le16(ByteSpan static_range_2mm, std::uint16_t margin_mm);
+  Span<const std::uint16_t> table() const { return Span<const std::uint16_t>(static_, kRangeGateCells); }
+  std::uint32_t static_cells() const { return static_cells_; }
+
+  // True when p lies clearly in front of its cell's static surface, or its cell has none.
+  // An invalid gate lets everything through.
+  bool foreground(const Point& p) const {
+    if (!valid_) return true;
+    const std::int32_t c = range_gate_cell(p);
+    if (c < 0) return true;
+    return p.distance_mm < cut_[c];
+  }
+
+  // How far in front of its cell's static surface p lies is at least depth_mm (true too when the
+  // cell has no static range). The small-object rule (objects.h) takes only such points as
+  // evidence: what leaks through the gate from static clutter lies just in front of it.
+  bool deep(const Point& p, std::uint32_t depth_mm) const {
+    if (!valid_) return true;
+    const std::int32_t c = range_gate_cell(p);
+    if (c < 0 || static_[c] == 0) return true;
+    return std::uint64_t{p.distance_mm} + depth_mm <= std::uint64_t{static_[c]} * kRangeGateUnitMm;
+  }
+  // Moves the points of points[0, n) that are deep (above) to the front, in no particular order;
+  // returns how many there are.
+  std::size_t partition_deep(Point* points, std::size_t n, std::uint32_t depth_mm) const;
+
+  // Copies the foreground points of `in` into `out` (in order); returns how many it copied.
+  // `out` must hold in.size() points.
+  std::size_t filter(Span<const Point> in, Point* out) const;
+
+ private:
+  template <typename Get>
+  Status set_with(std::size_t cells, std::uint16_t margin_mm, Get get);
+
+  // static_ in 2 mm units as stored; cut_ = static - margin in mm, the first distance that is
+  // background (UINT32_MAX where there is no static range: every point is foreground; 0 where
+  // the static range is within the margin of the sensor: every point is background).
+  std::uint16_t static_[kRangeGateCells]{};
+  std::uint32_t cut_[kRangeGateCells]{};
+  std::uint16_t margin_mm_ = 0;
+  std::uint32_t static_cells_ = 0;
+  bool valid_ = false;
+};
+
+struct RangeGateSweep {
+  std::uint32_t frame = 0;   // the pipeline's frame number
+  std::uint32_t points = 0;  // CR points
+  std::uint32_t cells = 0;   // cells that saw a return
+};
+
+struct RangeGateReport {
+  std::uint16_t sweeps = 0;
+  RangeGateSweep sweep[kMaxCalibrationFrames];
+  std::uint16_t margin_mm = 0;
+  std::uint8_t min_sweeps = 0;
+  std::uint32_t seen_cells = 0;       // cells some sweep saw a return in (before widening)
+  std::uint32_t static_cells = 0;     // cells with a supported static range
+  std::uint32_t unsupported_cells = 0;  // cells some sweep saw (widened) that no support made static
+  std::uint32_t filled_cells = 0;       // of those, cells the weak-cell fill made static
+  std::uint32_t nearest_static_mm = 0;  // over static cells (0: none)
+};
+
+class RangeGateLearner {
+ public:
+  RangeGateLearner() = default;
+  RangeGateLearner(const RangeGateLearner&) = delete;
+  RangeGateLearner& operator=(const RangeGateLearner&) = delete;
+
+  // Starts learning from `sweeps` sweeps (1..kMaxCalibrationFrames).
+  Status begin(const RangeGateParams& params, std::uint16_t sweeps);
+  bool started() const { return target_ > 0; }
+  bool complete() const { return started() && report_.sweeps >= target_; }
+  void abort() { target_ = 0; }
+
+  // The CR points of one fully seen sweep (`frame` its number).
+  Status add_sweep(Span<const Point> points, std::uint32_t frame);
+  // Writes the learned gate into *out (kFailedPrecondition unless complete()).
+  Status finish(RangeGate* out);
+
+  const RangeGateReport& report() const { return report_; }
+
+ private:
+  void fill_weak_cells();
+
+  RangeGateParams params_;
+  std::uint16_t target_ = 0;
+  RangeGateReport report_;
+  std::uint16_t nearest_[kMaxCalibrationFrames][kRangeGateCells]{};  // 2 mm units, 0 = none
+  std::uint16_t table_[kRangeGateCells]{};
+  std::uint16_t filled_[kRangeGateCells]{};
+};
+
+}  // namespace lxg

@@ -1,0 +1,138 @@
+// Tracker: persistent IDs and velocities for the objects of successive frames
+// (REFERENCE.md section 4).
+//
+// Association. Each frame, live tracks are matched to the frame's objects by an optimal
+// assignment (Hungarian method, integer costs, O(n^3) on at most kMaxTracks x kMaxObjects):
+// among the assignments with the most pairs within the gate, the one with the least total
+// Euclidean distance (mm, rounded) between each track's predicted position and the object's
+// centroid. A pair farther apart than gate_mm never matches. Distances use the axes both sides
+// know: an object without points (objects.h) has no y, so it is matched on x and z.
+//
+// Filter. Per axis, an alpha-beta (constant-velocity) filter in fixed point (Q8 mm, Q8 mm/s):
+// the first observation sets the position, the second the velocity (two-point start), later
+// ones correct both by the residual. Velocity is in mm/s from the lidar timestamps (hour wrap
+// handled, lidar_time.h), positive towards +x (REFERENCE.md section 4), clamped to
+// +-kMaxTrackSpeedMmS. An interval of 0 or above max_gap_us does not update the velocity: the
+// axis restarts from the new position (velocity 0, next observation re-estimates it).
+// A coasting (unmatched) track is predicted at the frame time and matched from there.
+//
+// Lifetime. A track unmatched in a frame coasts (missed + 1) and is dropped once missed >
+// max_disappeared. A frame that was not fully seen (frame_ok false) matches and creates tracks
+// as usual but never counts as a miss: absence in a partial frame is no evidence. An object
+// that stops keeps matching its track, so a stalled car keeps its ID indefinitely.
+//
+// IDs. 32-bit, starting at first_id (default 1), one per track, never reused for the life of
+// the Tracker; reset() drops tracks but keeps the counter. 0 means "no track". When the ID
+// space is used up (next ID past 0xFFFFFFFF) no new track is made: ids_exhausted() turns true
+// and new objects go untracked (below). A node that must keep IDs unique across reboots
+// persists next_id() and passes it back as first_id.
+//
+// Capacity. At most kMaxTracks tracks. A new object that finds no free slot (or no ID) is not
+// tracked: its object_ids() entry is 0, untracked() counts it for this frame and
+// untracked_total() for the tracker's life. Live tracks are never evicted for new objects (a
+// coasting track may be the stalled car behind an occluder). The object itself is still in the
+// frame's detections, and the alarm counts it.
+//
+// Order. tracks() is in ascending ID (creation) order; new tracks are made in object order.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "lxguard/base/limits.h"
+#include "lxguard/scene/objects.h"
+#include "lxguard/base/span.h"
+#include "lxguard/base/static_vector.h"
+#include "lxguard/base/status.h"
+
+namespace lxg {
+
+inline constexpr std::uint32_t kMaxGateMm = 100'000;         // 100 m, four times the CR width
+inline constexpr std::int32_t kMaxTrackSpeedMmS = 100'000;   // 360 km/h, far above any road user
+
+struct TrackerParams {
+  std::uint32_t max_disappeared = 5;  // frames a track may go unseen before it is dropped
+  std::uint32_t gate_mm = 3000;       // 1..kMaxGateMm
+  // Alpha-beta gains in Q15 (0 < alpha <= 1, 0 < beta <= 1). Defaults: alpha 1/2 and the
+  // critically damped beta = alpha^2 / (2 - alpha) = 1/6.
+  std::int32_t alpha_q15 = 16384;
+  std::int32_t beta_q15 = 5461;
+  std::uint32_t max_gap_us = 2'000'000;  // longer intervals restart the velocity (1..1 h)
+};
+
+// Names the first invalid field in its reason ("tracker.gate_mm: ...").
+Status validate(const TrackerParams& params);
+
+struct Track {
+  std::uint32_t id = 0;
+  // Estimate at this frame's time: filtered when matched, predicted when coasting.
+  std::array<std::int32_t, 3> position_mm{};
+  std::array<std::int32_t, 3> velocity_mm_s{};  // x positive towards +x
+  std::uint64_t dwell_us = 0;        // time since first seen (sum of frame intervals)
+  std::uint32_t first_seen_t_us = 0;
+  std::uint32_t frames_seen = 0;     // frames in which an object matched (or created) it
+  std::uint32_t missed = 0;          // consecutive fully-seen frames unmatched; 0 when matched
+  std::int32_t object = -1;          // index of its object in this frame, -1 while coasting
+  bool y_known = false;              // some matched object had points (objects.h); until
+                                     // then position and velocity y are 0
+};
+
+class Tracker {
+ public:
+  explicit Tracker(std::uint32_t first_id = 1);
+
+  // Takes effect from the next update; live tracks are kept.
+  Status configure(const TrackerParams& params);
+  const TrackerParams& params() const { return params_; }
+
+  // One frame: its objects (at most kMaxObjects are considered; the rest go untracked), the
+  // lidar time of the frame (microseconds past the hour) and whether it was fully seen.
+  // kInvalidArgument for a time stamp >= 1 h: the tracker is left as it was.
+  Status update(Span<const Object> objects, std::uint32_t t_us, bool frame_ok = true);
+
+  Span<const Track> tracks() const { return tracks_.span(); }
+  // Track ID of each object of the last update, 0 for an untracked object.
+  Span<const std::uint32_t> object_ids() const {
+    return Span<const std::uint32_t>(object_ids_, object_count_);
+  }
+  std::uint32_t untracked() const { return untracked_; }
+  std::uint64_t untracked_total() const { return untracked_total_; }
+  bool ids_exhausted() const { return next_id_ > 0xFFFF'FFFFull; }
+  std::uint64_t next_id() const { return next_id_; }
+
+  // Drops every track (a new monitoring session); IDs continue from next_id().
+  void reset();
+
+ private:
+  struct Axis {
+    std::int64_t pos_q8 = 0;
+    std::int64_t vel_q8 = 0;       // Q8 mm/s
+    std::uint32_t t_us = 0;        // time of the last observation of this axis
+    std::uint8_t observations = 0; // 0, 1, 2 (saturating)
+  };
+  struct State {
+    Axis axis[3];
+  };
+
+  std::int64_t predict_q8(const Axis& a, std::uint32_t t_us) const;
+  void observe(Axis& a, std::int32_t z_mm, std::uint32_t t_us) const;
+  void assign(std::size_t tracks, std::size_t objects);
+  void publish(std::size_t k, std::uint32_t t_us);
+
+  TrackerParams params_{};
+  StaticVector<Track, kMaxTracks> tracks_;
+  State state_[kMaxTracks];  // parallel to tracks_
+  std::uint32_t object_ids_[kMaxObjects] = {};
+  std::size_t object_count_ = 0;
+  std::uint32_t untracked_ = 0;
+  std::uint64_t untracked_total_ = 0;
+  std::uint64_t next_id_ = 1;
+  std::uint32_t last_t_us_ = 0;
+  bool have_last_t_ = false;
+
+  // Assignment scratch (static storage inside the tracker, not the stack).
+  std::int32_t cost_[kMaxTracks][kMaxObjects] = {};
+  std::int32_t match_of_track_[kMaxTracks] = {};  // object index or -1
+};
+
+}  // namespace lxg

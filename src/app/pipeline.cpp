@@ -1,0 +1,406 @@
+#include "lxguard/app/pipeline.h"
+
+#include "lxguard/scene/clusters.h"
+#include "lxguard/scene/isolated.h"
+
+#include "lxguard/base/lidar_time.h"
+
+namespace lxg {
+
+Status pipeline_settings(const Config& c, PipelineSettings* out) {
+  LXG_TRY(validate(c));
+  PipelineSettings s;
+  s.net.source_ip = c.lidar.source_ip;
+  s.net.data_port = c.lidar.data_port;
+  s.net.position_port = c.lidar.position_port;
+
+  double rotation_deg[3];
+  for (int i = 0; i < 3; ++i) rotation_deg[i] = c.pose.rotation_cdeg[i] / 100.0;
+  auto pose = make_pose(rotation_deg, c.pose.translation_mm);
+  if (!pose.is_ok()) return pose.status();
+  s.sweep.pose = *pose;
+  // Config: [start, end) with end 36000 allowed; the sweep's window takes end modulo a turn
+  // (start == end there means the full circle, which the config spells [0, 36000)).
+  s.sweep.fov.start_cdeg = c.fov.start_cdeg;
+  s.sweep.fov.end_cdeg = static_cast<std::uint16_t>(c.fov.end_cdeg % kFullTurnCdeg);
+  s.cr = CropBox{c.cr.x.min_mm, c.cr.x.max_mm, c.cr.y.min_mm,
+                 c.cr.y.max_mm, c.cr.z.min_mm, c.cr.z.max_mm};
+  s.sweep.crop = s.cr;
+  if (range_gate_active(c)) {
+    constexpr std::int32_t g = kRangeGateGuardMm;  // (validate() bounds the CR to +-100 m)
+    s.sweep.crop = CropBox{s.cr.x_min_mm - g, s.cr.x_max_mm + g, s.cr.y_min_mm - g,
+                           s.cr.y_max_mm + g, s.cr.z_min_mm - g, s.cr.z_max_mm + g};
+  }
+  s.map = RasterMap{c.cr.x.min_mm, c.cr.x.max_mm, c.cr.z.min_mm,
+                    c.cr.z.max_mm, c.image.width,  c.image.height};
+  s.point_colour = c.image.point_colour;
+  s.detect.threshold = c.detect.threshold;
+  s.detect.dilate_iterations = c.detect.dilate_iterations;
+  s.objects = object_params(c);
+  s.small_depth_mm = c.detect.small_depth_mm;
+  s.tracker = tracker_params(c);
+  s.alarm = alarm_params(c);
+  s.background_frame = c.background.frame;
+  s.calibration = calibration_params(c);
+  s.update = update_params(c);
+  s.range_gate = range_gate_params(c);
+  s.isolated = isolated_params(c);
+  s.geometry = calibration_geometry(c);
+  *out = s;
+  return Status::ok();
+}
+
+Status Pipeline::configure(const PipelineSettings& s) {
+  configured_ = false;
+  if (!s.map.valid() || s.map.width > kMaxImageWidth || s.map.height > kMaxImageHeight)
+    return Status(StatusCode::kInvalidArgument, "image: size must be 1..256 x 1..256");
+  if (!s.cr.valid()) return Status(StatusCode::kInvalidArgument, "cr_mm: min must be below max");
+  if (s.min_coverage_pct > 100)
+    return Status(StatusCode::kInvalidArgument, "min_coverage_pct: must be 0..100");
+  CalibrationParams cal = s.calibration;
+  cal.min_coverage_pct = s.min_coverage_pct;
+  LXG_TRY(validate(cal));
+  LXG_TRY(validate(s.update));
+  LXG_TRY(validate(s.range_gate));
+  LXG_TRY(validate(s.isolated));
+  LXG_TRY(validate(s.objects));
+  if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned &&
+      s.range_gate.min_sweeps > s.calibration.frames)
+    return Status(StatusCode::kInvalidArgument,
+                  "background.range_min_sweeps: must be at most background.calibration_frames");
+  LXG_TRY(sweep_.configure(s.sweep, Span<Point>(points_, kMaxFramePoints)));
+  LXG_TRY(tracker_.configure(s.tracker));
+  LXG_TRY(alarm_.configure(s.alarm));
+  settings_ = s;
+  settings_.calibration.min_coverage_pct = s.min_coverage_pct;
+  net_counters_ = NetCounters{};
+  background_.width = background_.height = 0;  // (not a fresh object: it is large)
+  background_given_ = false;
+  background_mode_ = s.calibration.mode;
+  calibrate_from_ = s.background_frame;
+  calibrator_.abort();
+  gate_.clear();
+  gate_learner_.abort();
+  updates_ = 0;
+  last_update_t_us_ = 0;
+  tracker_.reset();
+  alarm_.reset();
+  frames_ = 0;
+  last_points_ = {};
+  foreground_ = {};
+  evidence_ = {};
+  configured_ = true;
+  return Status::ok();
+}
+
+Status Pipeline::set_background_raw(ConstImageView raw) {
+  if (raw.width != settings_.map.width || raw.height != settings_.map.height)
+    return Status(StatusCode::kInvalidArgument, "background: size differs from image.width x height");
+  LXG_TRY(background_from_raw(raw, &background_, &scratch_.gaussian));
+  gate_.clear();
+  background_given_ = true;
+  background_mode_ = BackgroundMode::kGolden;
+  model_set();
+  return Status::ok();
+}
+
+Status Pipeline::set_background_smoothed(ConstImageView smoothed) {
+  if (smoothed.width != settings_.map.width || smoothed.height != settings_.map.height)
+    return Status(StatusCode::kInvalidArgument, "background: size differs from image.width x height");
+  LXG_TRY(background_from_smoothed(smoothed, &background_));
+  gate_.clear();
+  background_given_ = true;
+  background_mode_ = BackgroundMode::kGolden;
+  model_set();
+  return Status::ok();
+}
+
+Status Pipeline::load_calibration(ByteSpan file, CalibrationFileInfo* info) {
+  if (!configured_) return Status(StatusCode::kFailedPrecondition, "pipeline: not configured");
+  CalibrationFileInfo got;
+  LXG_TRY(decode_calibration_file(file, settings_.geometry, &background_, &got, &gate_));
+  background_given_ = true;
+  background_mode_ = got.mode;
+  model_set();
+  if (info) *info = got;
+  return Status::ok();
+}
+
+void Pipeline::start_calibration() {
+  background_.width = background_.height = 0;
+  background_given_ = false;
+  background_mode_ = settings_.calibration.mode;
+  calibrate_from_ = frames_;
+  calibrator_.abort();
+  gate_.clear();
+  gate_learner_.abort();
+  tracker_.reset();
+  alarm_.reset();
+}
+
+// A new model: its updates and the quiet time start from zero.
+void Pipeline::model_set() {
+  calibrator_.abort();
+  quiet_us_ = 0;
+  since_update_us_ = 0;
+  have_prev_t_ = false;
+  updates_ = 0;
+  last_update_t_us_ = 0;
+}
+
+ConstImageView Pipeline::last_raw() const {
+  return ConstImageView(raw_, settings_.map.width, settings_.map.height, settings_.map.width);
+}
+
+const FrameReport* Pipeline::on_ethernet_frame(ByteSpan frame) {
+  if (!configured_) return nullptr;
+  UdpDatagram d;
+  if (!parse_frame(frame, settings_.net, &net_counters_, &d).is_ok()) return nullptr;
+  return on_datagram(d.kind, d.payload);
+}
+
+const FrameReport* Pipeline::on_datagram(PayloadKind kind, ByteSpan payload) {
+  if (!configured_) return nullptr;
+  if (kind == PayloadKind::kPosition) {
+    PositionPacket p;
+    sweep_.feed_position(payload, &p).ignore();  // counted by the sweep; timing only
+    return nullptr;
+  }
+  const FeedResult r = sweep_.feed(payload);
+  return r.frame ? process(*r.frame) : nullptr;
+}
+
+const FrameReport* Pipeline::on_received_datagram(std::uint32_t source_ip,
+                                                  std::uint16_t destination_port, ByteSpan payload) {
+  if (!configured_) return nullptr;
+  PayloadKind kind;
+  if (!classify_datagram(settings_.net, source_ip, destination_port, &net_counters_, &kind).is_ok())
+    return nullptr;
+  return on_datagram(kind, payload);
+}
+
+const FrameReport* Pipeline::flush() {
+  if (!configured_) return nullptr;
+  const Frame* f = sweep_.flush();
+  return f ? process(*f) : nullptr;
+}
+
+const FrameReport* Pipeline::on_frame(const Frame& frame) {
+  return configured_ ? process(frame) : nullptr;
+}
+
+const FrameReport* Pipeline::process(const Frame& frame) {
+  FrameReport& r = report_;
+  r = FrameReport{};
+  r.frame = frames_++;
+  r.t_us = frame.stats.t_us;
+  r.sweep = frame.stats;
+  last_points_ = frame.points;
+  if (!(settings_.sweep.crop == settings_.cr)) {  // guarded crop: keep the CR's own points
+    const CropBox& b = settings_.cr;
+    std::size_t n = 0;
+    for (const Point& p : frame.points) {
+      cr_points_[n] = p;
+      n += b.contains(p.x_mm, p.y_mm, p.z_mm) ? 1u : 0u;
+    }
+    last_points_ = Span<const Point>(cr_points_, n);
+    r.sweep.points = static_cast<std::uint32_t>(n);
+  }
+  foreground_ = last_points_;
+  evidence_ = {};
+  if (gate_.valid()) {
+    const std::size_t n = gate_.filter(last_points_, foreground_points_);
+    const std::size_t kept = drop_isolated(foreground_points_, n, settings_.isolated, isolated_marks_);
+    foreground_ = Span<const Point>(foreground_points_, kept);
+    r.range_gate = true;
+    r.gated_points = static_cast<std::uint32_t>(last_points_.size() - n);
+    r.isolated_points = static_cast<std::uint32_t>(n - kept);
+  }
+
+  // What makes a frame not fully seen, most specific reason first.
+  if (frame.stats.points_dropped > 0) {
+    r.fault = FaultCode::kOverload;
+    r.fault_reason = "frame: more CR points than the frame buffer holds";
+  } else if (frame.stats.coverage_pct < settings_.min_coverage_pct) {
+    r.fault = FaultCode::kFovCoverage;
+    r.fault_reason = "frame: the sweep covered too little of the field of view";
+  }
+
+  const ImageView raw{raw_, settings_.map.width, settings_.map.height, settings_.map.width};
+  raster_points(foreground_, settings_.map, settings_.point_colour, raw).ignore();  // sizes checked in configure
+
+  if (!background_.valid()) {
+    if (!background_given_ && r.frame >= calibrate_from_) calibrate_with(frame.points, raw, &r);
+    r.state = r.fault == FaultCode::kNone ? NodeState::kCalibrating : NodeState::kFault;
+    r.alarm_status = alarm_.status();
+    r.background_mode = background_mode_;
+    return &r;
+  }
+
+  DetectStats ds;
+  const Status det = detect_components(raw, &background_, settings_.detect, &scratch_, &components_, &ds);
+  r.components = ds.ccl.external;
+  if (!det.is_ok() && r.fault == FaultCode::kNone) {
+    r.fault = det.code() == StatusCode::kResourceExhausted ? FaultCode::kOverload : FaultCode::kInternal;
+    r.fault_reason = det.reason();
+  }
+  // The small-object rule asks the points, which must then be foreground points (objects.h);
+  // the compact targets the image missed come from 3D clusters of them (clusters.h), found in
+  // firing order; then the deep points go first, as the rule's evidence (nothing else minds
+  // the order of foreground_ from here on).
+  ObjectParams op = settings_.objects;
+  if (!gate_.valid()) op.small_size_mm = 0;
+  if (op.small_size_mm > 0) {
+    clusters_.find(foreground_, gate_, cluster_params(settings_), settings_.map);
+    append_clusters(clusters_.boxes(), &components_);
+    if (components_.dropped() > 0 && r.fault == FaultCode::kNone) {
+      r.fault = FaultCode::kOverload;
+      r.fault_reason = "clusters: more components than kMaxComponents";
+    }
+    evidence_ = Span<const Point>(foreground_points_,
+                                  gate_.partition_deep(foreground_points_, foreground_.size(), settings_.small_depth_mm));
+  }
+  const Status obj = measure_objects(components_.span(), foreground_, settings_.map, op, &objects_, evidence_);
+  if (!obj.is_ok() && obj.code() != StatusCode::kResourceExhausted && r.fault == FaultCode::kNone) {
+    r.fault = FaultCode::kInternal;
+    r.fault_reason = obj.reason();
+  }
+  r.objects_dropped = objects_.dropped();
+  const bool frame_ok = r.fault == FaultCode::kNone;
+  if (!tracker_.update(objects_.span(), frame.stats.t_us, frame_ok).is_ok() && frame_ok) {
+    r.fault = FaultCode::kInternal;
+    r.fault_reason = "tracker: invalid lidar timestamp";
+  }
+  const std::uint32_t detections = static_cast<std::uint32_t>(objects_.size()) + objects_.dropped();
+  r.alarm_status = alarm_.update(r.fault == FaultCode::kNone, frame.stats.t_us, detections, tracker_.tracks());
+  r.alarm = r.alarm_status.alarm;
+  const bool busy = r.fault != FaultCode::kNone || detections > 0 || !tracker_.tracks().empty() ||
+                    r.alarm || r.alarm_status.state != AlarmState::kClear;
+  guarded_update(raw, busy, frame.stats.t_us, &r);
+  r.objects = objects_.span();
+  r.object_ids = tracker_.object_ids();
+  r.tracks = tracker_.tracks();
+  r.state = r.fault == FaultCode::kNone ? NodeState::kMonitor : NodeState::kFault;
+  return &r;
+}
+
+// One frame of a calibration in progress (no model yet). Frames not fully seen restart it.
+void Pipeline::calibrate_with(Span<const Point> guarded, ConstImageView raw, FrameReport* r) {
+  if (r->fault != FaultCode::kNone) {  // restarts the phase in progress
+    calibrator_.abort();
+    gate_learner_.abort();
+    return;
+  }
+  if (gate_wanted() && !gate_.valid()) {  // phase 1: the range gate, from every CR point
+    Status st = Status::ok();
+    if (!gate_learner_.started()) st = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames);
+    if (st.is_ok()) st = gate_learner_.add_sweep(guarded, r->frame);
+    if (st.is_ok() && gate_learner_.complete()) {
+      st = gate_learner_.finish(&gate_);
+      if (st.is_ok()) r->range_gate_learned = &gate_learner_.report();
+      gate_learner_.abort();  // (the report stays readable)
+    }
+    if (!st.is_ok()) {
+      r->fault = FaultCode::kBackground;
+      r->fault_reason = st.reason();
+      gate_learner_.abort();
+    }
+    return;
+  }
+  if (!calibrator_.started()) {
+    const Status st = calibrator_.begin(settings_.calibration, settings_.map.width, settings_.map.height,
+                                        settings_.detect, settings_.objects);
+    if (!st.is_ok()) {
+      r->fault = FaultCode::kBackground;
+      r->fault_reason = st.reason();
+      return;
+    }
+  }
+  Status st = calibrator_.add_sweep(raw, r->sweep, r->frame, &scratch_.gaussian);
+  if (st.is_ok() && calibrator_.complete()) {
+    st = calibrator_.finish(&background_, &scratch_);
+    r->calibration = &calibrator_.report();
+    if (st.is_ok()) {
+      const BackgroundMode mode = settings_.calibration.mode;
+      model_set();  // (ends the calibration)
+      background_mode_ = mode;
+      r->background_learned = background_.learned;
+      return;
+    }
+  }
+  if (!st.is_ok()) {
+    r->calibration = &calibrator_.report();
+    r->fault = FaultCode::kBackground;
+    r->fault_reason = st.reason();
+    calibrator_.abort();  // the report stays readable until the next begin()
+    gate_.clear();        // and the gate is learned again first
+  }
+}
+
+// The guarded update of the reference (see pipeline.h), and the background fields of the report.
+void Pipeline::guarded_update(ConstImageView raw, bool busy, std::uint32_t t_us, FrameReport* r) {
+  const std::uint32_t dt = have_prev_t_ && lidar_time_valid(prev_t_us_) && lidar_time_valid(t_us)
+                               ? lidar_elapsed_us(prev_t_us_, t_us) : 0;
+  prev_t_us_ = t_us;
+  have_prev_t_ = true;
+  since_update_us_ += dt;
+  quiet_us_ = busy ? 0 : quiet_us_ + dt;
+  const UpdateParams& u = settings_.update;
+  if (u.enabled && !busy && quiet_us_ >= std::uint64_t{u.quiet_s} * 1000000u &&
+      since_update_us_ >= std::uint64_t{u.interval_s} * 1000000u) {
+    const ImageView smoothed{update_frame_, raw.width, raw.height, raw.width};
+    if (gaussian11(raw, smoothed, &scratch_.gaussian).is_ok()) {
+      background_update(&background_, smoothed, scratch_.dilated, u.step);
+      ++updates_;
+      last_update_t_us_ = t_us;
+      since_update_us_ = 0;
+      r->background_updated = true;
+    }
+  }
+  r->background_mode = background_mode_;
+  r->background_learned = background_.learned;
+  r->background_updates = updates_;
+  r->background_last_update_t_us = last_update_t_us_;
+}
+
+void fill_alert(const FrameReport& r, Alert* a) {
+  a->lidar_t_us = r.t_us;
+  a->lidar_time_valid = true;
+  a->frame = r.frame;
+  a->state = r.state;
+  a->alarm = r.alarm;
+  a->fault = r.fault;
+  a->objects.clear();
+  a->objects_truncated = r.objects_dropped > 0;
+  // Tracks first (they carry velocity and dwell, and include coasting ones: an object that
+  // vanished for a frame is still reported), then objects no track could take.
+  for (const Track& t : r.tracks) {
+    AlertObject o;
+    o.id = t.id;
+    o.centroid_mm = t.position_mm;
+    o.velocity_mm_s = t.velocity_mm_s;
+    o.dwell_ms = static_cast<std::uint32_t>(t.dwell_us / 1000u > UINT32_MAX ? UINT32_MAX : t.dwell_us / 1000u);
+    o.unseen_frames = static_cast<std::uint16_t>(t.missed > 0xFFFFu ? 0xFFFFu : t.missed);
+    o.in_cr = true;  // tracks only ever come from CR points
+    if (t.object >= 0 && static_cast<std::size_t>(t.object) < r.objects.size()) {
+      const Object& ob = r.objects[static_cast<std::size_t>(t.object)];
+      o.points = ob.points;
+      o.bbox_mm = ob.bbox_mm;
+    } else {
+      o.bbox_mm = {t.position_mm[0], t.position_mm[1], t.position_mm[2],
+                   t.position_mm[0], t.position_mm[1], t.position_mm[2]};
+    }
+    if (!a->objects.push_back(o).is_ok()) a->objects_truncated = true;
+  }
+  for (std::size_t i = 0; i < r.objects.size(); ++i) {
+    if (i < r.object_ids.size() && r.object_ids[i] != 0) continue;
+    AlertObject o;
+    o.points = r.objects[i].points;
+    o.bbox_mm = r.objects[i].bbox_mm;
+    o.centroid_mm = r.objects[i].centroid_mm;
+    o.in_cr = true;
+    if (!a->objects.push_back(o).is_ok()) a->objects_truncated = true;
+  }
+}
+
+}  // namespace lxg

@@ -1,0 +1,218 @@
+#include "lxguard/scene/range_gate.h"
+
+#include <cstring>
+
+#include "lxguard/base/byte_io.h"
+
+namespace lxg {
+
+Status validate(const RangeGateParams& p) {
+  if (p.margin_mm > kMaxRangeMarginMm)
+    return Status(StatusCode::kInvalidArgument, "background.range_margin_mm: must be 0..5000");
+  if (p.min_sweeps == 0 || p.min_sweeps > kMaxCalibrationFrames)
+    return Status(StatusCode::kInvalidArgument, "background.range_min_sweeps: must be 1..16");
+  static_assert(kMaxCalibrationFrames == 16, "update the message above");
+  return Status::ok();
+}
+
+void RangeGate::clear() {
+  valid_ = false;
+  static_cells_ = 0;
+  margin_mm_ = 0;
+}
+
+template <typename Get>
+Status RangeGate::set_with(std::size_t cells_given, std::uint16_t margin_mm, Get get) {
+  clear();
+  if (cells_given != kRangeGateCells)
+    return Status(StatusCode::kInvalidArgument, "range gate: table size is not 16 lasers x 1800 bins");
+  if (margin_mm > kMaxRangeMarginMm)
+    return Status(StatusCode::kInvalidArgument, "background.range_margin_mm: must be 0..5000");
+  std::uint32_t cells = 0;
+  for (std::size_t i = 0; i < kRangeGateCells; ++i) {
+    const std::uint16_t s = get(i);
+    static_[i] = s;
+    if (s == 0) {
+      cut_[i] = UINT32_MAX;
+      continue;
+    }
+    ++cells;
+    const std::uint32_t s_mm = std::uint32_t{s} * kRangeGateUnitMm;
+    cut_[i] = s_mm > margin_mm ? s_mm - margin_mm : 0;
+  }
+  margin_mm_ = margin_mm;
+  static_cells_ = cells;
+  valid_ = true;
+  return Status::ok();
+}
+
+Status RangeGate::set(Span<const std::uint16_t> table, std::uint16_t margin_mm) {
+  return set_with(table.size(), margin_mm, [&](std::size_t i) { return table[i]; });
+}
+
+Status RangeGate::set_le16(ByteSpan bytes, std::uint16_t margin_mm) {
+  if (bytes.size() % 2 != 0) return Status(StatusCode::kInvalidArgument, "range gate: odd table length");
+  return set_with(bytes.size() / 2, margin_mm, [&](std::size_t i) { return load_le16(bytes.data() + 2 * i); });
+}
+
+std::size_t RangeGate::filter(Span<const Point> in, Point* out) const {
+  std::size_t n = 0;
+  if (!valid_) {
+    if (!in.empty()) std::memcpy(out, in.data(), in.size() * sizeof(Point));
+    return in.size();
+  }
+  // Most CR points of a site are background: copy only the foreground ones.
+  for (const Point& p : in)
+    if (foreground(p)) out[n++] = p;
+  return n;
+}
+
+std::size_t RangeGate::partition_deep(Point* points, std::size_t n, std::uint32_t depth_mm) const {
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!deep(points[i], depth_mm)) continue;
+    if (i != k) {
+      const Point t = points[k];
+      points[k] = points[i];
+      points[i] = t;
+    }
+    ++k;
+  }
+  return k;
+}
+
+Status RangeGateLearner::begin(const RangeGateParams& params, std::uint16_t sweeps) {
+  target_ = 0;
+  LXG_TRY(validate(params));
+  if (sweeps == 0 || sweeps > kMaxCalibrationFrames)
+    return Status(StatusCode::kInvalidArgument, "background.calibration_frames: must be 1..16");
+  if (params.min_sweeps > sweeps)
+    return Status(StatusCode::kInvalidArgument,
+                  "background.range_min_sweeps: must be at most background.calibration_frames");
+  params_ = params;
+  report_ = RangeGateReport{};
+  report_.margin_mm = params.margin_mm;
+  report_.min_sweeps = params.min_sweeps;
+  target_ = sweeps;
+  return Status::ok();
+}
+
+Status RangeGateLearner::add_sweep(Span<const Point> points, std::uint32_t frame) {
+  if (!started()) return Status(StatusCode::kFailedPrecondition, "range gate: learning not started");
+  if (complete()) return Status(StatusCode::kFailedPrecondition, "range gate: already has its sweeps");
+  const std::uint16_t k = report_.sweeps;
+  std::uint16_t* near = nearest_[k];
+  std::memset(near, 0, sizeof nearest_[k]);
+  RangeGateSweep& s = report_.sweep[k];
+  s = RangeGateSweep{};
+  s.frame = frame;
+  s.points = static_cast<std::uint32_t>(points.size());
+  for (const Point& p : points) {
+    const std::int32_t c = range_gate_cell(p);
+    if (c < 0) continue;
+    std::uint16_t u = range_gate_units(p.distance_mm);
+    if (u == 0) u = 1;  // (0 means "none"; a return at 0..1 mm is still a return)
+    std::uint16_t& v = near[c];
+    if (v == 0) ++s.cells;
+    if (v == 0 || u < v) v = u;
+  }
+  ++report_.sweeps;
+  return Status::ok();
+}
+
+namespace {
+
+// The nearest nonzero of three values (0 when all are 0).
+inline std::uint16_t nearest3(std::uint16_t a, std::uint16_t b, std::uint16_t c) {
+  std::uint16_t m = 0;
+  for (std::uint16_t v : {a, b, c})
+    if (v != 0 && (m == 0 || v < m)) m = v;
+  return m;
+}
+
+}  // namespace
+
+void RangeGateLearner::fill_weak_cells() {
+  // From the supported table only (filled cells do not fill others): a fill never reaches
+  // further than kRangeGateFillBins from a surface that was seen steadily.
+  std::memcpy(filled_, table_, sizeof table_);
+  report_.filled_cells = 0;
+  const std::uint16_t n = report_.sweeps;
+  const std::uint32_t tol = params_.margin_mm / kRangeGateUnitMm;
+  constexpr std::int32_t kBins = static_cast<std::int32_t>(kRangeGateBins);
+  constexpr std::int32_t kReach = static_cast<std::int32_t>(kRangeGateFillBins);
+  for (std::int32_t l = 0; l < static_cast<std::int32_t>(kLasers); ++l) {
+    const std::uint16_t* row = table_ + l * kBins;
+    for (std::int32_t b = 0; b < kBins; ++b) {
+      if (row[b] != 0) continue;
+      const std::size_t c = static_cast<std::size_t>(l * kBins + b);
+      const std::size_t lo = static_cast<std::size_t>(l * kBins + (b == 0 ? kBins - 1 : b - 1));
+      const std::size_t hi = static_cast<std::size_t>(l * kBins + (b + 1 == kBins ? 0 : b + 1));
+      // The cell's own (widened) values, each checked against the supported neighbours; the
+      // first agreement wins, the farther of the two (the one that hides less).
+      std::uint16_t s = 0;
+      for (std::uint16_t k = 0; k < n && s == 0; ++k) {
+        const std::uint16_t v = nearest3(nearest_[k][lo], nearest_[k][c], nearest_[k][hi]);
+        if (v == 0) continue;
+        for (std::int32_t d = -kReach; d <= kReach && s == 0; ++d) {
+          const std::uint16_t u = row[(b + d + kBins) % kBins];
+          if (u == 0) continue;
+          const std::uint32_t gap = v > u ? std::uint32_t{v} - u : std::uint32_t{u} - v;
+          if (gap <= tol) s = v > u ? v : u;
+        }
+      }
+      if (s == 0) continue;
+      filled_[c] = s;
+      ++report_.filled_cells;
+    }
+  }
+  std::memcpy(table_, filled_, sizeof table_);
+}
+
+Status RangeGateLearner::finish(RangeGate* out) {
+  if (!complete()) return Status(StatusCode::kFailedPrecondition, "range gate: learning not complete");
+  const std::uint16_t n = report_.sweeps;
+  const std::uint32_t tol = params_.margin_mm / kRangeGateUnitMm;
+  report_.seen_cells = report_.static_cells = report_.unsupported_cells = 0;
+  report_.nearest_static_mm = 0;
+  std::uint16_t nearest_static = 0;
+  for (std::size_t l = 0; l < kLasers; ++l) {
+    for (std::size_t b = 0; b < kRangeGateBins; ++b) {
+      const std::size_t c = l * kRangeGateBins + b;
+      const std::size_t lo = l * kRangeGateBins + (b == 0 ? kRangeGateBins - 1 : b - 1);
+      const std::size_t hi = l * kRangeGateBins + (b + 1 == kRangeGateBins ? 0 : b + 1);
+      // Per sweep, the nearest return of the bin and its neighbours, sorted ascending.
+      std::uint16_t v[kMaxCalibrationFrames];
+      std::size_t m = 0;
+      bool seen = false;
+      for (std::uint16_t k = 0; k < n; ++k) {
+        seen = seen || nearest_[k][c] != 0;
+        const std::uint16_t w = nearest3(nearest_[k][lo], nearest_[k][c], nearest_[k][hi]);
+        if (w == 0) continue;
+        std::size_t i = m++;
+        for (; i > 0 && v[i - 1] > w; --i) v[i] = v[i - 1];
+        v[i] = w;
+      }
+      report_.seen_cells += seen ? 1u : 0u;
+      // The nearest value that at least min_sweeps values support (within [v, v + tol]).
+      std::uint16_t s = 0;
+      for (std::size_t i = 0; i < m && s == 0; ++i) {
+        std::size_t j = i;
+        while (j < m && std::uint32_t{v[j]} <= std::uint32_t{v[i]} + tol) ++j;
+        if (j - i >= params_.min_sweeps) s = v[i];
+      }
+      table_[c] = s;
+      if (s != 0) {
+        ++report_.static_cells;
+        if (nearest_static == 0 || s < nearest_static) nearest_static = s;
+      } else if (m > 0) {
+        ++report_.unsupported_cells;
+      }
+    }
+  }
+  fill_weak_cells();
+  report_.nearest_static_mm = std::uint32_t{nearest_static} * kRangeGateUnitMm;
+  return out->set(Span<const std::uint16_t>(table_, kRangeGateCells), params_.margin_mm);
+}
+
+}  // namespace lxg

@@ -1,0 +1,312 @@
+// Tracker: see include/lxguard/track/tracker.h for the contract.
+#include "lxguard/track/tracker.h"
+
+#include <bit>
+#include <limits>
+
+#include "lxguard/base/fixed.h"
+#include "lxguard/base/lidar_time.h"
+
+namespace lxg {
+namespace {
+
+constexpr int kQ8 = 8;
+constexpr std::int64_t kUsPerS = 1'000'000;
+constexpr std::int64_t kMaxVelQ8 = std::int64_t{kMaxTrackSpeedMmS} << kQ8;
+
+// Worst cases of the fixed-point products below stay far inside int64:
+// velocity x interval (prediction) and residual x 1e6 (velocity correction).
+static_assert(kMaxVelQ8 * kLidarHourUs < std::numeric_limits<std::int64_t>::max() / 4);
+static_assert((std::int64_t{kMaxGateMm} << kQ8) * kUsPerS * 2 <
+              std::numeric_limits<std::int64_t>::max() / 4);
+
+// Quotient rounded half away from zero; den > 0.
+constexpr std::int64_t div_round(std::int64_t num, std::int64_t den) {
+  return num >= 0 ? (2 * num + den) / (2 * den) : -((-2 * num + den) / (2 * den));
+}
+
+constexpr std::int64_t clamp_vel(std::int64_t v) {
+  return v > kMaxVelQ8 ? kMaxVelQ8 : (v < -kMaxVelQ8 ? -kMaxVelQ8 : v);
+}
+
+// The cost of a pair beyond the gate: more than any set of in-gate pairs together (at most
+// kMaxObjects pairs of at most gate_mm each), so the optimal assignment first has the most
+// in-gate pairs, then the least total distance; gated pairs are discarded afterwards.
+constexpr std::int32_t gated_cost(std::uint32_t gate_mm) {
+  return static_cast<std::int32_t>(std::int64_t{gate_mm} * static_cast<std::int64_t>(kMaxObjects) + 1);
+}
+// Sums of kMaxObjects + 1 costs (the assignment's potentials) stay inside int32 as well.
+static_assert(std::int64_t{kMaxGateMm} * kMaxObjects * (kMaxObjects + 1) <
+              std::numeric_limits<std::int32_t>::max());
+
+// floor(sqrt(v)) for v >= 0, bit by bit (no floating point in the device core).
+constexpr std::uint64_t isqrt(std::uint64_t v) {
+  if (v == 0) return 0;
+  std::uint64_t root = 0;
+  // Start at the highest even bit position not above v's top bit.
+  std::uint64_t bit = std::uint64_t{1} << ((63 - std::countl_zero(v)) & ~1);
+  while (bit != 0) {
+    if (v >= root + bit) {
+      v -= root + bit;
+      root = (root >> 1) + bit;
+    } else {
+      root >>= 1;
+    }
+    bit >>= 2;
+  }
+  return root;
+}
+static_assert(isqrt(0) == 0 && isqrt(15) == 3 && isqrt(16) == 4 && isqrt(3'000'000'000'000) == 1'732'050);
+
+// sqrt rounded to the nearest integer: s = floor(sqrt(v)) rounds up when v > s^2 + s.
+constexpr std::uint64_t isqrt_round(std::uint64_t v) {
+  const std::uint64_t s = isqrt(v);
+  return v > s * s + s ? s + 1 : s;
+}
+
+// Minimum-cost perfect assignment on an N x N matrix (Hungarian method with row and column
+// potentials, shortest augmenting paths, O(N^3)). cost(i, j) >= 0. Writes col_of_row[i].
+template <typename Cost>
+void hungarian(std::size_t n, const Cost& cost, std::int32_t* col_of_row) {
+  constexpr std::size_t kN = (kMaxTracks > kMaxObjects ? kMaxTracks : kMaxObjects) + 1;
+  constexpr std::int64_t kInf = std::numeric_limits<std::int64_t>::max() / 4;
+  // Index 0 is the virtual column the augmenting path starts from; rows and columns are 1..n.
+  std::int64_t row_pot[kN] = {};
+  std::int64_t col_pot[kN] = {};
+  std::size_t row_of_col[kN] = {};  // 0: column free
+  std::size_t prev_col[kN] = {};
+  for (std::size_t row = 1; row <= n; ++row) {
+    std::int64_t min_slack[kN];
+    bool in_tree[kN];
+    for (std::size_t j = 0; j <= n; ++j) {
+      min_slack[j] = kInf;
+      in_tree[j] = false;
+    }
+    row_of_col[0] = row;
+    std::size_t col = 0;
+    do {
+      in_tree[col] = true;
+      const std::size_t r = row_of_col[col];
+      std::int64_t delta = kInf;
+      std::size_t next = 0;
+      for (std::size_t j = 1; j <= n; ++j) {
+        if (in_tree[j]) continue;
+        const std::int64_t slack = cost(r - 1, j - 1) - row_pot[r] - col_pot[j];
+        if (slack < min_slack[j]) {
+          min_slack[j] = slack;
+          prev_col[j] = col;
+        }
+        if (min_slack[j] < delta) {
+          delta = min_slack[j];
+          next = j;
+        }
+      }
+      for (std::size_t j = 0; j <= n; ++j) {
+        if (in_tree[j]) {
+          row_pot[row_of_col[j]] += delta;
+          col_pot[j] -= delta;
+        } else {
+          min_slack[j] -= delta;
+        }
+      }
+      col = next;
+    } while (row_of_col[col] != 0);
+    // Flip the augmenting path back to the start.
+    while (col != 0) {
+      const std::size_t p = prev_col[col];
+      row_of_col[col] = row_of_col[p];
+      col = p;
+    }
+  }
+  for (std::size_t j = 1; j <= n; ++j) col_of_row[row_of_col[j] - 1] = static_cast<std::int32_t>(j - 1);
+}
+
+}  // namespace
+
+Status validate(const TrackerParams& p) {
+  if (p.gate_mm == 0 || p.gate_mm > kMaxGateMm)
+    return Status(StatusCode::kInvalidArgument, "tracker.gate_mm: must be 1..100000");
+  if (p.alpha_q15 <= 0 || p.alpha_q15 > kOneQ15)
+    return Status(StatusCode::kInvalidArgument, "tracker.alpha_q15: must be 1..32768");
+  if (p.beta_q15 <= 0 || p.beta_q15 > kOneQ15)
+    return Status(StatusCode::kInvalidArgument, "tracker.beta_q15: must be 1..32768");
+  if (p.max_gap_us == 0 || !lidar_time_valid(p.max_gap_us))
+    return Status(StatusCode::kInvalidArgument, "tracker.max_gap_us: must be 1 us..1 h");
+  return Status::ok();
+}
+
+Tracker::Tracker(std::uint32_t first_id) : next_id_(first_id == 0 ? 1 : first_id) {}
+
+Status Tracker::configure(const TrackerParams& params) {
+  LXG_TRY(validate(params));
+  params_ = params;
+  return Status::ok();
+}
+
+void Tracker::reset() {
+  tracks_.clear();
+  object_count_ = 0;
+  untracked_ = 0;
+  have_last_t_ = false;
+}
+
+std::int64_t Tracker::predict_q8(const Axis& a, std::uint32_t t_us) const {
+  if (a.observations < 2) return a.pos_q8;
+  std::uint32_t dt = lidar_elapsed_us(a.t_us, t_us);
+  if (dt > params_.max_gap_us) dt = params_.max_gap_us;  // do not extrapolate past the gap
+  return a.pos_q8 + div_round(a.vel_q8 * dt, kUsPerS);
+}
+
+void Tracker::observe(Axis& a, std::int32_t z_mm, std::uint32_t t_us) const {
+  const std::int64_t z_q8 = std::int64_t{z_mm} * (1 << kQ8);
+  const std::uint32_t dt = a.observations == 0 ? 0 : lidar_elapsed_us(a.t_us, t_us);
+  if (a.observations == 0 || dt == 0 || dt > params_.max_gap_us) {
+    // First sight, or an interval that cannot give a velocity: restart from here.
+    a.pos_q8 = z_q8;
+    a.vel_q8 = 0;
+    a.observations = 1;
+  } else if (a.observations == 1) {
+    a.vel_q8 = clamp_vel(div_round((z_q8 - a.pos_q8) * kUsPerS, dt));
+    a.pos_q8 = z_q8;
+    a.observations = 2;
+  } else {
+    const std::int64_t pred = predict_q8(a, t_us);
+    const std::int64_t residual = z_q8 - pred;
+    a.pos_q8 = pred + round_shift_symmetric(residual * params_.alpha_q15, kQ15);
+    const std::int64_t dv = round_shift_symmetric(residual * params_.beta_q15, kQ15);
+    a.vel_q8 = clamp_vel(a.vel_q8 + div_round(dv * kUsPerS, dt));
+  }
+  a.t_us = t_us;
+}
+
+void Tracker::assign(std::size_t n_tracks, std::size_t n_objects) {
+  for (std::size_t i = 0; i < n_tracks; ++i) match_of_track_[i] = -1;
+  if (n_tracks == 0 || n_objects == 0) return;
+  const std::int32_t gated = gated_cost(params_.gate_mm);
+  const std::size_t n = n_tracks > n_objects ? n_tracks : n_objects;
+  auto cost = [&](std::size_t i, std::size_t j) -> std::int64_t {
+    return (i < n_tracks && j < n_objects) ? cost_[i][j] : 0;  // padding rows/columns are free
+  };
+  std::int32_t col_of_row[kMaxTracks > kMaxObjects ? kMaxTracks : kMaxObjects];
+  hungarian(n, cost, col_of_row);
+  for (std::size_t i = 0; i < n_tracks; ++i) {
+    const std::int32_t j = col_of_row[i];
+    if (j >= 0 && static_cast<std::size_t>(j) < n_objects && cost_[i][j] != gated) match_of_track_[i] = j;
+  }
+}
+
+void Tracker::publish(std::size_t k, std::uint32_t t_us) {
+  Track& tr = tracks_[k];
+  for (std::size_t a = 0; a < 3; ++a) {
+    const Axis& ax = state_[k].axis[a];
+    const std::int64_t pos = tr.object >= 0 ? ax.pos_q8 : predict_q8(ax, t_us);
+    tr.position_mm[a] = static_cast<std::int32_t>(round_shift_symmetric(pos, kQ8));
+    tr.velocity_mm_s[a] = static_cast<std::int32_t>(round_shift_symmetric(ax.vel_q8, kQ8));
+  }
+}
+
+Status Tracker::update(Span<const Object> objects, std::uint32_t t_us, bool frame_ok) {
+  if (!lidar_time_valid(t_us))
+    return Status(StatusCode::kInvalidArgument, "tracker: time stamp past the hour");
+
+  const std::uint32_t frame_dt = have_last_t_ ? lidar_elapsed_us(last_t_us_, t_us) : 0;
+  last_t_us_ = t_us;
+  have_last_t_ = true;
+  for (Track& tr : tracks_) tr.dwell_us += frame_dt;
+
+  const std::size_t n_objects = objects.size() < kMaxObjects ? objects.size() : kMaxObjects;
+  object_count_ = n_objects;
+  untracked_ = static_cast<std::uint32_t>(objects.size() - n_objects);
+  for (std::size_t j = 0; j < n_objects; ++j) object_ids_[j] = 0;
+
+  // Cost of every (track, object) pair from the track's prediction at this frame's time.
+  const std::size_t n_tracks = tracks_.size();
+  const std::int64_t gate = params_.gate_mm;
+  const std::int32_t gated = gated_cost(params_.gate_mm);
+  for (std::size_t i = 0; i < n_tracks; ++i) {
+    std::int64_t pred[3];
+    for (std::size_t a = 0; a < 3; ++a)
+      pred[a] = round_shift_symmetric(predict_q8(state_[i].axis[a], t_us), kQ8);
+    for (std::size_t j = 0; j < n_objects; ++j) {
+      const Object& o = objects[j];
+      const bool use_y = tracks_[i].y_known && o.points > 0;
+      std::int64_t d2 = 0;
+      bool in_gate = true;
+      for (std::size_t a = 0; a < 3 && in_gate; ++a) {
+        if (a == 1 && !use_y) continue;
+        const std::int64_t d = o.centroid_mm[a] - pred[a];
+        if (d > gate || d < -gate) in_gate = false;
+        d2 += d * d;
+      }
+      in_gate = in_gate && d2 <= gate * gate;
+      // A distance exactly at the gate still matches; only beyond the gate is refused.
+      cost_[i][j] = in_gate ? static_cast<std::int32_t>(isqrt_round(static_cast<std::uint64_t>(d2)))
+                            : gated;
+    }
+  }
+  assign(n_tracks, n_objects);
+
+  bool object_taken[kMaxObjects] = {};
+  for (std::size_t i = 0; i < n_tracks; ++i) {
+    Track& tr = tracks_[i];
+    const std::int32_t j = match_of_track_[i];
+    if (j < 0) {
+      tr.object = -1;
+      if (frame_ok && tr.missed < 0xFFFF'FFFFu) ++tr.missed;
+      continue;
+    }
+    const Object& o = objects[static_cast<std::size_t>(j)];
+    for (std::size_t a = 0; a < 3; ++a) {
+      if (a == 1 && o.points == 0) continue;  // no y without points
+      observe(state_[i].axis[a], o.centroid_mm[a], t_us);
+    }
+    tr.y_known = tr.y_known || o.points > 0;
+    tr.object = j;
+    tr.missed = 0;
+    ++tr.frames_seen;
+    object_ids_[j] = tr.id;
+    object_taken[j] = true;
+  }
+
+  // Drop tracks unseen for too long, keeping the order (and the parallel filter states).
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < tracks_.size(); ++i) {
+    if (tracks_[i].missed > params_.max_disappeared) continue;
+    if (kept != i) {
+      tracks_[kept] = tracks_[i];
+      state_[kept] = state_[i];
+    }
+    ++kept;
+  }
+  while (tracks_.size() > kept) tracks_.pop_back();
+
+  // New tracks for the objects nobody claimed, in object order.
+  for (std::size_t j = 0; j < n_objects; ++j) {
+    if (object_taken[j]) continue;
+    if (tracks_.full() || ids_exhausted()) {
+      ++untracked_;
+      continue;
+    }
+    const Object& o = objects[j];
+    Track tr;
+    tr.id = static_cast<std::uint32_t>(next_id_++);
+    tr.first_seen_t_us = t_us;
+    tr.frames_seen = 1;
+    tr.object = static_cast<std::int32_t>(j);
+    tr.y_known = o.points > 0;
+    State st;
+    for (std::size_t a = 0; a < 3; ++a) {
+      if (a == 1 && o.points == 0) continue;
+      observe(st.axis[a], o.centroid_mm[a], t_us);
+    }
+    state_[tracks_.size()] = st;
+    tracks_.push_back(tr).ignore();  // not full: checked above
+    object_ids_[j] = tr.id;
+  }
+  untracked_total_ += untracked_;
+
+  for (std::size_t k = 0; k < tracks_.size(); ++k) publish(k, t_us);
+  return Status::ok();
+}
+
+}  // namespace lxg
