@@ -40,8 +40,8 @@ void wall_gate() {
 ClusterParams params(std::uint8_t min_points = 3, std::uint16_t min_size_mm = 60) {
   ClusterParams c;
   c.link.enabled = true;
-  c.min_points = min_points;
-  c.min_size_mm = min_size_mm;
+  c.rule.small_points = min_points;
+  c.rule.small_size_mm = min_size_mm;
   return c;
 }
 

@@ -32,7 +32,15 @@ Point pt(std::int32_t x, std::int32_t y, std::int32_t z) {
 }
 
 // Keeps everything with a positive area (tests about measurement, not about the filter).
-ObjectParams keep_all() { return ObjectParams{0, AreaMeasure::kContour}; }
+// The paper's area rule alone (the small-object rule off): what the area tests are about.
+ObjectParams area_rule(std::uint32_t min_area, AreaMeasure measure = AreaMeasure::kContour) {
+  ObjectParams p;
+  p.min_area = min_area;
+  p.area_measure = measure;
+  p.small_size_mm = 0;
+  return p;
+}
+ObjectParams keep_all() { return area_rule(0, AreaMeasure::kContour); }
 
 // Centre of pixel (col, row) in mm under map m: a point that certainly maps there.
 Point pixel_centre(const RasterMap& m, int col, int row, std::int32_t y) {
@@ -63,22 +71,22 @@ TEST_CASE("objects: area measure names round-trip") {
 }
 
 TEST_CASE("objects: each area measure keeps only areas above the limit") {
-  const ObjectParams contour{1100, AreaMeasure::kContour};
+  const ObjectParams contour = area_rule(1100, AreaMeasure::kContour);
   CHECK_FALSE(component_kept(comp(0, 0, 200, 200, 2200, 40000), contour));  // area 1100.0
   CHECK(component_kept(comp(0, 0, 200, 200, 2201, 0), contour));            // area 1100.5
   CHECK(component_kept(comp(0, 0, 200, 200, 2202, 0), contour));            // area 1101
-  CHECK_FALSE(component_kept(comp(0, 0, 1, 1, 0, 1), ObjectParams{0, AreaMeasure::kContour}));
+  CHECK_FALSE(component_kept(comp(0, 0, 1, 1, 0, 1), area_rule(0, AreaMeasure::kContour)));
 
-  const ObjectParams pixels{1100, AreaMeasure::kPixels};
+  const ObjectParams pixels = area_rule(1100, AreaMeasure::kPixels);
   CHECK_FALSE(component_kept(comp(0, 0, 200, 200, 1'000'000, 1100), pixels));
   CHECK(component_kept(comp(0, 0, 200, 200, 0, 1101), pixels));
 
-  const ObjectParams box{1100, AreaMeasure::kBox};
+  const ObjectParams box = area_rule(1100, AreaMeasure::kBox);
   CHECK_FALSE(component_kept(comp(0, 0, 44, 25, 1'000'000, 1'000'000), box));  // 1100
   CHECK(component_kept(comp(0, 0, 3, 367, 0, 0), box));                        // 1101
 
   // A huge limit must not overflow the doubled contour comparison.
-  CHECK_FALSE(component_kept(comp(0, 0, 1, 1, 0xFFFFFFFFu, 0), ObjectParams{0xFFFFFFFFu}));
+  CHECK_FALSE(component_kept(comp(0, 0, 1, 1, 0xFFFFFFFFu, 0), area_rule(0xFFFFFFFFu)));
 }
 
 TEST_CASE("objects: measure_objects applies each measure at the boundary") {
@@ -94,7 +102,7 @@ TEST_CASE("objects: measure_objects applies each measure at the boundary") {
   };
   ObjectList out;
   auto kept = [&](AreaMeasure m) {
-    REQUIRE(measure_objects(cs, points, map, ObjectParams{1199, m}, &out).is_ok());
+    REQUIRE(measure_objects(cs, points, map, area_rule(1199, m), &out).is_ok());
     std::vector<int> idx;
     for (const Object& o : out) idx.push_back(o.component);
     return idx;
@@ -229,7 +237,7 @@ TEST_CASE("objects: more kept components than capacity are counted, in input ord
   }
   ObjectList out;
   const Status s = measure_objects({cs.data(), cs.size()}, Span<const Point>(), map,
-                                   ObjectParams{3, AreaMeasure::kContour}, &out);
+                                   area_rule(3, AreaMeasure::kContour), &out);
   CHECK(s.code() == StatusCode::kResourceExhausted);
   REQUIRE(out.size() == kMaxObjects);
   CHECK(out.dropped() == 40 - kMaxObjects);  // 40 of the 60 are kept
@@ -241,7 +249,7 @@ TEST_CASE("objects: more kept components than capacity are counted, in input ord
   }
   // The next call starts afresh.
   REQUIRE(measure_objects(Span<const Component>(cs.data(), 2), Span<const Point>(), map,
-                          ObjectParams{3, AreaMeasure::kContour}, &out)
+                          area_rule(3, AreaMeasure::kContour), &out)
               .is_ok());
   CHECK(out.size() == 2);
   CHECK(out.dropped() == 0);
@@ -305,7 +313,7 @@ TEST_CASE("objects: agrees with a naive per-box reference on random scenes") {
         const std::int32_t y = -20000 + static_cast<std::int32_t>(lcg(seed) % 40001);
         pts.push_back(pt(x, y, z));
       }
-      const ObjectParams params{1000, static_cast<AreaMeasure>(trial % 3)};
+      const ObjectParams params = area_rule(1000, static_cast<AreaMeasure>(trial % 3));
       ObjectList out;
       const Status s = measure_objects({cs.data(), cs.size()}, {pts.data(), pts.size()}, m, params, &out);
       REQUIRE((s.is_ok() || s.code() == StatusCode::kResourceExhausted));
@@ -389,7 +397,9 @@ TEST_CASE("objects: a component under the min area is kept when its evidence bac
   ObjectList out;
 
   // The paper's rule alone (small_size_mm 0): component 0 only.
-  REQUIRE(measure_objects({cs.data(), cs.size()}, all, map, ObjectParams{}, &out, all).is_ok());
+  ObjectParams paper;
+  paper.small_size_mm = 0;
+  REQUIRE(measure_objects({cs.data(), cs.size()}, all, map, paper, &out, all).is_ok());
   REQUIRE(out.size() == 1);
   CHECK(out[0].component == 0);
 

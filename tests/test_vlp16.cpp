@@ -158,7 +158,7 @@ TEST_CASE("vlp16: firing times wrap at the hour; interpolation wraps at 36000") 
   std::uint32_t max_t = 0, min_t = UINT32_MAX;
   bool saw_wrap_az = false;
   for_each_return(p, [](const BlockInfo&) { return true; }, [&](const Return& r) {
-    CHECK(r.t_us < kHourUs);
+    CHECK(r.t_us < kLidarHourUs);
     CHECK(r.azimuth_cdeg < 36000);
     max_t = std::max(max_t, r.t_us);
     min_t = std::min(min_t, r.t_us);
@@ -308,7 +308,7 @@ TEST_CASE("vlp16: random payloads never crash and are always counted") {
       bool sane = true;
       for_each_return(p, [](const BlockInfo&) { return true; }, [&](const Return& r) {
         ++returns;
-        sane = sane && r.azimuth_cdeg < 36000 && r.t_us < kHourUs && r.laser < 16 && r.raw_distance != 0;
+        sane = sane && r.azimuth_cdeg < 36000 && r.t_us < kLidarHourUs && r.laser < 16 && r.raw_distance != 0;
       });
       CHECK(sane);
       CHECK(returns <= 384);

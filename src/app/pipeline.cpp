@@ -1,8 +1,5 @@
 #include "lxguard/app/pipeline.h"
 
-#include "lxguard/scene/clusters.h"
-#include "lxguard/scene/isolated.h"
-
 #include "lxguard/base/lidar_time.h"
 
 namespace lxg {
@@ -37,7 +34,6 @@ Status pipeline_settings(const Config& c, PipelineSettings* out) {
   s.detect.threshold = c.detect.threshold;
   s.detect.dilate_iterations = c.detect.dilate_iterations;
   s.objects = object_params(c);
-  s.small_depth_mm = c.detect.small_depth_mm;
   s.tracker = tracker_params(c);
   s.alarm = alarm_params(c);
   s.background_frame = c.background.frame;
@@ -55,40 +51,21 @@ Status Pipeline::configure(const PipelineSettings& s) {
   if (!s.map.valid() || s.map.width > kMaxImageWidth || s.map.height > kMaxImageHeight)
     return Status(StatusCode::kInvalidArgument, "image: size must be 1..256 x 1..256");
   if (!s.cr.valid()) return Status(StatusCode::kInvalidArgument, "cr_mm: min must be below max");
-  if (s.min_coverage_pct > 100)
-    return Status(StatusCode::kInvalidArgument, "min_coverage_pct: must be 0..100");
-  CalibrationParams cal = s.calibration;
-  cal.min_coverage_pct = s.min_coverage_pct;
-  LXG_TRY(validate(cal));
+  LXG_TRY(validate(s.calibration));
   LXG_TRY(validate(s.update));
   LXG_TRY(validate(s.range_gate));
   LXG_TRY(validate(s.isolated));
   LXG_TRY(validate(s.objects));
-  if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned &&
-      s.range_gate.min_sweeps > s.calibration.frames)
-    return Status(StatusCode::kInvalidArgument,
-                  "background.range_min_sweeps: must be at most background.calibration_frames");
+  if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned)
+    LXG_TRY(validate_gate_sweeps(s.range_gate, s.calibration.frames));
   LXG_TRY(sweep_.configure(s.sweep, Span<Point>(points_, kMaxFramePoints)));
   LXG_TRY(tracker_.configure(s.tracker));
   LXG_TRY(alarm_.configure(s.alarm));
   settings_ = s;
-  settings_.calibration.min_coverage_pct = s.min_coverage_pct;
   net_counters_ = NetCounters{};
-  background_.width = background_.height = 0;  // (not a fresh object: it is large)
-  background_given_ = false;
-  background_mode_ = s.calibration.mode;
-  calibrate_from_ = s.background_frame;
-  calibrator_.abort();
-  gate_.clear();
-  gate_learner_.abort();
-  updates_ = 0;
-  last_update_t_us_ = 0;
-  tracker_.reset();
-  alarm_.reset();
   frames_ = 0;
   last_points_ = {};
-  foreground_ = {};
-  evidence_ = {};
+  forget_model(s.background_frame);
   configured_ = true;
   return Status::ok();
 }
@@ -98,9 +75,7 @@ Status Pipeline::set_background_raw(ConstImageView raw) {
     return Status(StatusCode::kInvalidArgument, "background: size differs from image.width x height");
   LXG_TRY(background_from_raw(raw, &background_, &scratch_.gaussian));
   gate_.clear();
-  background_given_ = true;
-  background_mode_ = BackgroundMode::kGolden;
-  model_set();
+  model_adopted(BackgroundMode::kGolden, true);
   return Status::ok();
 }
 
@@ -109,9 +84,7 @@ Status Pipeline::set_background_smoothed(ConstImageView smoothed) {
     return Status(StatusCode::kInvalidArgument, "background: size differs from image.width x height");
   LXG_TRY(background_from_smoothed(smoothed, &background_));
   gate_.clear();
-  background_given_ = true;
-  background_mode_ = BackgroundMode::kGolden;
-  model_set();
+  model_adopted(BackgroundMode::kGolden, true);
   return Status::ok();
 }
 
@@ -119,27 +92,26 @@ Status Pipeline::load_calibration(ByteSpan file, CalibrationFileInfo* info) {
   if (!configured_) return Status(StatusCode::kFailedPrecondition, "pipeline: not configured");
   CalibrationFileInfo got;
   LXG_TRY(decode_calibration_file(file, settings_.geometry, &background_, &got, &gate_));
-  background_given_ = true;
-  background_mode_ = got.mode;
-  model_set();
+  model_adopted(got.mode, true);
   if (info) *info = got;
   return Status::ok();
 }
 
-void Pipeline::start_calibration() {
-  background_.width = background_.height = 0;
-  background_given_ = false;
-  background_mode_ = settings_.calibration.mode;
-  calibrate_from_ = frames_;
-  calibrator_.abort();
+void Pipeline::start_calibration() { forget_model(frames_); }
+
+void Pipeline::forget_model(std::uint32_t calibrate_from) {
+  background_.width = background_.height = 0;  // (not a fresh object: it is large)
   gate_.clear();
   gate_learner_.abort();
+  calibrate_from_ = calibrate_from;
   tracker_.reset();
   alarm_.reset();
+  model_adopted(settings_.calibration.mode, false);
 }
 
-// A new model: its updates and the quiet time start from zero.
-void Pipeline::model_set() {
+void Pipeline::model_adopted(BackgroundMode mode, bool given) {
+  background_mode_ = mode;
+  background_given_ = given;
   calibrator_.abort();
   quiet_us_ = 0;
   since_update_us_ = 0;
@@ -189,103 +161,123 @@ const FrameReport* Pipeline::on_frame(const Frame& frame) {
   return configured_ ? process(frame) : nullptr;
 }
 
+// One frame, step by step: crop, front end (range gate), faults, raster, then either a step of
+// the calibration (no model yet) or detection, objects, tracking, alarm and the guarded update.
 const FrameReport* Pipeline::process(const Frame& frame) {
   FrameReport& r = report_;
   r = FrameReport{};
   r.frame = frames_++;
   r.t_us = frame.stats.t_us;
   r.sweep = frame.stats;
-  last_points_ = frame.points;
-  if (!(settings_.sweep.crop == settings_.cr)) {  // guarded crop: keep the CR's own points
-    const CropBox& b = settings_.cr;
-    std::size_t n = 0;
-    for (const Point& p : frame.points) {
-      cr_points_[n] = p;
-      n += b.contains(p.x_mm, p.y_mm, p.z_mm) ? 1u : 0u;
-    }
-    last_points_ = Span<const Point>(cr_points_, n);
-    r.sweep.points = static_cast<std::uint32_t>(n);
+  last_points_ = crop_to_cr(frame.points, &r);
+  run_front_end(last_points_, &r);
+  classify_faults(frame.stats, &r);
+  const ImageView raw = rasterise();
+  const bool had_model = background_.valid();
+  if (!had_model) {
+    if (!background_given_ && r.frame >= calibrate_from_) calibrate_step(frame.points, raw, &r);
+  } else {
+    detect_objects(raw, &r);
+    track_and_alarm(frame.stats.t_us, &r);
+    guarded_update(raw, frame.stats.t_us, &r);
   }
-  foreground_ = last_points_;
-  evidence_ = {};
-  if (gate_.valid()) {
-    const std::size_t n = gate_.filter(last_points_, foreground_points_);
-    const std::size_t kept = drop_isolated(foreground_points_, n, settings_.isolated, isolated_marks_);
-    foreground_ = Span<const Point>(foreground_points_, kept);
-    r.range_gate = true;
-    r.gated_points = static_cast<std::uint32_t>(last_points_.size() - n);
-    r.isolated_points = static_cast<std::uint32_t>(n - kept);
-  }
-
-  // What makes a frame not fully seen, most specific reason first.
-  if (frame.stats.points_dropped > 0) {
-    r.fault = FaultCode::kOverload;
-    r.fault_reason = "frame: more CR points than the frame buffer holds";
-  } else if (frame.stats.coverage_pct < settings_.min_coverage_pct) {
-    r.fault = FaultCode::kFovCoverage;
-    r.fault_reason = "frame: the sweep covered too little of the field of view";
-  }
-
-  const ImageView raw{raw_, settings_.map.width, settings_.map.height, settings_.map.width};
-  raster_points(foreground_, settings_.map, settings_.point_colour, raw).ignore();  // sizes checked in configure
-
-  if (!background_.valid()) {
-    if (!background_given_ && r.frame >= calibrate_from_) calibrate_with(frame.points, raw, &r);
-    r.state = r.fault == FaultCode::kNone ? NodeState::kCalibrating : NodeState::kFault;
-    r.alarm_status = alarm_.status();
-    r.background_mode = background_mode_;
-    return &r;
-  }
-
-  DetectStats ds;
-  const Status det = detect_components(raw, &background_, settings_.detect, &scratch_, &components_, &ds);
-  r.components = ds.ccl.external;
-  if (!det.is_ok() && r.fault == FaultCode::kNone) {
-    r.fault = det.code() == StatusCode::kResourceExhausted ? FaultCode::kOverload : FaultCode::kInternal;
-    r.fault_reason = det.reason();
-  }
-  // The small-object rule asks the points, which must then be foreground points (objects.h);
-  // the compact targets the image missed come from 3D clusters of them (clusters.h), found in
-  // firing order; then the deep points go first, as the rule's evidence (nothing else minds
-  // the order of foreground_ from here on).
-  ObjectParams op = settings_.objects;
-  if (!gate_.valid()) op.small_size_mm = 0;
-  if (op.small_size_mm > 0) {
-    clusters_.find(foreground_, gate_, cluster_params(settings_), settings_.map);
-    append_clusters(clusters_.boxes(), &components_);
-    if (components_.dropped() > 0 && r.fault == FaultCode::kNone) {
-      r.fault = FaultCode::kOverload;
-      r.fault_reason = "clusters: more components than kMaxComponents";
-    }
-    evidence_ = Span<const Point>(foreground_points_,
-                                  gate_.partition_deep(foreground_points_, foreground_.size(), settings_.small_depth_mm));
-  }
-  const Status obj = measure_objects(components_.span(), foreground_, settings_.map, op, &objects_, evidence_);
-  if (!obj.is_ok() && obj.code() != StatusCode::kResourceExhausted && r.fault == FaultCode::kNone) {
-    r.fault = FaultCode::kInternal;
-    r.fault_reason = obj.reason();
-  }
-  r.objects_dropped = objects_.dropped();
-  const bool frame_ok = r.fault == FaultCode::kNone;
-  if (!tracker_.update(objects_.span(), frame.stats.t_us, frame_ok).is_ok() && frame_ok) {
-    r.fault = FaultCode::kInternal;
-    r.fault_reason = "tracker: invalid lidar timestamp";
-  }
-  const std::uint32_t detections = static_cast<std::uint32_t>(objects_.size()) + objects_.dropped();
-  r.alarm_status = alarm_.update(r.fault == FaultCode::kNone, frame.stats.t_us, detections, tracker_.tracks());
-  r.alarm = r.alarm_status.alarm;
-  const bool busy = r.fault != FaultCode::kNone || detections > 0 || !tracker_.tracks().empty() ||
-                    r.alarm || r.alarm_status.state != AlarmState::kClear;
-  guarded_update(raw, busy, frame.stats.t_us, &r);
-  r.objects = objects_.span();
-  r.object_ids = tracker_.object_ids();
-  r.tracks = tracker_.tracks();
-  r.state = r.fault == FaultCode::kNone ? NodeState::kMonitor : NodeState::kFault;
+  finish_report(had_model, &r);
   return &r;
 }
 
+// The sweep crops to the CR grown by the range gate's guard band when the gate is on (what the
+// gate learns from); everything else sees the CR's own points only.
+Span<const Point> Pipeline::crop_to_cr(Span<const Point> points, FrameReport* r) {
+  if (settings_.sweep.crop == settings_.cr) return points;
+  const CropBox& b = settings_.cr;
+  std::size_t n = 0;
+  for (const Point& p : points) {
+    cr_points_[n] = p;
+    n += b.contains(p.x_mm, p.y_mm, p.z_mm) ? 1u : 0u;
+  }
+  r->sweep.points = static_cast<std::uint32_t>(n);
+  return Span<const Point>(cr_points_, n);
+}
+
+// Learned mode's front end (foreground.h): the range gate, the isolated filter, the clusters.
+void Pipeline::run_front_end(Span<const Point> cr_points, FrameReport* r) {
+  const Foreground& fg = front_.run(cr_points, &gate_, foreground_params(settings_), settings_.map);
+  r->range_gate = fg.gated;
+  r->gated_points = fg.gated_points;
+  r->isolated_points = fg.isolated_points;
+}
+
+// What makes a frame not fully seen, most specific reason first.
+void Pipeline::classify_faults(const FrameStats& stats, FrameReport* r) const {
+  if (stats.points_dropped > 0) {
+    r->fault = FaultCode::kOverload;
+    r->fault_reason = "frame: more CR points than the frame buffer holds";
+  } else if (stats.coverage_pct < settings_.calibration.min_coverage_pct) {
+    r->fault = FaultCode::kFovCoverage;
+    r->fault_reason = "frame: the sweep covered too little of the field of view";
+  }
+}
+
+ImageView Pipeline::rasterise() {
+  const ImageView raw{raw_, settings_.map.width, settings_.map.height, settings_.map.width};
+  raster_points(front_.result().points, settings_.map, settings_.point_colour, raw).ignore();  // sizes checked in configure
+  return raw;
+}
+
+// The image chain's components, the front end's clusters, then the objects they make.
+void Pipeline::detect_objects(ConstImageView raw, FrameReport* r) {
+  DetectStats ds;
+  const Status det = detect_components(raw, &background_, settings_.detect, &scratch_, &components_, &ds);
+  r->components = ds.ccl.external;
+  if (!det.is_ok() && r->fault == FaultCode::kNone) {
+    r->fault = det.code() == StatusCode::kResourceExhausted ? FaultCode::kOverload : FaultCode::kInternal;
+    r->fault_reason = det.reason();
+  }
+  const Foreground& fg = front_.result();
+  const std::uint32_t dropped_before = components_.dropped();
+  append_clusters(fg, &components_);
+  if (components_.dropped() > dropped_before && r->fault == FaultCode::kNone) {
+    r->fault = FaultCode::kOverload;
+    r->fault_reason = "clusters: more components than kMaxComponents";
+  }
+  const Status obj = measure_objects(components_.span(), fg.points, settings_.map, fg.objects, &objects_, fg.evidence);
+  if (!obj.is_ok() && obj.code() != StatusCode::kResourceExhausted && r->fault == FaultCode::kNone) {
+    r->fault = FaultCode::kInternal;
+    r->fault_reason = obj.reason();
+  }
+  r->objects_dropped = objects_.dropped();
+}
+
+// The tracker takes the objects (a frame not fully seen only coasts its tracks), then the alarm.
+void Pipeline::track_and_alarm(std::uint32_t t_us, FrameReport* r) {
+  const bool frame_ok = r->fault == FaultCode::kNone;
+  const Status tracked = tracker_.update(objects_.span(), t_us, frame_ok);
+  if (!tracked.is_ok() && frame_ok) {
+    r->fault = FaultCode::kInternal;
+    r->fault_reason = tracked.reason();
+  }
+  const std::uint32_t detections = static_cast<std::uint32_t>(objects_.size()) + objects_.dropped();
+  r->alarm_status = alarm_.update(r->fault == FaultCode::kNone, t_us, detections, tracker_.tracks());
+  r->alarm = r->alarm_status.alarm;
+  r->objects = objects_.span();
+  r->object_ids = tracker_.object_ids();
+  r->tracks = tracker_.tracks();
+}
+
+// The state every report ends with. A frame that had no model is calibrating (also the one that
+// completed the calibration: nothing was detected in it), never clear.
+void Pipeline::finish_report(bool had_model, FrameReport* r) {
+  r->background_mode = background_mode_;
+  if (!had_model) {
+    r->state = r->fault == FaultCode::kNone ? NodeState::kCalibrating : NodeState::kFault;
+    r->alarm_status = alarm_.status();
+    return;
+  }
+  r->state = r->fault == FaultCode::kNone ? NodeState::kMonitor : NodeState::kFault;
+}
+
 // One frame of a calibration in progress (no model yet). Frames not fully seen restart it.
-void Pipeline::calibrate_with(Span<const Point> guarded, ConstImageView raw, FrameReport* r) {
+void Pipeline::calibrate_step(Span<const Point> guarded, ConstImageView raw, FrameReport* r) {
   if (r->fault != FaultCode::kNone) {  // restarts the phase in progress
     calibrator_.abort();
     gate_learner_.abort();
@@ -321,9 +313,7 @@ void Pipeline::calibrate_with(Span<const Point> guarded, ConstImageView raw, Fra
     st = calibrator_.finish(&background_, &scratch_);
     r->calibration = &calibrator_.report();
     if (st.is_ok()) {
-      const BackgroundMode mode = settings_.calibration.mode;
-      model_set();  // (ends the calibration)
-      background_mode_ = mode;
+      model_adopted(settings_.calibration.mode, false);  // (ends the calibration)
       r->background_learned = background_.learned;
       return;
     }
@@ -338,7 +328,10 @@ void Pipeline::calibrate_with(Span<const Point> guarded, ConstImageView raw, Fra
 }
 
 // The guarded update of the reference (see pipeline.h), and the background fields of the report.
-void Pipeline::guarded_update(ConstImageView raw, bool busy, std::uint32_t t_us, FrameReport* r) {
+// Any fault, detection, track or alarm restarts the quiet time: a stalled car is never absorbed.
+void Pipeline::guarded_update(ConstImageView raw, std::uint32_t t_us, FrameReport* r) {
+  const bool busy = r->fault != FaultCode::kNone || !objects_.empty() || objects_.dropped() > 0 ||
+                    !tracker_.tracks().empty() || r->alarm || r->alarm_status.state != AlarmState::kClear;
   const std::uint32_t dt = have_prev_t_ && lidar_time_valid(prev_t_us_) && lidar_time_valid(t_us)
                                ? lidar_elapsed_us(prev_t_us_, t_us) : 0;
   prev_t_us_ = t_us;
@@ -357,15 +350,16 @@ void Pipeline::guarded_update(ConstImageView raw, bool busy, std::uint32_t t_us,
       r->background_updated = true;
     }
   }
-  r->background_mode = background_mode_;
   r->background_learned = background_.learned;
   r->background_updates = updates_;
   r->background_last_update_t_us = last_update_t_us_;
 }
 
 void fill_alert(const FrameReport& r, Alert* a) {
-  a->lidar_t_us = r.t_us;
-  a->lidar_time_valid = true;
+  // A stamp at or past the hour is no lidar time (a broken or foreign packet): the alert says so
+  // (check_alert wants 0 then) rather than carrying one the receiver refuses.
+  a->lidar_time_valid = lidar_time_valid(r.t_us);
+  a->lidar_t_us = a->lidar_time_valid ? r.t_us : 0;
   a->frame = r.frame;
   a->state = r.state;
   a->alarm = r.alarm;

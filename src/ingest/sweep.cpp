@@ -316,7 +316,7 @@ void Sweep::process_packet(const DataPacket& p) {
       continued = true;
       d0 = prev_last_d_ + fwd;
       std::int64_t t = static_cast<std::int64_t>(p.timestamp_us) - prev_ts_us_;
-      if (t < 0) t += kHourUs;
+      if (t < 0) t += kLidarHourUs;
       dt = static_cast<std::uint64_t>(t);
       std::int32_t a = static_cast<std::int32_t>(p.azimuth_cdeg[0]) - prev_az0_;
       if (a < 0) a += kTurn;
@@ -409,7 +409,7 @@ void Sweep::process_packet(const DataPacket& p) {
                 p.timestamp_us + kFiringTables.offset_us[p.dual() ? b + 1 : 2 * b + 1][kLasers - 1];
             const bool slow = cap - *count < most ||
                               p.azimuth_cdeg[b] + delta[kChannelsPerBlock - 1] >= kFullTurnCdeg ||
-                              last_t_us >= kHourUs;
+                              last_t_us >= kLidarHourUs;
             if (slow)
               decode_block<false, false>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
             else if (p.dual())

@@ -108,7 +108,7 @@ Status parse_data_packet(ByteSpan payload, DataPacket* out, Vlp16Counters* count
   p.mode = static_cast<ReturnMode>(mode);
   p.product = b[kProductOffset];
   p.timestamp_us = load_le32(b + kTimestampOffset);
-  if (p.timestamp_us >= kHourUs)
+  if (p.timestamp_us >= kLidarHourUs)
     return drop(counters, Vlp16Drop::kBadTimestamp, "vlp16: timestamp beyond one hour");
   // Block advances; dual pairs must repeat their azimuth.
   const std::size_t stride = p.dual() ? 2 : 1;
@@ -188,7 +188,7 @@ IdState ModelIdentifier::decide_0x21(const DataPacket& p) {
   const std::uint32_t hdl_us = dual ? 276 : 553;
   if (have_prev_ && prev_mode_ == p.mode) {
     std::int64_t dt = static_cast<std::int64_t>(p.timestamp_us) - prev_ts_us_;
-    if (dt < 0) dt += kHourUs;
+    if (dt < 0) dt += kLidarHourUs;
     const auto period = static_cast<std::uint32_t>(dt);
     period_us_ = period;
     if (near(period, hdl_us, 3)) {
@@ -298,7 +298,7 @@ Status parse_position_packet(ByteSpan payload, PositionPacket* out, Vlp16Counter
   const std::uint8_t* b = payload.data();
   PositionPacket p;
   p.timestamp_us = load_le32(b + kPositionTimestampOffset);
-  if (p.timestamp_us >= kHourUs)
+  if (p.timestamp_us >= kLidarHourUs)
     return drop(counters, Vlp16Drop::kBadTimestamp, "vlp16: position timestamp beyond one hour");
   if (b[kPositionPpsOffset] > 3) return drop(counters, Vlp16Drop::kBadPps, "vlp16: PPS status byte above 3");
   p.pps = static_cast<PpsStatus>(b[kPositionPpsOffset]);

@@ -24,7 +24,7 @@ bool meets(const Component& a, const Component& b) {
 
 }  // namespace
 
-std::uint16_t ClusterFinder::find(std::uint16_t i) {
+std::uint16_t ClusterFinder::root(std::uint16_t i) {
   std::uint16_t r = i;
   while (parent_[r] != r) r = parent_[r];
   while (parent_[i] != r) {  // path compression
@@ -40,10 +40,10 @@ void ClusterFinder::find(Span<const Point> points, const RangeGate& gate, const 
   static_assert(kMaxClusterPoints <= 65536, "parent_ holds 16-bit indices");
   clustered_ = skipped_ = 0;
   boxes_.clear();
-  if (params.min_size_mm == 0 || !map.valid()) return;
+  if (params.rule.small_size_mm == 0 || !map.valid()) return;
   std::size_t n = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (!gate.deep(points[i], params.depth_mm)) continue;
+    if (!gate.deep(points[i], params.rule.small_depth_mm)) continue;
     if (n == kMaxClusterPoints) {
       ++skipped_;
       continue;
@@ -62,13 +62,13 @@ void ClusterFinder::find(Span<const Point> points, const RangeGate& gate, const 
       const std::uint32_t ahead = forward_cdeg(p.azimuth_cdeg, q.azimuth_cdeg);
       if (ahead > gap && ahead < 18000u) break;
       if (ahead > gap || !backs_up(p, q, params.link)) continue;
-      const std::uint16_t a = find(static_cast<std::uint16_t>(i)), b = find(static_cast<std::uint16_t>(j));
+      const std::uint16_t a = root(static_cast<std::uint16_t>(i)), b = root(static_cast<std::uint16_t>(j));
       if (a != b) parent_[a > b ? a : b] = a < b ? a : b;  // the root is the earliest point
     }
   }
   for (std::size_t i = 0; i < n; ++i) count_[i] = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const std::uint16_t r = find(static_cast<std::uint16_t>(i));
+    const std::uint16_t r = root(static_cast<std::uint16_t>(i));
     const Point& p = points[index_[i]];
     if (count_[r] == 0) {
       x_min_[r] = x_max_[r] = p.x_mm;
@@ -85,10 +85,10 @@ void ClusterFinder::find(Span<const Point> points, const RangeGate& gate, const 
     ++count_[r];
   }
   for (std::size_t r = 0; r < n; ++r) {
-    if (parent_[r] != r || count_[r] < params.min_points) continue;
-    const bool wide = std::int64_t{x_max_[r]} - x_min_[r] >= params.min_size_mm ||
-                      std::int64_t{y_max_[r]} - y_min_[r] >= params.min_size_mm ||
-                      std::int64_t{z_max_[r]} - z_min_[r] >= params.min_size_mm;
+    if (parent_[r] != r || count_[r] < params.rule.small_points) continue;
+    const bool wide = std::int64_t{x_max_[r]} - x_min_[r] >= params.rule.small_size_mm ||
+                      std::int64_t{y_max_[r]} - y_min_[r] >= params.rule.small_size_mm ||
+                      std::int64_t{z_max_[r]} - z_min_[r] >= params.rule.small_size_mm;
     if (!wide) continue;
     boxes_.push_back(box_of(map, x_min_[r], x_max_[r], z_min_[r], z_max_[r])).ignore();  // (counted)
   }

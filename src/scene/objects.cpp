@@ -189,6 +189,8 @@ Status validate(const ObjectParams& p) {
     return Status(StatusCode::kInvalidArgument, "detect.small_size_mm: must be 0..5000");
   if (p.small_points == 0)
     return Status(StatusCode::kInvalidArgument, "detect.small_points: must be 1..255");
+  if (p.small_depth_mm > kMaxSmallSizeMm)
+    return Status(StatusCode::kInvalidArgument, "detect.small_depth_mm: must be 0..5000");
   static_assert(kMaxSmallSizeMm == 5000, "update the message above");
   return Status::ok();
 }

@@ -81,14 +81,19 @@ std::size_t RangeGate::partition_deep(Point* points, std::size_t n, std::uint32_
   return k;
 }
 
+Status validate_gate_sweeps(const RangeGateParams& params, std::uint32_t calibration_frames) {
+  if (params.min_sweeps > calibration_frames)
+    return Status(StatusCode::kInvalidArgument,
+                  "background.range_min_sweeps: must be at most background.calibration_frames");
+  return Status::ok();
+}
+
 Status RangeGateLearner::begin(const RangeGateParams& params, std::uint16_t sweeps) {
   target_ = 0;
   LXG_TRY(validate(params));
   if (sweeps == 0 || sweeps > kMaxCalibrationFrames)
     return Status(StatusCode::kInvalidArgument, "background.calibration_frames: must be 1..16");
-  if (params.min_sweeps > sweeps)
-    return Status(StatusCode::kInvalidArgument,
-                  "background.range_min_sweeps: must be at most background.calibration_frames");
+  LXG_TRY(validate_gate_sweeps(params, sweeps));
   params_ = params;
   report_ = RangeGateReport{};
   report_.margin_mm = params.margin_mm;

@@ -137,15 +137,8 @@ Status validate(const Config& c) {
   LXG_TRY(validate(update_params(c)));
   LXG_TRY(validate(range_gate_params(c)));
   LXG_TRY(validate(isolated_params(c)));
-  {
-    ObjectParams small;  // judged as written, whether or not the range gate makes it act
-    small.small_size_mm = c.detect.small_size_mm;
-    small.small_points = c.detect.small_points;
-    LXG_TRY(validate(small));
-    if (c.detect.small_depth_mm > kMaxSmallSizeMm) return bad("detect.small_depth_mm: must be 0..5000");
-  }
-  if (range_gate_active(c) && c.background.range_min_sweeps > c.background.calibration_frames)
-    return bad("background.range_min_sweeps: must be at most background.calibration_frames");
+  LXG_TRY(validate(object_params(c)));  // judged as written, whether or not a range gate makes it act
+  if (range_gate_active(c)) LXG_TRY(validate_gate_sweeps(range_gate_params(c), c.background.calibration_frames));
   if (c.tracker.max_disappeared > kMaxDisappearedFrames)
     return bad("tracker.max_disappeared: must be 0..1000");
   LXG_TRY(validate(tracker_params(c)));  // gate, gains, gap: the tracker's own rules

@@ -135,8 +135,6 @@ Status validate(const TrackerParams& p) {
   return Status::ok();
 }
 
-Tracker::Tracker(std::uint32_t first_id) : next_id_(first_id == 0 ? 1 : first_id) {}
-
 Status Tracker::configure(const TrackerParams& params) {
   LXG_TRY(validate(params));
   params_ = params;

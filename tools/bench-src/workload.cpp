@@ -4,10 +4,9 @@
 #include <cstring>
 
 #include "lxguard/ingest/capture.h"
-#include "lxguard/scene/clusters.h"
 #include "lxguard/image/gaussian.h"
 #include "lxguard/image/imageops.h"
-#include "lxguard/scene/isolated.h"
+#include "lxguard/scene/foreground.h"
 #include "lxguard/ingest/net.h"
 #include "lxguard/scene/range_gate.h"
 #include "lxguard/image/raster.h"
@@ -85,9 +84,7 @@ struct Workload::Impl {
   // Learned mode's front (kGate): a gate learned from the first monitor frames' CR points.
   RangeGateLearner learner;
   RangeGate gate;
-  Point foreground[kMaxFramePoints];
-  std::uint8_t marks[kMaxFramePoints];
-  ClusterFinder clusters;
+  ForegroundStage front;
 };
 
 Workload::Workload() : impl_(std::make_unique<Impl>()) {}
@@ -347,14 +344,12 @@ std::uint64_t Workload::run(Stage s) {
       }
       break;
     case Stage::kGate: {
-      // As Pipeline::process behind a gate: the foreground, the isolated filter, the clusters
-      // (firing order), then the evidence partition.
-      const ClusterParams cp = cluster_params(ps);
+      // The Pipeline's front end behind the gate (foreground.h): the filter, the isolated
+      // filter, the clusters and the evidence partition.
+      const ForegroundParams fp = foreground_params(ps);
       for (const FrameData& f : frames_) {
-        const std::size_t n = m.gate.filter(Span<const Point>(f.points.data(), f.points.size()), m.foreground);
-        const std::size_t kept = drop_isolated(m.foreground, n, ps.isolated, m.marks);
-        m.clusters.find(Span<const Point>(m.foreground, kept), m.gate, cp, ps.map);
-        acc += kept + m.clusters.boxes().size() + m.gate.partition_deep(m.foreground, kept, ps.small_depth_mm);
+        const Foreground& fg = m.front.run(Span<const Point>(f.points.data(), f.points.size()), &m.gate, fp, ps.map);
+        acc += fg.points.size() + (fg.clusters ? fg.clusters->size() : 0) + fg.evidence.size();
       }
       break;
     }

@@ -166,7 +166,7 @@ bool load_explore_input(const std::string& pcap, const std::vector<LabelFrame>& 
     ExploreFrame ef;
     ef.t_us = f.stats.t_us;
     ef.stats = f.stats;
-    ef.fully_seen = f.stats.points_dropped == 0 && f.stats.coverage_pct >= in.settings.min_coverage_pct;
+    ef.fully_seen = f.stats.points_dropped == 0 && f.stats.coverage_pct >= in.settings.calibration.min_coverage_pct;
     ef.points.resize(f.points.size());
     std::uint32_t cr = 0;
     for (std::size_t i = 0; i < f.points.size(); ++i) {

@@ -103,7 +103,7 @@ struct ExplorePointXZ {
 struct ExploreFrame {
   std::uint32_t t_us = 0;
   FrameStats stats;        // the sweep's (calibration checks its returns and coverage)
-  bool fully_seen = true;  // Pipeline's rule: no point dropped, coverage >= min_coverage_pct
+  bool fully_seen = true;  // Pipeline's rule: no point dropped, coverage >= calibration.min_coverage_pct
   std::vector<ExplorePointXZ> points;             // allocated once, at its size
   std::vector<std::vector<BoxXZ>> label_targets;  // one entry per label frame lined up here
 };

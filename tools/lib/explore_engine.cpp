@@ -26,10 +26,7 @@ namespace {
 // Everything one worker thread needs (about 1.1 MB, most of it the labelling scratch).
 struct Worker {
   std::vector<Point> points;
-  std::vector<Point> foreground;  // points the range gate keeps (and the isolated filter)
-  std::vector<std::uint8_t> isolated_marks;
-  Span<const Point> rastered;     // the points w->raw was made of
-  Span<const Point> evidence;     // their deep prefix (the small-object rule's, objects.h)
+  ForegroundStage front;  // the Pipeline's front end: what w->raw was made of (front.result())
   std::uint8_t raw[kMaxImagePixels];
   std::uint8_t smoothed[kMaxImagePixels];
   std::uint8_t diff[kMaxImagePixels];
@@ -38,7 +35,6 @@ struct Worker {
   std::vector<BoxXZ> component_boxes;
   std::vector<BoxXZ> detections;
   ObjectList objects;
-  ClusterFinder clusters;
   std::vector<Confusion> scores;
   std::vector<char> empty_now;  // per schedule: frame k is scored with no detections
 };
@@ -66,29 +62,14 @@ void load_points(const ExploreInput& in, std::size_t frame, std::vector<Point>* 
   out->resize(n);
 }
 
-// Frame k's raster, of the points `gate` keeps (every point when null) and the isolated-return
-// filter behind it leaves, as Pipeline::process.
+// Frame k's raster, of what the Pipeline's front end (foreground.h) leaves behind `gate` (every
+// CR point when null).
 Status raster_frame(const ExploreInput& in, std::size_t k, const RasterMap& m, std::uint8_t colour, Worker* w,
                     const RangeGate* gate = nullptr) {
   load_points(in, k, &w->points);
-  Span<const Point> pts(w->points.data(), w->points.size());
-  if (gate) {
-    w->foreground.resize(w->points.size());
-    w->isolated_marks.resize(w->points.size());
-    const std::size_t n = gate->filter(pts, w->foreground.data());
-    const std::size_t kept = drop_isolated(w->foreground.data(), n, in.settings.isolated, w->isolated_marks.data());
-    pts = Span<const Point>(w->foreground.data(), kept);
-    // As Pipeline::process: the clusters in firing order, then the deep points go first.
-    if (in.settings.objects.small_size_mm > 0) {
-      w->clusters.find(pts, *gate, cluster_params(in.settings), m);
-    }
-    w->evidence = Span<const Point>(w->foreground.data(),
-                                    gate->partition_deep(w->foreground.data(), kept, in.settings.small_depth_mm));
-  } else {
-    w->evidence = {};
-  }
-  w->rastered = pts;
-  return raster_points(pts, m, colour, view_of(w->raw, m));
+  const Foreground& fg = w->front.run(Span<const Point>(w->points.data(), w->points.size()), gate,
+                                      foreground_params(in.settings), m);
+  return raster_points(fg.points, m, colour, view_of(w->raw, m));
 }
 
 // A background model as the Pipeline's calibration made it, for one geometry: the smoothed
@@ -329,10 +310,10 @@ Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, c
     const Schedule& s = plan.schedule_of(g.index_of(*ax));
     return s.model == model && static_cast<std::ptrdiff_t>(k) > s.model_set;
   };
-  ObjectParams op = object_params(in.base);
-  // The small-object rule asks the foreground points, as the Pipeline does behind a gate only.
-  const bool small = plan.model(model).gate >= 0 && op.small_size_mm > 0;
-  if (!small) op.small_size_mm = 0;
+  // The front end's (foreground.h): the small-object rule acts behind a gate only.
+  const Foreground& fg = w->front.result();
+  ObjectParams op = fg.objects;
+  const bool small = op.small_size_mm > 0;
   for (ni = 0; ni < g[Param::kDilations].size(); ++ni) {
     bool any = false;
     for (ai = 0; ai < g[Param::kMinArea].size() && !any; ++ai) any = detects();
@@ -342,7 +323,7 @@ Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, c
     // Pipeline does.
     const Status cs = find_external_components(w->detect.dilated, &w->detect.ccl, &w->components);
     if (!cs.is_ok() && cs.code() != StatusCode::kResourceExhausted) return cs;
-    if (small) append_clusters(w->clusters.boxes(), &w->components);
+    append_clusters(fg, &w->components);
     w->component_boxes.clear();
     for (const Component& c : w->components) w->component_boxes.push_back(pixel_box_to_mm(m, c.x, c.y, c.w, c.h));
     for (ai = 0; ai < g[Param::kMinArea].size(); ++ai) {
@@ -352,7 +333,7 @@ Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, c
       // small-object rule, measure_objects itself (it needs the points).
       w->detections.clear();
       if (small) {
-        const Status os = measure_objects(w->components.span(), w->rastered, m, op, &w->objects, w->evidence);
+        const Status os = measure_objects(w->components.span(), fg.points, m, op, &w->objects, fg.evidence);
         if (!os.is_ok() && os.code() != StatusCode::kResourceExhausted) return os;
         for (const Object& o : w->objects) w->detections.push_back(w->component_boxes[o.component]);
       } else {

@@ -3,8 +3,9 @@
 //   net -> sweep (vlp16 decode, geom pose + CR crop, FoV frames) -> raster -> detect (gaussian,
 //   absdiff vs the smoothed background, threshold, dilate, ccl) -> objects -> tracker -> alarm
 //
-// The Pipeline owns every buffer it needs (several MB, mostly the frame's points and the
-// labelling scratch): make it a static object. Nothing allocates, nothing throws, nothing
+// The Pipeline owns every buffer it needs (about 15 MB at today's capacities, mostly the frame's
+// points and the calibration sweeps): make it a static object. It is constant-initialised (a
+// constexpr constructor), so a static Pipeline is zeroed .bss with no constructor run at startup. Nothing allocates, nothing throws, nothing
 // touches hardware; the node's state machine (app) and the host tools drive it.
 //
 // Background: either given (set_background_* or load_calibration: from a calibration file) or
@@ -39,7 +40,7 @@
 // never become static in range. A calibration file carries the gate with the model; a golden
 // background (given, or mode golden) has no gate and is the paper's chain bit for bit.
 //
-// A frame is "fully seen" when it covers at least min_coverage_pct of the window, no point was
+// A frame is "fully seen" when it covers at least calibration.min_coverage_pct of the window, no point was
 // dropped for lack of room, and labelling did not overflow; otherwise it is reported in state
 // kFault with the reason, its detections still raise the alarm, and it never counts towards
 // clearing one (alarm.h).
@@ -50,13 +51,12 @@
 #include "lxguard/track/alarm.h"
 #include "lxguard/site/calib_file.h"
 #include "lxguard/site/calibrate.h"
-#include "lxguard/scene/clusters.h"
 #include "lxguard/site/config.h"
 #include "lxguard/image/detect.h"
 #include "lxguard/link/message.h"
 #include "lxguard/ingest/net.h"
 #include "lxguard/scene/objects.h"
-#include "lxguard/scene/isolated.h"
+#include "lxguard/scene/foreground.h"
 #include "lxguard/scene/range_gate.h"
 #include "lxguard/image/raster.h"
 #include "lxguard/image/raster_map.h"
@@ -74,28 +74,19 @@ struct PipelineSettings {
   RasterMap map;
   std::uint8_t point_colour = 34;
   DetectParams detect;
-  ObjectParams objects;
-  std::uint16_t small_depth_mm = 500;  // the small-object rule's evidence (objects.h)
+  ObjectParams objects;                 // with the small-object rule's settings
   TrackerParams tracker;
   AlarmParams alarm;
-  std::uint32_t background_frame = 5;  // used when no background was given
-  std::uint16_t min_coverage_pct = 90;
-  CalibrationParams calibration;        // its min_coverage_pct is taken from the field above
+  std::uint32_t background_frame = 5;   // used when no background was given
+  CalibrationParams calibration;        // its min_coverage_pct is also the frames' "fully seen"
   UpdateParams update;
   RangeGateParams range_gate;           // learned mode only
   IsolatedParams isolated;              // with the range gate only
   CalibrationGeometry geometry;         // what a calibration file must have been made for
 };
 
-// The clusters' settings (clusters.h) from the small-object rule's and the isolated filter's.
-inline ClusterParams cluster_params(const PipelineSettings& s) {
-  ClusterParams cp;
-  cp.link = s.isolated;
-  cp.depth_mm = s.small_depth_mm;
-  cp.min_points = s.objects.small_points;
-  cp.min_size_mm = s.objects.small_size_mm;
-  return cp;
-}
+// The front end's settings (foreground.h) from the pipeline's.
+inline ForegroundParams foreground_params(const PipelineSettings& s) { return ForegroundParams{s.isolated, s.objects}; }
 
 // Maps a validated Config onto the pipeline's settings (pose matrix, FoV window, CR box, ...).
 Status pipeline_settings(const Config& config, PipelineSettings* out);
@@ -132,7 +123,7 @@ struct FrameReport {
 
 class Pipeline {
  public:
-  Pipeline() = default;
+  constexpr Pipeline() = default;
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
@@ -175,18 +166,31 @@ class Pipeline {
   const Calibrator& calibrator() const { return calibrator_; }
   const DetectScratch& detect_scratch() const { return scratch_; }
   Span<const Point> last_points() const { return last_points_; }          // every CR point
-  Span<const Point> foreground_points() const { return foreground_; }    // those rasterised
+  Span<const Point> foreground_points() const { return front_.result().points; }  // rasterised
   const RangeGate& range_gate() const { return gate_; }
   const RangeGateLearner& range_gate_learner() const { return gate_learner_; }
 
  private:
+  // Pipeline::process in its steps, in order (each documented where it is defined).
   const FrameReport* process(const Frame& frame);
-  void calibrate_with(Span<const Point> guarded, ConstImageView raw, FrameReport* r);
+  Span<const Point> crop_to_cr(Span<const Point> points, FrameReport* r);
+  void run_front_end(Span<const Point> cr_points, FrameReport* r);
+  void classify_faults(const FrameStats& stats, FrameReport* r) const;
+  ImageView rasterise();
+  void calibrate_step(Span<const Point> guarded, ConstImageView raw, FrameReport* r);
+  void detect_objects(ConstImageView raw, FrameReport* r);
+  void track_and_alarm(std::uint32_t t_us, FrameReport* r);
+  void guarded_update(ConstImageView raw, std::uint32_t t_us, FrameReport* r);
+  void finish_report(bool had_model, FrameReport* r);
+
   bool gate_wanted() const {
     return settings_.range_gate.enabled && settings_.calibration.mode == BackgroundMode::kLearned;
   }
-  void guarded_update(ConstImageView raw, bool busy, std::uint32_t t_us, FrameReport* r);
-  void model_set();
+  // Model changes, in one place: forget_model drops the model (and the range gate, tracks and
+  // alarm) and calibrates again from frame `calibrate_from`; model_adopted starts the state that
+  // belongs to a new model (no calibration in progress, no updates, quiet time from zero).
+  void forget_model(std::uint32_t calibrate_from);
+  void model_adopted(BackgroundMode mode, bool given);
 
   PipelineSettings settings_;
   bool configured_ = false;
@@ -194,14 +198,10 @@ class Pipeline {
   Sweep sweep_;
   Point points_[kMaxFramePoints];
   Span<const Point> last_points_;
-  Span<const Point> foreground_;
-  Span<const Point> evidence_;  // the deep prefix of foreground_ (small-object rule)
-  ClusterFinder clusters_;
+  ForegroundStage front_;
   RangeGate gate_;
   RangeGateLearner gate_learner_;
-  Point foreground_points_[kMaxFramePoints];
-  std::uint8_t isolated_marks_[kMaxFramePoints];
-  Point cr_points_[kMaxFramePoints];  // the CR's points when the sweep's crop is guarded
+  Point cr_points_[kMaxFramePoints];  // the CR's points when the sweep's crop has a guard band
   std::uint8_t raw_[kMaxImagePixels]{};
   Background background_;
   bool background_given_ = false;

@@ -22,6 +22,7 @@
 #include "lxguard/base/limits.h"
 #include "lxguard/base/point.h"
 #include "lxguard/base/span.h"
+#include "lxguard/base/lidar_time.h"
 #include "lxguard/base/status.h"
 
 namespace lxg {
@@ -37,7 +38,6 @@ inline constexpr std::uint8_t kProductVlp16 = 0x22;
 inline constexpr std::uint8_t kProductPuckHiRes = 0x24;
 inline constexpr std::uint8_t kProductVlp32c = 0x28;
 
-inline constexpr std::uint32_t kHourUs = 3600000000u;  // the lidar clock wraps here
 inline constexpr std::uint16_t kFullTurnCdeg = 36000;
 // Largest block-to-block azimuth advance we believe: 1200 rpm gives 80 cdeg per block, so 200
 // leaves margin; more means the packet is corrupt (and interpolation would smear points).
@@ -243,7 +243,7 @@ __attribute__((always_inline)) inline void for_block_returns_mode(const DataPack
     if (az >= kFullTurnCdeg) az -= kFullTurnCdeg;
     r.azimuth_cdeg = static_cast<std::uint16_t>(az);
     std::uint32_t t = p.timestamp_us + offsets[ch >> 4][laser];
-    if (t >= kHourUs) t -= kHourUs;
+    if (t >= kLidarHourUs) t -= kLidarHourUs;
     r.t_us = t;
     const std::uint8_t refl = rec[2];
     if (first) {

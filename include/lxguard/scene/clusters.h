@@ -30,6 +30,7 @@
 #include "lxguard/image/ccl.h"
 #include "lxguard/image/component.h"
 #include "lxguard/scene/isolated.h"
+#include "lxguard/scene/objects.h"
 #include "lxguard/base/point.h"
 #include "lxguard/scene/range_gate.h"
 #include "lxguard/image/raster_map.h"
@@ -39,11 +40,11 @@ namespace lxg {
 
 inline constexpr std::size_t kMaxClusterPoints = 8192;
 
+// Both halves have their one home elsewhere: the small-object rule's fields of `rule` (points,
+// span and depth; small_size_mm 0: no clusters) and the isolated filter's neighbour relation.
 struct ClusterParams {
-  IsolatedParams link;             // the neighbour relation (its `enabled` is not asked)
-  std::uint32_t depth_mm = 500;    // RangeGate::deep
-  std::uint8_t min_points = 3;     // objects.h small_points
-  std::uint16_t min_size_mm = 60;  // objects.h small_size_mm (0: no clusters)
+  ObjectParams rule;
+  IsolatedParams link;  // its `enabled` is not asked
 };
 
 class ClusterFinder {
@@ -61,14 +62,14 @@ class ClusterFinder {
   std::uint32_t skipped() const { return skipped_; }      // deep points beyond kMaxClusterPoints
 
  private:
-  std::uint16_t find(std::uint16_t i);
+  std::uint16_t root(std::uint16_t i);  // union-find
 
-  std::uint32_t index_[kMaxClusterPoints];  // into the points span
-  std::uint16_t parent_[kMaxClusterPoints];
-  std::uint16_t count_[kMaxClusterPoints];
-  std::int32_t x_min_[kMaxClusterPoints], x_max_[kMaxClusterPoints];
-  std::int32_t y_min_[kMaxClusterPoints], y_max_[kMaxClusterPoints];
-  std::int32_t z_min_[kMaxClusterPoints], z_max_[kMaxClusterPoints];
+  std::uint32_t index_[kMaxClusterPoints]{};  // into the points span
+  std::uint16_t parent_[kMaxClusterPoints]{};
+  std::uint16_t count_[kMaxClusterPoints]{};
+  std::int32_t x_min_[kMaxClusterPoints]{}, x_max_[kMaxClusterPoints]{};
+  std::int32_t y_min_[kMaxClusterPoints]{}, y_max_[kMaxClusterPoints]{};
+  std::int32_t z_min_[kMaxClusterPoints]{}, z_max_[kMaxClusterPoints]{};
   ComponentList boxes_;
   std::uint32_t clustered_ = 0;
   std::uint32_t skipped_ = 0;

@@ -65,8 +65,13 @@ bool parse_area_measure(const char* name, AreaMeasure* out);
 struct ObjectParams {
   std::uint32_t min_area = 1100;                 // px^2 (paper: 1100); kept when area > this
   AreaMeasure area_measure = AreaMeasure::kContour;
-  std::uint16_t small_size_mm = 0;  // small objects (above): 0 off, else the least x, y or z span
-  std::uint8_t small_points = 3;    // and the least number of points, 1..255
+  // The small-object rule (above), the one home of its settings and defaults (config.h and the
+  // front end, foreground.h, take them from here). Not the paper's: its min area alone loses a
+  // 0.3 m object. It needs foreground points as evidence, so it acts behind a range gate only
+  // (small_object_rule_behind()).
+  std::uint16_t small_size_mm = 60;   // the least x, y or z span; 0 turns the rule off
+  std::uint8_t small_points = 3;      // the least number of evidence points, 1..255
+  std::uint16_t small_depth_mm = 500; // evidence: at least this far in front of the static scene
 };
 inline constexpr std::uint16_t kMaxSmallSizeMm = 5000;
 // Names the field as the config spells it ("detect.small_size_mm: ...").

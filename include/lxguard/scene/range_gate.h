@@ -85,6 +85,10 @@ inline std::uint16_t range_gate_units(std::uint32_t distance_mm) {
   return u > 0xFFFFu ? std::uint16_t{0xFFFF} : static_cast<std::uint16_t>(u);
 }
 
+// The gate learns from the first sweeps of a calibration of `calibration_frames`: min_sweeps must
+// fit in them. The one check of that rule (config validation, the Pipeline, the learner).
+Status validate_gate_sweeps(const RangeGateParams& params, std::uint32_t calibration_frames);
+
 class RangeGate {
  public:
   RangeGate() = default;

@@ -153,18 +153,18 @@ struct ImageConfig {
 
 // detect.min_area and area_measure are objects.h's ObjectParams (see object_params()).
 struct DetectConfig {
-  std::uint8_t threshold = 9;           // pixel kept when |diff| > threshold
-  std::uint16_t dilate_iterations = 13; // one (2N+1) x (2N+1) dilation
-  std::uint32_t min_area = 1100;        // px^2; an object is kept when its area exceeds it
-  AreaMeasure area_measure = AreaMeasure::kContour;
+  std::uint8_t threshold = DetectParams{}.threshold;                  // pixel kept when |diff| > threshold
+  std::uint16_t dilate_iterations = DetectParams{}.dilate_iterations; // one (2N+1) x (2N+1) dilation
+  std::uint32_t min_area = ObjectParams{}.min_area;  // px^2; an object is kept when its area exceeds it
+  AreaMeasure area_measure = ObjectParams{}.area_measure;
   // Small objects (objects.h): behind the range gate only (learned mode), a component under the
   // min area is kept when its foreground points lying at least small_depth_mm in front of the
   // static scene number at least small_points and span at least small_size_mm in x, y or z.
   // small_size_mm 0 turns it off (the paper's area rule alone). Not the paper's: the paper's
   // min area loses a 0.3 m object, and the paper had no foreground points to ask.
-  std::uint16_t small_size_mm = 60;
-  std::uint8_t small_points = 3;
-  std::uint16_t small_depth_mm = 500;
+  std::uint16_t small_size_mm = ObjectParams{}.small_size_mm;
+  std::uint8_t small_points = ObjectParams{}.small_points;
+  std::uint16_t small_depth_mm = ObjectParams{}.small_depth_mm;
   bool operator==(const DetectConfig&) const = default;
 };
 
@@ -254,14 +254,15 @@ Status validate(const Config& c);
 inline bool range_gate_active(const Config& c) {
   return c.background.mode == BackgroundMode::kLearned && c.background.range_gate;
 }
-// The small-object rule needs foreground points: whoever measures objects turns it off where the
-// points are not foreground points (the Pipeline: when no range gate is set).
+// As written: the small-object rule acts only behind a range gate (foreground.h
+// small_object_rule_behind), which the front end applies.
 inline ObjectParams object_params(const Config& c) {
   ObjectParams p;
   p.min_area = c.detect.min_area;
   p.area_measure = c.detect.area_measure;
   p.small_size_mm = c.detect.small_size_mm;
   p.small_points = c.detect.small_points;
+  p.small_depth_mm = c.detect.small_depth_mm;
   return p;
 }
 inline TrackerParams tracker_params(const Config& c) {

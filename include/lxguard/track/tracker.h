@@ -79,7 +79,7 @@ struct Track {
 
 class Tracker {
  public:
-  explicit Tracker(std::uint32_t first_id = 1);
+  constexpr explicit Tracker(std::uint32_t first_id = 1) : next_id_(first_id == 0 ? 1 : first_id) {}
 
   // Takes effect from the next update; live tracks are kept.
   Status configure(const TrackerParams& params);

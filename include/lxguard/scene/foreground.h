@@ -1,0 +1,87 @@
+// foreground: learned mode's front end, the one sequence from a frame's CR points to what the
+// image chain rasterises and the object measurer asks. The Pipeline, `lxguard explore` and the
+// bench all run it, so a change to it is made once and explore's scores equal the Pipeline's by
+// construction.
+//
+//   CR points -> range gate filter (range_gate.h: points in front of their ray's static surface)
+//             -> isolated filter (isolated.h: drop the returns nothing backs up)
+//             -> small-object rule on: clusters in firing order (clusters.h), then the deep
+//                points moved to the front as the rule's evidence (RangeGate::partition_deep)
+//
+// Without a gate (golden mode, or no model yet) the foreground is every CR point, there is no
+// evidence and the small-object rule is off: it needs foreground points (objects.h). That rule
+// lives in small_object_rule_behind(), the one place that says it.
+//
+// Order: the foreground keeps firing order up to the partition, which reorders it; nothing after
+// (raster, measure_objects) minds the order.
+// Memory: the stage owns its buffers (kMaxFramePoints points and marks, the cluster finder):
+// make it a static object or a member of one.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "lxguard/base/limits.h"
+#include "lxguard/base/point.h"
+#include "lxguard/base/span.h"
+#include "lxguard/image/component.h"
+#include "lxguard/image/raster_map.h"
+#include "lxguard/scene/clusters.h"
+#include "lxguard/scene/isolated.h"
+#include "lxguard/scene/objects.h"
+#include "lxguard/scene/range_gate.h"
+
+namespace lxg {
+
+struct ForegroundParams {
+  IsolatedParams isolated;  // the filter (when enabled) and the clusters' neighbour relation
+  ObjectParams objects;     // the small-object rule's fields (small_size_mm 0: off)
+};
+
+// The object settings that apply to a frame: the small-object rule is off unless a range gate
+// made its points foreground points.
+inline ObjectParams small_object_rule_behind(ObjectParams p, bool gated) {
+  if (!gated) p.small_size_mm = 0;
+  return p;
+}
+
+struct Foreground {
+  Span<const Point> points;    // to rasterise and measure
+  Span<const Point> evidence;  // the small-object rule's (a prefix of points), empty when it is off
+  const ComponentList* clusters = nullptr;  // compact 3D targets (clusters.h); null: rule off
+  ObjectParams objects;        // small_object_rule_behind(params.objects, gated)
+  bool gated = false;          // a range gate filtered this frame
+  std::uint32_t gated_points = 0;    // CR points the gate called static
+  std::uint32_t isolated_points = 0; // foreground points the isolated filter dropped
+  std::uint32_t overflow_points = 0; // CR points beyond kMaxFramePoints, not looked at
+};
+
+// Appends the frame's clusters to the image chain's components (clusters.h append_clusters:
+// only those that meet none of them); returns how many.
+inline std::size_t append_clusters(const Foreground& f, ComponentList* components) {
+  return f.clusters != nullptr ? append_clusters(*f.clusters, components) : 0;
+}
+
+class ForegroundStage {
+ public:
+  ForegroundStage() = default;
+  ForegroundStage(const ForegroundStage&) = delete;
+  ForegroundStage& operator=(const ForegroundStage&) = delete;
+
+  // One frame's front end. `gate` null (or not valid): no gate. Without a gate the result refers
+  // to `cr_points`, which must then stay valid while it is used. Behind a gate at most
+  // kMaxFramePoints points are looked at (the sweep's capacity; more are counted in
+  // overflow_points). The result stays valid until the next call.
+  const Foreground& run(Span<const Point> cr_points, const RangeGate* gate, const ForegroundParams& params,
+                        const RasterMap& map);
+  const Foreground& result() const { return result_; }
+  const ClusterFinder& cluster_finder() const { return clusters_; }
+
+ private:
+  Point points_[kMaxFramePoints];
+  std::uint8_t isolated_marks_[kMaxFramePoints]{};
+  ClusterFinder clusters_;
+  Foreground result_;
+};
+
+}  // namespace lxg
