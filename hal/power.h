@@ -31,8 +31,9 @@ bool power_train_approach();
 // Enters the board's low-power standby until the train-approach input is asserted or the
 // clock reaches `wake_at_us` (hal::clock_now_us time), then restores the clocks and returns.
 // The clock stays monotonic across standby. Wake resolution is board-specific: the SAMA5D3
-// wakes on its RTC alarm, which counts whole seconds, so it wakes up to 1 s after the deadline
-// (never before); the host simulation wakes exactly. Returns immediately (without sleeping) when the input is already
+// wakes on its RTC alarm, which matches whole seconds: rounding the wait up to whole seconds and
+// adding one for the part of the current second already gone makes it wake up to 2 s after the
+// deadline (never before); the host simulation wakes exactly. Returns immediately (without sleeping) when the input is already
 // asserted or the deadline has passed. `reason` must not be null.
 // Returns:
 //   kOk                  woke up; *reason says why (kTrainApproach wins when both hold)

@@ -370,7 +370,7 @@ TEST_CASE("config blob: every corruption is refused and named") {
   b = good;
   b.push_back(0);
   lxg::store_le32(b.data() + 8, static_cast<std::uint32_t>(b.size()));
-  CHECK(decode_reason(b) == "config blob: wrong length for version 4");
+  CHECK(decode_reason(b) == "config blob: wrong length for its version");
 
   // Every single-bit flip in the body or CRC is caught.
   b = good;

@@ -267,7 +267,7 @@ TEST_CASE("geom: field-of-view window [start, end), crossing 0 when start > end"
   }
 }
 
-TEST_CASE("geom: the raw-distance gate never drops a return the crop would keep") {
+TEST_CASE("geom: the raw-distance window never drops a return the crop would keep") {
   // Near each gate edge (where a wrong bound would show) over azimuths and lasers: any return
   // that lands in the box must pass the gate; and the gate must really narrow the range.
   std::mt19937 rng(17);
@@ -284,7 +284,7 @@ TEST_CASE("geom: the raw-distance gate never drops a return the crop would keep"
     for (bool posed : {false, true}) {
       const Pose pose = posed ? *make_pose(rot, tr) : *make_pose(none, zero);
       for (const CropBox& box : boxes) {
-        const RawGate gate = make_raw_gate(*g, box, pose);
+        const DistanceWindow gate = make_distance_window(*g, box, pose);
         std::size_t kept = 0, missed = 0, narrowed = 0;
         for (std::size_t l = 0; l < 16; ++l) {
           if (gate.span[l] < 65534) ++narrowed;
@@ -298,7 +298,7 @@ TEST_CASE("geom: the raw-distance gate never drops a return the crop would keep"
                 else spherical_to_mm(*g, static_cast<std::uint16_t>(raw), l, az, &x, &y, &z);
                 if (!box.contains(x, y, z)) continue;
                 ++kept;
-                if (!gate_passes(gate, static_cast<std::uint32_t>(raw), l)) ++missed;
+                if (!in_distance_window(gate, static_cast<std::uint32_t>(raw), l)) ++missed;
               }
             }
           }
@@ -311,10 +311,10 @@ TEST_CASE("geom: the raw-distance gate never drops a return the crop would keep"
       }
     }
   }
-  const RawGate open = make_raw_gate(kVlp16Geometry, CropBox::everything(), Pose{});
+  const DistanceWindow open = make_distance_window(kVlp16Geometry, CropBox::everything(), Pose{});
   for (std::size_t l = 0; l < 16; ++l) {
-    CHECK(gate_passes(open, 1, l));
-    CHECK(gate_passes(open, 65535, l));
-    CHECK_FALSE(gate_passes(open, 0, l));
+    CHECK(in_distance_window(open, 1, l));
+    CHECK(in_distance_window(open, 65535, l));
+    CHECK_FALSE(in_distance_window(open, 0, l));
   }
 }

@@ -1,6 +1,6 @@
-// The Pipeline's own contract (pipeline.h) and fill_alert, on frames made here: a static object
-// with no constructor at startup, "never clear before a model", the report's states through a
-// calibration, faults that keep their reasons, and the alert of a report.
+// The Pipeline's own contract (pipeline.h) and fill_alert, on frames made here: "never clear
+// before a model", the report's states through a calibration, faults that keep their reasons,
+// CALIBRATE, and the alert of a report.
 #include <catch2/catch.hpp>
 
 #include <cstring>
@@ -13,9 +13,7 @@ using namespace lxg;
 
 namespace {
 
-// Constant initialisation is a compile-time promise: this line does not build if a member of
-// the Pipeline needs a constructor run (the firmware keeps its Pipeline in zeroed .bss).
-constinit Pipeline g_pipe;
+Pipeline g_pipe;
 
 // A golden-mode pipeline on the default CR that takes frame 0 as its background.
 PipelineSettings golden_settings() {

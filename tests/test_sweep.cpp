@@ -258,10 +258,11 @@ TEST_CASE("sweep: every real VLP-16 capture: frames, rotations, rpm, model, mode
   }
 }
 
-TEST_CASE("sweep: every point of three captures against the double-precision reference") {
+TEST_CASE("sweep: every point of four captures against the double-precision reference") {
   for (const std::string& path : {lxgtest::kRustExample, lxgtest::kRustVlp16, lxgtest::kNebula, lxgtest::kMrpt}) {
     INFO(path);
     const Payloads ps = lxgtest::data_payloads(path);
+    REQUIRE(ps.size() > 50);  // the capture is there: an empty one would compare equal
     compare(run(ps, full_circle()), reference(ps, 0, 36000));
   }
 }
@@ -442,7 +443,7 @@ TEST_CASE("sweep: CR crop and mounting pose against the reference") {
   CHECK(total > 10000);
 }
 
-TEST_CASE("sweep: the crop (with its raw-distance gate) keeps exactly the uncropped points inside the box") {
+TEST_CASE("sweep: the crop (with its raw-distance window) keeps exactly the uncropped points inside the box") {
   // The same stream without a crop, filtered here by the box, must give the very same points:
   // the gate in front of the arithmetic may only skip what the box would drop anyway.
   const Payloads ps = lxgtest::data_payloads(lxgtest::kVeloview);
@@ -589,7 +590,7 @@ TEST_CASE("sweep: every point is exactly geom's decode of its return, and every 
   // and wraps) against the plainest use of the pieces: every return of every packet, geom's
   // spherical_to_mm, the box test. Full circle, so every return belongs to some frame; boxes
   // whose faces cut through the data on every axis (z above all: the fast path folds the z test
-  // into its raw-distance gate).
+  // into its raw-distance window).
   struct Case {
     std::string path;
     CropBox box;

@@ -23,11 +23,11 @@ Object obj(std::int32_t x, std::int32_t y, std::int32_t z, std::uint32_t points 
   return o;
 }
 
-Tracker make_tracker(std::uint32_t max_disappeared = 5, std::uint32_t gate_mm = 3000) {
+Tracker make_tracker(std::uint32_t max_disappeared = 5, std::uint32_t radius_mm = 3000) {
   Tracker t;
   TrackerParams p;
   p.max_disappeared = max_disappeared;
-  p.gate_mm = gate_mm;
+  p.match_radius_mm = radius_mm;
   REQUIRE(t.configure(p).is_ok());
   return t;
 }
@@ -54,11 +54,11 @@ constexpr std::uint32_t kFrameUs = 100'000;  // 10 Hz
 TEST_CASE("tracker: parameters are validated by name") {
   Tracker t;
   TrackerParams p;
-  p.gate_mm = 0;
+  p.match_radius_mm = 0;
   Status s = t.configure(p);
   CHECK(s.code() == StatusCode::kInvalidArgument);
   CHECK(std::string(s.reason()).find("tracker.gate_mm") != std::string::npos);
-  p.gate_mm = kMaxGateMm + 1;
+  p.match_radius_mm = kMaxMatchRadiusMm + 1;
   CHECK_FALSE(t.configure(p).is_ok());
   p = TrackerParams{};
   p.alpha_q15 = 0;
@@ -70,7 +70,7 @@ TEST_CASE("tracker: parameters are validated by name") {
   p.max_gap_us = kLidarHourUs;
   CHECK(std::string(t.configure(p).reason()).find("max_gap_us") != std::string::npos);
   CHECK(t.configure(TrackerParams{}).is_ok());
-  CHECK(t.params().gate_mm == 3000);
+  CHECK(t.params().match_radius_mm == 3000);
 }
 
 TEST_CASE("tracker: new objects get fresh IDs in object order") {

@@ -38,20 +38,12 @@ constexpr std::uint8_t kSelfTestKey[kMinKeyBytes] = {
     0x73, 0x65, 0x6c, 0x66, 0x2d, 0x74, 0x65, 0x73, 0x74, 0x20, 0x6f, 0x6e, 0x6c, 0x79, 0x3a, 0x20,
     0x6e, 0x6f, 0x74, 0x20, 0x61, 0x20, 0x6e, 0x6f, 0x64, 0x65, 0x20, 0x6b, 0x65, 0x79, 0x2e, 0x01};
 
-constinit Pipeline g_pipeline;  // static, as the node keeps it: zeroed .bss, no constructor at startup
+Pipeline g_pipeline;  // static, as the node keeps it
 std::uint8_t g_frame[kFrameBytes];
 std::uint8_t g_message[kMaxMessageBytes];
 Alert g_alert;
 Alert g_received;
 
-void put_le16(std::uint8_t* p, std::uint32_t v) {
-  p[0] = static_cast<std::uint8_t>(v);
-  p[1] = static_cast<std::uint8_t>(v >> 8);
-}
-void put_be16(std::uint8_t* p, std::uint32_t v) {
-  p[0] = static_cast<std::uint8_t>(v >> 8);
-  p[1] = static_cast<std::uint8_t>(v);
-}
 
 // Ethernet II, IPv4 from 192.168.1.201 (checksummed), UDP 2368 -> 2368 without checksum: what a
 // VLP-16 sends.
@@ -63,13 +55,13 @@ void write_headers(std::uint8_t* f) {
   static constexpr std::uint8_t kIp[20] = {0x45, 0, 0, 0, 0, 0, 0x40, 0, 0x40, 17, 0, 0,
                                            192,  168, 1, 201, 255, 255, 255, 255};
   std::memcpy(ip, kIp, sizeof kIp);
-  put_be16(ip + 2, 20 + 8 + kVlp16PacketBytes);
-  put_be16(ip + 10, ones_complement_finish(ones_complement_add(0, ByteSpan(ip, 20))));
+  store_be16(ip + 2, static_cast<std::uint16_t>(20 + 8 + kVlp16PacketBytes));
+  store_be16(ip + 10, static_cast<std::uint16_t>(ones_complement_finish(ones_complement_add(0, ByteSpan(ip, 20)))));
   std::uint8_t* udp = ip + 20;
-  put_be16(udp, 2368);
-  put_be16(udp + 2, 2368);
-  put_be16(udp + 4, 8 + kVlp16PacketBytes);
-  put_be16(udp + 6, 0);
+  store_be16(udp, 2368);
+  store_be16(udp + 2, 2368);
+  store_be16(udp + 4, static_cast<std::uint16_t>(8 + kVlp16PacketBytes));
+  store_be16(udp + 6, 0);
 }
 
 struct Raw {
@@ -97,10 +89,7 @@ std::uint32_t write_packet(std::uint32_t p, const Raw& raw, std::uint8_t* payloa
   for (std::uint32_t b = 0; b < kBlocksPerPacket; ++b) {
     const std::uint32_t offset = (p * kBlocksPerPacket + b) * kBlockCdeg;
     const std::uint32_t az = (kStartCdeg + offset) % kFullTurnCdeg;
-    std::uint8_t* blk = payload + b * 100;
-    blk[0] = 0xFF;
-    blk[1] = 0xEE;
-    put_le16(blk + 2, az);
+    put_block_header(payload, b, static_cast<std::uint16_t>(az));
     for (std::uint32_t c = 0; c < kChannelsPerBlock; ++c) {
       const std::uint32_t a = (az + (c / kLasers) * (kBlockCdeg / 2)) % kFullTurnCdeg;
       const std::size_t l = c % kLasers;
@@ -112,15 +101,11 @@ std::uint32_t write_packet(std::uint32_t p, const Raw& raw, std::uint8_t* payloa
       } else if (in_view && a % kPostSpacingCdeg < kPostWidthCdeg) {
         d = raw.post[l];
       }
-      std::uint8_t* ch = blk + 4 + c * 3;
-      put_le16(ch, d);
-      ch[2] = d ? 40 : 0;
+      put_record(payload, b, c, d, d ? 40 : 0);
     }
   }
   const std::uint32_t t_us = kStartUs + static_cast<std::uint32_t>(static_cast<std::uint64_t>(p) * kPacketNs / 1000);
-  for (int i = 0; i < 4; ++i) payload[1200 + i] = static_cast<std::uint8_t>(t_us >> (8 * i));
-  payload[1204] = 0x37;  // strongest return
-  payload[1205] = 0x22;  // VLP-16
+  put_packet_trailer(payload, t_us, ReturnMode::kStrongest, kProductVlp16);
   return target_returns;
 }
 

@@ -155,7 +155,8 @@ Status power_standby_until_wake(std::uint64_t wake_at_us, WakeReason* reason) {
       return Status::ok();
     }
     // The alarm matches whole seconds and the current second has partly gone: one second more
-    // than the remaining time guarantees waking at or after the deadline (up to 1 s late).
+    // than the remaining time, rounded up, guarantees waking at or after the deadline; it can
+    // be up to 2 s late (the round-up, plus the second added).
     const std::uint64_t remaining_us = wake_at_us - now;
     std::uint64_t seconds = (remaining_us + 999'999u) / 1'000'000u + 1u;
     const bool last_chunk = seconds <= kMaxSleepSeconds;

@@ -277,7 +277,7 @@ void Pipeline::finish_report(bool had_model, FrameReport* r) {
 }
 
 // One frame of a calibration in progress (no model yet). Frames not fully seen restart it.
-void Pipeline::calibrate_step(Span<const Point> guarded, ConstImageView raw, FrameReport* r) {
+void Pipeline::calibrate_step(Span<const Point> with_guard_band, ConstImageView raw, FrameReport* r) {
   if (r->fault != FaultCode::kNone) {  // restarts the phase in progress
     calibrator_.abort();
     gate_learner_.abort();
@@ -286,7 +286,7 @@ void Pipeline::calibrate_step(Span<const Point> guarded, ConstImageView raw, Fra
   if (gate_wanted() && !gate_.valid()) {  // phase 1: the range gate, from every CR point
     Status st = Status::ok();
     if (!gate_learner_.started()) st = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames);
-    if (st.is_ok()) st = gate_learner_.add_sweep(guarded, r->frame);
+    if (st.is_ok()) st = gate_learner_.add_sweep(with_guard_band, r->frame);
     if (st.is_ok() && gate_learner_.complete()) {
       st = gate_learner_.finish(&gate_);
       if (st.is_ok()) r->range_gate_learned = &gate_learner_.report();

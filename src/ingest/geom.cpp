@@ -127,8 +127,8 @@ double root(double v) {  // Newton square root: no <cmath> in device code
 }
 }  // namespace
 
-RawGate make_raw_gate(const LaserGeometry& g, const CropBox& c, const Pose& pose) {
-  RawGate gate = kOpenGate;
+DistanceWindow make_distance_window(const LaserGeometry& g, const CropBox& c, const Pose& pose) {
+  DistanceWindow window = kOpenWindow;
   // The box widened by 1 mm: coordinates are rounded (error <= 0.52 mm), so an exact point up to
   // that far outside can still land on the face. (On z this matters most: 0.5 mm of height is
   // 29 mm of range for a laser at 1 deg.)
@@ -168,18 +168,18 @@ RawGate make_raw_gate(const LaserGeometry& g, const CropBox& c, const Pose& pose
     if (lo < 2) lo = 2;  // raw >= 1
     if (hi > kMaxR) hi = kMaxR;
     if (hi < lo) {  // no distance reaches the box: only 65535 passes, and the crop drops it
-      gate.lo[l] = 0xFFFF;
-      gate.span[l] = 0;
+      window.lo[l] = 0xFFFF;
+      window.span[l] = 0;
       continue;
     }
     const auto lo_raw = static_cast<std::uint32_t>(lo / 2);            // floor
     auto hi_raw = static_cast<std::uint32_t>(hi / 2);
     if (hi_raw * 2.0 < hi) ++hi_raw;                                     // ceil
     if (hi_raw > 65535) hi_raw = 65535;
-    gate.lo[l] = static_cast<std::uint16_t>(lo_raw < 1 ? 1 : lo_raw);
-    gate.span[l] = static_cast<std::uint16_t>(hi_raw - gate.lo[l]);
+    window.lo[l] = static_cast<std::uint16_t>(lo_raw < 1 ? 1 : lo_raw);
+    window.span[l] = static_cast<std::uint16_t>(hi_raw - window.lo[l]);
   }
-  return gate;
+  return window;
 }
 
 Result<Pose> make_pose(const double rotation_deg[3], const std::int32_t translation_mm[3]) {

@@ -132,10 +132,10 @@ void Sweep::account_coverage(std::int32_t lo, std::int32_t hi, std::int32_t step
 
 // Decodes one block (pair) into the current frame. kFilter: keep only returns whose window
 // offset d_lo + delta is in [lo_limit, hi_limit) (blocks on a window edge). kPose: apply the pose.
-// The gate skips, before any arithmetic, the distances that cannot reach the crop box.
+// The window skips, before any arithmetic, the distances that cannot reach the crop box.
 template <bool kFilter, bool kPose>
 static inline void decode_block(const DataPacket& p, std::size_t b, std::int32_t d_lo, std::int32_t lo_limit,
-                                std::int32_t hi_limit, const LaserGeometry& g, const RawGate& gate,
+                                std::int32_t hi_limit, const LaserGeometry& g, const DistanceWindow& window,
                                 const SweepConfig& cfg, Point* base,
                                 std::size_t* count, std::size_t cap, FrameStats* st) {
   std::size_t n = *count;
@@ -143,7 +143,7 @@ static inline void decode_block(const DataPacket& p, std::size_t b, std::int32_t
   const CropBox crop = cfg.crop;
   // always_inline: the per-return body must be part of the channel loop (GCC, especially at -Os,
   // otherwise calls it per return and goes through memory for every field).
-  for_block_returns(p, b, gate, [&](const Return& r) __attribute__((always_inline)) {
+  for_block_returns(p, b, window, [&](const Return& r) __attribute__((always_inline)) {
     if (kFilter) {
       const std::int32_t d = d_lo + r.delta_cdeg;
       if (d < lo_limit || d >= hi_limit) return;
@@ -190,10 +190,10 @@ static std::uint32_t first_raw(Pred&& holds) {
   return lo;
 }
 
-// The no-pose records: the geometry, and the gate intersected with the raw distances whose z is
+// The no-pose records: the geometry, and the window intersected with the raw distances whose z is
 // in [z_min, z_max]. z_mm_of is monotonic in raw for a fixed laser (the sign of sin2 is fixed),
 // so those distances are one interval, found by bisection on the very formula the decode uses.
-static void fill_laser_terms(const LaserGeometry& g, const RawGate& gate, const CropBox& crop,
+static void fill_laser_terms(const LaserGeometry& g, const DistanceWindow& window, const CropBox& crop,
                              LaserTerms terms[kLasers]) {
   for (std::size_t l = 0; l < kLasers; ++l) {
     LaserTerms& t = terms[l];
@@ -210,15 +210,15 @@ static void fill_laser_terms(const LaserGeometry& g, const RawGate& gate, const 
       a = first_raw([&](std::uint32_t r) { return z(r) <= crop.z_max_mm; });
       b_end = first_raw([&](std::uint32_t r) { return z(r) < crop.z_min_mm; });
     }
-    const std::uint32_t lo = a > gate.lo[l] ? a : gate.lo[l];
-    const std::uint32_t gate_end = static_cast<std::uint32_t>(gate.lo[l]) + gate.span[l] + 1;
-    const std::uint32_t end = b_end < gate_end ? b_end : gate_end;
+    const std::uint32_t lo = a > window.lo[l] ? a : window.lo[l];
+    const std::uint32_t window_end = static_cast<std::uint32_t>(window.lo[l]) + window.span[l] + 1;
+    const std::uint32_t end = b_end < window_end ? b_end : window_end;
     if (lo < end) {
-      t.gate_lo = lo;
-      t.gate_span = end - 1 - lo;
+      t.window_lo = lo;
+      t.window_span = end - 1 - lo;
     } else {
-      t.gate_lo = 0x10000;  // above every raw distance: nothing passes
-      t.gate_span = 0;
+      t.window_lo = 0x10000;  // above every raw distance: nothing passes
+      t.window_span = 0;
     }
   }
 }
@@ -226,7 +226,7 @@ static void fill_laser_terms(const LaserGeometry& g, const RawGate& gate, const 
 // decode_block<false, false> written out for the common case (no pose, the block inside the
 // window, no azimuth or clock wrap inside it), where nearly every return of a dense scene goes:
 // the same returns, points and order (test_sweep compares them with geom's formulas), but one
-// per-laser record with the z test folded into the gate, the block step's azimuth offsets from
+// per-laser record with the z test folded into the window, the block step's azimuth offsets from
 // a table, x and y tested as soon as they are known, and the time only for kept points. Through
 // the generic lambda GCC spills most of the per-return state (about 100 instructions per return
 // on the Cortex-A5 build; this path takes about half).
@@ -234,7 +234,7 @@ template <bool kDual>
 static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTerms* terms,
                                const std::uint8_t* delta, const CropBox& crop, Point* base,
                                std::size_t* count, FrameStats* st) {
-  const std::uint8_t* rec = p.bytes + b * 100 + 4;
+  const std::uint8_t* rec = p.bytes + record_offset(b, 0);
   const std::uint32_t az_block = p.azimuth_cdeg[b];
   const std::uint32_t ts = p.timestamp_us;
   // The block's two firing sequences are consecutive rows: offset of channel ch = off[ch].
@@ -260,7 +260,7 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
     }
     o->x_mm = x;
     o->y_mm = y;
-    o->z_mm = z_mm_of(raw, l.sin2_q24, l.z_bias_q24);  // inside: the gate holds only those
+    o->z_mm = z_mm_of(raw, l.sin2_q24, l.z_bias_q24);  // inside: the window holds only those
     o->distance_mm = 2u * raw;
     o->t_us = ts + off[ch];  // < one hour: the caller checked the block
     o->azimuth_cdeg = static_cast<std::uint16_t>(az);
@@ -269,25 +269,25 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
     o->return_kind = kind;
     ++o;
   };
-  const auto gate = [&](std::uint32_t raw, std::size_t ch) __attribute__((always_inline)) {
+  const auto in_window = [&](std::uint32_t raw, std::size_t ch) __attribute__((always_inline)) {
     const LaserTerms& l = terms[ch & 15];
-    return raw - l.gate_lo <= l.gate_span;  // unsigned: below the gate wraps high
+    return raw - l.window_lo <= l.window_span;  // unsigned: below the window wraps high
   };
   if constexpr (!kDual) {
     const ReturnKind kind = p.mode == ReturnMode::kLast ? ReturnKind::kLast : ReturnKind::kStrongest;
-    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += 3) {
+    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += kRecordBytes) {
       const std::uint32_t raw = load_le16(rec);
-      if (gate(raw, ch)) emit(raw, ch, rec[2], kind);
+      if (in_window(raw, ch)) emit(raw, ch, rec[2], kind);
     }
   } else {
     // As for_block_returns_mode<true>: the even block holds the last return, the odd one the
     // strongest (or the second strongest); identical records are one return.
-    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += 3) {
-      const std::uint32_t raw = load_le16(rec), raw2 = load_le16(rec + 100);
-      const std::uint8_t refl = rec[2], refl2 = rec[102];
+    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += kRecordBytes) {
+      const std::uint32_t raw = load_le16(rec), raw2 = load_le16(rec + kBlockBytes);  // next block
+      const std::uint8_t refl = rec[2], refl2 = rec[kBlockBytes + 2];
       const bool same = raw == raw2 && refl == refl2;
-      if (gate(raw, ch)) emit(raw, ch, refl, same ? ReturnKind::kLastAndStrongest : ReturnKind::kLast);
-      if (!same && gate(raw2, ch))
+      if (in_window(raw, ch)) emit(raw, ch, refl, same ? ReturnKind::kLastAndStrongest : ReturnKind::kLast);
+      if (!same && in_window(raw2, ch))
         emit(raw2, ch, refl2, (raw == 0 || refl2 > refl) ? ReturnKind::kStrongest : ReturnKind::kSecond);
     }
   }
@@ -393,11 +393,11 @@ void Sweep::process_packet(const DataPacket& p) {
         const std::size_t cap = emitted_this_call_ ? kSpillPoints : buffer_.size();
         const bool pose = !config_.pose.identity;
         if (edge) {
-          if (pose) decode_block<true, true>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
-          else decode_block<true, false>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
+          if (pose) decode_block<true, true>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
+          else decode_block<true, false>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
         } else {
           if (pose) {
-            decode_block<false, true>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
+            decode_block<false, true>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
           } else {
             const std::uint8_t* delta = kAzimuthDeltas.cdeg[p.step_cdeg[b]];  // step <= 200: checked
             // The fast path needs room for every return of the block (it has no drop test) and
@@ -411,7 +411,7 @@ void Sweep::process_packet(const DataPacket& p) {
                               p.azimuth_cdeg[b] + delta[kChannelsPerBlock - 1] >= kFullTurnCdeg ||
                               last_t_us >= kLidarHourUs;
             if (slow)
-              decode_block<false, false>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
+              decode_block<false, false>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
             else if (p.dual())
               decode_block_plain<true>(p, b, terms_, delta, config_.crop, base, count, &cur_);
             else
@@ -435,8 +435,8 @@ void Sweep::decode_known(const DataPacket& p) {
     const LaserGeometry* g = laser_geometry(id_.model());
     if (!g) return;  // unreachable: kKnown implies a decodable model
     geometry_ = with_vertical_offsets(*g, config_.vertical_offset_mm);
-    gate_ = make_raw_gate(geometry_, config_.crop, config_.pose);
-    fill_laser_terms(geometry_, gate_, config_.crop, terms_);
+    window_ = make_distance_window(geometry_, config_.crop, config_.pose);
+    fill_laser_terms(geometry_, window_, config_.crop, terms_);
     geometry_model_ = id_.model();
   }
   process_packet(p);

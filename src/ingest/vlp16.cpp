@@ -4,15 +4,11 @@
 namespace lxg {
 namespace {
 
-constexpr std::uint16_t kBlockFlag = 0xEEFF;
-constexpr std::size_t kBlockBytes = 100;
-constexpr std::size_t kTimestampOffset = 1200;
-constexpr std::size_t kModeOffset = 1204;
-constexpr std::size_t kProductOffset = 1205;
-
+// A packet that breaks the format. (Another sensor's stream is the sweep's verdict, counted
+// there as kUnsupportedModel: one packet alone cannot tell.)
 Status drop(Vlp16Counters* c, Vlp16Drop reason, const char* text) {
   c->dropped.add(reason);
-  return Status(reason == Vlp16Drop::kUnsupportedModel ? StatusCode::kUnsupported : StatusCode::kMalformed, text);
+  return Status(StatusCode::kMalformed, text);
 }
 
 constexpr FiringTables make_firing_tables() {
@@ -102,7 +98,7 @@ Status parse_data_packet(ByteSpan payload, DataPacket* out, Vlp16Counters* count
     if (az == kFullTurnCdeg) az = 0;  // seen in real captures: the same direction as 0
     p.azimuth_cdeg[i] = az;
   }
-  const std::uint8_t mode = b[kModeOffset];
+  const std::uint8_t mode = b[kReturnModeOffset];
   if (mode != 0x37 && mode != 0x38 && mode != 0x39)
     return drop(counters, Vlp16Drop::kBadReturnMode, "vlp16: unknown return mode byte");
   p.mode = static_cast<ReturnMode>(mode);
@@ -133,7 +129,7 @@ Status parse_data_packet(ByteSpan payload, DataPacket* out, Vlp16Counters* count
 void layout_agreement(const DataPacket& p, std::uint32_t* agree, std::uint32_t* pairs) {
   std::uint32_t a = 0, n = 0;
   for (std::size_t blk = 0; blk < kBlocksPerPacket; ++blk) {
-    const std::uint8_t* rec = p.bytes + blk * kBlockBytes + 4;
+    const std::uint8_t* rec = p.bytes + record_offset(blk, 0);
     for (std::size_t c = 0; c < 16; ++c) {
       const std::uint32_t d1 = load_le16(rec + 3 * c);
       const std::uint32_t d2 = load_le16(rec + 3 * (c + 16));

@@ -102,6 +102,7 @@ const char* node_state_name(NodeState s) {
     case NodeState::kCalibrating: return "calibrating";
     case NodeState::kMonitor: return "monitor";
     case NodeState::kFault: return "fault";
+    case NodeState::kCount: break;
   }
   return "unknown";
 }
@@ -116,6 +117,7 @@ const char* fault_code_name(FaultCode f) {
     case FaultCode::kBackground: return "background";
     case FaultCode::kOverload: return "overload";
     case FaultCode::kInternal: return "internal";
+    case FaultCode::kCount: break;
   }
   return "unknown";
 }
@@ -214,6 +216,7 @@ const char* reject_name(Reject r) {
     case Reject::kOldSequence: return "old_sequence";
     case Reject::kStale: return "stale";
     case Reject::kNotReady: return "not_ready";
+    case Reject::kCount: break;
   }
   return "unknown";
 }
@@ -233,6 +236,7 @@ const char* reject_reason(Reject r) {
     case Reject::kOldSequence: return "sequence number below the last accepted one";
     case Reject::kStale: return "delayed beyond the freshness window";
     case Reject::kNotReady: return "receiver has no valid key";
+    case Reject::kCount: break;
   }
   return "unknown rejection";
 }

@@ -12,10 +12,6 @@ Status validate(const IsolatedParams& p) {
   return Status::ok();
 }
 
-namespace {
-
-}  // namespace
-
 // Symmetric: the tolerance is the farther point's (it grows with range), so p backs up q
 // exactly when q backs up p, and a point found by a neighbour's search need not search again.
 bool backs_up(const Point& p, const Point& q, const IsolatedParams& prm) {

@@ -6,6 +6,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "lxguard/base/fixed.h"
 #include "lxguard/image/pixel_mapper.h"
 
 namespace lxg {
@@ -15,10 +16,6 @@ namespace {
 static_assert(kMaxObjects <= 64, "objects: box masks hold at most 64 objects");
 using BoxMask = std::conditional_t<(kMaxObjects <= 32), std::uint32_t, std::uint64_t>;
 
-// Rounded quotient, half away from zero (centroids of x and -x round alike). den > 0.
-constexpr std::int64_t div_round(std::int64_t num, std::int64_t den) {
-  return num >= 0 ? (2 * num + den) / (2 * den) : -((-2 * num + den) / (2 * den));
-}
 // ceil(a / b) for a >= 0, b > 0.
 constexpr std::int64_t div_ceil(std::int64_t a, std::int64_t b) { return (a + b - 1) / b; }
 
@@ -195,14 +192,17 @@ Status validate(const ObjectParams& p) {
   return Status::ok();
 }
 
-bool component_kept(const Component& c, const ObjectParams& params) {
-  const std::uint64_t limit = params.min_area;
-  switch (params.area_measure) {
-    case AreaMeasure::kContour: return std::uint64_t{c.area_x2} > 2 * limit;
-    case AreaMeasure::kPixels: return std::uint64_t{c.pixels} > limit;
-    case AreaMeasure::kBox: return std::uint64_t{c.w} * c.h > limit;
+std::uint64_t area_x2(const Component& c, AreaMeasure measure) {
+  switch (measure) {
+    case AreaMeasure::kContour: return c.area_x2;
+    case AreaMeasure::kPixels: return 2 * std::uint64_t{c.pixels};
+    case AreaMeasure::kBox: return 2 * std::uint64_t{c.w} * c.h;
   }
-  return true;  // an unknown measure keeps everything rather than hiding an obstacle
+  return UINT64_MAX;  // an unknown measure keeps everything rather than hiding an obstacle
+}
+
+bool component_kept(const Component& c, const ObjectParams& params) {
+  return area_x2(c, params.area_measure) > 2 * std::uint64_t{params.min_area};
 }
 
 Status measure_objects(Span<const Component> components, Span<const Point> points,

@@ -44,16 +44,6 @@ int band_excess(int v, int lo, int hi) {
   return d == 256 ? kNoExcess : -d + 1;
 }
 
-// 2 x the component's area by the configured measure (component_kept compares it to 2 x limit).
-std::uint32_t area_x2(const Component& c, AreaMeasure m) {
-  switch (m) {
-    case AreaMeasure::kContour: return c.area_x2;
-    case AreaMeasure::kPixels: return 2 * c.pixels;
-    case AreaMeasure::kBox: return 2u * c.w * c.h;
-  }
-  return c.area_x2;
-}
-
 }  // namespace
 
 const char* background_mode_name(BackgroundMode mode) {
@@ -235,7 +225,7 @@ Status Calibrator::check_sweep(int k, DetectScratch* scratch) {
   std::uint32_t largest = 0;
   std::uint16_t kept = 0;
   for (const Component& comp : comps) {
-    const std::uint32_t a = area_x2(comp, objects_.area_measure);
+    const auto a = static_cast<std::uint32_t>(area_x2(comp, objects_.area_measure));  // <= 2 x 256 x 256
     if (a > largest) largest = a;
     kept = static_cast<std::uint16_t>(kept + component_kept(comp, objects_));
   }

@@ -195,7 +195,7 @@ Status decode_config_blob(ByteSpan blob, Config* out) {
   if (length != blob.size())
     return Status(StatusCode::kMalformed, "config blob: length field disagrees with the blob size");
   if (length != kConfigBlobBytes)
-    return Status(StatusCode::kMalformed, "config blob: wrong length for version 4");
+    return Status(StatusCode::kMalformed, "config blob: wrong length for its version");
   const std::size_t body = kConfigBlobBytes - kBlobCrcBytes;
   if (crc32(blob.first(body)) != load_le32(blob.data() + body))
     return Status(StatusCode::kDataLoss, "config blob: bad CRC (corrupted)");

@@ -17,26 +17,22 @@ constexpr std::int64_t kMaxVelQ8 = std::int64_t{kMaxTrackSpeedMmS} << kQ8;
 // Worst cases of the fixed-point products below stay far inside int64:
 // velocity x interval (prediction) and residual x 1e6 (velocity correction).
 static_assert(kMaxVelQ8 * kLidarHourUs < std::numeric_limits<std::int64_t>::max() / 4);
-static_assert((std::int64_t{kMaxGateMm} << kQ8) * kUsPerS * 2 <
+static_assert((std::int64_t{kMaxMatchRadiusMm} << kQ8) * kUsPerS * 2 <
               std::numeric_limits<std::int64_t>::max() / 4);
 
-// Quotient rounded half away from zero; den > 0.
-constexpr std::int64_t div_round(std::int64_t num, std::int64_t den) {
-  return num >= 0 ? (2 * num + den) / (2 * den) : -((-2 * num + den) / (2 * den));
-}
 
 constexpr std::int64_t clamp_vel(std::int64_t v) {
   return v > kMaxVelQ8 ? kMaxVelQ8 : (v < -kMaxVelQ8 ? -kMaxVelQ8 : v);
 }
 
-// The cost of a pair beyond the gate: more than any set of in-gate pairs together (at most
-// kMaxObjects pairs of at most gate_mm each), so the optimal assignment first has the most
-// in-gate pairs, then the least total distance; gated pairs are discarded afterwards.
-constexpr std::int32_t gated_cost(std::uint32_t gate_mm) {
-  return static_cast<std::int32_t>(std::int64_t{gate_mm} * static_cast<std::int64_t>(kMaxObjects) + 1);
+// The cost of a pair beyond the match radius: more than any set of in-radius pairs together (at most
+// kMaxObjects pairs of at most radius_mm each), so the optimal assignment first has the most
+// in-radius pairs, then the least total distance; unmatched pairs are discarded afterwards.
+constexpr std::int32_t unmatched_cost(std::uint32_t radius_mm) {
+  return static_cast<std::int32_t>(std::int64_t{radius_mm} * static_cast<std::int64_t>(kMaxObjects) + 1);
 }
 // Sums of kMaxObjects + 1 costs (the assignment's potentials) stay inside int32 as well.
-static_assert(std::int64_t{kMaxGateMm} * kMaxObjects * (kMaxObjects + 1) <
+static_assert(std::int64_t{kMaxMatchRadiusMm} * kMaxObjects * (kMaxObjects + 1) <
               std::numeric_limits<std::int32_t>::max());
 
 // floor(sqrt(v)) for v >= 0, bit by bit (no floating point in the device core).
@@ -124,7 +120,7 @@ void hungarian(std::size_t n, const Cost& cost, std::int32_t* col_of_row) {
 }  // namespace
 
 Status validate(const TrackerParams& p) {
-  if (p.gate_mm == 0 || p.gate_mm > kMaxGateMm)
+  if (p.match_radius_mm == 0 || p.match_radius_mm > kMaxMatchRadiusMm)
     return Status(StatusCode::kInvalidArgument, "tracker.gate_mm: must be 1..100000");
   if (p.alpha_q15 <= 0 || p.alpha_q15 > kOneQ15)
     return Status(StatusCode::kInvalidArgument, "tracker.alpha_q15: must be 1..32768");
@@ -180,7 +176,7 @@ void Tracker::observe(Axis& a, std::int32_t z_mm, std::uint32_t t_us) const {
 void Tracker::assign(std::size_t n_tracks, std::size_t n_objects) {
   for (std::size_t i = 0; i < n_tracks; ++i) match_of_track_[i] = -1;
   if (n_tracks == 0 || n_objects == 0) return;
-  const std::int32_t gated = gated_cost(params_.gate_mm);
+  const std::int32_t unmatched = unmatched_cost(params_.match_radius_mm);
   const std::size_t n = n_tracks > n_objects ? n_tracks : n_objects;
   auto cost = [&](std::size_t i, std::size_t j) -> std::int64_t {
     return (i < n_tracks && j < n_objects) ? cost_[i][j] : 0;  // padding rows/columns are free
@@ -189,7 +185,7 @@ void Tracker::assign(std::size_t n_tracks, std::size_t n_objects) {
   hungarian(n, cost, col_of_row);
   for (std::size_t i = 0; i < n_tracks; ++i) {
     const std::int32_t j = col_of_row[i];
-    if (j >= 0 && static_cast<std::size_t>(j) < n_objects && cost_[i][j] != gated) match_of_track_[i] = j;
+    if (j >= 0 && static_cast<std::size_t>(j) < n_objects && cost_[i][j] != unmatched) match_of_track_[i] = j;
   }
 }
 
@@ -219,8 +215,8 @@ Status Tracker::update(Span<const Object> objects, std::uint32_t t_us, bool fram
 
   // Cost of every (track, object) pair from the track's prediction at this frame's time.
   const std::size_t n_tracks = tracks_.size();
-  const std::int64_t gate = params_.gate_mm;
-  const std::int32_t gated = gated_cost(params_.gate_mm);
+  const std::int64_t radius = params_.match_radius_mm;
+  const std::int32_t unmatched = unmatched_cost(params_.match_radius_mm);
   for (std::size_t i = 0; i < n_tracks; ++i) {
     std::int64_t pred[3];
     for (std::size_t a = 0; a < 3; ++a)
@@ -229,17 +225,17 @@ Status Tracker::update(Span<const Object> objects, std::uint32_t t_us, bool fram
       const Object& o = objects[j];
       const bool use_y = tracks_[i].y_known && o.points > 0;
       std::int64_t d2 = 0;
-      bool in_gate = true;
-      for (std::size_t a = 0; a < 3 && in_gate; ++a) {
+      bool in_radius = true;
+      for (std::size_t a = 0; a < 3 && in_radius; ++a) {
         if (a == 1 && !use_y) continue;
         const std::int64_t d = o.centroid_mm[a] - pred[a];
-        if (d > gate || d < -gate) in_gate = false;
+        if (d > radius || d < -radius) in_radius = false;
         d2 += d * d;
       }
-      in_gate = in_gate && d2 <= gate * gate;
-      // A distance exactly at the gate still matches; only beyond the gate is refused.
-      cost_[i][j] = in_gate ? static_cast<std::int32_t>(isqrt_round(static_cast<std::uint64_t>(d2)))
-                            : gated;
+      in_radius = in_radius && d2 <= radius * radius;
+      // A distance exactly at the radius still matches; only beyond it is refused.
+      cost_[i][j] = in_radius ? static_cast<std::int32_t>(isqrt_round(static_cast<std::uint64_t>(d2)))
+                            : unmatched;
     }
   }
   assign(n_tracks, n_objects);

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <random>
 
+#include "lxguard/ingest/vlp16.h"
+
 namespace lxg::bench {
 namespace {
 
@@ -117,18 +119,15 @@ std::vector<std::uint8_t> synth_crossing_pcap(const SynthOptions& o) {
     const double t_us = p * 12 * kBlockUs;
     scene = fixed;
     add_targets(t_us / 1e6, &scene);
-    std::vector<std::uint8_t> pk;
-    pk.reserve(1206);
-    for (int b = 0; b < 12; ++b) {
-      const double tb = t_us + b * kBlockUs;
+    std::vector<std::uint8_t> pk(kVlp16PacketBytes);
+    for (std::size_t b = 0; b < kBlocksPerPacket; ++b) {
+      const double tb = t_us + static_cast<double>(b) * kBlockUs;
       const double az_block = std::fmod(az0_deg + tb * kDegPerUs, 360.0);
-      pk.insert(pk.end(), {0xFF, 0xEE});
       const auto az_cdeg = static_cast<std::uint32_t>(std::lround(az_block * 100.0)) % 36000u;
-      pk.push_back(static_cast<std::uint8_t>(az_cdeg));
-      pk.push_back(static_cast<std::uint8_t>(az_cdeg >> 8));
-      for (int c = 0; c < 32; ++c) {
-        const int laser = c % 16;
-        const double tf = (c / 16) * kSequenceUs + laser * kFiringUs;
+      put_block_header(pk.data(), b, static_cast<std::uint16_t>(az_cdeg));
+      for (std::size_t c = 0; c < kChannelsPerBlock; ++c) {
+        const int laser = static_cast<int>(c % 16);
+        const double tf = static_cast<double>(c / 16) * kSequenceUs + laser * kFiringUs;
         const double az = (az_block + tf * kDegPerUs) * kPi / 180.0;
         const double d[3] = {dir[laser][0] * std::sin(az), dir[laser][0] * std::cos(az), dir[laser][1]};
         double best = d[2] < 0.0 ? kRoadZ / d[2] : 1e30;
@@ -142,15 +141,11 @@ std::vector<std::uint8_t> synth_crossing_pcap(const SynthOptions& o) {
         }
         std::uint32_t raw = 0;  // 0 = no return
         if (best < 100.0) raw = static_cast<std::uint32_t>(std::lround((best + noise(rng)) * 500.0));
-        pk.push_back(static_cast<std::uint8_t>(raw));
-        pk.push_back(static_cast<std::uint8_t>(raw >> 8));
-        pk.push_back(raw ? refl : 0);
+        put_record(pk.data(), b, c, static_cast<std::uint16_t>(raw), raw ? refl : 0);
       }
     }
     const auto stamp = static_cast<std::uint32_t>(o.start_us + std::lround(t_us));
-    put32le(pk, stamp);
-    pk.push_back(0x37);  // strongest return
-    pk.push_back(0x22);  // VLP-16
+    put_packet_trailer(pk.data(), stamp, ReturnMode::kStrongest, kProductVlp16);
     const std::vector<std::uint8_t> frame = udp_frame(pk);
     const std::uint64_t wall_us = 1717236000ull * 1000000ull + stamp + 1327;
     put32le(pcap, static_cast<std::uint32_t>(wall_us / 1000000));

@@ -4,8 +4,7 @@
 //   absdiff vs the smoothed background, threshold, dilate, ccl) -> objects -> tracker -> alarm
 //
 // The Pipeline owns every buffer it needs (about 15 MB at today's capacities, mostly the frame's
-// points and the calibration sweeps): make it a static object. It is constant-initialised (a
-// constexpr constructor), so a static Pipeline is zeroed .bss with no constructor run at startup. Nothing allocates, nothing throws, nothing
+// points and the calibration sweeps): make it a static object. Nothing allocates, nothing throws, nothing
 // touches hardware; the node's state machine (app) and the host tools drive it.
 //
 // Background: either given (set_background_* or load_calibration: from a calibration file) or
@@ -123,7 +122,7 @@ struct FrameReport {
 
 class Pipeline {
  public:
-  constexpr Pipeline() = default;
+  Pipeline() = default;
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
@@ -177,7 +176,7 @@ class Pipeline {
   void run_front_end(Span<const Point> cr_points, FrameReport* r);
   void classify_faults(const FrameStats& stats, FrameReport* r) const;
   ImageView rasterise();
-  void calibrate_step(Span<const Point> guarded, ConstImageView raw, FrameReport* r);
+  void calibrate_step(Span<const Point> with_guard_band, ConstImageView raw, FrameReport* r);
   void detect_objects(ConstImageView raw, FrameReport* r);
   void track_and_alarm(std::uint32_t t_us, FrameReport* r);
   void guarded_update(ConstImageView raw, std::uint32_t t_us, FrameReport* r);

@@ -61,6 +61,11 @@ constexpr std::int16_t mul_q15(std::int16_t a, std::int16_t b) {
   return saturate_cast<std::int16_t>(p);
 }
 
+// Quotient rounded half away from zero (x and -x round alike: centroids, velocities); den > 0.
+constexpr std::int64_t div_round(std::int64_t num, std::int64_t den) {
+  return num >= 0 ? (2 * num + den) / (2 * den) : -((-2 * num + den) / (2 * den));
+}
+
 // Explicit little-endian loads and stores: packets are read byte by byte, never by casting
 // packed structs (alignment and endianness are then the compiler's problem, not ours).
 constexpr std::uint16_t load_le16(const std::uint8_t* p) {

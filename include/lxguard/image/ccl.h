@@ -62,14 +62,14 @@ struct CclScratch {
     std::uint16_t slot;
   };
 
-  Column x0[kMaxRuns]{};  // first and last column of each run
-  Column x1[kMaxRuns]{};
-  std::uint8_t fg[kMaxRuns]{};
-  std::uint32_t label[kMaxRuns]{};  // union-find parent, then the dense component number
-  std::uint16_t info[kMaxRuns]{};   // per component: slot of its external component (| kOwn)
-  std::uint32_t row_start[kMaxImageHeight + 1]{};
-  Component slots[kMaxComponents]{};
-  FilledRun filled[2][kMaxImageWidth]{};
+  Column x0[kMaxRuns];  // first and last column of each run
+  Column x1[kMaxRuns];
+  std::uint8_t fg[kMaxRuns];
+  std::uint32_t label[kMaxRuns];  // union-find parent, then the dense component number
+  std::uint16_t info[kMaxRuns];   // per component: slot of its external component (| kOwn)
+  std::uint32_t row_start[kMaxImageHeight + 1];
+  Component slots[kMaxComponents];
+  FilledRun filled[2][kMaxImageWidth];
   BitImage packed;  // the 8-bit entry point packs its input here
 };
 

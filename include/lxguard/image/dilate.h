@@ -30,7 +30,7 @@ struct DilateScratch {
 // Working memory of the binary form (about 8 KB): the row-pass result and one running row.
 struct BitDilateScratch {
   BitImage rows;
-  std::uint32_t run[kBitWordsPerRow]{};
+  std::uint32_t run[kBitWordsPerRow];
 };
 
 Status dilate(ConstImageView src, ImageView dst, unsigned n, DilateScratch* scratch);

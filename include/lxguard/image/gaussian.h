@@ -59,9 +59,9 @@ struct GaussianScratch {
   static constexpr std::size_t kSpill = 16;  // the scatter writes up to 10 columns past either end
   // H rows (row r in slot r % kRing) at index kSpill + x. Only the blocks in a row's mask hold
   // its values; everything else is stale and never read.
-  std::uint16_t h[kRing][kSpill + kRowLen + kSpill]{};
-  std::uint32_t hmask[kRing]{};  // nonzero blocks of each slot's row; 0 = row all zero
-  std::uint32_t acc[kRowLen]{};  // V of the output row being produced
+  std::uint16_t h[kRing][kSpill + kRowLen + kSpill];
+  std::uint32_t hmask[kRing];  // nonzero blocks of each slot's row; 0 = row all zero
+  std::uint32_t acc[kRowLen];  // V of the output row being produced
 };
 
 // The vertical taps of one output row: distinct source rows of the horizontal pass with their

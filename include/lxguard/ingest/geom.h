@@ -80,13 +80,13 @@ struct CropBox {
   }
 };
 
-// The raw-distance gate of the crop (see RawGate in vlp16.h): per laser, the distances that can
+// The raw-distance window of the crop (see DistanceWindow in vlp16.h): per laser, the distances that can
 // put a return inside `crop` widened by 1 mm on every face (coordinates are rounded), so that
-// the gate never drops a return the crop would keep (test_geom checks every gate edge over all
+// the window never drops a return the crop would keep (test_geom checks every window edge over all
 // lasers and azimuths; test_sweep compares with the uncropped stream on real data). Without a
 // pose: the box's z range bounds R sin(w) and its xy footprint bounds R cos(w); with a pose:
 // the sensor-to-box distance bounds R. Computed once per configuration, in double.
-RawGate make_raw_gate(const LaserGeometry& g, const CropBox& crop, const Pose& pose);
+DistanceWindow make_distance_window(const LaserGeometry& g, const CropBox& crop, const Pose& pose);
 
 // Field of view [start, end) in 0.01 deg, crossing 0 when start > end; start == end is the
 // full circle. Both in 0..35999.

@@ -90,11 +90,11 @@ inline constexpr const char* kSweepEventNames[static_cast<std::size_t>(SweepEven
 using SweepCounters = CounterSet<SweepEvent, static_cast<std::size_t>(SweepEvent::kCount)>;
 
 // Per-laser constants of the decode without a pose (sweep.cpp), one 32-byte record per laser so
-// that the per-return path needs one base register for the gate and the geometry. The gate here
-// is the RawGate narrowed to the distances whose z (a function of the distance alone) is inside
-// the crop: exact, so the z test of the crop needs no code per return. Empty: gate_lo = 65536.
+// that the per-return path needs one base register for the window and the geometry. The window here
+// is the DistanceWindow narrowed to the distances whose z (a function of the distance alone) is inside
+// the crop: exact, so the z test of the crop needs no code per return. Empty: window_lo = 65536.
 struct LaserTerms {
-  std::uint32_t gate_lo = 0x10000, gate_span = 0;
+  std::uint32_t window_lo = 0x10000, window_span = 0;
   std::uint32_t cos2_hi = 0, cos2_lo = 0;  // LaserGeometry's cos2_q24 split (geom.h rxy_q8_split)
   std::int64_t z_bias_q24 = 0;             // and its z terms
   std::int32_t sin2_q24 = 0;
@@ -141,9 +141,6 @@ class Sweep {
   void advance_rotation();
   void complete_frame(bool discontinuity);
   void open_frame(const DataPacket& p);
-  template <bool kFilter>
-  void process_block(const DataPacket& p, const BlockInfo& blk, std::int32_t d_lo, std::int32_t lo_limit,
-                     std::int32_t hi_limit);
   void account_coverage(std::int32_t lo, std::int32_t hi, std::int32_t step);
   void decode_known(const DataPacket& p);
 
@@ -154,14 +151,13 @@ class Sweep {
   Point spill_[kSpillPoints];
   std::size_t spill_count_ = 0;
   bool emitted_this_call_ = false;
-  bool emitted_last_call_ = false;
   Frame out_;
 
   ModelIdentifier id_;
   LaserGeometry geometry_{};
   Model geometry_model_ = Model::kUnknown;
-  RawGate gate_ = kOpenGate;               // make_raw_gate(geometry_, crop, pose)
-  LaserTerms terms_[kLasers];              // geometry_, gate_ and the crop's z, per laser
+  DistanceWindow window_ = kOpenWindow;               // make_distance_window(geometry_, crop, pose)
+  LaserTerms terms_[kLasers];              // geometry_, window_ and the crop's z, per laser
   std::uint8_t held_[kVlp16PacketBytes] = {};
   bool have_held_ = false;
 
@@ -184,8 +180,8 @@ class Sweep {
   std::uint64_t frame_daz_cdeg_ = 0;
   std::uint64_t frame_dt_us_ = 0;
   std::uint32_t packet_lost_ = 0;      // lost packets before the packet being processed
-  bool packet_counted_ = false;
-  bool packet_continued_ = false;      // the packet being processed follows its predecessor        // the packet being processed was counted in cur_.packets
+  bool packet_counted_ = false;        // the packet being processed was counted in cur_.packets
+  bool packet_continued_ = false;      // the packet being processed follows its predecessor
   std::uint32_t frames_completed_ = 0;
 
   Vlp16Counters counters_;

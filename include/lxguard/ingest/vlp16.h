@@ -30,13 +30,52 @@ namespace lxg {
 enum class Model : std::uint8_t { kUnknown = 0, kVlp16, kPuckHiRes, kHdl32e, kVlp32c, kOther };
 const char* model_name(Model m);
 
-enum class ReturnMode : std::uint8_t { kStrongest = 0x37, kLast = 0x38, kDual = 0x39 };
+enum class ReturnMode : std::uint8_t { kStrongest = 0x37, kLast = 0x38, kDual = 0x39 };  // byte 1204
 const char* return_mode_name(ReturnMode m);
 
 inline constexpr std::uint8_t kProductHdl32eOrVlp16 = 0x21;
 inline constexpr std::uint8_t kProductVlp16 = 0x22;
 inline constexpr std::uint8_t kProductPuckHiRes = 0x24;
 inline constexpr std::uint8_t kProductVlp32c = 0x28;
+
+// The data packet's byte layout (REFERENCE.md section 1; kVlp16PacketBytes long), spelled here once for the decoder, the
+// sweep's fast path and every encoder (the simulator, the bench, the firmware self-check):
+// kBlocksPerPacket blocks of [flag FF EE, azimuth (le16, cdeg), kChannelsPerBlock records of
+// (distance le16 in 2 mm units, reflectivity)], then the timestamp (le32, us past the hour), the
+// return mode byte and the product byte.
+inline constexpr std::size_t kBlockBytes = 100;
+inline constexpr std::size_t kBlockHeaderBytes = 4;
+inline constexpr std::size_t kRecordBytes = 3;
+inline constexpr std::uint16_t kBlockFlag = 0xEEFF;  // as read little-endian
+inline constexpr std::size_t kTimestampOffset = kBlocksPerPacket * kBlockBytes;  // 1200
+inline constexpr std::size_t kReturnModeOffset = kTimestampOffset + 4;          // 1204
+inline constexpr std::size_t kProductOffset = kReturnModeOffset + 1;            // 1205
+static_assert(kProductOffset + 1 == kVlp16PacketBytes);
+static_assert(kBlockHeaderBytes + kChannelsPerBlock * kRecordBytes == kBlockBytes);
+// Offset of block b's record of channel ch. In dual-return mode the same channel's other return
+// is one block further (record_offset(b + 1, ch) = record_offset(b, ch) + kBlockBytes).
+constexpr std::size_t record_offset(std::size_t b, std::size_t ch) {
+  return b * kBlockBytes + kBlockHeaderBytes + ch * kRecordBytes;
+}
+
+// The encoders' side of the layout (the simulator, the bench's synthetic crossing, the firmware
+// self-check write packets with these): `packet` holds kVlp16PacketBytes; b < kBlocksPerPacket,
+// ch < kChannelsPerBlock; distance 0 means no return.
+constexpr void put_block_header(std::uint8_t* packet, std::size_t b, std::uint16_t azimuth_cdeg) {
+  store_le16(packet + b * kBlockBytes, kBlockFlag);
+  store_le16(packet + b * kBlockBytes + 2, azimuth_cdeg);
+}
+constexpr void put_record(std::uint8_t* packet, std::size_t b, std::size_t ch, std::uint16_t distance_2mm,
+                          std::uint8_t reflectivity) {
+  store_le16(packet + record_offset(b, ch), distance_2mm);
+  packet[record_offset(b, ch) + 2] = reflectivity;
+}
+constexpr void put_packet_trailer(std::uint8_t* packet, std::uint32_t timestamp_us, ReturnMode mode,
+                                  std::uint8_t product) {
+  store_le32(packet + kTimestampOffset, timestamp_us);
+  packet[kReturnModeOffset] = static_cast<std::uint8_t>(mode);
+  packet[kProductOffset] = product;
+}
 
 inline constexpr std::uint16_t kFullTurnCdeg = 36000;
 // Largest block-to-block azimuth advance we believe: 1200 rpm gives 80 cdeg per block, so 200
@@ -193,47 +232,47 @@ struct AzimuthDeltaTable {
 extern const AzimuthDeltaTable kAzimuthDeltas;
 
 // A per-laser window of raw distances [lo, lo + span] (2 mm units, lo >= 1) outside of which a
-// return is skipped before any other work. The open gate passes every non-zero distance; geom's
-// make_raw_gate() narrows it to the distances that can reach the crop box.
-struct RawGate {
+// return is skipped before any other work. The open window passes every non-zero distance; geom's
+// make_distance_window() narrows it to the distances that can reach the crop box.
+struct DistanceWindow {
   std::uint16_t lo[kLasers];
   std::uint16_t span[kLasers];
 };
-inline constexpr RawGate kOpenGate = {{1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1},
+inline constexpr DistanceWindow kOpenWindow = {{1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1},
                                       {65534, 65534, 65534, 65534, 65534, 65534, 65534, 65534,
                                        65534, 65534, 65534, 65534, 65534, 65534, 65534, 65534}};
-inline bool gate_passes(const RawGate& g, std::uint32_t raw, std::size_t laser) {
+inline bool in_distance_window(const DistanceWindow& g, std::uint32_t raw, std::size_t laser) {
   return raw - g.lo[laser] <= g.span[laser];  // unsigned: below lo wraps to a huge value
 }
 
 // Calls on_return(const Return&) for each return of block `b` (dual mode: of the pair starting at
-// even block `b`) that passes the gate, in channel order. Single return: one return per channel,
+// even block `b`) that passes the window, in channel order. Single return: one return per channel,
 // kind from the mode byte. Dual: the even block holds the last return and the odd block the
 // strongest, or the second strongest when the last is also the strongest; a channel whose two
 // records are identical is one return (kLastAndStrongest). An odd record that differs is
 // kStrongest when its reflectivity exceeds the last one's (or there is no last return), else
-// kSecond. Azimuth and time are computed only for returns that pass the gate.
+// kSecond. Azimuth and time are computed only for returns that pass the window.
 template <bool kDual, typename ReturnFn>
-__attribute__((always_inline)) inline void for_block_returns_mode(const DataPacket& p, std::size_t b, const RawGate& gate,
+__attribute__((always_inline)) inline void for_block_returns_mode(const DataPacket& p, std::size_t b, const DistanceWindow& window,
                                                                   ReturnFn&& on_return) {
   constexpr bool dual = kDual;
   const ReturnKind single_kind = p.mode == ReturnMode::kLast ? ReturnKind::kLast : ReturnKind::kStrongest;
   const std::uint16_t az_block = p.azimuth_cdeg[b];
   const std::uint16_t step = p.step_cdeg[b];
-  const std::uint8_t* rec = p.bytes + b * 100 + 4;
+  const std::uint8_t* rec = p.bytes + record_offset(b, 0);
   // Firing-time offsets of this block's two sequences (dual: the pair shares them).
   const std::uint16_t(*offsets)[kLasers] = &kFiringTables.offset_us[dual ? b : 2 * b];
-  for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += 3) {
+  for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += kRecordBytes) {
     const std::size_t laser = ch & 15;
     const std::uint16_t raw = load_le16(rec);
-    bool first = gate_passes(gate, raw, laser);
+    bool first = in_distance_window(window, raw, laser);
     bool second = false;
     std::uint16_t raw2 = 0;
     std::uint8_t refl2 = 0;
     if constexpr (dual) {
-      raw2 = load_le16(rec + 100);
-      refl2 = rec[102];
-      second = gate_passes(gate, raw2, laser) && (raw2 != raw || refl2 != rec[2]);
+      raw2 = load_le16(rec + kBlockBytes);  // the same channel in the next block
+      refl2 = rec[kBlockBytes + 2];
+      second = in_distance_window(window, raw2, laser) && (raw2 != raw || refl2 != rec[2]);
     }
     if (!first && !second) continue;
     Return r;
@@ -263,11 +302,11 @@ __attribute__((always_inline)) inline void for_block_returns_mode(const DataPack
 }
 
 template <typename ReturnFn>
-__attribute__((always_inline)) inline void for_block_returns(const DataPacket& p, std::size_t b, const RawGate& gate,
+__attribute__((always_inline)) inline void for_block_returns(const DataPacket& p, std::size_t b, const DistanceWindow& window,
                                                              ReturnFn&& on_return) {
   // Two instantiations: the mode test stays out of the channel loop.
-  if (p.dual()) for_block_returns_mode<true>(p, b, gate, on_return);
-  else for_block_returns_mode<false>(p, b, gate, on_return);
+  if (p.dual()) for_block_returns_mode<true>(p, b, window, on_return);
+  else for_block_returns_mode<false>(p, b, window, on_return);
 }
 
 // Every block (dual: every pair): on_block(const BlockInfo&) -> bool; when true, the block's
@@ -277,7 +316,7 @@ inline void for_each_return(const DataPacket& p, BlockFn&& on_block, ReturnFn&& 
   const std::size_t stride = p.dual() ? 2 : 1;
   for (std::size_t b = 0; b < kBlocksPerPacket; b += stride) {
     const BlockInfo info{static_cast<std::uint8_t>(b), p.azimuth_cdeg[b], p.step_cdeg[b]};
-    if (on_block(info)) for_block_returns(p, b, kOpenGate, on_return);
+    if (on_block(info)) for_block_returns(p, b, kOpenWindow, on_return);
   }
 }
 

@@ -102,8 +102,9 @@ enum class NodeState : std::uint8_t {
   kCalibrating = 2,
   kMonitor = 3,
   kFault = 4,
+  kCount,  // not a state: how many there are (a new state goes before it)
 };
-inline constexpr std::uint8_t kNodeStateCount = 5;
+inline constexpr std::uint8_t kNodeStateCount = static_cast<std::uint8_t>(NodeState::kCount);
 const char* node_state_name(NodeState s);  // "standby", ..., "fault"; "unknown" otherwise
 
 // Why the node is in FAULT. Wire codes: never renumber, only append.
@@ -116,8 +117,9 @@ enum class FaultCode : std::uint16_t {
   kBackground = 5,      // no valid golden background
   kOverload = 6,        // a frame exceeded a fixed capacity (points, components)
   kInternal = 7,        // a broken invariant, a watchdog-recovered hang
+  kCount,               // not a code: how many there are (a new code goes before it)
 };
-inline constexpr std::uint16_t kFaultCodeCount = 8;
+inline constexpr std::uint16_t kFaultCodeCount = static_cast<std::uint16_t>(FaultCode::kCount);
 const char* fault_code_name(FaultCode f);  // "none", "lidar_silent", ...; "unknown" otherwise
 
 struct AlertObject {
@@ -204,8 +206,9 @@ enum class Reject : std::uint8_t {
   kOldSequence,     // below the last accepted sequence number
   kStale,           // delayed beyond the freshness window
   kNotReady,        // the receiver was never given a valid key
+  kCount,           // not a reason: how many there are (a new one goes before it)
 };
-inline constexpr std::size_t kRejectKinds = 13;
+inline constexpr std::size_t kRejectKinds = static_cast<std::size_t>(Reject::kCount);
 const char* reject_name(Reject r);    // "truncated", "bad_mac", ... ("accepted" for kNone)
 const char* reject_reason(Reject r);  // one line for an engineer
 

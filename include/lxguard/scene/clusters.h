@@ -64,12 +64,12 @@ class ClusterFinder {
  private:
   std::uint16_t root(std::uint16_t i);  // union-find
 
-  std::uint32_t index_[kMaxClusterPoints]{};  // into the points span
-  std::uint16_t parent_[kMaxClusterPoints]{};
-  std::uint16_t count_[kMaxClusterPoints]{};
-  std::int32_t x_min_[kMaxClusterPoints]{}, x_max_[kMaxClusterPoints]{};
-  std::int32_t y_min_[kMaxClusterPoints]{}, y_max_[kMaxClusterPoints]{};
-  std::int32_t z_min_[kMaxClusterPoints]{}, z_max_[kMaxClusterPoints]{};
+  std::uint32_t index_[kMaxClusterPoints];  // into the points span
+  std::uint16_t parent_[kMaxClusterPoints];
+  std::uint16_t count_[kMaxClusterPoints];
+  std::int32_t x_min_[kMaxClusterPoints], x_max_[kMaxClusterPoints];
+  std::int32_t y_min_[kMaxClusterPoints], y_max_[kMaxClusterPoints];
+  std::int32_t z_min_[kMaxClusterPoints], z_max_[kMaxClusterPoints];
   ComponentList boxes_;
   std::uint32_t clustered_ = 0;
   std::uint32_t skipped_ = 0;

@@ -79,7 +79,7 @@ class ForegroundStage {
 
  private:
   Point points_[kMaxFramePoints];
-  std::uint8_t isolated_marks_[kMaxFramePoints]{};
+  std::uint8_t isolated_marks_[kMaxFramePoints];
   ClusterFinder clusters_;
   Foreground result_;
 };

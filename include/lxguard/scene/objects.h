@@ -95,6 +95,9 @@ using ObjectList = StaticVector<Object, kMaxObjects>;
 // True when the component's area by params.area_measure exceeds params.min_area (the small-object
 // rule needs the points: measure_objects applies it).
 bool component_kept(const Component& c, const ObjectParams& params);
+// Twice the component's area by `measure` (contour areas are half-integers): what
+// component_kept compares with 2 x min_area, and what calibration reports as the largest.
+std::uint64_t area_x2(const Component& c, AreaMeasure measure);
 
 // Measures the kept components into *out (cleared first).
 // Returns kInvalidArgument for an invalid map, a map larger than kMaxImageWidth x

@@ -112,7 +112,7 @@ struct CalibrationReport {
   BackgroundMode mode = BackgroundMode::kGolden;
   std::uint16_t sweeps = 0;        // sweeps collected
   SweepCheck sweep[kMaxCalibrationFrames];
-  bool leave_one_out = false;      // done (needs 2 sweeps or more)
+  bool leave_one_out = false;      // done (needs 3 sweeps or more: each against two others)
   // What was learned:
   std::uint32_t lit_px = 0;        // pixels some sweep lit (smoothed > 0)
   std::uint32_t tolerant_px = 0;   // pixels with a nonzero tolerance

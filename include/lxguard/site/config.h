@@ -202,7 +202,7 @@ struct BackgroundConfig {
 // tracker.h's TrackerParams, field for field (tracker_params()); defaults are the tracker's.
 struct TrackerConfig {
   std::uint32_t max_disappeared = TrackerParams{}.max_disappeared;  // frames unseen, 0..1000
-  std::uint32_t gate_mm = TrackerParams{}.gate_mm;                  // 1..kMaxGateMm
+  std::uint32_t gate_mm = TrackerParams{}.match_radius_mm;  // the match radius, 1..kMaxMatchRadiusMm
   std::int32_t alpha_q15 = TrackerParams{}.alpha_q15;
   std::int32_t beta_q15 = TrackerParams{}.beta_q15;
   std::uint32_t max_gap_us = TrackerParams{}.max_gap_us;
@@ -268,7 +268,7 @@ inline ObjectParams object_params(const Config& c) {
 inline TrackerParams tracker_params(const Config& c) {
   TrackerParams p;
   p.max_disappeared = c.tracker.max_disappeared;
-  p.gate_mm = c.tracker.gate_mm;
+  p.match_radius_mm = c.tracker.gate_mm;
   p.alpha_q15 = c.tracker.alpha_q15;
   p.beta_q15 = c.tracker.beta_q15;
   p.max_gap_us = c.tracker.max_gap_us;

@@ -3,9 +3,9 @@
 //
 // Association. Each frame, live tracks are matched to the frame's objects by an optimal
 // assignment (Hungarian method, integer costs, O(n^3) on at most kMaxTracks x kMaxObjects):
-// among the assignments with the most pairs within the gate, the one with the least total
+// among the assignments with the most pairs within the match radius, the one with the least total
 // Euclidean distance (mm, rounded) between each track's predicted position and the object's
-// centroid. A pair farther apart than gate_mm never matches. Distances use the axes both sides
+// centroid. A pair farther apart than match_radius_mm never matches. Distances use the axes both sides
 // know: an object without points (objects.h) has no y, so it is matched on x and z.
 //
 // Filter. Per axis, an alpha-beta (constant-velocity) filter in fixed point (Q8 mm, Q8 mm/s):
@@ -47,12 +47,12 @@
 
 namespace lxg {
 
-inline constexpr std::uint32_t kMaxGateMm = 100'000;         // 100 m, four times the CR width
+inline constexpr std::uint32_t kMaxMatchRadiusMm = 100'000;         // 100 m, four times the CR width
 inline constexpr std::int32_t kMaxTrackSpeedMmS = 100'000;   // 360 km/h, far above any road user
 
 struct TrackerParams {
   std::uint32_t max_disappeared = 5;  // frames a track may go unseen before it is dropped
-  std::uint32_t gate_mm = 3000;       // 1..kMaxGateMm
+  std::uint32_t match_radius_mm = 3000;  // 1..kMaxMatchRadiusMm (the config calls it tracker.gate_mm)
   // Alpha-beta gains in Q15 (0 < alpha <= 1, 0 < beta <= 1). Defaults: alpha 1/2 and the
   // critically damped beta = alpha^2 / (2 - alpha) = 1/6.
   std::int32_t alpha_q15 = 16384;

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "lxguard/ingest/vlp16.h"
+
 namespace lxg::sim {
 
 const char* weather_name(WeatherKind w) {
@@ -95,34 +97,15 @@ std::uint16_t distance_units(double range_m) {
   return static_cast<std::uint16_t>(std::clamp(u, 0L, 65535L));
 }
 
-namespace {
-void put_u16(std::uint8_t* p, std::uint16_t v) {
-  p[0] = static_cast<std::uint8_t>(v & 0xff);
-  p[1] = static_cast<std::uint8_t>(v >> 8);
-}
-void put_u32(std::uint8_t* p, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
-}
-}  // namespace
-
 void encode_data_packet(const std::array<DataBlock, kBlocksPerPacket>& blocks,
                         std::uint32_t timestamp_us, std::uint8_t return_mode,
                         std::uint8_t product, std::uint8_t out[kVlp16PacketBytes]) {
-  std::uint8_t* p = out;
-  for (const auto& b : blocks) {
-    p[0] = 0xff;
-    p[1] = 0xee;
-    put_u16(p + 2, b.azimuth_cdeg);
-    p += 4;
-    for (const auto& c : b.ch) {
-      put_u16(p, c.distance_2mm);
-      p[2] = c.reflectivity;
-      p += 3;
-    }
+  for (std::size_t b = 0; b < kBlocksPerPacket; ++b) {
+    put_block_header(out, b, blocks[b].azimuth_cdeg);
+    for (std::size_t c = 0; c < kChannelsPerBlock; ++c)
+      put_record(out, b, c, blocks[b].ch[c].distance_2mm, blocks[b].ch[c].reflectivity);
   }
-  put_u32(out + 1200, timestamp_us);
-  out[1204] = return_mode;
-  out[1205] = product;
+  put_packet_trailer(out, timestamp_us, static_cast<ReturnMode>(return_mode), product);
 }
 
 std::string gprmc_sentence(int hour, int minute, int second, int day, int month, int year) {
@@ -140,7 +123,7 @@ std::string gprmc_sentence(int hour, int minute, int second, int day, int month,
 void encode_position_packet(std::uint32_t timestamp_us, const std::string& nmea,
                             std::uint8_t out[kVlp16PositionBytes]) {
   std::memset(out, 0, kVlp16PositionBytes);
-  put_u32(out + 198, timestamp_us);
+  store_le32(out + 198, timestamp_us);
   out[202] = 0x02;  // PPS locked
   std::memcpy(out + 206, nmea.data(), std::min<std::size_t>(nmea.size(), kVlp16PositionBytes - 206));
 }
