@@ -427,3 +427,23 @@ TEST_CASE("config blob: every corruption is refused and named") {
   CHECK(decode_reason(b, &out) == "tracker.alpha_q15: must be 1..32768");
   CHECK(out == before);
 }
+
+TEST_CASE("config: settings beyond this build's capacities are refused, naming the field") {
+  // The capacities are per build (limits.h: the firmware's are the paper's configuration, the
+  // host's larger): the refusal names the field and the build's bound, whichever it is.
+  using lxg::kMaxImageWidth;
+  Config c;
+  c.image.width = static_cast<std::uint16_t>(lxg::kMaxImageWidth + 1);
+  CHECK(reason(c) == "image.width: must be 1.." + std::to_string(kMaxImageWidth));
+  c = Config{};
+  c.image.height = static_cast<std::uint16_t>(lxg::kMaxImageHeight + 1);
+  CHECK(reason(c) == "image.height: must be 1.." + std::to_string(lxg::kMaxImageHeight));
+  c = Config{};
+  c.background.calibration_frames = static_cast<std::uint16_t>(lxg::kMaxCalibrationFrames + 1);
+  CHECK(reason(c) == "background.calibration_frames: must be 1.." + std::to_string(lxg::kMaxCalibrationFrames));
+  // The paper's configuration fits every build.
+  c = Config{};
+  CHECK(c.image.width <= kMaxImageWidth);
+  CHECK(c.background.calibration_frames <= lxg::kMaxCalibrationFrames);
+  CHECK(reason(c) == "ok");
+}

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "lxguard/app/pipeline.h"
@@ -360,4 +361,29 @@ TEST_CASE("pipeline gate: a 0.3 m object and a sparse target: found by the small
   const Found t = frames_found(thin, 60, 40);
   CHECK(t.seen >= 10);  // (the firings miss it altogether in some sweeps)
   CHECK(t.found == t.seen);
+}
+
+TEST_CASE("pipeline gate: a frame with more CR points than the frame buffer holds is an overload fault") {
+  // With the gate on the sweep crops to the CR grown by the guard band and the Pipeline filters
+  // the CR's points into its one frame buffer (kMaxFramePoints): one more is counted, reported
+  // and never written past the buffer.
+  configure(BackgroundMode::kLearned, true);
+  std::mt19937 rng{3};
+  const std::vector<Point> scene = sweep(rng, nullptr);
+  REQUIRE(!scene.empty());
+  std::vector<Point> pts(kMaxFramePoints + 1, scene.front());
+  const FrameReport* r = g_pipe.on_frame(frame_of(pts, 2000000));
+  REQUIRE(r != nullptr);
+  CHECK(r->fault == FaultCode::kOverload);
+  CHECK(std::string(r->fault_reason) == "frame: more CR points than the frame buffer holds");
+  CHECK(r->sweep.points == kMaxFramePoints);
+  CHECK(r->sweep.points_dropped == 1);
+  CHECK(r->state == NodeState::kFault);
+  CHECK(g_pipe.last_points().size() == kMaxFramePoints);
+  // Exactly the capacity is a whole frame.
+  pts.pop_back();
+  r = g_pipe.on_frame(frame_of(pts, 2100000));
+  REQUIRE(r != nullptr);
+  CHECK(r->fault != FaultCode::kOverload);
+  CHECK(r->sweep.points_dropped == 0);
 }

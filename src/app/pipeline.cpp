@@ -49,7 +49,7 @@ Status pipeline_settings(const Config& c, PipelineSettings* out) {
 Status Pipeline::configure(const PipelineSettings& s) {
   configured_ = false;
   if (!s.map.valid() || s.map.width > kMaxImageWidth || s.map.height > kMaxImageHeight)
-    return Status(StatusCode::kInvalidArgument, "image: size must be 1..256 x 1..256");
+    return Status(StatusCode::kInvalidArgument, "image: size must be 1.." LXG_STRINGIFY(LXG_MAX_IMAGE_WIDTH) " x 1.." LXG_STRINGIFY(LXG_MAX_IMAGE_HEIGHT));
   if (!s.cr.valid()) return Status(StatusCode::kInvalidArgument, "cr_mm: min must be below max");
   LXG_TRY(validate(s.calibration));
   LXG_TRY(validate(s.update));
@@ -169,13 +169,19 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   r.frame = frames_++;
   r.t_us = frame.stats.t_us;
   r.sweep = frame.stats;
-  last_points_ = crop_to_cr(frame.points, &r);
-  run_front_end(last_points_, &r);
   classify_faults(frame.stats, &r);
-  const ImageView raw = rasterise();
   const bool had_model = background_.valid();
+  const bool calibrating = !had_model && !background_given_ && r.frame >= calibrate_from_;
+  // The range gate learns from the guard band's points too, which the crop drops in place: its
+  // sweep is added first (its result is acted on in calibrate_step, after the front end).
+  Status gate_sweep = Status::ok();
+  if (calibrating && r.fault == FaultCode::kNone && gate_phase()) gate_sweep = add_gate_sweep(frame.points, r.frame);
+  last_points_ = crop_to_cr(frame.points, &r);
+  if (cr_observer_ != nullptr) cr_observer_(cr_observer_context_, last_points_);
+  run_front_end(last_points_, &r);
+  const ImageView raw = rasterise();
   if (!had_model) {
-    if (!background_given_ && r.frame >= calibrate_from_) calibrate_step(frame.points, raw, &r);
+    if (calibrating) calibrate_step(gate_sweep, raw, &r);
   } else {
     detect_objects(raw, &r);
     track_and_alarm(frame.stats.t_us, &r);
@@ -186,22 +192,40 @@ const FrameReport* Pipeline::process(const Frame& frame) {
 }
 
 // The sweep crops to the CR grown by the range gate's guard band when the gate is on (what the
-// gate learns from); everything else sees the CR's own points only.
+// gate learns from); everything else sees the CR's own points only. The sweep's frame is in our
+// buffer (released at the next feed), so it is filtered there in place: one frame buffer, no
+// copy. A frame from on_frame() is filtered into that buffer; beyond its capacity the frame is
+// an overload fault and the rest is not looked at (never an overflow).
 Span<const Point> Pipeline::crop_to_cr(Span<const Point> points, FrameReport* r) {
   if (settings_.sweep.crop == settings_.cr) return points;
   const CropBox& b = settings_.cr;
   std::size_t n = 0;
+  std::size_t overflow = 0;
   for (const Point& p : points) {
-    cr_points_[n] = p;
-    n += b.contains(p.x_mm, p.y_mm, p.z_mm) ? 1u : 0u;
+    if (!b.contains(p.x_mm, p.y_mm, p.z_mm)) continue;
+    if (n == kMaxFramePoints) {
+      ++overflow;
+      continue;
+    }
+    points_[n++] = p;  // n <= the index read: in place, never ahead of the reader
   }
   r->sweep.points = static_cast<std::uint32_t>(n);
-  return Span<const Point>(cr_points_, n);
+  if (overflow > 0) {
+    r->sweep.points_dropped += static_cast<std::uint32_t>(overflow);
+    if (r->fault == FaultCode::kNone) {
+      r->fault = FaultCode::kOverload;
+      r->fault_reason = "frame: more CR points than the frame buffer holds";
+    }
+  }
+  return Span<const Point>(points_, n);
 }
 
 // Learned mode's front end (foreground.h): the range gate, the isolated filter, the clusters.
 void Pipeline::run_front_end(Span<const Point> cr_points, FrameReport* r) {
-  const Foreground& fg = front_.run(cr_points, &gate_, foreground_params(settings_), settings_.map);
+  // In place: behind a gate the foreground overwrites the CR points in the frame buffer.
+  const Foreground& fg = front_.run(cr_points, Span<Point>(points_, kMaxFramePoints), &gate_,
+                                    foreground_params(settings_), settings_.map);
+  if (fg.gated) last_points_ = fg.points;
   r->range_gate = fg.gated;
   r->gated_points = fg.gated_points;
   r->isolated_points = fg.isolated_points;
@@ -277,16 +301,23 @@ void Pipeline::finish_report(bool had_model, FrameReport* r) {
 }
 
 // One frame of a calibration in progress (no model yet). Frames not fully seen restart it.
-void Pipeline::calibrate_step(Span<const Point> with_guard_band, ConstImageView raw, FrameReport* r) {
+// Phase 1's sweep (the range gate, from every point of the crop with its guard band); its status
+// is calibrate_step's to act on.
+Status Pipeline::add_gate_sweep(Span<const Point> with_guard_band, std::uint32_t frame) {
+  Status st = Status::ok();
+  if (!gate_learner_.started()) st = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames);
+  if (st.is_ok()) st = gate_learner_.add_sweep(with_guard_band, frame);
+  return st;
+}
+
+void Pipeline::calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport* r) {
   if (r->fault != FaultCode::kNone) {  // restarts the phase in progress
     calibrator_.abort();
     gate_learner_.abort();
     return;
   }
-  if (gate_wanted() && !gate_.valid()) {  // phase 1: the range gate, from every CR point
-    Status st = Status::ok();
-    if (!gate_learner_.started()) st = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames);
-    if (st.is_ok()) st = gate_learner_.add_sweep(with_guard_band, r->frame);
+  if (gate_phase()) {  // phase 1: the range gate (its sweep added by add_gate_sweep)
+    Status st = gate_sweep;
     if (st.is_ok() && gate_learner_.complete()) {
       st = gate_learner_.finish(&gate_);
       if (st.is_ok()) r->range_gate_learned = &gate_learner_.report();

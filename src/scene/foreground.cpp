@@ -3,7 +3,7 @@
 
 namespace lxg {
 
-const Foreground& ForegroundStage::run(Span<const Point> cr_points, const RangeGate* gate,
+const Foreground& ForegroundStage::run(Span<const Point> cr_points, Span<Point> work, const RangeGate* gate,
                                        const ForegroundParams& params, const RasterMap& map) {
   Foreground& r = result_;
   r = Foreground{};
@@ -13,18 +13,20 @@ const Foreground& ForegroundStage::run(Span<const Point> cr_points, const RangeG
     r.points = cr_points;
     return r;
   }
-  const Span<const Point> in = cr_points.first(kMaxFramePoints);
+  const std::size_t cap = work.size() < kMaxFramePoints ? work.size() : kMaxFramePoints;
+  const Span<const Point> in = cr_points.first(cap);
   r.overflow_points = static_cast<std::uint32_t>(cr_points.size() - in.size());
-  const std::size_t n = gate->filter(in, points_);
-  const std::size_t kept = drop_isolated(points_, n, params.isolated, isolated_marks_);
+  Point* const out = work.data();  // (filter() keeps each point at or before its index: in place is fine)
+  const std::size_t n = gate->filter(in, out);
+  const std::size_t kept = drop_isolated(out, n, params.isolated, isolated_marks_);
   r.gated_points = static_cast<std::uint32_t>(in.size() - n);
   r.isolated_points = static_cast<std::uint32_t>(n - kept);
-  r.points = Span<const Point>(points_, kept);
+  r.points = Span<const Point>(out, kept);
   if (r.objects.small_size_mm > 0) {
     // The clusters need firing order (neighbours near in the array): before the partition.
     clusters_.find(r.points, *gate, ClusterParams{r.objects, params.isolated}, map);
     r.clusters = &clusters_.boxes();
-    r.evidence = Span<const Point>(points_, gate->partition_deep(points_, kept, r.objects.small_depth_mm));
+    r.evidence = Span<const Point>(out, gate->partition_deep(out, kept, r.objects.small_depth_mm));
   }
   return r;
 }

@@ -10,8 +10,7 @@ Status validate(const RangeGateParams& p) {
   if (p.margin_mm > kMaxRangeMarginMm)
     return Status(StatusCode::kInvalidArgument, "background.range_margin_mm: must be 0..5000");
   if (p.min_sweeps == 0 || p.min_sweeps > kMaxCalibrationFrames)
-    return Status(StatusCode::kInvalidArgument, "background.range_min_sweeps: must be 1..16");
-  static_assert(kMaxCalibrationFrames == 16, "update the message above");
+    return Status(StatusCode::kInvalidArgument, "background.range_min_sweeps: must be 1.." LXG_STRINGIFY(LXG_MAX_CALIBRATION_FRAMES));
   return Status::ok();
 }
 
@@ -58,7 +57,7 @@ Status RangeGate::set_le16(ByteSpan bytes, std::uint16_t margin_mm) {
 std::size_t RangeGate::filter(Span<const Point> in, Point* out) const {
   std::size_t n = 0;
   if (!valid_) {
-    if (!in.empty()) std::memcpy(out, in.data(), in.size() * sizeof(Point));
+    if (!in.empty() && out != in.data()) std::memmove(out, in.data(), in.size() * sizeof(Point));
     return in.size();
   }
   // Most CR points of a site are background: copy only the foreground ones.
@@ -92,7 +91,7 @@ Status RangeGateLearner::begin(const RangeGateParams& params, std::uint16_t swee
   target_ = 0;
   LXG_TRY(validate(params));
   if (sweeps == 0 || sweeps > kMaxCalibrationFrames)
-    return Status(StatusCode::kInvalidArgument, "background.calibration_frames: must be 1..16");
+    return Status(StatusCode::kInvalidArgument, "background.calibration_frames: must be 1.." LXG_STRINGIFY(LXG_MAX_CALIBRATION_FRAMES));
   LXG_TRY(validate_gate_sweeps(params, sweeps));
   params_ = params;
   report_ = RangeGateReport{};

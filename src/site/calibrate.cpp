@@ -72,8 +72,7 @@ Status validate(const CalibrationParams& p) {
   if (p.mode != BackgroundMode::kGolden && p.mode != BackgroundMode::kLearned)
     return bad("background.mode: must be golden or learned");
   if (p.frames == 0 || p.frames > kMaxCalibrationFrames)
-    return bad("background.calibration_frames: must be 1..16");
-  static_assert(kMaxCalibrationFrames == 16, "update the message above");
+    return bad("background.calibration_frames: must be 1.." LXG_STRINGIFY(LXG_MAX_CALIBRATION_FRAMES));
   if (p.tolerance_x_px > kMaxTolerancePx || p.tolerance_z_px > kMaxTolerancePx)
     return bad("background.tolerance_px: each must be 0..4");
   if (p.spread_gain_pct > kMaxSpreadGainPct) return bad("background.spread_gain_pct: must be 0..1000");

@@ -113,9 +113,9 @@ Status validate(const Config& c) {
   LXG_TRY(check_range(c.cr.y, "cr_mm.y: min must be below max", "cr_mm.y: must be within +-100000 mm"));
   LXG_TRY(check_range(c.cr.z, "cr_mm.z: min must be below max", "cr_mm.z: must be within +-100000 mm"));
 
-  if (c.image.width == 0 || c.image.width > kMaxImageWidth) return bad("image.width: must be 1..256");
-  if (c.image.height == 0 || c.image.height > kMaxImageHeight) return bad("image.height: must be 1..256");
-  static_assert(kMaxImageWidth == 256 && kMaxImageHeight == 256, "update the messages above");
+  if (c.image.width == 0 || c.image.width > kMaxImageWidth) return bad("image.width: must be 1.." LXG_STRINGIFY(LXG_MAX_IMAGE_WIDTH));
+  if (c.image.height == 0 || c.image.height > kMaxImageHeight) return bad("image.height: must be 1.." LXG_STRINGIFY(LXG_MAX_IMAGE_HEIGHT));
+  static_assert(kMaxImageWidth == LXG_MAX_IMAGE_WIDTH && kMaxImageHeight == LXG_MAX_IMAGE_HEIGHT);
   if (c.image.point_colour == 0) return bad("image.point_colour: must be 1..255 (0 draws nothing)");
 
   if (c.detect.threshold == 255)

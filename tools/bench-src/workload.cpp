@@ -85,6 +85,7 @@ struct Workload::Impl {
   RangeGateLearner learner;
   RangeGate gate;
   ForegroundStage front;
+  std::vector<Point> front_work = std::vector<Point>(kMaxFramePoints);  // its foreground points
 };
 
 Workload::Workload() : impl_(std::make_unique<Impl>()) {}
@@ -124,6 +125,15 @@ bool Workload::prepare(std::size_t max_frames, std::string* error) {
   frames_.clear();
   stats_ = CaptureStats{};
   if (!m.pipeline.configure(settings_)) return fail(error, "pipeline: configure failed");
+  // Every CR point of each frame (the Pipeline filters a gated frame's in place).
+  std::vector<Point> cr_now;
+  m.pipeline.set_cr_points_observer([](void* c, Span<const Point> pts) {
+    static_cast<std::vector<Point>*>(c)->assign(pts.begin(), pts.end());
+  }, &cr_now);
+  struct Unobserve {  // (the stages time the Pipeline without it)
+    Pipeline& p;
+    ~Unobserve() { p.set_cr_points_observer(nullptr, nullptr); }
+  } unobserve{m.pipeline};
   const std::uint16_t w = settings_.map.width, h = settings_.map.height;
   std::size_t cut = ethernet_.size();
   bool have_background = false;
@@ -139,8 +149,7 @@ bool Workload::prepare(std::size_t max_frames, std::string* error) {
     if (r->state != NodeState::kMonitor) continue;
     FrameData f;
     f.t_us = r->t_us;
-    const auto pts = m.pipeline.last_points();
-    f.points.assign(pts.begin(), pts.end());
+    f.points = cr_now;
     const ConstImageView raw = m.pipeline.last_raw();
     f.raw.assign(raw.data, raw.data + static_cast<std::size_t>(w) * h);
     for (const Object& o : r->objects) f.objects.push_back(o).ignore();
@@ -348,7 +357,8 @@ std::uint64_t Workload::run(Stage s) {
       // filter, the clusters and the evidence partition.
       const ForegroundParams fp = foreground_params(ps);
       for (const FrameData& f : frames_) {
-        const Foreground& fg = m.front.run(Span<const Point>(f.points.data(), f.points.size()), &m.gate, fp, ps.map);
+        const Foreground& fg = m.front.run(Span<const Point>(f.points.data(), f.points.size()),
+                                           Span<Point>(m.front_work.data(), m.front_work.size()), &m.gate, fp, ps.map);
         acc += fg.points.size() + (fg.clusters ? fg.clusters->size() : 0) + fg.evidence.size();
       }
       break;

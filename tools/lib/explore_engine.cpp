@@ -27,6 +27,7 @@ namespace {
 struct Worker {
   std::vector<Point> points;
   ForegroundStage front;  // the Pipeline's front end: what w->raw was made of (front.result())
+  std::vector<Point> front_work = std::vector<Point>(kMaxFramePoints);  // its foreground points
   std::uint8_t raw[kMaxImagePixels];
   std::uint8_t smoothed[kMaxImagePixels];
   std::uint8_t diff[kMaxImagePixels];
@@ -67,7 +68,8 @@ void load_points(const ExploreInput& in, std::size_t frame, std::vector<Point>* 
 Status raster_frame(const ExploreInput& in, std::size_t k, const RasterMap& m, std::uint8_t colour, Worker* w,
                     const RangeGate* gate = nullptr) {
   load_points(in, k, &w->points);
-  const Foreground& fg = w->front.run(Span<const Point>(w->points.data(), w->points.size()), gate,
+  const Foreground& fg = w->front.run(Span<const Point>(w->points.data(), w->points.size()),
+                                      Span<Point>(w->front_work.data(), w->front_work.size()), gate,
                                       foreground_params(in.settings), m);
   return raster_points(fg.points, m, colour, view_of(w->raw, m));
 }

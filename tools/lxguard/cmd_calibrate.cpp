@@ -193,6 +193,11 @@ int cmd_calibrate(int argc, char** argv) {
   if (!setup) return fail(error);
   const Config& cfg = setup->config();
   Pipeline& pipeline = setup->pipeline();
+  // Every CR point of each frame (the Pipeline filters a gated frame's in place).
+  std::vector<Point> cr_now;
+  pipeline.set_cr_points_observer([](void* c, Span<const Point> pts) {
+    static_cast<std::vector<Point>*>(c)->assign(pts.begin(), pts.end());
+  }, &cr_now);
   const std::string pcap = args->get("pcap");
   tools::CaptureFile file;
   if (!file.open(pcap, &error, args->has("raw") ? kVlp16PacketBytes : 0)) return fail(error);
@@ -219,7 +224,7 @@ int cmd_calibrate(int argc, char** argv) {
                 " consecutive full sweeps";
       return;
     }
-    for (const Point& p : pipeline.last_points()) cr_points.push_back(p);
+    for (const Point& p : cr_now) cr_points.push_back(p);
     ++sweeps_seen;
     if (r->calibration) done = r;
   };

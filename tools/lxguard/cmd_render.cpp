@@ -90,6 +90,11 @@ int cmd_render(int argc, char** argv) {
   auto setup = tools::RunSetup::create(args->get("config"), args->get("background"), &error);
   if (!setup) return fail(error);
   Pipeline& p = setup->pipeline();
+  // Every CR point of each frame (the Pipeline filters a gated frame's in place).
+  std::vector<Point> cr_now;
+  p.set_cr_points_observer([](void* c, Span<const Point> pts) {
+    static_cast<std::vector<Point>*>(c)->assign(pts.begin(), pts.end());
+  }, &cr_now);
   tools::CaptureFile file;
   if (!file.open(args->get("pcap"), &error)) return fail(error);
 
@@ -212,7 +217,8 @@ int cmd_render(int argc, char** argv) {
   // With the range gate, also every CR point before it: the difference is what it took out.
   Plane all(m.width, m.height);
   if (r->range_gate) {
-    if (!raster_points(p.last_points(), m, s.point_colour, all.view).is_ok()) return fail("raster: refused", 1);
+    if (!raster_points(Span<const Point>(cr_now.data(), cr_now.size()), m, s.point_colour, all.view).is_ok())
+      return fail("raster: refused", 1);
     planes.insert(planes.begin(), {"0-all-points", all.view,
                                    "XZ projection of every CR point, before the range gate (" +
                                        std::to_string(r->sweep.points) + " points)"});

@@ -3,9 +3,11 @@
 //   net -> sweep (vlp16 decode, geom pose + CR crop, FoV frames) -> raster -> detect (gaussian,
 //   absdiff vs the smoothed background, threshold, dilate, ccl) -> objects -> tracker -> alarm
 //
-// The Pipeline owns every buffer it needs (about 15 MB at today's capacities, mostly the frame's
-// points and the calibration sweeps): make it a static object. Nothing allocates, nothing throws, nothing
-// touches hardware; the node's state machine (app) and the host tools drive it.
+// The Pipeline owns every buffer it needs, sized by the build's capacities (limits.h: about
+// 2.5 MB at the firmware's, 15 MB at the host's; `make bench` lists every buffer): make it a
+// static object. One frame buffer: the sweep collects into it, the CR crop and the front end
+// filter it in place (last_points()). Nothing allocates, nothing throws, nothing touches
+// hardware; the node's state machine (app) and the host tools drive it.
 //
 // Background: either given (set_background_* or load_calibration: from a calibration file) or
 // calibrated from the input itself (calibrate.h), from frame `background_frame` on: in golden
@@ -153,7 +155,9 @@ class Pipeline {
   const FrameReport* flush();
   // One frame assembled elsewhere (its CR points and stats), processed exactly as the frames
   // the sweep completes: for tools and tests that make their own frames. The points must stay
-  // valid until the next call (last_points() refers to them).
+  // valid until the next call (last_points() refers to them). When the sweep's crop has a guard
+  // band (range gate on) the CR's points are copied into the sweep's frame buffer: do not mix
+  // on_frame() with packet input in one configuration.
   const FrameReport* on_frame(const Frame& frame);
 
   const NetCounters& net_counters() const { return net_counters_; }
@@ -164,10 +168,21 @@ class Pipeline {
   const Background& background() const { return background_; }
   const Calibrator& calibrator() const { return calibrator_; }
   const DetectScratch& detect_scratch() const { return scratch_; }
-  Span<const Point> last_points() const { return last_points_; }          // every CR point
+  // The last frame's points as the frame buffer holds them: every CR point, unless a range gate
+  // filtered the frame (FrameReport::range_gate), which it does in place: then the foreground
+  // points (== foreground_points(), partly reordered). To see every CR point of a gated frame,
+  // set an observer.
+  Span<const Point> last_points() const { return last_points_; }
   Span<const Point> foreground_points() const { return front_.result().points; }  // rasterised
   const RangeGate& range_gate() const { return gate_; }
   const RangeGateLearner& range_gate_learner() const { return gate_learner_; }
+  // Called with every frame's CR points after the crop, before the front end filters them in
+  // place (for tools that show or collect them; null: none). Kept across configure().
+  using PointsObserver = void (*)(void* context, Span<const Point> cr_points);
+  void set_cr_points_observer(PointsObserver observer, void* context) {
+    cr_observer_ = observer;
+    cr_observer_context_ = context;
+  }
 
  private:
   // Pipeline::process in its steps, in order (each documented where it is defined).
@@ -176,7 +191,8 @@ class Pipeline {
   void run_front_end(Span<const Point> cr_points, FrameReport* r);
   void classify_faults(const FrameStats& stats, FrameReport* r) const;
   ImageView rasterise();
-  void calibrate_step(Span<const Point> with_guard_band, ConstImageView raw, FrameReport* r);
+  Status add_gate_sweep(Span<const Point> with_guard_band, std::uint32_t frame);
+  void calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport* r);
   void detect_objects(ConstImageView raw, FrameReport* r);
   void track_and_alarm(std::uint32_t t_us, FrameReport* r);
   void guarded_update(ConstImageView raw, std::uint32_t t_us, FrameReport* r);
@@ -185,6 +201,7 @@ class Pipeline {
   bool gate_wanted() const {
     return settings_.range_gate.enabled && settings_.calibration.mode == BackgroundMode::kLearned;
   }
+  bool gate_phase() const { return gate_wanted() && !gate_.valid(); }  // calibration's phase 1
   // Model changes, in one place: forget_model drops the model (and the range gate, tracks and
   // alarm) and calibrates again from frame `calibrate_from`; model_adopted starts the state that
   // belongs to a new model (no calibration in progress, no updates, quiet time from zero).
@@ -195,12 +212,15 @@ class Pipeline {
   bool configured_ = false;
   NetCounters net_counters_;
   Sweep sweep_;
+  // The one frame buffer: the sweep's frame (crop with the guard band), filtered in place to the
+  // CR's points (crop_to_cr).
   Point points_[kMaxFramePoints];
   Span<const Point> last_points_;
+  PointsObserver cr_observer_ = nullptr;
+  void* cr_observer_context_ = nullptr;
   ForegroundStage front_;
   RangeGate gate_;
   RangeGateLearner gate_learner_;
-  Point cr_points_[kMaxFramePoints];  // the CR's points when the sweep's crop has a guard band
   std::uint8_t raw_[kMaxImagePixels]{};
   Background background_;
   bool background_given_ = false;

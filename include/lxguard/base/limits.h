@@ -18,20 +18,70 @@ inline constexpr std::size_t kPointsPerPacket = kBlocksPerPacket * kChannelsPerB
 // Largest Ethernet frame we accept (1500 MTU + Ethernet header + one VLAN tag + FCS).
 inline constexpr std::size_t kMaxFrameBytes = 1522;
 
-// Points of one frame kept after the CR crop. A full 360 deg rotation at 300 rpm in dual
-// return mode is 1508 packets/s x 0.2 s x 384 = ~116k points; the CR holds a fraction.
-inline constexpr std::size_t kMaxFramePoints = 131072;
+// Capacities that depend on what a node must handle are build-time choices (LXG_MAX_*): the
+// firmware's defaults below hold the worst case of the paper's configuration and no more, so that
+// the whole node fits in 1 MiB of RAM (ARCHITECTURE.md, Memory); a board that needs more (a larger
+// image, dual return over a wide FoV, more calibration sweeps) sets them in its board.mk
+// (BOARD_DEFS += -DLXG_MAX_FRAME_POINTS=...). The host build (tools, tests, arm-linux tests) keeps
+// the large capacities so that it handles every capture and exploration grid. Exceeding a
+// capacity at run time is a reported fault (FaultCode::kOverload with its reason) and settings
+// beyond one are refused by validation, naming the field.
+#define LXG_STRINGIFY_(x) #x
+#define LXG_STRINGIFY(x) LXG_STRINGIFY_(x)
+
+// Points of one frame, as the sweep keeps them: after the crop to the CR (grown by the range
+// gate's guard band when the gate is on), before anything else. Firmware: the whole field of view
+// of the paper's configuration may fall in the CR (a lorry next to the sensor, snow), so the
+// capacity is the FoV's worst case, not a typical CR: 180 deg at 300 rpm in single return is
+// 754 packets/s x 0.1 s = 75.4 packets = ~29,000 points; 80 packets (30,720 points) leave one
+// partial packet at each end and 5 % of rotation-speed drift. Dual return doubles it (a board
+// that runs dual return over 180 deg sets LXG_MAX_FRAME_POINTS=61440). Host: a full 360 deg turn
+// at 300 rpm in dual return is 1508 packets/s x 0.2 s x 384 = ~116k points.
+#ifndef LXG_MAX_FRAME_POINTS
+#if defined(LXG_FIRMWARE)
+#define LXG_MAX_FRAME_POINTS 30720
+#else
+#define LXG_MAX_FRAME_POINTS 131072
+#endif
+#endif
+inline constexpr std::size_t kMaxFramePoints = LXG_MAX_FRAME_POINTS;
 // Packets of one frame (same worst case, with margin for slow rotation).
 inline constexpr std::size_t kMaxFramePackets = 400;
 
-// XZ image (paper: 160 x 160; exploration 150..200; we allow up to 256 x 256).
-inline constexpr std::size_t kMaxImageWidth = 256;
-inline constexpr std::size_t kMaxImageHeight = 256;
+// XZ image. Firmware: the paper's 160 x 160. Host: up to 256 x 256 (exploration grids use
+// 150..200). Every image buffer (raster, background, detection scratch, calibration sweeps) is
+// sized from these.
+#ifndef LXG_MAX_IMAGE_WIDTH
+#if defined(LXG_FIRMWARE)
+#define LXG_MAX_IMAGE_WIDTH 160
+#else
+#define LXG_MAX_IMAGE_WIDTH 256
+#endif
+#endif
+#ifndef LXG_MAX_IMAGE_HEIGHT
+#if defined(LXG_FIRMWARE)
+#define LXG_MAX_IMAGE_HEIGHT 160
+#else
+#define LXG_MAX_IMAGE_HEIGHT 256
+#endif
+#endif
+inline constexpr std::size_t kMaxImageWidth = LXG_MAX_IMAGE_WIDTH;
+inline constexpr std::size_t kMaxImageHeight = LXG_MAX_IMAGE_HEIGHT;
 inline constexpr std::size_t kMaxImagePixels = kMaxImageWidth * kMaxImageHeight;
+static_assert(kMaxImageWidth >= 1 && kMaxImageWidth <= 256 && kMaxImageHeight >= 1 && kMaxImageHeight <= 256,
+              "an image side is 1..256 pixels");
 
-// Sweeps a learned background is calibrated from (calibrate.h): each is kept smoothed, one image
-// each (64 KB at the largest image), for the median and the leave-one-out self-check.
-inline constexpr std::size_t kMaxCalibrationFrames = 16;
+// Sweeps a learned background (calibrate.h) and a range gate (range_gate.h) are calibrated from,
+// each phase: each sweep is kept (one smoothed image; one range per gate cell) for the median and
+// the leave-one-out self-check. Firmware: the defaults' calibration_frames, 5. Host: 16.
+#ifndef LXG_MAX_CALIBRATION_FRAMES
+#if defined(LXG_FIRMWARE)
+#define LXG_MAX_CALIBRATION_FRAMES 5
+#else
+#define LXG_MAX_CALIBRATION_FRAMES 16
+#endif
+#endif
+inline constexpr std::size_t kMaxCalibrationFrames = LXG_MAX_CALIBRATION_FRAMES;
 
 // Connected components before the min-area filter, objects after it, tracks alive at once.
 inline constexpr std::size_t kMaxComponents = 256;

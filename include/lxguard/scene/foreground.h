@@ -14,8 +14,10 @@
 //
 // Order: the foreground keeps firing order up to the partition, which reorders it; nothing after
 // (raster, measure_objects) minds the order.
-// Memory: the stage owns its buffers (kMaxFramePoints points and marks, the cluster finder):
-// make it a static object or a member of one.
+// Memory: the foreground's points are filtered into the caller's `work` span, which may be the
+// CR points' own storage (the Pipeline: its one frame buffer, filtered in place); the stage owns
+// the isolated filter's marks and the cluster finder (kMaxFramePoints each): make it a static
+// object or a member of one.
 #pragma once
 
 #include <cstddef>
@@ -68,17 +70,18 @@ class ForegroundStage {
   ForegroundStage(const ForegroundStage&) = delete;
   ForegroundStage& operator=(const ForegroundStage&) = delete;
 
-  // One frame's front end. `gate` null (or not valid): no gate. Without a gate the result refers
-  // to `cr_points`, which must then stay valid while it is used. Behind a gate at most
-  // kMaxFramePoints points are looked at (the sweep's capacity; more are counted in
+  // One frame's front end. `gate` null (or not valid): no gate, the result refers to
+  // `cr_points` (which must stay valid while it is used) and `work` is not touched. Behind a gate
+  // the foreground is filtered into `work` (its start may be cr_points' own storage: filtered in
+  // place, the CR points are then gone) and the result refers to it; at most
+  // min(work.size(), kMaxFramePoints) points are looked at (more are counted in
   // overflow_points). The result stays valid until the next call.
-  const Foreground& run(Span<const Point> cr_points, const RangeGate* gate, const ForegroundParams& params,
-                        const RasterMap& map);
+  const Foreground& run(Span<const Point> cr_points, Span<Point> work, const RangeGate* gate,
+                        const ForegroundParams& params, const RasterMap& map);
   const Foreground& result() const { return result_; }
   const ClusterFinder& cluster_finder() const { return clusters_; }
 
  private:
-  Point points_[kMaxFramePoints];
   std::uint8_t isolated_marks_[kMaxFramePoints];
   ClusterFinder clusters_;
   Foreground result_;

@@ -129,7 +129,7 @@ class RangeGate {
   std::size_t partition_deep(Point* points, std::size_t n, std::uint32_t depth_mm) const;
 
   // Copies the foreground points of `in` into `out` (in order); returns how many it copied.
-  // `out` must hold in.size() points.
+  // `out` must hold in.size() points; it may be in.data() (filtered in place).
   std::size_t filter(Span<const Point> in, Point* out) const;
 
  private:
