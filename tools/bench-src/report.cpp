@@ -191,7 +191,9 @@ ojson build_report(const std::vector<ojson>& datasets, const Facts& facts) {
   b["targets"] = {{"arm_total_instructions_per_frame", kTargetTotalInstructions},
                   {"arm_image_chain_instructions_per_frame", kTargetImageChainInstructions},
                   {"arm_ingest_instructions_per_packet", kTargetIngestInstructionsPerPacket},
-                  {"host_speedup_vs_opencv_1t", kTargetSpeedupVsOpenCv}};
+                  {"host_speedup_vs_opencv_1t", kTargetSpeedupVsOpenCv},
+                  {"sama5d3_static_ram_bytes", kTargetStaticRamBytes},
+                  {"sama5d3_static_ram_moonshot_bytes", kMoonshotStaticRamBytes}};
 
   ojson ds = ojson::object();
   std::vector<std::string> order;
@@ -223,6 +225,21 @@ ojson build_report(const std::vector<ojson>& datasets, const Facts& facts) {
                   {"data", number_or_null(facts, k + ".data")},
                   {"bss", number_or_null(facts, k + ".bss")}};
   }
+  // The sama5d3 image's static RAM and its buffers of 4 KiB or more (tools/mem-table: facts
+  // "fw.sama5d3.static BYTES", "fw.sama5d3.buffers N", "fw.sama5d3.buffer.I BYTES NAME").
+  mem["sama5d3"]["static_bytes"] = number_or_null(facts, "fw.sama5d3.static");
+  ojson buffers = ojson::array();
+  if (const auto n = facts.number("fw.sama5d3.buffers")) {
+    for (int i = 0; i < static_cast<int>(*n); ++i) {
+      const auto t = facts.text("fw.sama5d3.buffer." + std::to_string(i));
+      if (!t) continue;
+      const auto sp = t->find(' ');
+      if (sp == std::string::npos) continue;
+      buffers.push_back({{"name", t->substr(sp + 1)}, {"bytes", num(std::strtod(t->c_str(), nullptr))}});
+    }
+  }
+  mem["sama5d3"]["buffers"] = buffers;
+  mem["sama5d3"]["buffers_source"] = text_or_null(facts, "fw.sama5d3.buffers_source");
   mem["stack"] = {{"high_water_bytes", number_or_null(facts, "fw.stack.used")},
                   {"size_bytes", number_or_null(facts, "fw.stack.size")},
                   {"measured_on", "zynq-qemu (qemu-system-arm -M xilinx-zynq-a9), SVC stack painted at reset"},
@@ -250,6 +267,8 @@ ojson build_report(const std::vector<ojson>& datasets, const Facts& facts) {
       check(&misses, d["opencv"]["agree"].get<bool>(), name + ": OpenCV results differ");
     }
   }
+  if (const auto st = facts.number("fw.sama5d3.static"))
+    check(&misses, *st <= kTargetStaticRamBytes, "sama5d3: static RAM over 1 MiB");
   b["checks"] = {{"targets_met", misses.empty()}, {"misses", misses}};
   return b;
 }
@@ -367,6 +386,24 @@ std::string format_table(const ojson& b) {
     const ojson& fw = b["memory"][board];
     auto num = [](const ojson& v) { return v.is_number() ? grouped(v.get<double>()) : std::string("n/a"); };
     t.line(std::string(board) + ": text " + num(fw["text"]) + ", data " + num(fw["data"]) + ", bss " + num(fw["bss"]));
+  }
+  const ojson& ram = b["memory"]["sama5d3"]["static_bytes"];
+  if (ram.is_number()) {
+    const double v = ram.get<double>();
+    t.line("sama5d3 static RAM (data + bss, stacks and MMU table): " + grouped(v) + " bytes; target <= " +
+           grouped(kTargetStaticRamBytes) + ": " + (v <= kTargetStaticRamBytes ? "ok" : "MISS") + ", moonshot <= " +
+           grouped(kMoonshotStaticRamBytes) + ": " + (v <= kMoonshotStaticRamBytes ? "ok" : "not yet"));
+    const ojson& bufs = b["memory"]["sama5d3"]["buffers"];
+    t.line("sama5d3 static buffers of 4 KiB or more (" + grouped(static_cast<double>(bufs.size())) + ", " +
+           s(b["memory"]["sama5d3"]["buffers_source"]) + "):");
+    for (const ojson& buf : bufs) {
+      char line[200];
+      std::snprintf(line, sizeof line, "  %10s  %s", grouped(buf["bytes"].get<double>()).c_str(),
+                    buf["name"].get<std::string>().c_str());
+      t.line(line);
+    }
+  } else {
+    t.line("sama5d3 static RAM: n/a (no firmware image measured)");
   }
   const ojson& st = b["memory"]["stack"];
   if (st["high_water_bytes"].is_number())

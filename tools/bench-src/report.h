@@ -32,6 +32,9 @@ inline constexpr double kTargetTotalInstructions = 3e6;
 inline constexpr double kTargetImageChainInstructions = 2e6;
 inline constexpr double kTargetIngestInstructionsPerPacket = 12000;
 inline constexpr double kTargetSpeedupVsOpenCv = 2.0;
+// The sama5d3 image's static RAM (data + bss, stacks and the MMU table included): issue 16.
+inline constexpr double kTargetStaticRamBytes = 1048576;    // 1 MiB
+inline constexpr double kMoonshotStaticRamBytes = 524288;   // 512 KiB
 
 // Adds "image_chain" (raster + detect) and "total" (pipeline + message) to a per-frame object.
 template <typename Json>
