@@ -297,60 +297,65 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
   *count += kept;
 }
 
+// Packet-to-packet accounting: whether p continues the stream (else a discontinuity closes the
+// frame), and since the previous packet the window offset, azimuth, time and lost packets.
+Sweep::Continuity Sweep::follow_stream(const DataPacket& p) {
+  Continuity c;
+  if (!have_prev_) return c;
+  std::int32_t fwd = static_cast<std::int32_t>(p.azimuth_cdeg[0]) - prev_last_az_;
+  if (fwd < 0) fwd += kTurn;
+  if (fwd >= kTurn / 2) {
+    events_.add(SweepEvent::kDiscontinuities);
+    if (state_ == FrameState::kCollecting) complete_frame(true);
+    state_ = FrameState::kIdle;
+    have_prev_ = false;
+    return c;
+  }
+  c.continued = true;
+  c.d0 = prev_last_d_ + fwd;
+  std::int64_t t = static_cast<std::int64_t>(p.timestamp_us) - prev_ts_us_;
+  if (t < 0) t += kLidarHourUs;
+  c.dt = static_cast<std::uint64_t>(t);
+  std::int32_t a = static_cast<std::int32_t>(p.azimuth_cdeg[0]) - prev_az0_;
+  if (a < 0) a += kTurn;
+  c.daz = static_cast<std::uint64_t>(a);
+  // Less than half a turn of azimuth cannot take more than a second even at 300 rpm: a
+  // longer gap is the clock being set (PPS lock acquired), so the azimuth alone counts.
+  if (c.dt > kMaxPacketGapUs) {
+    events_.add(SweepEvent::kClockJumps);
+    c.dt = 0;
+    c.daz = 0;
+  }
+  const std::uint64_t period_ns = p.period_ns();
+  std::int64_t lost_t = c.dt ? static_cast<std::int64_t>((c.dt * 1000 + period_ns / 2) / period_ns) - 1 : 0;
+  const std::uint64_t daz_lost = static_cast<std::uint64_t>(a);  // the azimuth gap, even across a clock jump
+  std::int64_t lost_a = prev_span_cdeg_ ? static_cast<std::int64_t>((daz_lost + prev_span_cdeg_ / 2) / prev_span_cdeg_) - 1 : 0;
+  std::int64_t lost = lost_t > lost_a ? lost_t : lost_a;
+  if (lost < 0) lost = 0;
+  if (lost > 0xFFFFFF) lost = 0xFFFFFF;
+  packet_lost_ = static_cast<std::uint32_t>(lost);
+  events_.add(SweepEvent::kLostPackets, packet_lost_);
+  stream_daz_cdeg_ += c.daz;
+  stream_dt_us_ += c.dt;
+  return c;
+}
+
 void Sweep::process_packet(const DataPacket& p) {
   ++counters_.data_packets;
   last_mode_ = p.mode;
   packet_lost_ = 0;
-  std::int32_t d0 = 0;
-  bool continued = false;
-  std::uint64_t daz = 0, dt = 0;
-  if (have_prev_) {
-    std::int32_t fwd = static_cast<std::int32_t>(p.azimuth_cdeg[0]) - prev_last_az_;
-    if (fwd < 0) fwd += kTurn;
-    if (fwd >= kTurn / 2) {
-      events_.add(SweepEvent::kDiscontinuities);
-      if (state_ == FrameState::kCollecting) complete_frame(true);
-      state_ = FrameState::kIdle;
-      have_prev_ = false;
-    } else {
-      continued = true;
-      d0 = prev_last_d_ + fwd;
-      std::int64_t t = static_cast<std::int64_t>(p.timestamp_us) - prev_ts_us_;
-      if (t < 0) t += kLidarHourUs;
-      dt = static_cast<std::uint64_t>(t);
-      std::int32_t a = static_cast<std::int32_t>(p.azimuth_cdeg[0]) - prev_az0_;
-      if (a < 0) a += kTurn;
-      daz = static_cast<std::uint64_t>(a);
-      // Less than half a turn of azimuth cannot take more than a second even at 300 rpm: a
-      // longer gap is the clock being set (PPS lock acquired), so the azimuth alone counts.
-      if (dt > kMaxPacketGapUs) {
-        events_.add(SweepEvent::kClockJumps);
-        dt = 0;
-        daz = 0;
-      }
-      const std::uint64_t period_ns = p.period_ns();
-      std::int64_t lost_t = dt ? static_cast<std::int64_t>((dt * 1000 + period_ns / 2) / period_ns) - 1 : 0;
-      const std::uint64_t daz_lost = static_cast<std::uint64_t>(a);  // the azimuth gap, even across a clock jump
-      std::int64_t lost_a = prev_span_cdeg_ ? static_cast<std::int64_t>((daz_lost + prev_span_cdeg_ / 2) / prev_span_cdeg_) - 1 : 0;
-      std::int64_t lost = lost_t > lost_a ? lost_t : lost_a;
-      if (lost < 0) lost = 0;
-      if (lost > 0xFFFFFF) lost = 0xFFFFFF;
-      packet_lost_ = static_cast<std::uint32_t>(lost);
-      events_.add(SweepEvent::kLostPackets, packet_lost_);
-      stream_daz_cdeg_ += daz;
-      stream_dt_us_ += dt;
-    }
-  }
-  packet_continued_ = continued;
-  if (!continued) {
+  const Continuity c = follow_stream(p);
+  std::int32_t d0 = c.d0;
+  packet_continued_ = c.continued;
+  if (!c.continued) {
     d0 = static_cast<std::int32_t>(config_.fov.offset_cdeg(p.azimuth_cdeg[0]));
     state_ = FrameState::kIdle;
   }
-  if (state_ == FrameState::kCollecting && continued) {
+  if (state_ == FrameState::kCollecting && c.continued) {
     cur_.lost_packets += packet_lost_;
     packet_lost_ = 0;
-    frame_daz_cdeg_ += daz;
-    frame_dt_us_ += dt;
+    frame_daz_cdeg_ += c.daz;
+    frame_dt_us_ += c.dt;
   }
   packet_counted_ = false;
 
@@ -387,37 +392,7 @@ void Sweep::process_packet(const DataPacket& p) {
           packet_counted_ = true;
         }
         account_coverage(lo, hi, p.step_cdeg[b]);
-        const bool edge = lo < 0 || hi > width;
-        Point* base = emitted_this_call_ ? spill_ : buffer_.data();
-        std::size_t* count = emitted_this_call_ ? &spill_count_ : &buffer_count_;
-        const std::size_t cap = emitted_this_call_ ? kSpillPoints : buffer_.size();
-        const bool pose = !config_.pose.identity;
-        if (edge) {
-          if (pose) decode_block<true, true>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
-          else decode_block<true, false>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
-        } else {
-          if (pose) {
-            decode_block<false, true>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
-          } else {
-            const std::uint8_t* delta = kAzimuthDeltas.cdeg[p.step_cdeg[b]];  // step <= 200: checked
-            // The fast path needs room for every return of the block (it has no drop test) and
-            // no wrap inside it: the last channel has the block's largest azimuth offset and
-            // firing time. Otherwise (a frame buffer nearly full, a block at 0 deg or at the
-            // hour) the generic path.
-            const std::size_t most = (p.dual() ? 2 : 1) * kChannelsPerBlock;
-            const std::uint32_t last_t_us =
-                p.timestamp_us + kFiringTables.offset_us[p.dual() ? b + 1 : 2 * b + 1][kLasers - 1];
-            const bool slow = cap - *count < most ||
-                              p.azimuth_cdeg[b] + delta[kChannelsPerBlock - 1] >= kFullTurnCdeg ||
-                              last_t_us >= kLidarHourUs;
-            if (slow)
-              decode_block<false, false>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
-            else if (p.dual())
-              decode_block_plain<true>(p, b, terms_, delta, config_.crop, base, count, &cur_);
-            else
-              decode_block_plain<false>(p, b, terms_, delta, config_.crop, base, count, &cur_);
-          }
-        }
+        decode_in_window(p, b, lo, hi);
       }
       if (state_ == FrameState::kCollecting && hi >= width) complete_frame(false);  // left the window
     }
@@ -428,6 +403,40 @@ void Sweep::process_packet(const DataPacket& p) {
   prev_az0_ = p.azimuth_cdeg[0];
   prev_ts_us_ = p.timestamp_us;
   prev_span_cdeg_ = p.span_cdeg();
+}
+
+// Block b's returns inside the window ([lo, hi) its azimuth span as window offsets), into the
+// frame buffer (or the spill, once this call emitted a frame), by the cheapest path that is exact.
+void Sweep::decode_in_window(const DataPacket& p, std::size_t b, std::int32_t lo, std::int32_t hi) {
+  const std::int32_t width = width_cdeg_;
+  const bool edge = lo < 0 || hi > width;
+  Point* base = emitted_this_call_ ? spill_ : buffer_.data();
+  std::size_t* count = emitted_this_call_ ? &spill_count_ : &buffer_count_;
+  const std::size_t cap = emitted_this_call_ ? kSpillPoints : buffer_.size();
+  const bool pose = !config_.pose.identity;
+  if (edge) {
+    if (pose) decode_block<true, true>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
+    else decode_block<true, false>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
+    return;
+  }
+  if (pose) {
+    decode_block<false, true>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
+    return;
+  }
+  const std::uint8_t* delta = kAzimuthDeltas.cdeg[p.step_cdeg[b]];  // step <= 200: checked
+  // The fast path needs room for every return of the block (it has no drop test) and no wrap
+  // inside it: the last channel has the block's largest azimuth offset and firing time.
+  // Otherwise (a frame buffer nearly full, a block at 0 deg or at the hour) the generic path.
+  const std::size_t most = (p.dual() ? 2 : 1) * kChannelsPerBlock;
+  const std::uint32_t last_t_us = p.timestamp_us + kFiringTables.offset_us[p.dual() ? b + 1 : 2 * b + 1][kLasers - 1];
+  const bool slow = cap - *count < most || p.azimuth_cdeg[b] + delta[kChannelsPerBlock - 1] >= kFullTurnCdeg ||
+                    last_t_us >= kLidarHourUs;
+  if (slow)
+    decode_block<false, false>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
+  else if (p.dual())
+    decode_block_plain<true>(p, b, terms_, delta, config_.crop, base, count, &cur_);
+  else
+    decode_block_plain<false>(p, b, terms_, delta, config_.crop, base, count, &cur_);
 }
 
 void Sweep::decode_known(const DataPacket& p) {

@@ -137,7 +137,15 @@ class Sweep {
   enum class FrameState : std::uint8_t { kIdle, kCollecting, kDone };
 
   void begin_call();
+  struct Continuity {
+    bool continued = false;   // p follows the previous packet of the stream
+    std::int32_t d0 = 0;      // window offset of p's first block (when continued)
+    std::uint64_t daz = 0;    // azimuth (cdeg) and time (us) since the previous packet
+    std::uint64_t dt = 0;
+  };
   void process_packet(const DataPacket& p);
+  Continuity follow_stream(const DataPacket& p);
+  void decode_in_window(const DataPacket& p, std::size_t b, std::int32_t lo, std::int32_t hi);
   void advance_rotation();
   void complete_frame(bool discontinuity);
   void open_frame(const DataPacket& p);
