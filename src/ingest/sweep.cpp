@@ -299,7 +299,8 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
 
 // Packet-to-packet accounting: whether p continues the stream (else a discontinuity closes the
 // frame), and since the previous packet the window offset, azimuth, time and lost packets.
-Sweep::Continuity Sweep::follow_stream(const DataPacket& p) {
+// (Inlined: once per packet, and out of line it costs 0.4 % of the decode on the ARM build.)
+__attribute__((always_inline)) inline Sweep::Continuity Sweep::follow_stream(const DataPacket& p) {
   Continuity c;
   if (!have_prev_) return c;
   std::int32_t fwd = static_cast<std::int32_t>(p.azimuth_cdeg[0]) - prev_last_az_;
@@ -338,6 +339,41 @@ Sweep::Continuity Sweep::follow_stream(const DataPacket& p) {
   stream_daz_cdeg_ += c.daz;
   stream_dt_us_ += c.dt;
   return c;
+}
+
+// Block b's returns inside the window ([lo, hi) its azimuth span as window offsets), into the
+// frame buffer (or the spill, once this call emitted a frame), by the cheapest path that is exact.
+// (Out of line: inlined, the per-return paths get fewer registers: +1.5 % ARM instructions.)
+void Sweep::decode_in_window(const DataPacket& p, std::size_t b, std::int32_t lo, std::int32_t hi) {
+  const std::int32_t width = width_cdeg_;
+  const bool edge = lo < 0 || hi > width;
+  Point* base = emitted_this_call_ ? spill_ : buffer_.data();
+  std::size_t* count = emitted_this_call_ ? &spill_count_ : &buffer_count_;
+  const std::size_t cap = emitted_this_call_ ? kSpillPoints : buffer_.size();
+  const bool pose = !config_.pose.identity;
+  if (edge) {
+    if (pose) decode_block<true, true>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
+    else decode_block<true, false>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
+    return;
+  }
+  if (pose) {
+    decode_block<false, true>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
+    return;
+  }
+  const std::uint8_t* delta = kAzimuthDeltas.cdeg[p.step_cdeg[b]];  // step <= 200: checked
+  // The fast path needs room for every return of the block (it has no drop test) and no wrap
+  // inside it: the last channel has the block's largest azimuth offset and firing time.
+  // Otherwise (a frame buffer nearly full, a block at 0 deg or at the hour) the generic path.
+  const std::size_t most = (p.dual() ? 2 : 1) * kChannelsPerBlock;
+  const std::uint32_t last_t_us = p.timestamp_us + kFiringTables.offset_us[p.dual() ? b + 1 : 2 * b + 1][kLasers - 1];
+  const bool slow = cap - *count < most || p.azimuth_cdeg[b] + delta[kChannelsPerBlock - 1] >= kFullTurnCdeg ||
+                    last_t_us >= kLidarHourUs;
+  if (slow)
+    decode_block<false, false>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
+  else if (p.dual())
+    decode_block_plain<true>(p, b, terms_, delta, config_.crop, base, count, &cur_);
+  else
+    decode_block_plain<false>(p, b, terms_, delta, config_.crop, base, count, &cur_);
 }
 
 void Sweep::process_packet(const DataPacket& p) {
@@ -403,40 +439,6 @@ void Sweep::process_packet(const DataPacket& p) {
   prev_az0_ = p.azimuth_cdeg[0];
   prev_ts_us_ = p.timestamp_us;
   prev_span_cdeg_ = p.span_cdeg();
-}
-
-// Block b's returns inside the window ([lo, hi) its azimuth span as window offsets), into the
-// frame buffer (or the spill, once this call emitted a frame), by the cheapest path that is exact.
-void Sweep::decode_in_window(const DataPacket& p, std::size_t b, std::int32_t lo, std::int32_t hi) {
-  const std::int32_t width = width_cdeg_;
-  const bool edge = lo < 0 || hi > width;
-  Point* base = emitted_this_call_ ? spill_ : buffer_.data();
-  std::size_t* count = emitted_this_call_ ? &spill_count_ : &buffer_count_;
-  const std::size_t cap = emitted_this_call_ ? kSpillPoints : buffer_.size();
-  const bool pose = !config_.pose.identity;
-  if (edge) {
-    if (pose) decode_block<true, true>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
-    else decode_block<true, false>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
-    return;
-  }
-  if (pose) {
-    decode_block<false, true>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
-    return;
-  }
-  const std::uint8_t* delta = kAzimuthDeltas.cdeg[p.step_cdeg[b]];  // step <= 200: checked
-  // The fast path needs room for every return of the block (it has no drop test) and no wrap
-  // inside it: the last channel has the block's largest azimuth offset and firing time.
-  // Otherwise (a frame buffer nearly full, a block at 0 deg or at the hour) the generic path.
-  const std::size_t most = (p.dual() ? 2 : 1) * kChannelsPerBlock;
-  const std::uint32_t last_t_us = p.timestamp_us + kFiringTables.offset_us[p.dual() ? b + 1 : 2 * b + 1][kLasers - 1];
-  const bool slow = cap - *count < most || p.azimuth_cdeg[b] + delta[kChannelsPerBlock - 1] >= kFullTurnCdeg ||
-                    last_t_us >= kLidarHourUs;
-  if (slow)
-    decode_block<false, false>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
-  else if (p.dual())
-    decode_block_plain<true>(p, b, terms_, delta, config_.crop, base, count, &cur_);
-  else
-    decode_block_plain<false>(p, b, terms_, delta, config_.crop, base, count, &cur_);
 }
 
 void Sweep::decode_known(const DataPacket& p) {
