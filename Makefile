@@ -25,6 +25,10 @@ TOOLLIB_SRCS  := $(sort $(wildcard tools/lib/*.cpp tools/lib/*/*.cpp))
 CLI_SRCS      := $(sort $(wildcard tools/lxguard/*.cpp))
 UNIT_SRCS     := tests/main.cpp $(sort $(wildcard tests/test_*.cpp))
 HOSTTEST_SRCS := tests/main.cpp $(sort $(wildcard tests/host/test_*.cpp))
+# Board driver code that is portable enough to unit-test on the host against fakes (the Cadence
+# GEM driver behind a register-block pointer: tests/test_gem.cpp). Listed by name, not by
+# wildcard: the rest of boards/ is bare-metal only.
+BOARDTEST_SRCS := boards/common/gem.cpp
 
 # ---------------------------------------------------------------------------------------------
 # Flags
@@ -47,6 +51,9 @@ HOST_LIBS := -lpcap -lcrypto -lpthread
 # Device code (src/) gets the strict device flags; tests and tools get exceptions for Catch2.
 define flavour_rules
 $(1)/obj/src/%.o: src/%.cpp
+	@mkdir -p $$(@D)
+	$(2) $(CXXSTD) $(OPT) $(WARN) $(DEVFLAGS) $(INCS) $(3) -MMD -MP -c $$< -o $$@
+$(1)/obj/boards/%.o: boards/%.cpp
 	@mkdir -p $$(@D)
 	$(2) $(CXXSTD) $(OPT) $(WARN) $(DEVFLAGS) $(INCS) $(3) -MMD -MP -c $$< -o $$@
 $(1)/obj/hal/%.o: hal/%.cpp
@@ -79,7 +86,7 @@ $(HOST)/liblxgtools.a: $(HOST_TOOL_OBJS)
 
 $(HOST)/lxguard: $(call objs,$(HOST),$(CLI_SRCS)) $(HOST)/liblxgtools.a $(HOST)/liblxguard.a
 	$(CXX) $(OPT) $^ $(HOST_LIBS) -o $@
-$(HOST)/unit-tests: $(call objs,$(HOST),$(UNIT_SRCS)) $(HOST)/liblxguard.a
+$(HOST)/unit-tests: $(call objs,$(HOST),$(UNIT_SRCS) $(BOARDTEST_SRCS)) $(HOST)/liblxguard.a
 	$(CXX) $(OPT) $^ -o $@
 $(HOST)/host-tests: $(call objs,$(HOST),$(HOSTTEST_SRCS)) $(HOST)/liblxgtools.a $(HOST)/liblxguard.a
 	$(CXX) $(OPT) $^ $(HOST_LIBS) -o $@
@@ -88,7 +95,7 @@ $(HOST)/host-tests: $(call objs,$(HOST),$(HOSTTEST_SRCS)) $(HOST)/liblxgtools.a 
 # The same unit tests, cross-built for 32-bit ARM (unsigned char, 32-bit size_t) for qemu-arm.
 ARMT := $(BUILD)/arm-linux
 $(eval $(call flavour_rules,$(ARMT),$(ARM_CXX),$(ARM_FLAGS) -Wno-psabi))
-$(ARMT)/unit-tests: $(call objs,$(ARMT),$(UNIT_SRCS) $(CORE_SRCS) $(HOSTHAL_SRCS))
+$(ARMT)/unit-tests: $(call objs,$(ARMT),$(UNIT_SRCS) $(BOARDTEST_SRCS) $(CORE_SRCS) $(HOSTHAL_SRCS))
 	$(ARM_CXX) $(ARM_FLAGS) $(ARM_LD) $^ -o $@
 
 # ---------------------------------------------------------------------------------------------
@@ -97,7 +104,7 @@ ASAN := $(BUILD)/asan
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
 # GCC 12 reports false maybe-uninitialized warnings inside libstdc++ under the sanitizers.
 $(eval $(call flavour_rules,$(ASAN),$(CXX),$(SANFLAGS) -Wno-maybe-uninitialized))
-$(ASAN)/unit-tests: $(call objs,$(ASAN),$(UNIT_SRCS) $(CORE_SRCS) $(HOSTHAL_SRCS))
+$(ASAN)/unit-tests: $(call objs,$(ASAN),$(UNIT_SRCS) $(BOARDTEST_SRCS) $(CORE_SRCS) $(HOSTHAL_SRCS))
 	$(CXX) $(SANFLAGS) $^ -o $@
 
 # ---------------------------------------------------------------------------------------------
