@@ -28,6 +28,11 @@ const char* board_name();
 // Board-specific lines after the banner and board-specific self-checks (clock rate, chip id).
 void board_self_checks(SelfCheck& checks);
 
+// The image's command line: zynq-qemu, QEMU's -append text read through semihosting
+// (SYS_GET_CMDLINE); sama5d3, "" (no semihosting on the real board). "eth-node" in it makes the
+// firmware run the Ethernet receive path after its self-checks (eth_node.h).
+const char* board_command_line();
+
 #if defined(LXG_FW_FAULT_INJECTION)
 // Test builds only (FW_EXTRA_DEFS=-DLXG_FW_FAULT_INJECTION=1, zynq-qemu): the word after
 // "inject=" in the firmware's command line (QEMU -append, read through semihosting), or "".

@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "boards/common/board.h"
+#include "boards/common/eth_node.h"
 #include "boards/common/mmu.h"
 #include "boards/common/pipeline_check.h"
 #include "boards/common/print.h"
@@ -161,5 +162,9 @@ int main() {
   print(" passed, ");
   print_u32(checks.failed());
   print(" failed\n");
-  return static_cast<int>(checks.failed());
+  int status = static_cast<int>(checks.failed());
+  // The Ethernet receive path on request (zynq-qemu: -append eth-node; tests/e2e/). The node
+  // application's state machine will own this loop (issue 13).
+  if (std::strstr(board_command_line(), "eth-node") != nullptr) status += run_eth_node(EthNodeOptions{});
+  return status;
 }

@@ -163,3 +163,9 @@ class GemDriver {
 };
 
 }  // namespace lxg::gem
+
+namespace lxg::fw {
+// What each board tells boards/common/eth_gem.cpp (hal/eth.h over one GemDriver): its GEM's
+// register block, clocks, PHY and quirks. The ring and buffers are eth_gem.cpp's (left null).
+gem::GemParams board_gem_params();
+}  // namespace lxg::fw

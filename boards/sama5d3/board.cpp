@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "boards/common/board.h"
+#include "boards/common/gem.h"
 #include "boards/common/mmu.h"
 #include "boards/common/print.h"
 #include "boards/sama5d3/sama5d3.h"
@@ -27,6 +28,10 @@ extern "C" void lxg_board_early_init() {
   dbgu_init(mck);
   pit_init(mck);
   power_init();
+  // The GMAC's peripheral clock (PMC_PCER1 bit 34 - 32): without it the MAC's registers read 0
+  // and eth_init reports it. Its pins (PIOB, peripheral A) are not muxed here yet: that needs
+  // the node's schematic, and nothing here has run on a real board.
+  reg(kPmc + kPmcPcer1) = 1u << (kIdGmac - 32);
 }
 
 extern "C" [[noreturn]] void lxg_board_exit(int status) {
@@ -45,6 +50,23 @@ extern "C" [[noreturn]] void lxg_board_exit(int status) {
 namespace lxg::fw {
 
 const char* board_name() { return "sama5d3"; }
+
+// No semihosting on the real board (BOARDS.md): no command line.
+const char* board_command_line() { return ""; }
+
+gem::GemParams board_gem_params() {
+  using namespace lxg::sama5d3;
+  gem::GemParams p;
+  p.regs = &reg(kGmac);
+  p.bus_clock_hz = mck_hz();  // the GMAC's MDC is divided from MCK
+  p.phy_address = kGmacPhyAddress;
+  p.write_usrio = true;
+  p.usrio = kGmacUsrioRgmii;
+  p.data_bus_width = 0;         // 32-bit AHB
+  p.rx_length_mask = 0x1FFFu;   // GMAC RX descriptor word 1 LEN, bits 12:0
+  p.stats_clear_on_read = true; // "statistics registers ... cleared when read" (GMAC chapter)
+  return p;
+}
 
 void board_self_checks(SelfCheck& checks) {
   using namespace lxg::sama5d3;

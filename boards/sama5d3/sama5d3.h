@@ -108,6 +108,15 @@ inline constexpr std::uint32_t kMpddrcLpr = 0x1C;  // LPCB bits 1:0 (1 = self-re
 
 // Memory map pieces for the MMU (BOARDS.md).
 inline constexpr std::uint32_t kSramBase = 0x00300000u;
+// --- GMAC, 0xF0028000 (BOARDS.md; datasheet "Gigabit Ethernet MAC (GMAC)"), peripheral id 34 --
+inline constexpr std::uint32_t kGmac = 0xF0028000u;
+inline constexpr std::uint32_t kIdGmac = 34;
+inline constexpr std::uint32_t kPmcPcer1 = 0x100;  // peripheral clock enable, IDs 32..63
+inline constexpr std::uint32_t kGmacUsrioRgmii = 1u << 0;  // GMAC_UR: RGMII (not GMII/MII)
+// The PHY's MDIO address: 7 as on Microchip's SAMA5D3 Xplained (Linux at91-sama5d3_xplained.dts,
+// ethernet-phy@7 under macb0); a board with its PHY strapped elsewhere changes this line.
+inline constexpr std::uint8_t kGmacPhyAddress = 7;
+
 inline constexpr std::uint32_t kPeripheralBase = 0xF0000000u;
 inline constexpr std::uint32_t kPeripheralSize = 0x10000000u;
 

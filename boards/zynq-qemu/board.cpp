@@ -3,12 +3,13 @@
 //
 // What QEMU's machine does not model is stated per function below; nothing pretends: the
 // watchdog reports kUnavailable, and the emulated crossing always has a train approaching, so
-// the node stays awake and processes the frames a test sends it. Ethernet (GEM0) and the
-// uplink are the Cadence GEM driver's issue; until it lands, using them is a link error.
+// the node stays awake and processes the frames a test sends it. Ethernet is GEM0 through the
+// shared Cadence GEM driver (boards/common/gem.h, eth_gem.cpp).
 #include <cstdint>
 #include <cstring>
 
 #include "boards/common/board.h"
+#include "boards/common/gem.h"
 #include "boards/common/mmu.h"
 #include "boards/common/print.h"
 #include "boards/zynq-qemu/zynq.h"
@@ -49,10 +50,25 @@ namespace lxg::fw {
 
 const char* board_name() { return "zynq-qemu"; }
 
-#if defined(LXG_FW_FAULT_INJECTION)
-const char* board_test_injection() {
+gem::GemParams board_gem_params() {
+  gem::GemParams p;
+  p.regs = &zynq::reg(zynq::kGem0);
+  p.bus_clock_hz = zynq::kCpu1xHz;
+  p.phy_address = zynq::kGem0PhyAddress;
+  p.data_bus_width = 1;         // the Zynq GEM's AXI side is 64 bits wide (UG585 16.1)
+  p.rx_length_mask = 0x1FFFu;   // 13 length bits (UG585 table 16-2)
+  // QEMU 7.2's statistics registers keep counting instead of clearing on read (its
+  // cadence_gem.c marks only ISR read-to-clear); this board is the emulator, not the silicon.
+  p.stats_clear_on_read = false;
+  return p;
+}
+
+const char* board_command_line() {
   // SYS_GET_CMDLINE (0x15): {buffer, size} in, the length written back into the block.
   static char cmdline[128];
+  static bool fetched = false;
+  if (fetched) return cmdline;
+  fetched = true;
   std::uint32_t block[2] = {static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(cmdline)), sizeof cmdline - 1};
   std::uint32_t result;
   asm volatile(
@@ -63,13 +79,22 @@ const char* board_test_injection() {
       : "=r"(result)
       : "r"(block)
       : "r0", "r1", "memory");
-  if (result != 0) return "";
+  if (result != 0) {
+    cmdline[0] = '\0';
+    return cmdline;
+  }
   cmdline[block[1] < sizeof cmdline ? block[1] : sizeof cmdline - 1] = '\0';
-  const char* found = std::strstr(cmdline, "inject=");
+  return cmdline;
+}
+
+#if defined(LXG_FW_FAULT_INJECTION)
+const char* board_test_injection() {
+  static char word[64];
+  const char* found = std::strstr(board_command_line(), "inject=");
   if (found == nullptr) return "";
-  char* word = const_cast<char*>(found) + 7;
-  for (char* p = word; *p != '\0'; ++p)
-    if (*p == ' ') *p = '\0';
+  std::size_t n = 0;
+  for (const char* p = found + 7; *p != '\0' && *p != ' ' && n + 1 < sizeof word; ++p) word[n++] = *p;
+  word[n] = '\0';
   return word;
 }
 #endif

@@ -34,6 +34,13 @@ inline constexpr std::uint32_t kTimerAutoReload = 1u << 1;
 // CPU_3x2x (333 MHz) instead: this board is the emulator, not the silicon.
 inline constexpr std::uint32_t kTimerPrescalerFor1MHz = 99;
 
+// GEM0, the Cadence GEM that QEMU's machine wires to the first -net nic (BOARDS.md; UG585
+// B.18). Its PHY answers at MDIO address 7 (BOARDS.md). MDC is divided from cpu_1x, 111 MHz on
+// the Zynq's usual 666 MHz CPU clock (UG585 16.2.6), QEMU has no MDC timing.
+inline constexpr std::uint32_t kGem0 = 0xE000B000u;
+inline constexpr std::uint8_t kGem0PhyAddress = 7;
+inline constexpr std::uint32_t kCpu1xHz = 111'111'111u;
+
 // Peripheral space mapped as Device (UART, GEM, SLCR, MPCore private region, OCM).
 inline constexpr std::uint32_t kPeripheralBase = 0xE0000000u;
 inline constexpr std::uint32_t kPeripheralSize = 0x20000000u;

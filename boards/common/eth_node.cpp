@@ -1,0 +1,167 @@
+#include "boards/common/eth_node.h"
+
+#include <cstdint>
+
+#include "boards/common/print.h"
+#include "hal/clock.h"
+#include "hal/eth.h"
+#include "lxguard/app/pipeline.h"
+#include "lxguard/base/limits.h"
+#include "lxguard/link/message.h"
+#include "lxguard/site/config.h"
+
+namespace lxg::fw {
+namespace {
+
+Pipeline g_node_pipeline;  // static: several MB (pipeline.h)
+std::uint8_t g_frame[kMaxFrameBytes];
+
+template <std::size_t N>
+void print_array(const std::array<std::int32_t, N>& a) {
+  print("[");
+  for (std::size_t i = 0; i < N; ++i) {
+    if (i) print(",");
+    print_i32(a[i]);
+  }
+  print("]");
+}
+
+void print_report(const FrameReport& r) {
+  print("{\"frame\":");
+  print_u32(r.frame);
+  print(",\"t_us\":");
+  print_u32(r.t_us);
+  print(",\"state\":\"");
+  print(node_state_name(r.state));
+  print("\",\"alarm\":");
+  print(r.alarm ? "true" : "false");
+  if (r.fault != FaultCode::kNone) {
+    print(",\"fault\":\"");
+    print(fault_code_name(r.fault));
+    print("\"");
+  }
+  print(",\"objects\":[");
+  for (std::size_t i = 0; i < r.objects.size(); ++i) {
+    const Object& o = r.objects[i];
+    const std::uint32_t id = i < r.object_ids.size() ? r.object_ids[i] : 0;
+    const Track* track = nullptr;
+    for (const Track& t : r.tracks)
+      if (id != 0 && t.id == id) track = &t;
+    if (i) print(",");
+    print("{\"id\":");
+    print_u32(id);
+    print(",\"box_px\":[");
+    print_u32(o.box_x);
+    print(",");
+    print_u32(o.box_y);
+    print(",");
+    print_u32(o.box_w);
+    print(",");
+    print_u32(o.box_h);
+    print("],\"bbox_mm\":");
+    print_array(o.bbox_mm);
+    print(",\"centroid_mm\":");
+    print_array(o.centroid_mm);
+    print(",\"size_mm\":");
+    print_array(o.size_mm);
+    print(",\"velocity_mm_s\":");
+    print_array(track ? track->velocity_mm_s : std::array<std::int32_t, 3>{});
+    print(",\"points\":");
+    print_u32(o.points);
+    print("}");
+  }
+  print("]}\n");
+}
+
+void print_counters(const NetCounters& net) {
+  const hal::EthStats s = hal::eth_stats();
+  print("eth: rx_frames ");
+  print_u32(s.rx_frames);
+  print(", rx_overrun ");
+  print_u32(s.rx_overrun);
+  print(", rx_oversize ");
+  print_u32(s.rx_oversize);
+  print(", rx_runt ");
+  print_u32(s.rx_runt);
+  print(", rx_truncated ");
+  print_u32(s.rx_truncated);
+  print(", link ");
+  print(hal::eth_link_up() ? "up" : "down");
+  print("; net: data ");
+  print_u32(net.data_datagrams);
+  print(", position ");
+  print_u32(net.position_datagrams);
+  std::uint32_t dropped = 0;
+  net.dropped.for_each([&dropped](const char*, std::uint32_t v) { dropped += v; });
+  print(", dropped ");
+  print_u32(dropped);
+  print("\n");
+}
+
+}  // namespace
+
+int run_eth_node(const EthNodeOptions& options) {
+  PipelineSettings settings;
+  const Config config;  // the defaults, as `lxguard run` without --config
+  Status s = pipeline_settings(config, &settings);
+  if (s.is_ok()) s = g_node_pipeline.configure(settings);
+  if (!s.is_ok()) {
+    print("eth-node: pipeline: ");
+    print(s.reason());
+    print("\n");
+    return 1;
+  }
+  hal::EthConfig eth;  // broadcast (the VLP-16's default destination) and the node's address
+  s = hal::eth_init(eth);
+  if (!s.is_ok()) {
+    print("eth-node: ");
+    print(s.reason());
+    print("\n");
+    return 1;
+  }
+  print("eth-node: receiving (link ");
+  print(hal::eth_link_up() ? "up" : "down");
+  print(")\n");
+
+  std::uint64_t last_us = hal::clock_now_us();
+  bool any = false;
+  std::uint32_t sweeps = 0;
+  for (;;) {
+    std::size_t len = 0;
+    const Status r = hal::eth_receive(MutableByteSpan(g_frame, sizeof g_frame), &len);
+    const std::uint64_t now = hal::clock_now_us();
+    if (r.is_ok()) {
+      any = true;
+      last_us = now;
+      if (const FrameReport* rep = g_node_pipeline.on_ethernet_frame(ByteSpan(g_frame, len))) {
+        print_report(*rep);
+        ++sweeps;
+      }
+      continue;
+    }
+    if (r.code() != StatusCode::kUnavailable) {  // counted by the driver; say it once per drop
+      print("eth-node: ");
+      print(r.reason());
+      print("\n");
+      continue;
+    }
+    const std::uint64_t idle_ms = (now - last_us) / 1000;
+    if (any && idle_ms >= options.idle_stop_ms) break;
+    if (!any && idle_ms >= options.first_frame_timeout_ms) {
+      print("eth-node: no frame within the first-frame timeout\n");
+      print_counters(g_node_pipeline.net_counters());
+      return 1;
+    }
+  }
+  if (const FrameReport* rep = g_node_pipeline.flush()) {
+    print_report(*rep);
+    ++sweeps;
+  }
+  print("eth-node: stream ended, ");
+  print_u32(sweeps);
+  print(" sweeps\n");
+  print_counters(g_node_pipeline.net_counters());
+  return 0;
+}
+
+}  // namespace lxg::fw

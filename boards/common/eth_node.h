@@ -1,0 +1,26 @@
+// The node's receive path end to end, as the emulator test drives it until the node
+// application's state machine (issue 13) takes over the main loop: Ethernet frames through
+// hal::eth_* (the GEM driver on the boards) into lxg::Pipeline with the default config, one
+// JSON line per sweep on the console, in the fields and order of `lxguard run` for the fields
+// both print (frame, t_us, state, alarm, fault, objects: id, box_px, bbox_mm, centroid_mm,
+// size_mm, velocity_mm_s, points), so a script can compare them with the host frame by frame.
+//
+// It stops when the stream has been silent for idle_stop_ms (node clock) after at least one
+// frame: the sweep being collected is flushed (as `lxguard run` does at the end of a file), then
+// one "eth: ..." line gives the driver's and the parser's counters.
+#pragma once
+
+#include <cstdint>
+
+namespace lxg::fw {
+
+struct EthNodeOptions {
+  std::uint32_t idle_stop_ms = 3000;
+  std::uint32_t first_frame_timeout_ms = 120000;  // no frame at all: a failed run
+};
+
+// 0 after a stream ended by silence; 1 when eth_init or the pipeline's configuration failed or
+// no frame came within first_frame_timeout_ms (the reason is printed).
+int run_eth_node(const EthNodeOptions& options);
+
+}  // namespace lxg::fw
