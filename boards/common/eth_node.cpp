@@ -1,6 +1,7 @@
 #include "boards/common/eth_node.h"
 
 #include <cstdint>
+#include <cstring>
 
 #include "boards/common/print.h"
 #include "hal/clock.h"
@@ -100,10 +101,43 @@ void print_counters(const NetCounters& net) {
 
 }  // namespace
 
+EthNodeOptions parse_eth_node_options(const char* command_line) {
+  EthNodeOptions o;
+  const char* at = std::strstr(command_line, "config-at=0x");
+  if (at == nullptr) return o;
+  std::uint32_t v = 0;
+  for (const char* p = at + 12; *p != '\0' && *p != ' '; ++p) {
+    const char c = *p;
+    const std::uint32_t digit = c >= '0' && c <= '9' ? static_cast<std::uint32_t>(c - '0')
+                              : c >= 'a' && c <= 'f' ? static_cast<std::uint32_t>(c - 'a' + 10)
+                              : c >= 'A' && c <= 'F' ? static_cast<std::uint32_t>(c - 'A' + 10) : 16u;
+    if (digit == 16u) return o;  // not hex: no blob (run_eth_node then says which config it used)
+    v = v << 4 | digit;
+  }
+  o.config_blob_address = v;
+  return o;
+}
+
 int run_eth_node(const EthNodeOptions& options) {
   PipelineSettings settings;
-  const Config config;  // the defaults, as `lxguard run` without --config
-  Status s = pipeline_settings(config, &settings);
+  Config config;  // the defaults, as `lxguard run` without --config
+  Status s;
+  if (options.config_blob_address != 0) {
+    const auto* blob = reinterpret_cast<const std::uint8_t*>(static_cast<std::uintptr_t>(options.config_blob_address));
+    s = decode_config_blob(ByteSpan(blob, kConfigBlobBytes), &config);
+    if (!s.is_ok()) {
+      print("eth-node: config blob at ");
+      print_hex32(options.config_blob_address);
+      print(": ");
+      print(s.reason());
+      print("\n");
+      return 1;
+    }
+    print("eth-node: config from the blob at ");
+    print_hex32(options.config_blob_address);
+    print("\n");
+  }
+  if (s.is_ok()) s = pipeline_settings(config, &settings);
   if (s.is_ok()) s = g_node_pipeline.configure(settings);
   if (!s.is_ok()) {
     print("eth-node: pipeline: ");

@@ -8,6 +8,8 @@
 // It stops when the stream has been silent for idle_stop_ms (node clock) after at least one
 // frame: the sweep being collected is flushed (as `lxguard run` does at the end of a file), then
 // one "eth: ..." line gives the driver's and the parser's counters.
+//
+// parse_eth_node_options reads "config-at=0xADDRESS" from the board's command line.
 #pragma once
 
 #include <cstdint>
@@ -15,9 +17,15 @@
 namespace lxg::fw {
 
 struct EthNodeOptions {
+  // Where a config blob (`lxguard config --blob`) was placed in RAM before boot (QEMU:
+  // -device loader,file=BLOB,addr=...), or 0 for the default config. Until the site bundle
+  // (issue 13) carries it, this is how a test gives the node the host's config.
+  std::uint32_t config_blob_address = 0;
   std::uint32_t idle_stop_ms = 3000;
   std::uint32_t first_frame_timeout_ms = 120000;  // no frame at all: a failed run
 };
+
+EthNodeOptions parse_eth_node_options(const char* command_line);
 
 // 0 after a stream ended by silence; 1 when eth_init or the pipeline's configuration failed or
 // no frame came within first_frame_timeout_ms (the reason is printed).

@@ -165,6 +165,6 @@ int main() {
   int status = static_cast<int>(checks.failed());
   // The Ethernet receive path on request (zynq-qemu: -append eth-node; tests/e2e/). The node
   // application's state machine will own this loop (issue 13).
-  if (std::strstr(board_command_line(), "eth-node") != nullptr) status += run_eth_node(EthNodeOptions{});
+  if (std::strstr(board_command_line(), "eth-node") != nullptr) status += run_eth_node(parse_eth_node_options(board_command_line()));
   return status;
 }

@@ -65,7 +65,7 @@ gem::GemParams board_gem_params() {
 
 const char* board_command_line() {
   // SYS_GET_CMDLINE (0x15): {buffer, size} in, the length written back into the block.
-  static char cmdline[128];
+  static char cmdline[512];  // QEMU puts the -kernel path first: room for a long one
   static bool fetched = false;
   if (fetched) return cmdline;
   fetched = true;
