@@ -340,6 +340,7 @@ TEST_CASE("gem: a full ring drops frames, counts them as overrun, and recovers",
     CHECK(r.bytes == frame(1248, k));
   }
   CHECK(fake.ncr_writes_after_bna >= 1);  // QEMU needs NCR rewritten to look at the ring again
+  CHECK(d.ring_full_events() >= 1);
   REQUIRE(fake.arrive(frame(1248, 50)));
   Rx r = receive(d);
   REQUIRE(r.status.is_ok());

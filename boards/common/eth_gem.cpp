@@ -26,6 +26,8 @@ lxg::gem::GemDriver g_gem;
 
 }  // namespace
 
+std::uint32_t lxg::fw::eth_ring_full_events() { return g_gem.ring_full_events(); }
+
 namespace hal {
 
 Status eth_init(const EthConfig& config) {

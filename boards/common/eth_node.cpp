@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "boards/common/gem.h"
 #include "boards/common/print.h"
 #include "hal/clock.h"
 #include "hal/eth.h"
@@ -88,6 +89,9 @@ void print_counters(const NetCounters& net) {
   print_u32(s.rx_truncated);
   print(", link ");
   print(hal::eth_link_up() ? "up" : "down");
+  print(", ring full ");
+  print_u32(eth_ring_full_events());
+  print(" times");
   print("; net: data ");
   print_u32(net.data_datagrams);
   print(", position ");
@@ -160,6 +164,9 @@ int run_eth_node(const EthNodeOptions& options) {
   std::uint64_t last_us = hal::clock_now_us();
   bool any = false;
   std::uint32_t sweeps = 0;
+  // Node time spent in the pipeline per sweep (every frame's share, the sweep's completion
+  // included). Under QEMU -icount shift=0 one microsecond is exactly 1000 guest instructions.
+  std::uint64_t sweep_us = 0, total_us = 0, max_us = 0;
   for (;;) {
     std::size_t len = 0;
     const Status r = hal::eth_receive(MutableByteSpan(g_frame, sizeof g_frame), &len);
@@ -167,9 +174,14 @@ int run_eth_node(const EthNodeOptions& options) {
     if (r.is_ok()) {
       any = true;
       last_us = now;
-      if (const FrameReport* rep = g_node_pipeline.on_ethernet_frame(ByteSpan(g_frame, len))) {
+      const FrameReport* rep = g_node_pipeline.on_ethernet_frame(ByteSpan(g_frame, len));
+      sweep_us += hal::clock_now_us() - now;
+      if (rep != nullptr) {
         print_report(*rep);
         ++sweeps;
+        total_us += sweep_us;
+        if (sweep_us > max_us) max_us = sweep_us;
+        sweep_us = 0;
       }
       continue;
     }
@@ -193,7 +205,11 @@ int run_eth_node(const EthNodeOptions& options) {
   }
   print("eth-node: stream ended, ");
   print_u32(sweeps);
-  print(" sweeps\n");
+  print(" sweeps; pipeline per sweep: mean ");
+  print_u64(sweeps ? total_us / sweeps : 0);
+  print(" us, max ");
+  print_u64(max_us);
+  print(" us (node clock)\n");
   print_counters(g_node_pipeline.net_counters());
   return 0;
 }

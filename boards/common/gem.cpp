@@ -120,6 +120,7 @@ Status GemDriver::init(const GemParams& params, const hal::EthConfig& config) {
   collect_hw_stats();
   hw_overrun_ = hw_oversize_ = hw_runt_ = 0;
   sw_ = hal::EthStats{};
+  ring_full_events_ = 0;
   head_ = 0;
 
   dma_barrier();
@@ -140,6 +141,7 @@ void GemDriver::release(std::size_t first, std::size_t count) {
   // A MAC that met a used descriptor (ring full) stalls; QEMU looks at the ring again only when
   // NCR is written (BOARDS.md), the silicon on the next frame. Either way: clear, rewrite NCR.
   if (read(kRsr) & kRsrBufferNotAvailable) {
+    ++ring_full_events_;
     write(kRsr, kRsrBufferNotAvailable);
     write(kNcr, kNcrMpe | kNcrRe);
   }

@@ -143,6 +143,10 @@ class GemDriver {
   // undersize), read now.
   hal::EthStats stats();
   bool initialised() const { return initialised_; }
+  // Times the MAC reported it had found the ring full (RSR.BNA) since init: on the silicon each
+  // also drops frames (counted in rx_overrun); under QEMU the frames wait in QEMU's queue and
+  // its socket instead, so this is the only sign there that the main loop fell behind.
+  std::uint32_t ring_full_events() const { return ring_full_events_; }
 
  private:
   std::uint32_t read(std::uint32_t offset) const { return p_.regs[offset / 4]; }
@@ -158,6 +162,7 @@ class GemDriver {
   bool initialised_ = false;
   std::size_t head_ = 0;  // the oldest descriptor not yet handed to the caller
   hal::EthStats sw_;      // what the driver counts itself
+  std::uint32_t ring_full_events_ = 0;
   std::uint32_t hw_overrun_ = 0, hw_oversize_ = 0, hw_runt_ = 0;  // accumulated MAC counts
   std::uint32_t last_[5] = {};  // previous raw values (stats that do not clear on read)
 };
@@ -168,4 +173,6 @@ namespace lxg::fw {
 // What each board tells boards/common/eth_gem.cpp (hal/eth.h over one GemDriver): its GEM's
 // register block, clocks, PHY and quirks. The ring and buffers are eth_gem.cpp's (left null).
 gem::GemParams board_gem_params();
+// The board GEM's GemDriver::ring_full_events() (eth_gem.cpp).
+std::uint32_t eth_ring_full_events();
 }  // namespace lxg::fw
