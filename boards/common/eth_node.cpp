@@ -167,11 +167,18 @@ int run_eth_node(const EthNodeOptions& options) {
   // Node time spent in the pipeline per sweep (every frame's share, the sweep's completion
   // included). Under QEMU -icount shift=0 one microsecond is exactly 1000 guest instructions.
   std::uint64_t sweep_us = 0, total_us = 0, max_us = 0;
+  bool silent = false;
   for (;;) {
     std::size_t len = 0;
     const Status r = hal::eth_receive(MutableByteSpan(g_frame, sizeof g_frame), &len);
     const std::uint64_t now = hal::clock_now_us();
     if (r.is_ok()) {
+      if (silent) {
+        print("eth-node: recovered: frames again after ");
+        print_u64((now - last_us) / 1000);
+        print(" ms\n");
+        silent = false;
+      }
       any = true;
       last_us = now;
       const FrameReport* rep = g_node_pipeline.on_ethernet_frame(ByteSpan(g_frame, len));
@@ -192,6 +199,12 @@ int run_eth_node(const EthNodeOptions& options) {
       continue;
     }
     const std::uint64_t idle_ms = (now - last_us) / 1000;
+    if (any && !silent && idle_ms >= options.silence_fault_ms) {
+      print("eth-node: FAULT lidar_silent: no frame for ");
+      print_u64(idle_ms);
+      print(" ms (node clock)\n");
+      silent = true;
+    }
     if (any && idle_ms >= options.idle_stop_ms) break;
     if (!any && idle_ms >= options.first_frame_timeout_ms) {
       print("eth-node: no frame within the first-frame timeout\n");

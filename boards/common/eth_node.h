@@ -16,7 +16,12 @@
 
 namespace lxg::fw {
 
+// Silence: when no frame has come for silence_fault_ms after at least one did, it prints
+// "eth-node: FAULT lidar_silent: no frame for N ms (node clock)" once, and "eth-node: recovered:
+// frames again after N ms" at the next frame. (The node application's state machine will report
+// this as its FAULT state; this loop only proves the path sees the stream stop and resume.)
 struct EthNodeOptions {
+  std::uint32_t silence_fault_ms = 250;  // the VLP-16 sends every 1.33 ms: 250 ms is a dead lidar
   // Where a config blob (`lxguard config --blob`) was placed in RAM before boot (QEMU:
   // -device loader,file=BLOB,addr=...), or 0 for the default config. Until the site bundle
   // (issue 13) carries it, this is how a test gives the node the host's config.
