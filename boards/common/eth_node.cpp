@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <new>
 
 #include "boards/common/gem.h"
 #include "boards/common/print.h"
@@ -15,7 +16,10 @@
 namespace lxg::fw {
 namespace {
 
-Pipeline g_node_pipeline;  // static: several MB (pipeline.h)
+// Several MB (pipeline.h), built in place when the path runs: a Pipeline is constant-initialised
+// with non-zero members, so a static one would sit in .data and in firmware.bin byte for byte;
+// this storage is .bss (zeroed at reset, not in the image).
+alignas(Pipeline) std::uint8_t g_node_pipeline_storage[sizeof(Pipeline)];
 std::uint8_t g_frame[kMaxFrameBytes];
 
 template <std::size_t N>
@@ -123,6 +127,7 @@ EthNodeOptions parse_eth_node_options(const char* command_line) {
 }
 
 int run_eth_node(const EthNodeOptions& options) {
+  Pipeline& pipeline = *new (g_node_pipeline_storage) Pipeline();  // placement: no heap
   PipelineSettings settings;
   Config config;  // the defaults, as `lxguard run` without --config
   Status s;
@@ -142,7 +147,7 @@ int run_eth_node(const EthNodeOptions& options) {
     print("\n");
   }
   if (s.is_ok()) s = pipeline_settings(config, &settings);
-  if (s.is_ok()) s = g_node_pipeline.configure(settings);
+  if (s.is_ok()) s = pipeline.configure(settings);
   if (!s.is_ok()) {
     print("eth-node: pipeline: ");
     print(s.reason());
@@ -181,7 +186,7 @@ int run_eth_node(const EthNodeOptions& options) {
       }
       any = true;
       last_us = now;
-      const FrameReport* rep = g_node_pipeline.on_ethernet_frame(ByteSpan(g_frame, len));
+      const FrameReport* rep = pipeline.on_ethernet_frame(ByteSpan(g_frame, len));
       sweep_us += hal::clock_now_us() - now;
       if (rep != nullptr) {
         print_report(*rep);
@@ -208,11 +213,11 @@ int run_eth_node(const EthNodeOptions& options) {
     if (any && idle_ms >= options.idle_stop_ms) break;
     if (!any && idle_ms >= options.first_frame_timeout_ms) {
       print("eth-node: no frame within the first-frame timeout\n");
-      print_counters(g_node_pipeline.net_counters());
+      print_counters(pipeline.net_counters());
       return 1;
     }
   }
-  if (const FrameReport* rep = g_node_pipeline.flush()) {
+  if (const FrameReport* rep = pipeline.flush()) {
     print_report(*rep);
     ++sweeps;
   }
@@ -223,7 +228,7 @@ int run_eth_node(const EthNodeOptions& options) {
   print(" us, max ");
   print_u64(max_us);
   print(" us (node clock)\n");
-  print_counters(g_node_pipeline.net_counters());
+  print_counters(pipeline.net_counters());
   return 0;
 }
 
