@@ -1,6 +1,14 @@
 // lxguard replay: a capture's Ethernet frames, one per UDP datagram, to a host and port (QEMU's
 // -netdev dgram), at the recorded pace, N times faster, or at a fixed rate.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <cstdio>
 #include <string>
 #include <thread>
@@ -12,6 +20,69 @@
 #include "tools/lxguard/commands.h"
 
 namespace lxg::cli {
+namespace {
+
+// QEMU's `-netdev stream` (server=on) over TCP: each frame preceded by its length, 4 bytes big
+// endian (BOARDS.md). TCP's flow control means nothing is dropped when the emulated MAC's ring
+// is full: the replay waits instead, so a test over it does not depend on the host's load.
+class StreamSender {
+ public:
+  ~StreamSender() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  // Connects, retrying for up to 10 s while QEMU starts listening.
+  bool open(const std::string& host_port, std::string* error) {
+    tools::Ipv4Endpoint to{};
+    if (!tools::parse_endpoint(host_port, &to, error)) return false;
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(to.port);
+    a.sin_addr.s_addr = htonl(to.ip);
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+      if (fd_ < 0) break;
+      if (::connect(fd_, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0) {
+        const int one = 1;
+        ::setsockopt(fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+        return true;
+      }
+      ::close(fd_);
+      fd_ = -1;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    *error = "cannot connect to " + host_port + ": " + std::strerror(errno);
+    return false;
+  }
+  bool send(const std::uint8_t* data, std::size_t size, std::string* error) {
+    std::uint8_t buf[4 + 65536];
+    if (size > 65536) {
+      *error = "frame longer than 64 KiB";
+      return false;
+    }
+    const auto n = static_cast<std::uint32_t>(size);
+    buf[0] = static_cast<std::uint8_t>(n >> 24);
+    buf[1] = static_cast<std::uint8_t>(n >> 16);
+    buf[2] = static_cast<std::uint8_t>(n >> 8);
+    buf[3] = static_cast<std::uint8_t>(n);
+    std::memcpy(buf + 4, data, size);
+    std::size_t done = 0;
+    while (done < size + 4) {
+      const ssize_t w = ::send(fd_, buf + done, size + 4 - done, MSG_NOSIGNAL);
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) {
+        *error = std::string("stream send: ") + (w < 0 ? std::strerror(errno) : "connection closed");
+        return false;
+      }
+      done += static_cast<std::size_t>(w);
+    }
+    return true;
+  }
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace
 
 int cmd_replay(int argc, char** argv) {
   int code = 0;
@@ -19,7 +90,9 @@ int cmd_replay(int argc, char** argv) {
       argc, argv, "--pcap F --to HOST:PORT [options]",
       "Sends every Ethernet frame of a capture as one UDP datagram to HOST:PORT, the way QEMU's\n"
       "`-netdev dgram` carries frames to an emulated MAC: at the recorded pace, --speed times\n"
-      "faster, or at a fixed --rate-pps. Prints one summary line on stderr.",
+      "faster, or at a fixed --rate-pps. With --stream, over TCP to `-netdev stream` instead: no\n"
+      "frame is ever dropped, the replay waits when the emulated node falls behind. Prints one\n"
+      "summary line on stderr.",
       {{"pcap", "F", "the capture (pcap or pcapng, Ethernet)"},
        {"to", "HOST:PORT", "where to send the datagrams (e.g. 127.0.0.1:5555)"},
        {"speed", "N", "replay N times faster than recorded (default 1; 0.01..10000)"},
@@ -27,6 +100,7 @@ int cmd_replay(int argc, char** argv) {
        {"loop", "K", "send the capture K times back to back (default 1)"},
        {"gap-after", "N", "after N frames, fall silent for --gap-ms, then go on"},
        {"gap-ms", "T", "the length of that silence (default 2000)"},
+       {"stream", nullptr, "connect over TCP to QEMU's -netdev stream (length-prefixed frames) instead of UDP"},
        {"schedule", nullptr, "print 'index offset_us bytes' per frame instead of sending"}},
       &code);
   if (!args) return code;
@@ -57,8 +131,10 @@ int cmd_replay(int argc, char** argv) {
     std::fprintf(stderr, "lxguard replay: --to HOST:PORT is required\n");
     return 2;
   }
+  const bool stream = args->has("stream");
   tools::UdpSender sender;
-  if (!schedule_only && !sender.open_host_port(args->get("to"), &error)) {
+  StreamSender stream_sender;
+  if (!schedule_only && (stream ? !stream_sender.open(args->get("to"), &error) : !sender.open_host_port(args->get("to"), &error))) {
     std::fprintf(stderr, "lxguard replay: --to: %s\n", error.c_str());
     return 2;
   }
@@ -86,7 +162,7 @@ int cmd_replay(int argc, char** argv) {
   for (std::size_t i = 0; i < at.size(); ++i) {
     std::this_thread::sleep_until(start + std::chrono::microseconds(at[i]));
     const tools::ReplayFrame& f = frames[i % frames.size()];
-    if (!sender.send(f.bytes.data(), f.bytes.size(), &error)) {
+    if (!(stream ? stream_sender.send(f.bytes.data(), f.bytes.size(), &error) : sender.send(f.bytes.data(), f.bytes.size(), &error))) {
       std::fprintf(stderr, "lxguard replay: frame %zu: %s\n", i, error.c_str());
       return 1;
     }
