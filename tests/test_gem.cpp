@@ -451,6 +451,30 @@ TEST_CASE("gem: link loss is reported over MDIO and frames already queued stay r
   CHECK_FALSE(d.link_up());  // MDIO silent: no link claimed
 }
 
+namespace {
+std::size_t g_invalidated_bytes = 0;
+const void* g_first_invalidated = nullptr;
+}  // namespace
+
+TEST_CASE("gem: buffers in cacheable memory are invalidated before they are read", "[gem]") {
+  FakeGem fake(16, 128);
+  GemDriver d;
+  GemParams p = fake.params();
+  g_invalidated_bytes = 0;
+  g_first_invalidated = nullptr;
+  p.invalidate = [](const void* q, std::size_t n) {
+    if (g_first_invalidated == nullptr) g_first_invalidated = q;
+    g_invalidated_bytes += n;
+  };
+  REQUIRE(d.init(p, config()).is_ok());
+  REQUIRE(fake.arrive(frame(300, 1)));  // three buffers: 128 + 128 + 44 bytes
+  Rx r = receive(d);
+  REQUIRE(r.status.is_ok());
+  CHECK(r.bytes == frame(300, 1));
+  CHECK(g_invalidated_bytes == 300);
+  CHECK(g_first_invalidated == p.buffers);
+}
+
 TEST_CASE("gem: promiscuous mode sets copy-all frames", "[gem]") {
   FakeGem fake(4, 1536);
   GemDriver d;
