@@ -14,6 +14,9 @@
 BOARD ?= host
 KNOWN_BOARDS := sama5d3 zynq-qemu
 
+# Plain `make` builds `all` (the host CLI and the test binaries), whatever rule comes first.
+.DEFAULT_GOAL := all
+
 BUILD ?= build
 SHELL := /bin/bash
 
@@ -171,8 +174,10 @@ test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) test-build
 	@BUILD=$(BUILD) tools/run-suites tests/suites.txt
 
-demo: deps host
-	@tools/demo
+# The demo needs the CLI only (not the test binaries), built in parallel.
+demo: deps
+	@$(MAKE) --no-print-directory -j$(JOBS) $(HOST)/lxguard
+	@BUILD=$(BUILD) tools/demo
 
 bench: deps
 	@tools/bench
