@@ -100,6 +100,7 @@ void require_same(const Alert& a, const Alert& b) {
   CHECK(a.state == b.state);
   CHECK(a.alarm == b.alarm);
   CHECK(a.objects_truncated == b.objects_truncated);
+  CHECK(a.watchdog_off == b.watchdog_off);
   CHECK(a.fault == b.fault);
   REQUIRE(a.objects.size() == b.objects.size());
   for (std::size_t i = 0; i < a.objects.size(); ++i) CHECK(a.objects[i] == b.objects[i]);
@@ -145,6 +146,18 @@ TEST_CASE("message: bytes are where the header's table says") {
   // The tag is HMAC-SHA256 of everything before it, under the node's key.
   const auto tag = lxg::hmac_sha256(span(kKey), lxg::ByteSpan(p, m.size() - 32));
   CHECK(std::memcmp(tag.data(), p + m.size() - 32, 32) == 0);
+}
+
+TEST_CASE("message: the watchdog flag is bit 3 and round trips") {
+  Node node(7);
+  Alert a = monitor_alert(0);
+  a.watchdog_off = true;
+  const auto m = node.send(a, 1000);
+  CHECK(m[6] == (2 | 8));  // lidar time valid, watchdog off
+  lxg::Receiver r = receiver();
+  Alert got;
+  REQUIRE(feed(r, m, 1500, &got) == Reject::kNone);
+  CHECK(got.watchdog_off);
 }
 
 TEST_CASE("message: round trips with 0, 1 and the maximum number of objects") {
@@ -323,7 +336,7 @@ TEST_CASE("message: bad magic, version, object count, node, MAC, field") {
 
   // Authentic messages that break the rules: reserved bits, unknown state, inconsistent fault.
   m = good;
-  m[6] |= 0x08;
+  m[6] |= 0x10;  // bit 3 is the watchdog flag; 4..7 are reserved
   remac(m);
   CHECK(feed(r, m, 150) == Reject::kBadField);
   m = good;

@@ -11,7 +11,8 @@ namespace {
 constexpr std::uint8_t kFlagAlarm = 1u << 0;
 constexpr std::uint8_t kFlagLidarTime = 1u << 1;
 constexpr std::uint8_t kFlagTruncated = 1u << 2;
-constexpr std::uint8_t kFlagsKnown = kFlagAlarm | kFlagLidarTime | kFlagTruncated;
+constexpr std::uint8_t kFlagWatchdogOff = 1u << 3;
+constexpr std::uint8_t kFlagsKnown = kFlagAlarm | kFlagLidarTime | kFlagTruncated | kFlagWatchdogOff;
 constexpr std::uint16_t kObjectInCr = 1u << 0;
 constexpr std::uint16_t kObjectFlagsKnown = kObjectInCr;
 
@@ -31,6 +32,7 @@ void write_body(const Alert& a, ByteWriter& w) {
   if (a.alarm) flags |= kFlagAlarm;
   if (a.lidar_time_valid) flags |= kFlagLidarTime;
   if (a.objects_truncated) flags |= kFlagTruncated;
+  if (a.watchdog_off) flags |= kFlagWatchdogOff;
   w.bytes(kAlertMagic, sizeof(kAlertMagic));
   w.u8(kAlertVersion);
   w.u8(static_cast<std::uint8_t>(a.state));
@@ -74,6 +76,7 @@ bool read_body(ByteSpan body, Alert* a) {
   a->alarm = (flags & kFlagAlarm) != 0;
   a->lidar_time_valid = (flags & kFlagLidarTime) != 0;
   a->objects_truncated = (flags & kFlagTruncated) != 0;
+  a->watchdog_off = (flags & kFlagWatchdogOff) != 0;
   bool reserved_clear = (flags & ~kFlagsKnown) == 0;
   a->objects.clear();
   for (std::size_t i = 0; i < n; ++i) {
@@ -116,6 +119,10 @@ const char* fault_code_name(FaultCode f) {
     case FaultCode::kBackground: return "background";
     case FaultCode::kOverload: return "overload";
     case FaultCode::kInternal: return "internal";
+    case FaultCode::kBundle: return "bundle";
+    case FaultCode::kLidarLink: return "lidar_link";
+    case FaultCode::kUplinkDown: return "uplink_down";
+    case FaultCode::kSceneMismatch: return "scene_mismatch";
   }
   return "unknown";
 }

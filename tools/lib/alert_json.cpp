@@ -33,6 +33,7 @@ std::string alert_to_json(const Alert& a) {
              {"alarm", a.alarm},
              {"fault", fault_code_name(a.fault)},
              {"objects_truncated", a.objects_truncated},
+             {"watchdog_off", a.watchdog_off},
              {"objects", objects}};
   return j.dump();
 }

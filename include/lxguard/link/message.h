@@ -9,8 +9,9 @@
 // | 0        | 4    | magic "LXGA" (4C 58 47 41)                                             |
 // | 4        | 1    | version = 1                                                            |
 // | 5        | 1    | node state: 0 standby, 1 warmup, 2 calibrating, 3 monitor, 4 fault     |
-// | 6        | 1    | flags: bit 0 alarm, bit 1 lidar time valid, bit 2 objects truncated;   |
-// |          |      | bits 3..7 zero                                                         |
+// | 6        | 1    | flags: bit 0 alarm, bit 1 lidar time valid, bit 2 objects truncated,   |
+// |          |      | bit 3 watchdog off (the node runs without a hardware watchdog);        |
+// |          |      | bits 4..7 zero                                                         |
 // | 7        | 1    | n = object count, 0..kMaxMessageObjects                                |
 // | 8        | 2    | length u16: total bytes of the message, = 40 + 64 n + 32               |
 // | 10       | 2    | fault code u16 (FaultCode); non-zero exactly when the state is fault   |
@@ -116,8 +117,12 @@ enum class FaultCode : std::uint16_t {
   kBackground = 5,      // no valid golden background
   kOverload = 6,        // a frame exceeded a fixed capacity (points, components)
   kInternal = 7,        // a broken invariant, a watchdog-recovered hang
+  kBundle = 8,          // the site bundle is missing, corrupt, or made for another image
+  kLidarLink = 9,       // the lidar's Ethernet port is down (no link, or no driver)
+  kUplinkDown = 10,     // the uplink to the train is down (reported once it is back)
+  kSceneMismatch = 11,  // the stored model no longer matches the scene (sensor moved?)
 };
-inline constexpr std::uint16_t kFaultCodeCount = 8;
+inline constexpr std::uint16_t kFaultCodeCount = 12;
 const char* fault_code_name(FaultCode f);  // "none", "lidar_silent", ...; "unknown" otherwise
 
 struct AlertObject {
@@ -145,6 +150,10 @@ struct Alert {
   // The node had more objects than kMaxMessageObjects and sent the first ones; the alarm flag
   // still speaks for all of them.
   bool objects_truncated = false;
+  // The node runs without a hardware watchdog (the board has none, or the bootstrap disabled
+  // it for good: BOARDS.md): a hang would not reset it. Flag bit 3 (added with the node
+  // application; 0 before).
+  bool watchdog_off = false;
   FaultCode fault = FaultCode::kNone;
   StaticVector<AlertObject, kMaxMessageObjects> objects;
 };
