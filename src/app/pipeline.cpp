@@ -138,6 +138,20 @@ void Pipeline::start_calibration() {
   alarm_.reset();
 }
 
+void Pipeline::restart_stream() {
+  sweep_.reset();
+  tracker_.reset();
+  alarm_.reset();
+  quiet_us_ = 0;
+  have_prev_t_ = false;
+  if (!background_.valid() && !background_given_) {
+    calibrator_.abort();
+    gate_learner_.abort();
+    gate_.clear();
+    if (calibrate_from_ < frames_) calibrate_from_ = frames_;
+  }
+}
+
 // A new model: its updates and the quiet time start from zero.
 void Pipeline::model_set() {
   calibrator_.abort();

@@ -1,4 +1,5 @@
-// One line of `lxguard run` output (JSON Lines, ARCHITECTURE.md) for one frame report.
+// One line of `lxguard run` output (JSON Lines, ARCHITECTURE.md) for one frame report: the
+// core's write_frame_report_json (lxguard/app/report_line.h), which the node's console prints too.
 #pragma once
 
 #include <string>

@@ -149,6 +149,11 @@ class Pipeline {
   // CALIBRATE: drops the model (and the range gate) and calibrates again from the next frame
   // (settings' mode).
   void start_calibration();
+  // A new stream (the node powered the lidar off and on again): forgets the frame being
+  // collected, the tracks, the alarm and the guarded update's quiet time; keeps the model and
+  // the frame count. Without a model, a calibration in progress starts again, from this frame
+  // on at the earliest (never before the configured background_frame).
+  void restart_stream();
 
   // One Ethernet frame from the lidar's port (firmware). Returns a report when the frame
   // completed a FoV frame, else nullptr (also for dropped input: see net_counters()).
