@@ -41,4 +41,9 @@ bool power_train_approach();
 //   kInvalidArgument     reason is null
 Status power_standby_until_wake(std::uint64_t wake_at_us, WakeReason* reason);
 
+// The most power_standby_until_wake may wake after its deadline (SAMA5D3: 1 s, its RTC alarm's
+// whole seconds; zynq-qemu and host: 0). A caller with a firm deadline (the heartbeat) sleeps
+// until deadline - this at the latest and waits the rest awake.
+std::uint32_t power_standby_late_us();
+
 }  // namespace hal

@@ -7,7 +7,9 @@
 
 #include "hal/clock.h"
 #include "hal/console.h"
+#include "hal/epoch.h"
 #include "hal/eth.h"
+#include "hal/image.h"
 #include "hal/host/sim_hal.h"
 #include "hal/power.h"
 #include "hal/uplink.h"
@@ -362,4 +364,71 @@ TEST_CASE("sim reset: returns every part of the node to power-on") {
   CHECK(hal::sim::console_output().empty());
   CHECK_FALSE(hal::sim::watchdog_running());
   CHECK_FALSE(hal::sim::watchdog_expired());
+}
+
+TEST_CASE("sim reboot: the node's clock and devices restart; the epoch store, the card and the world go on") {
+  hal::sim::reset();
+  const std::uint8_t image[3] = {1, 2, 3}, bundle[2] = {9, 8};
+  hal::sim::set_image(lxg::ByteSpan(image));
+  hal::sim::set_bundle(lxg::ByteSpan(bundle));
+  hal::BootEpoch e;
+  REQUIRE(hal::boot_epoch_advance(&e).is_ok());
+  CHECK(e.value == 1);
+  CHECK(e.restarted);
+  CHECK(hal::boot_epoch_advance(&e).code() == StatusCode::kFailedPrecondition);
+  CHECK(e.value == 1);
+  start_eth();
+  REQUIRE(hal::power_lidar(true).is_ok());
+  REQUIRE(hal::watchdog_start(100).is_ok());
+  hal::sim::schedule_train_approach(3000, true);
+  const std::uint8_t one[1] = {1};
+  REQUIRE(hal::uplink_send(lxg::ByteSpan(one)).is_ok());
+  hal::console_print("before");
+  hal::sim::advance_us(2000);
+
+  hal::sim::reboot();
+  CHECK(hal::sim::reboot_count() == 1);
+  CHECK(hal::clock_now_us() == 0);
+  CHECK(hal::sim::world_us() == 2000);
+  CHECK_FALSE(hal::power_lidar_is_on());
+  CHECK_FALSE(hal::sim::watchdog_running());
+  CHECK(inject(frame_to(kNodeMac, 100)) == hal::sim::InjectResult::kNotStarted);
+  CHECK(hal::boot_epoch() == 0);
+  REQUIRE(hal::boot_epoch_advance(&e).is_ok());
+  CHECK(e.value == 2);
+  CHECK_FALSE(e.restarted);
+  CHECK(hal::image_bound_part().size() == 3);
+  CHECK(hal::bundle_slot().size() == 2);
+  CHECK(hal::sim::uplink_sent().size() == 1);
+  CHECK(hal::sim::console_output() == "before");
+  hal::sim::advance_us(1000);  // world 3000: the scheduled input change, in world time
+  CHECK(hal::power_train_approach());
+  CHECK(hal::clock_now_us() == 1000);
+
+  // A lost store restarts at 1; a failing one refuses.
+  hal::sim::set_epoch_store(0, false);
+  hal::sim::reboot();
+  REQUIRE(hal::boot_epoch_advance(&e).is_ok());
+  CHECK(e.value == 1);
+  CHECK(e.restarted);
+  hal::sim::set_epoch_store_fails(true);
+  hal::sim::reboot();
+  CHECK(hal::boot_epoch_advance(&e).code() == StatusCode::kDataLoss);
+  CHECK(hal::boot_epoch() == 0);
+  hal::sim::set_epoch_store(UINT32_MAX);
+  hal::sim::set_epoch_store_fails(false);
+  hal::sim::reboot();
+  CHECK(hal::boot_epoch_advance(&e).code() == StatusCode::kResourceExhausted);
+}
+
+TEST_CASE("sim standby: the deadline is the node's clock after a reboot") {
+  hal::sim::reset();
+  hal::sim::advance_us(5000);
+  hal::sim::reboot();
+  hal::WakeReason why{};
+  REQUIRE(hal::power_standby_until_wake(1000, &why).is_ok());
+  CHECK(why == hal::WakeReason::kDeadline);
+  CHECK(hal::clock_now_us() == 1000);
+  CHECK(hal::sim::world_us() == 6000);
+  CHECK(hal::power_standby_late_us() == 0);
 }

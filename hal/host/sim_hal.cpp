@@ -7,7 +7,9 @@
 
 #include "hal/clock.h"
 #include "hal/console.h"
+#include "hal/epoch.h"
 #include "hal/eth.h"
+#include "hal/image.h"
 #include "hal/power.h"
 #include "hal/uplink.h"
 #include "hal/watchdog.h"
@@ -24,8 +26,10 @@ struct InputEvent {
 // The whole simulated node. One instance: the HAL is a set of free functions, like the
 // hardware it stands for.
 struct SimState {
-  std::uint64_t now_us = 0;
+  std::uint64_t now_us = 0;      // world time
+  std::uint64_t boot_at_us = 0;  // world time of the last boot: the node's clock counts from it
   std::uint64_t awake_us = 0;  // time not spent in standby: what the watchdog counts
+  std::uint32_t reboots = 0;
 
   bool eth_started = false;
   EthConfig eth_config{};
@@ -34,6 +38,7 @@ struct SimState {
   std::deque<std::vector<std::uint8_t>> rx_ring;
 
   bool lidar_on = false;
+  std::uint64_t lidar_on_at_us = 0;
   std::uint32_t lidar_switches = 0;
   bool train = false;
   std::vector<InputEvent> events;  // sorted by time, insertion order kept for equal times
@@ -51,6 +56,15 @@ struct SimState {
   std::uint64_t wdt_timeout_us = 0;
   std::uint64_t wdt_last_feed_awake_us = 0;
   std::uint32_t wdt_feeds = 0;
+
+  // Survive reboot():
+  std::uint32_t nv_epoch = 0;
+  bool nv_epoch_valid = false;
+  bool nv_epoch_fails = false;
+  std::vector<std::uint8_t> image;
+  std::vector<std::uint8_t> bundle;
+
+  std::uint32_t epoch = 0;  // this boot's, once advanced
 };
 
 SimState& sim_state() {
@@ -132,7 +146,10 @@ bool uplink_ready() { return sim_state().uplink_up; }
 // --- power.h --------------------------------------------------------------------------------
 Status power_lidar(bool on) {
   SimState& s = sim_state();
-  if (s.lidar_on != on) ++s.lidar_switches;
+  if (s.lidar_on != on) {
+    ++s.lidar_switches;
+    if (on) s.lidar_on_at_us = s.now_us;
+  }
   s.lidar_on = on;
   return Status::ok();
 }
@@ -149,12 +166,13 @@ Status power_standby_until_wake(std::uint64_t wake_at_us, WakeReason* reason) {
     *reason = WakeReason::kTrainApproach;
     return Status::ok();
   }
-  if (s.now_us >= wake_at_us) {
+  if (s.now_us - s.boot_at_us >= wake_at_us) {
     *reason = WakeReason::kDeadline;
     return Status::ok();
   }
   // The input is low now (due events are applied), so the first event that asserts it is the
-  // rising edge that wakes the node.
+  // rising edge that wakes the node. (Events are in world time, the deadline in node time.)
+  wake_at_us += s.boot_at_us;
   std::uint64_t target = wake_at_us;
   bool edge = false;
   for (const InputEvent& e : s.events) {
@@ -174,8 +192,10 @@ Status power_standby_until_wake(std::uint64_t wake_at_us, WakeReason* reason) {
   return Status::ok();
 }
 
+std::uint32_t power_standby_late_us() { return 0; }
+
 // --- clock.h --------------------------------------------------------------------------------
-std::uint64_t clock_now_us() { return sim_state().now_us; }
+std::uint64_t clock_now_us() { return sim_state().now_us - sim_state().boot_at_us; }
 
 void clock_delay_us(std::uint32_t us) { sim::advance_us(us); }
 
@@ -200,10 +220,83 @@ void watchdog_feed() {
   s.wdt_last_feed_awake_us = s.awake_us;
 }
 
+// --- epoch.h --------------------------------------------------------------------------------
+Status boot_epoch_advance(BootEpoch* out) {
+  SimState& s = sim_state();
+  if (out == nullptr) return Status(StatusCode::kInvalidArgument, "epoch: out is null");
+  *out = BootEpoch{};
+  out->store = "simulated backup store (hal/host/sim_hal.h)";
+  if (s.epoch != 0) {
+    out->value = s.epoch;
+    return Status(StatusCode::kFailedPrecondition, "epoch: already advanced in this boot");
+  }
+  const bool restarted = !s.nv_epoch_valid;
+  const std::uint32_t last = restarted ? 0 : s.nv_epoch;
+  if (last == UINT32_MAX) return Status(StatusCode::kResourceExhausted, "epoch: exhausted (2^32 - 1 boots)");
+  if (s.nv_epoch_fails) return Status(StatusCode::kDataLoss, "epoch: the store did not read back");
+  s.nv_epoch = last + 1;
+  s.nv_epoch_valid = true;
+  s.epoch = s.nv_epoch;
+  out->value = s.epoch;
+  out->restarted = restarted;
+  return Status::ok();
+}
+
+std::uint32_t boot_epoch() { return sim_state().epoch; }
+
+// --- image.h --------------------------------------------------------------------------------
+ByteSpan image_bound_part() {
+  const SimState& s = sim_state();
+  return ByteSpan(s.image.data(), s.image.size());
+}
+
+const char* image_board() { return "host"; }
+
+ByteSpan bundle_slot() {
+  const SimState& s = sim_state();
+  return ByteSpan(s.bundle.data(), s.bundle.size());
+}
+
 // --- sim_hal.h ------------------------------------------------------------------------------
 namespace sim {
 
 void reset() { sim_state() = SimState{}; }
+
+void reboot() {
+  SimState& s = sim_state();
+  SimState next;
+  next.now_us = s.now_us;
+  next.boot_at_us = s.now_us;
+  next.reboots = s.reboots + 1;
+  next.train = s.train;
+  next.events = std::move(s.events);
+  next.uplink_up = s.uplink_up;
+  next.uplink_limit = s.uplink_limit;
+  next.sent = std::move(s.sent);
+  next.console = std::move(s.console);
+  next.eth_link = s.eth_link;
+  next.nv_epoch = s.nv_epoch;
+  next.nv_epoch_valid = s.nv_epoch_valid;
+  next.nv_epoch_fails = s.nv_epoch_fails;
+  next.image = std::move(s.image);
+  next.bundle = std::move(s.bundle);
+  s = std::move(next);
+}
+
+std::uint32_t reboot_count() { return sim_state().reboots; }
+std::uint64_t world_us() { return sim_state().now_us; }
+std::uint64_t lidar_on_since_us() { return sim_state().lidar_on_at_us; }
+
+void set_epoch_store(std::uint32_t epoch, bool valid) {
+  sim_state().nv_epoch = epoch;
+  sim_state().nv_epoch_valid = valid;
+}
+std::uint32_t epoch_store() { return sim_state().nv_epoch; }
+bool epoch_store_valid() { return sim_state().nv_epoch_valid; }
+void set_epoch_store_fails(bool fails) { sim_state().nv_epoch_fails = fails; }
+
+void set_image(ByteSpan image) { sim_state().image.assign(image.begin(), image.end()); }
+void set_bundle(ByteSpan slot) { sim_state().bundle.assign(slot.begin(), slot.end()); }
 
 InjectResult inject_frame(ByteSpan frame) {
   SimState& s = sim_state();

@@ -8,6 +8,15 @@
 // watchdog that expires when not fed (and pauses in standby, like the SAMA5D3 WDT), standby
 // that refuses to sleep with the lidar on.
 //
+// Two clocks: world time (sim::world_us(): what scheduled inputs, sent messages and the
+// receiver in a test go by) and the node's clock (hal::clock_now_us(): microseconds since the
+// node booted). They are the same until the first sim::reboot(), which restarts the node's.
+//
+// What survives sim::reboot() is what survives a reset on the boards: the boot epoch store
+// (hal/epoch.h), the card (the image and the bundle slot, hal/image.h), and the world outside
+// the node (the train-approach input and its schedule, the messages already sent, the console
+// capture). reset() is a new node on a fresh card: nothing survives it.
+//
 // Host only (std containers, not thread-safe: one simulated node per process). Call reset()
 // at the start of every test.
 #pragma once
@@ -30,8 +39,16 @@ inline constexpr std::size_t kMinFrameBytes = 60;
 inline constexpr std::size_t kEthHeaderBytes = 14;
 
 // Back to power-on: no frames, time 0, eth not initialised, link up, lidar off, train input
-// low, no scheduled events, uplink up and empty, console empty, watchdog stopped.
+// low, no scheduled events, uplink up and empty, console empty, watchdog stopped, no epoch
+// stored, an empty image and bundle slot.
 void reset();
+
+// A reset of the node (the watchdog's, or a power cycle with the backup supply held): the
+// node's clock restarts at 0, eth, lidar, watchdog and the epoch of this boot go back to
+// power-on; the epoch store, the card and the world go on (see above).
+void reboot();
+std::uint32_t reboot_count();
+std::uint64_t world_us();  // world time: advances with the node's clock, never restarts
 
 // --- Ethernet -------------------------------------------------------------------------------
 enum class InjectResult : std::uint8_t {
@@ -60,12 +77,13 @@ void schedule_train_approach(std::uint64_t at_us, bool asserted);
 
 // --- Power ----------------------------------------------------------------------------------
 std::uint32_t lidar_switch_count();  // power_lidar calls that changed the state
+std::uint64_t lidar_on_since_us();   // world time of the last switch-on (while on)
 std::uint32_t standby_count();       // standby entries that actually slept
 std::uint64_t standby_total_us();    // simulated time spent asleep
 
 // --- Uplink ---------------------------------------------------------------------------------
 struct SentMessage {
-  std::uint64_t t_us = 0;  // simulated time of uplink_send
+  std::uint64_t t_us = 0;  // world time of uplink_send
   std::vector<std::uint8_t> bytes;
 };
 const std::vector<SentMessage>& uplink_sent();
@@ -84,5 +102,17 @@ bool watchdog_running();
 // True once the watchdog expired (it latches, like the reset it stands for).
 bool watchdog_expired();
 std::uint32_t watchdog_feed_count();
+
+// --- Boot epoch store (hal/epoch.h) -----------------------------------------------------------
+// The stored epoch, as the board's store would hold it; `valid` false: nothing (or garbage)
+// stored, as after the backup supply went flat.
+void set_epoch_store(std::uint32_t epoch, bool valid = true);
+std::uint32_t epoch_store();
+bool epoch_store_valid();
+void set_epoch_store_fails(bool fails);  // writes do not read back (a failing store)
+
+// --- The card (hal/image.h) -------------------------------------------------------------------
+void set_image(ByteSpan image_bound_part);  // what hal::image_bound_part() returns
+void set_bundle(ByteSpan slot_bytes);       // what hal::bundle_slot() returns (copied)
 
 }  // namespace hal::sim
