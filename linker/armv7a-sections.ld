@@ -14,6 +14,16 @@ __abt_stack_size = 4K;
 __und_stack_size = 4K;
 __sys_stack_size = 4K;
 
+/* Two loadable segments: what the loader copies (code, constants, .data) and what only needs
+ * zeroing (.bss, stacks, DMA window, MMU table). Between them lies the site bundle's slot
+ * (lxguard/site/bundle.h: image base + 4 MiB, 1 MiB), in no section and no segment, so that
+ * nothing zeroes it and QEMU's `-device loader` may fill it without overlapping the ELF. */
+PHDRS
+{
+  image PT_LOAD;
+  zeroed PT_LOAD;
+}
+
 SECTIONS
 {
   .text : ALIGN(32)
@@ -22,7 +32,7 @@ SECTIONS
     KEEP(*(.vectors))                    /* first word = reset: where the loader jumps */
     *(.text .text.* .gnu.linkonce.t.*)
     *(.glue_7 .glue_7t .vfp11_veneer .v4_bx)
-  } > RAM
+  } > RAM :image
 
   .rodata : ALIGN(8)
   {
@@ -45,6 +55,10 @@ SECTIONS
     __init_array_end = .;
   } > RAM
 
+  /* The image's read-only part ends here: what a site bundle is bound to (the header after the
+   * vector table, startup.S, records its length for the host tool). */
+  __image_ro_end = .;
+
   .data : ALIGN(8)
   {
     __data_start = .;
@@ -54,14 +68,18 @@ SECTIONS
   } > RAM
   __data_load = LOADADDR(.data);
 
-  .bss (NOLOAD) : ALIGN(8)
+  __bundle_slot_start = ORIGIN(RAM) + 0x400000;
+  __bundle_slot_end = __bundle_slot_start + 0x100000;
+  ASSERT(__data_end <= __bundle_slot_start, "the loaded image reaches the site bundle slot at image base + 4 MiB")
+
+  .bss __bundle_slot_end (NOLOAD) : ALIGN(8)
   {
     __bss_start = .;
     *(.bss .bss.* .gnu.linkonce.b.*)
     *(COMMON)
     . = ALIGN(8);
     __bss_end = .;
-  } > RAM
+  } > RAM :zeroed
 
   /* One stack per processor mode (startup.S); the SVC stack runs main. */
   .stacks (NOLOAD) : ALIGN(16)

@@ -7,6 +7,11 @@
 
 #include <cstdint>
 
+namespace lxg {
+class Node;
+struct NodeParams;
+}
+
 namespace lxg::fw {
 class SelfCheck;
 }
@@ -27,6 +32,13 @@ namespace lxg::fw {
 const char* board_name();
 // Board-specific lines after the banner and board-specific self-checks (clock rate, chip id).
 void board_self_checks(SelfCheck& checks);
+
+// The node application (boards/common/node_main.cpp) on this board: its parameters, whether the
+// run is over (sama5d3: never; zynq-qemu: once its emulated crossing's script has played out),
+// and, when it is, the board's verdict on what the node did: the number of failed checks.
+NodeParams board_node_params();
+bool board_node_run_over(const Node& node);
+std::uint32_t board_node_run_report(const Node& node);
 
 #if defined(LXG_FW_FAULT_INJECTION)
 // Test builds only (FW_EXTRA_DEFS=-DLXG_FW_FAULT_INJECTION=1, zynq-qemu): the word after

@@ -1,21 +1,25 @@
 // The firmware's main for both boards: the banner, then self-checks of the startup, the MMU,
 // the FPU and the portable core as built by arm-none-eabi for this board, then one run of the
 // whole pipeline on a synthetic stream (pipeline_check.h), then the SVC stack's high-water mark
-// (the stack is painted at reset, startup.S). Returns the number of
-// failed checks, which the board's exit reports (zynq-qemu: as QEMU's exit status, read by
-// tools/qemu-boot-test). The node's application loop replaces the tail of this function when
-// the app module lands; the checks stay as its power-on self-test.
+// (the stack is painted at reset, startup.S), then, when every check passed, the node
+// application (node_main.h), which runs until the board says the run is over: never on the
+// SAMA5D3; on zynq-qemu once its emulated crossing played out (boards/zynq-qemu/crossing.cpp).
+// Returns the number of failed checks (self-test and run), which the board's exit reports
+// (zynq-qemu: as QEMU's exit status, read by tools/qemu-boot-test). A failed self-test never
+// starts the application: the node stays silent, which the train treats as an alarm.
 #include <cstdint>
 #include <cstring>
 
 #include "boards/common/board.h"
 #include "boards/common/mmu.h"
+#include "boards/common/node_main.h"
 #include "boards/common/pipeline_check.h"
 #include "boards/common/print.h"
 #include "hal/clock.h"
 #include "lxguard/base/fixed.h"
 #include "lxguard/base/static_vector.h"
 #include "lxguard/base/status.h"
+#include "lxguard/app/pipeline.h"
 #include "lxguard/base/version.h"
 
 extern "C" char __bss_start[], __bss_end[];
@@ -32,6 +36,8 @@ struct CtorProbe {
   volatile std::uint32_t value;
 };
 CtorProbe g_ctor_probe;
+
+lxg::Pipeline g_pipeline;  // the node's (several MB): the self-test runs it first
 
 bool bss_probe_ok() {
   const auto p = reinterpret_cast<std::uintptr_t>(g_bss_probe);
@@ -149,7 +155,7 @@ int main() {
   checks.expect(clock_ok(), "clock: monotonic, delay waits");
   board_self_checks(checks);
   // Last, so that the stack high-water mark below includes the pipeline's deepest calls.
-  pipeline_self_checks(checks);
+  pipeline_self_checks(checks, g_pipeline);
 
   print("stack: ");
   print_u32(svc_stack_used_bytes());
@@ -161,5 +167,6 @@ int main() {
   print(" passed, ");
   print_u32(checks.failed());
   print(" failed\n");
-  return static_cast<int>(checks.failed());
+  if (checks.failed() != 0) return static_cast<int>(checks.failed());
+  return static_cast<int>(run_node_application(g_pipeline));
 }

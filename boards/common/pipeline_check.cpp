@@ -10,119 +10,23 @@
 #include "lxguard/ingest/net.h"
 #include "lxguard/app/pipeline.h"
 #include "lxguard/image/raster_map.h"
+#include "lxguard/ingest/synthetic.h"
 
 namespace lxg::fw {
 namespace {
 
-// Stream geometry: 600 rpm-like, 40 cdeg per block (two 16-laser sequences, 20 cdeg apart),
-// starting outside the default field of view [270, 90) deg so that frame 0 is whole.
-constexpr std::uint32_t kStartCdeg = 26000;
-constexpr std::uint32_t kBlockCdeg = 40;
-constexpr std::uint32_t kPacketNs = 1327104;  // 24 firing sequences of 55.296 us
-constexpr std::uint32_t kStartUs = 1000000000u;
-constexpr std::uint32_t kMaxPackets = 200;    // two rotations need ~115
-
-// The scene (horizontal ranges in mm, azimuths in cdeg).
-constexpr std::uint32_t kPostRangeMm = 12000;
-constexpr std::uint32_t kPostSpacingCdeg = 2000;
-constexpr std::uint32_t kPostWidthCdeg = 60;
-constexpr std::uint32_t kTargetRangeMm = 6000;
-constexpr std::uint32_t kTargetFromCdeg = 35500, kTargetToCdeg = 35950;  // -5 .. -0.5 deg
-constexpr std::uint32_t kTargetAfterCdeg = 36000;  // only once the stream has turned once
-constexpr std::uint32_t kTargetMaxRangeMm = 9000;  // tells target returns from the posts'
-
-constexpr std::size_t kHeaderBytes = 14 + 20 + 8;
-constexpr std::size_t kFrameBytes = kHeaderBytes + kVlp16PacketBytes;
+constexpr std::uint32_t kMaxPackets = 200;  // two rotations need ~115
+// The target only once the stream has turned once (frame 0 is the background).
+constexpr std::uint32_t kTargetFromPacket = kSyntheticPacketsPerTurn;
 
 constexpr std::uint8_t kSelfTestKey[kMinKeyBytes] = {
     0x73, 0x65, 0x6c, 0x66, 0x2d, 0x74, 0x65, 0x73, 0x74, 0x20, 0x6f, 0x6e, 0x6c, 0x79, 0x3a, 0x20,
     0x6e, 0x6f, 0x74, 0x20, 0x61, 0x20, 0x6e, 0x6f, 0x64, 0x65, 0x20, 0x6b, 0x65, 0x79, 0x2e, 0x01};
 
-Pipeline g_pipeline;  // static, as the node keeps it
-std::uint8_t g_frame[kFrameBytes];
+std::uint8_t g_frame[kSyntheticFrameBytes];
 std::uint8_t g_message[kMaxMessageBytes];
 Alert g_alert;
 Alert g_received;
-
-void put_le16(std::uint8_t* p, std::uint32_t v) {
-  p[0] = static_cast<std::uint8_t>(v);
-  p[1] = static_cast<std::uint8_t>(v >> 8);
-}
-void put_be16(std::uint8_t* p, std::uint32_t v) {
-  p[0] = static_cast<std::uint8_t>(v >> 8);
-  p[1] = static_cast<std::uint8_t>(v);
-}
-
-// Ethernet II, IPv4 from 192.168.1.201 (checksummed), UDP 2368 -> 2368 without checksum: what a
-// VLP-16 sends.
-void write_headers(std::uint8_t* f) {
-  static constexpr std::uint8_t kEth[14] = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x60, 0x76,
-                                            0x88, 0x00, 0x00, 0x01, 0x08, 0x00};
-  std::memcpy(f, kEth, sizeof kEth);
-  std::uint8_t* ip = f + 14;
-  static constexpr std::uint8_t kIp[20] = {0x45, 0, 0, 0, 0, 0, 0x40, 0, 0x40, 17, 0, 0,
-                                           192,  168, 1, 201, 255, 255, 255, 255};
-  std::memcpy(ip, kIp, sizeof kIp);
-  put_be16(ip + 2, 20 + 8 + kVlp16PacketBytes);
-  put_be16(ip + 10, ones_complement_finish(ones_complement_add(0, ByteSpan(ip, 20))));
-  std::uint8_t* udp = ip + 20;
-  put_be16(udp, 2368);
-  put_be16(udp + 2, 2368);
-  put_be16(udp + 4, 8 + kVlp16PacketBytes);
-  put_be16(udp + 6, 0);
-}
-
-struct Raw {
-  std::uint16_t post[kLasers];    // 2 mm units for the post range, 0 where no post return
-  std::uint16_t target[kLasers];  // likewise for the target
-};
-
-// Distance (2 mm units) of a return at horizontal range r_mm for each laser: the inverse of
-// geom's r_xy = raw * 2cos(w).
-Raw make_raw_table() {
-  Raw t{};
-  for (std::size_t l = 0; l < kLasers; ++l) {
-    const std::int16_t elev = kVlp16Geometry.elevation_cdeg[l];
-    const auto c = static_cast<std::uint64_t>(kVlp16Geometry.cos2_q24[l]);
-    const auto raw = [c](std::uint64_t r_mm) { return static_cast<std::uint16_t>(((r_mm << 24) + c / 2) / c); };
-    if (elev >= -700 && elev <= -300) t.post[l] = raw(kPostRangeMm);      // lasers -7, -5, -3 deg
-    if (elev <= -100) t.target[l] = raw(kTargetRangeMm);                  // 1.75 m tall from the road
-  }
-  return t;
-}
-
-// Packet p of the stream; returns the target returns it holds.
-std::uint32_t write_packet(std::uint32_t p, const Raw& raw, std::uint8_t* payload) {
-  std::uint32_t target_returns = 0;
-  for (std::uint32_t b = 0; b < kBlocksPerPacket; ++b) {
-    const std::uint32_t offset = (p * kBlocksPerPacket + b) * kBlockCdeg;
-    const std::uint32_t az = (kStartCdeg + offset) % kFullTurnCdeg;
-    std::uint8_t* blk = payload + b * 100;
-    blk[0] = 0xFF;
-    blk[1] = 0xEE;
-    put_le16(blk + 2, az);
-    for (std::uint32_t c = 0; c < kChannelsPerBlock; ++c) {
-      const std::uint32_t a = (az + (c / kLasers) * (kBlockCdeg / 2)) % kFullTurnCdeg;
-      const std::size_t l = c % kLasers;
-      std::uint16_t d = 0;
-      const bool in_view = a >= 27000 + 2000 || a <= 9000 - 2000;  // +-70 deg: posts stay in the CR
-      if (offset >= kTargetAfterCdeg && a >= kTargetFromCdeg && a <= kTargetToCdeg && raw.target[l] != 0) {
-        d = raw.target[l];
-        ++target_returns;
-      } else if (in_view && a % kPostSpacingCdeg < kPostWidthCdeg) {
-        d = raw.post[l];
-      }
-      std::uint8_t* ch = blk + 4 + c * 3;
-      put_le16(ch, d);
-      ch[2] = d ? 40 : 0;
-    }
-  }
-  const std::uint32_t t_us = kStartUs + static_cast<std::uint32_t>(static_cast<std::uint64_t>(p) * kPacketNs / 1000);
-  for (int i = 0; i < 4; ++i) payload[1200 + i] = static_cast<std::uint8_t>(t_us >> (8 * i));
-  payload[1204] = 0x37;  // strongest return
-  payload[1205] = 0x22;  // VLP-16
-  return target_returns;
-}
 
 struct Seen {
   bool background_frame = false;  // frame 0: calibrating, no fault, background set
@@ -135,11 +39,12 @@ struct Seen {
 };
 
 // Frame 1: one object holding every target return, tracked, alarm raised; its alert verifies.
-void check_target_frame(const FrameReport& r, std::uint32_t target_returns, const PipelineSettings& s, Seen* seen) {
+void check_target_frame(const Pipeline& pipeline, const FrameReport& r, std::uint32_t target_returns,
+                        const PipelineSettings& s, Seen* seen) {
   std::uint32_t target_points = 0;
   bool inside = r.objects.size() == 1;
-  for (const Point& p : g_pipeline.last_points()) {
-    if (p.distance_mm >= kTargetMaxRangeMm) continue;
+  for (const Point& p : pipeline.last_points()) {
+    if (p.distance_mm >= kSyntheticTargetMaxRangeMm) continue;
     ++target_points;
     Pixel px{};
     if (!inside || !map_point(s.map, p.x_mm, p.z_mm, &px)) {
@@ -173,32 +78,31 @@ void check_target_frame(const FrameReport& r, std::uint32_t target_returns, cons
 
 }  // namespace
 
-void pipeline_self_checks(SelfCheck& checks) {
+void pipeline_self_checks(SelfCheck& checks, Pipeline& pipeline) {
   PipelineSettings settings;
   Config config;            // the paper's defaults, 160 x 160
   config.background.frame = 0;
-  const bool configured = pipeline_settings(config, &settings).is_ok() && g_pipeline.configure(settings).is_ok();
+  const bool configured = pipeline_settings(config, &settings).is_ok() && pipeline.configure(settings).is_ok();
   checks.expect(configured, "pipeline: configured from the default config");
   if (!configured) return;
 
-  const Raw raw = make_raw_table();
-  write_headers(g_frame);
+  const SyntheticLidar lidar;
   Seen seen;
   std::uint32_t target_returns = 0, packets = 0;
   for (std::uint32_t p = 0; p < kMaxPackets; ++p) {
-    target_returns += write_packet(p, raw, g_frame + kHeaderBytes);
+    target_returns += lidar.write_frame(p, p >= kTargetFromPacket, MutableByteSpan(g_frame, sizeof g_frame));
     ++packets;
-    const FrameReport* r = g_pipeline.on_ethernet_frame(ByteSpan(g_frame, sizeof g_frame));
+    const FrameReport* r = pipeline.on_ethernet_frame(ByteSpan(g_frame, sizeof g_frame));
     if (r == nullptr) continue;
     if (r->frame == 0) {
       seen.background_frame = r->state == NodeState::kCalibrating && r->fault == FaultCode::kNone &&
-                              g_pipeline.has_background() && r->sweep.coverage_pct == 100;
+                              pipeline.has_background() && r->sweep.coverage_pct == 100;
       continue;
     }
-    check_target_frame(*r, target_returns, settings, &seen);
+    check_target_frame(pipeline, *r, target_returns, settings, &seen);
     break;
   }
-  checks.expect(g_pipeline.net_counters().data_datagrams == packets, "pipeline: every frame accepted by net");
+  checks.expect(pipeline.net_counters().data_datagrams == packets, "pipeline: every frame accepted by net");
   checks.expect(seen.background_frame, "pipeline: frame 0 whole, taken as the golden background");
   checks.expect(seen.target_points, "pipeline: every target return decoded into frame 1's CR points");
   checks.expect(seen.detected, "pipeline: frame 1 has one object whose box holds the target");

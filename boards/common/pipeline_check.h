@@ -12,13 +12,18 @@
 //
 // Besides proving the core works on the target, it runs the deepest call chains the node has,
 // so the SVC stack high-water mark main prints afterwards is the pipeline's (`make bench`
-// reports it). The Pipeline itself (several MB) is static.
+// reports it). The Pipeline is the node's own (several MB, static): the check configures it from
+// the defaults and leaves it to the node application, which configures it again.
 #pragma once
+
+namespace lxg {
+class Pipeline;
+}
 
 namespace lxg::fw {
 
 class SelfCheck;
 
-void pipeline_self_checks(SelfCheck& checks);
+void pipeline_self_checks(SelfCheck& checks, Pipeline& pipeline);
 
 }  // namespace lxg::fw

@@ -34,6 +34,10 @@ _start:
         b       lxg_reserved_entry
         b       lxg_irq_entry
         b       lxg_fiq_entry
+// The image's identity (lxguard/site/bundle.h): magic "LXGI", then the length of its
+// read-only part from _start (linker/armv7a-sections.ld), which a site bundle is bound to.
+        .ascii  "LXGI"
+        .word   __image_ro_end - _start
 
         .text
         .type   lxg_reset, %function

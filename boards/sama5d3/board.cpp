@@ -12,6 +12,7 @@
 #include "boards/common/mmu.h"
 #include "boards/common/print.h"
 #include "boards/sama5d3/sama5d3.h"
+#include "lxguard/app/node.h"
 
 extern "C" void lxg_board_early_init() {
   using namespace lxg::sama5d3;
@@ -61,5 +62,14 @@ void board_self_checks(SelfCheck& checks) {
   checks.expect((reg(kPit + kPitMr) & (kPitEnable | kPitPivMax)) == (kPitEnable | kPitPivMax),
                 "sama5d3: PIT free-running");
 }
+
+}  // namespace lxg::fw
+
+// The node application runs for good on the real node: defaults, and the run is never over.
+namespace lxg::fw {
+
+NodeParams board_node_params() { return NodeParams{}; }
+bool board_node_run_over(const Node&) { return false; }
+std::uint32_t board_node_run_report(const Node&) { return 0; }
 
 }  // namespace lxg::fw

@@ -174,4 +174,7 @@ Status power_standby_until_wake(std::uint64_t wake_at_us, WakeReason* reason) {
   }
 }
 
+// The RTC alarm matches whole seconds (power_standby_until_wake above).
+std::uint32_t power_standby_late_us() { return 1'000'000u; }
+
 }  // namespace hal

@@ -2,9 +2,9 @@
 // semihosting, and the HAL parts that have no hardware behind them in the emulator.
 //
 // What QEMU's machine does not model is stated per function below; nothing pretends: the
-// watchdog reports kUnavailable, and the emulated crossing always has a train approaching, so
-// the node stays awake and processes the frames a test sends it. Ethernet (GEM0) and the
-// uplink are the Cadence GEM driver's issue; until it lands, using them is a link error.
+// watchdog reports kUnavailable. The crossing around the node (the train-approach input, a
+// lidar behind hal/eth.h until the GEM driver lands) is emulated in crossing.cpp; the uplink is
+// honestly down until the Wi-Fi driver lands (boards/common/uplink_unavailable.cpp).
 #include <cstdint>
 #include <cstring>
 
@@ -13,7 +13,6 @@
 #include "boards/common/print.h"
 #include "boards/zynq-qemu/zynq.h"
 #include "hal/clock.h"
-#include "hal/power.h"
 #include "hal/watchdog.h"
 
 extern "C" void lxg_board_early_init() {
@@ -74,7 +73,25 @@ const char* board_test_injection() {
 }
 #endif
 
+#if defined(LXG_FW_FAULT_INJECTION)
+// "inject=wdt-probe" (test builds only): does QEMU's A9 private watchdog reset the board? Puts it
+// in watchdog mode (Cortex-A9 MPCore TRM 4.3: load 0x20, control 0x28 with enable bit 0 and
+// watchdog mode bit 3), lets it run out many times over and says what happened. Under QEMU 7.2
+// it prints "no reset": the block is modelled as a plain timer (hw/timer/arm_mptimer.c), so a
+// hung zynq-qemu node is not reset, and the node reports its watchdog off.
+void watchdog_probe() {
+  constexpr std::uint32_t kWdog = 0xF8F00620u;
+  zynq::reg(kWdog + 0x00) = 1000;                      // load: 1000 ticks (10 us at prescaler 0)
+  zynq::reg(kWdog + 0x08) = (1u << 3) | (1u << 0);     // watchdog mode, enabled
+  hal::clock_delay_us(200000);                         // 20 000 load periods
+  print("wdt-probe: the A9 private watchdog ran out without a reset (watchdog mode not modelled)\n");
+}
+#endif
+
 void board_self_checks(SelfCheck& checks) {
+#if defined(LXG_FW_FAULT_INJECTION)
+  if (std::strcmp(board_test_injection(), "wdt-probe") == 0) watchdog_probe();
+#endif
   checks.expect(zynq::timer_running(), "zynq: private timer configured at 1 MHz");
   const std::uint32_t before = zynq::reg(zynq::kPrivateTimer + zynq::kTimerCounter);
   hal::clock_delay_us(100);
@@ -85,33 +102,6 @@ void board_self_checks(SelfCheck& checks) {
 }  // namespace lxg::fw
 
 namespace hal {
-namespace {
-bool g_lidar_on = false;
-// QEMU's xilinx-zynq-a9 offers no input a test could drive; the emulated crossing always has
-// a train approaching (see the file comment).
-constexpr bool kTrainApproachEmulated = true;
-}  // namespace
-
-// No supply switch on the emulated board: the state is recorded so the node logic runs as on
-// the SAMA5D3.
-Status power_lidar(bool on) {
-  g_lidar_on = on;
-  return Status::ok();
-}
-
-bool power_lidar_is_on() { return g_lidar_on; }
-
-bool power_train_approach() { return kTrainApproachEmulated; }
-
-// No low-power state worth emulating: waits (awake) for the input or the deadline.
-Status power_standby_until_wake(std::uint64_t wake_at_us, WakeReason* reason) {
-  if (reason == nullptr) return Status(StatusCode::kInvalidArgument, "power: reason is null");
-  if (g_lidar_on) return Status(StatusCode::kFailedPrecondition, "power: lidar still powered, not entering standby");
-  while (!power_train_approach() && clock_now_us() < wake_at_us) {
-  }
-  *reason = power_train_approach() ? WakeReason::kTrainApproach : WakeReason::kDeadline;
-  return Status::ok();
-}
 
 // QEMU 7.2 models neither the Zynq SWDT nor the watchdog mode of the A9 private watchdog.
 Status watchdog_start(std::uint32_t) {
