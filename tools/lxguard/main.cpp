@@ -20,6 +20,7 @@ constexpr Command kCommands[] = {
     {"render", lxg::cli::cmd_render, "PNG images of every stage of one frame"},
     {"listen", lxg::cli::cmd_listen, "the train side: verify and print alert messages"},
     {"config", lxg::cli::cmd_config, "check a JSON config or turn it into the firmware blob"},
+    {"bundle", lxg::cli::cmd_bundle, "make, show or check a site bundle (config, model, key) for a firmware image"},
 };
 
 void print_help(std::FILE* out) {
