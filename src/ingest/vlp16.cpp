@@ -4,15 +4,11 @@
 namespace lxg {
 namespace {
 
-constexpr std::uint16_t kBlockFlag = 0xEEFF;
-constexpr std::size_t kBlockBytes = 100;
-constexpr std::size_t kTimestampOffset = 1200;
-constexpr std::size_t kModeOffset = 1204;
-constexpr std::size_t kProductOffset = 1205;
-
+// A packet that breaks the format. (Another sensor's stream is the sweep's verdict, counted
+// there as kUnsupportedModel: one packet alone cannot tell.)
 Status drop(Vlp16Counters* c, Vlp16Drop reason, const char* text) {
   c->dropped.add(reason);
-  return Status(reason == Vlp16Drop::kUnsupportedModel ? StatusCode::kUnsupported : StatusCode::kMalformed, text);
+  return Status(StatusCode::kMalformed, text);
 }
 
 constexpr FiringTables make_firing_tables() {
@@ -102,13 +98,13 @@ Status parse_data_packet(ByteSpan payload, DataPacket* out, Vlp16Counters* count
     if (az == kFullTurnCdeg) az = 0;  // seen in real captures: the same direction as 0
     p.azimuth_cdeg[i] = az;
   }
-  const std::uint8_t mode = b[kModeOffset];
+  const std::uint8_t mode = b[kReturnModeOffset];
   if (mode != 0x37 && mode != 0x38 && mode != 0x39)
     return drop(counters, Vlp16Drop::kBadReturnMode, "vlp16: unknown return mode byte");
   p.mode = static_cast<ReturnMode>(mode);
   p.product = b[kProductOffset];
   p.timestamp_us = load_le32(b + kTimestampOffset);
-  if (p.timestamp_us >= kHourUs)
+  if (p.timestamp_us >= kLidarHourUs)
     return drop(counters, Vlp16Drop::kBadTimestamp, "vlp16: timestamp beyond one hour");
   // Block advances; dual pairs must repeat their azimuth.
   const std::size_t stride = p.dual() ? 2 : 1;
@@ -133,7 +129,7 @@ Status parse_data_packet(ByteSpan payload, DataPacket* out, Vlp16Counters* count
 void layout_agreement(const DataPacket& p, std::uint32_t* agree, std::uint32_t* pairs) {
   std::uint32_t a = 0, n = 0;
   for (std::size_t blk = 0; blk < kBlocksPerPacket; ++blk) {
-    const std::uint8_t* rec = p.bytes + blk * kBlockBytes + 4;
+    const std::uint8_t* rec = p.bytes + record_offset(blk, 0);
     for (std::size_t c = 0; c < 16; ++c) {
       const std::uint32_t d1 = load_le16(rec + 3 * c);
       const std::uint32_t d2 = load_le16(rec + 3 * (c + 16));
@@ -188,7 +184,7 @@ IdState ModelIdentifier::decide_0x21(const DataPacket& p) {
   const std::uint32_t hdl_us = dual ? 276 : 553;
   if (have_prev_ && prev_mode_ == p.mode) {
     std::int64_t dt = static_cast<std::int64_t>(p.timestamp_us) - prev_ts_us_;
-    if (dt < 0) dt += kHourUs;
+    if (dt < 0) dt += kLidarHourUs;
     const auto period = static_cast<std::uint32_t>(dt);
     period_us_ = period;
     if (near(period, hdl_us, 3)) {
@@ -298,7 +294,7 @@ Status parse_position_packet(ByteSpan payload, PositionPacket* out, Vlp16Counter
   const std::uint8_t* b = payload.data();
   PositionPacket p;
   p.timestamp_us = load_le32(b + kPositionTimestampOffset);
-  if (p.timestamp_us >= kHourUs)
+  if (p.timestamp_us >= kLidarHourUs)
     return drop(counters, Vlp16Drop::kBadTimestamp, "vlp16: position timestamp beyond one hour");
   if (b[kPositionPpsOffset] > 3) return drop(counters, Vlp16Drop::kBadPps, "vlp16: PPS status byte above 3");
   p.pps = static_cast<PpsStatus>(b[kPositionPpsOffset]);

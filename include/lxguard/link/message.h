@@ -103,8 +103,9 @@ enum class NodeState : std::uint8_t {
   kCalibrating = 2,
   kMonitor = 3,
   kFault = 4,
+  kCount,  // not a state: how many there are (a new state goes before it)
 };
-inline constexpr std::uint8_t kNodeStateCount = 5;
+inline constexpr std::uint8_t kNodeStateCount = static_cast<std::uint8_t>(NodeState::kCount);
 const char* node_state_name(NodeState s);  // "standby", ..., "fault"; "unknown" otherwise
 
 // Why the node is in FAULT. Wire codes: never renumber, only append.
@@ -121,8 +122,9 @@ enum class FaultCode : std::uint16_t {
   kLidarLink = 9,       // the lidar's Ethernet port is down (no link, or no driver)
   kUplinkDown = 10,     // the uplink to the train is down (reported once it is back)
   kSceneMismatch = 11,  // the stored model no longer matches the scene (sensor moved?)
+  kCount,               // not a code: how many there are (a new code goes before it)
 };
-inline constexpr std::uint16_t kFaultCodeCount = 12;
+inline constexpr std::uint16_t kFaultCodeCount = static_cast<std::uint16_t>(FaultCode::kCount);
 const char* fault_code_name(FaultCode f);  // "none", "lidar_silent", ...; "unknown" otherwise
 
 struct AlertObject {
@@ -213,8 +215,9 @@ enum class Reject : std::uint8_t {
   kOldSequence,     // below the last accepted sequence number
   kStale,           // delayed beyond the freshness window
   kNotReady,        // the receiver was never given a valid key
+  kCount,           // not a reason: how many there are (a new one goes before it)
 };
-inline constexpr std::size_t kRejectKinds = 13;
+inline constexpr std::size_t kRejectKinds = static_cast<std::size_t>(Reject::kCount);
 const char* reject_name(Reject r);    // "truncated", "bad_mac", ... ("accepted" for kNone)
 const char* reject_reason(Reject r);  // one line for an engineer
 
