@@ -1,5 +1,6 @@
-// hal/eth.h on the boards: one GemDriver (gem.h) over the board's GEM (board_gem_params), with
-// the receive ring and buffers in the DMA window.
+// The boards' Ethernet: one GemDriver (gem.h) over the board's GEM (board_gem_params), with the
+// receive ring and buffers in the DMA window. hal/eth.h is each board's (sama5d3: these alone;
+// zynq-qemu: these, or its emulated crossing's synthetic lidar, by the command line).
 //
 // Why the DMA window (Normal non-cacheable, mmu.cpp) and not cache maintenance: descriptors are
 // 8 bytes, four to a 32-byte L1 line; the CPU returns one while the MAC writes its neighbour, so
@@ -11,7 +12,7 @@
 
 #include "boards/common/gem.h"
 #include "boards/common/mmu.h"
-#include "hal/eth.h"
+#include "boards/common/eth_gem.h"
 
 namespace {
 
@@ -28,10 +29,10 @@ lxg::gem::GemDriver g_gem;
 
 std::uint32_t lxg::fw::eth_ring_full_events() { return g_gem.ring_full_events(); }
 
-namespace hal {
+namespace lxg::fw {
 
-Status eth_init(const EthConfig& config) {
-  if (g_gem.initialised()) return Status(StatusCode::kFailedPrecondition, "eth: already initialised");
+hal::Status gem_eth_init(const hal::EthConfig& config) {
+  if (g_gem.initialised()) return hal::Status(hal::StatusCode::kFailedPrecondition, "eth: already initialised");
   lxg::gem::GemParams p = lxg::fw::board_gem_params();
   p.ring = g_ring;
   p.ring_size = kRingSize;
@@ -40,10 +41,10 @@ Status eth_init(const EthConfig& config) {
   return g_gem.init(p, config);
 }
 
-Status eth_receive(MutableByteSpan buf, std::size_t* len) { return g_gem.receive(buf, len); }
+hal::Status gem_eth_receive(hal::MutableByteSpan buf, std::size_t* len) { return g_gem.receive(buf, len); }
 
-bool eth_link_up() { return g_gem.link_up(); }
+bool gem_eth_link_up() { return g_gem.link_up(); }
 
-EthStats eth_stats() { return g_gem.stats(); }
+hal::EthStats gem_eth_stats() { return g_gem.stats(); }
 
-}  // namespace hal
+}  // namespace lxg::fw

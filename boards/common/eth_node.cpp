@@ -2,7 +2,6 @@
 
 #include <cstdint>
 #include <cstring>
-#include <new>
 
 #include "boards/common/gem.h"
 #include "boards/common/print.h"
@@ -16,10 +15,6 @@
 namespace lxg::fw {
 namespace {
 
-// Several MB (pipeline.h), built in place when the path runs: a Pipeline is constant-initialised
-// with non-zero members, so a static one would sit in .data and in firmware.bin byte for byte;
-// this storage is .bss (zeroed at reset, not in the image).
-alignas(Pipeline) std::uint8_t g_node_pipeline_storage[sizeof(Pipeline)];
 std::uint8_t g_frame[kMaxFrameBytes];
 
 template <std::size_t N>
@@ -126,8 +121,7 @@ EthNodeOptions parse_eth_node_options(const char* command_line) {
   return o;
 }
 
-int run_eth_node(const EthNodeOptions& options) {
-  Pipeline& pipeline = *new (g_node_pipeline_storage) Pipeline();  // placement: no heap
+int run_eth_node(const EthNodeOptions& options, Pipeline& pipeline) {
   PipelineSettings settings;
   Config config;  // the defaults, as `lxguard run` without --config
   Status s;

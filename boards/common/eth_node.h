@@ -14,6 +14,8 @@
 
 #include <cstdint>
 
+#include "lxguard/app/pipeline.h"
+
 namespace lxg::fw {
 
 // Silence: when no frame has come for silence_fault_ms after at least one did, it prints
@@ -34,6 +36,7 @@ EthNodeOptions parse_eth_node_options(const char* command_line);
 
 // 0 after a stream ended by silence; 1 when eth_init or the pipeline's configuration failed or
 // no frame came within first_frame_timeout_ms (the reason is printed).
-int run_eth_node(const EthNodeOptions& options);
+// `pipeline` is the node's one Pipeline (the self-test's, configured again here).
+int run_eth_node(const EthNodeOptions& options, Pipeline& pipeline);
 
 }  // namespace lxg::fw
