@@ -109,6 +109,20 @@ void Pipeline::forget_model(std::uint32_t calibrate_from) {
   model_adopted(settings_.calibration.mode, false);
 }
 
+void Pipeline::restart_stream() {
+  sweep_.reset();
+  tracker_.reset();
+  alarm_.reset();
+  quiet_us_ = 0;
+  have_prev_t_ = false;
+  if (!background_.valid() && !background_given_) {
+    calibrator_.abort();
+    gate_learner_.abort();
+    gate_.clear();
+    if (calibrate_from_ < frames_) calibrate_from_ = frames_;
+  }
+}
+
 void Pipeline::model_adopted(BackgroundMode mode, bool given) {
   background_mode_ = mode;
   background_given_ = given;
