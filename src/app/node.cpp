@@ -188,6 +188,9 @@ void Node::boot(const NodeParams& params) {
     PipelineSettings settings;
     if (site.is_ok()) site = pipeline_settings(cfg, &settings);
     if (site.is_ok()) site = pipeline_.configure(settings);
+    // The range-gate scene measure needs every CR point of a sweep, which the Pipeline's front
+    // end filters in place: measured as they pass (scene_check.h).
+    pipeline_.set_cr_points_observer(&Node::on_cr_points, this);
     if (site.is_ok()) {
       config_ = cfg;
       heartbeat_us_ = std::uint64_t{cfg.uplink.heartbeat_ms} * 1000u;
@@ -384,12 +387,20 @@ void Node::handle_report(const FrameReport& r, std::uint64_t now) {
   send(alert_, now, false);
 }
 
+// While the stored model is checked: the range-gate measure of the frame's CR points, before the
+// Pipeline's front end filters them (check_model uses it when the model has a gate).
+void Node::on_cr_points(void* node, Span<const Point> cr_points) {
+  Node& n = *static_cast<Node*>(node);
+  if (n.mode_ != NodeMode::kCheck) return;
+  n.range_scene_ = n.pipeline_.has_background() ? scene_match_range(n.pipeline_.range_gate(), cr_points) : SceneMatch{};
+}
+
 void Node::check_model(const FrameReport& r) {
   if (r.fault != FaultCode::kNone) {  // a sweep not fully seen proves nothing either way
     check_passed_ = 0;
     return;
   }
-  scene_ = scene_match(pipeline_);
+  scene_ = scene_match(pipeline_, range_scene_);
   if (scene_.matches(params_.check_min_pct)) {
     clear(FaultCode::kSceneMismatch);
     if (++check_passed_ >= params_.check_sweeps) go(Why::kModelMatches);

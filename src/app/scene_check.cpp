@@ -3,13 +3,12 @@
 namespace lxg {
 namespace {
 
-SceneMatch by_range(const Pipeline& p) {
+SceneMatch by_range(const RangeGate& gate, Span<const Point> cr_points) {
   SceneMatch m;
   m.by_range = true;
-  const RangeGate& gate = p.range_gate();
   const Span<const std::uint16_t> table = gate.table();
   const std::uint32_t margin = gate.margin_mm();
-  for (const Point& pt : p.last_points()) {
+  for (const Point& pt : cr_points) {
     const std::int32_t cell = range_gate_cell(pt);
     if (cell < 0) continue;
     const std::size_t ring = static_cast<std::size_t>(cell) / kRangeGateBins * kRangeGateBins;
@@ -46,9 +45,13 @@ SceneMatch by_image(const Pipeline& p) {
 
 }  // namespace
 
-SceneMatch scene_match(const Pipeline& p) {
+SceneMatch scene_match_range(const RangeGate& gate, Span<const Point> cr_points) {
+  return gate.valid() ? by_range(gate, cr_points) : SceneMatch{};
+}
+
+SceneMatch scene_match(const Pipeline& p, const SceneMatch& range_measure) {
   if (!p.has_background()) return SceneMatch{};
-  return p.range_gate().valid() ? by_range(p) : by_image(p);
+  return p.range_gate().valid() ? range_measure : by_image(p);
 }
 
 }  // namespace lxg

@@ -146,6 +146,7 @@ class Node {
   void check_lidar(std::uint64_t now);
   void handle_report(const FrameReport& r, std::uint64_t now);
   void check_model(const FrameReport& r);
+  static void on_cr_points(void* node, Span<const Point> cr_points);
   void transitions(std::uint64_t now);
   void send(Alert& a, std::uint64_t now, bool heartbeat);
   void heartbeat(std::uint64_t now);
@@ -184,6 +185,7 @@ class Node {
   // Mode bookkeeping.
   std::uint32_t check_passed_ = 0;
   SceneMatch scene_;
+  SceneMatch range_scene_;  // of the last frame's CR points while checking (on_cr_points)
   bool have_clear_since_ = false;  // MONITOR: approach low, every sweep since clear
   std::uint64_t clear_since_us_ = 0;
   bool have_idle_since_ = false;   // approach low (for the silent-lidar standby)

@@ -34,7 +34,11 @@ struct SceneMatch {
   }
 };
 
-// The measure of the Pipeline's last processed frame (it must have had a model: has_background()).
-SceneMatch scene_match(const Pipeline& pipeline);
+// The range-gate measure of one sweep's CR points, every one: the Pipeline filters a gated
+// frame's in place, so the caller measures them as they pass (Pipeline::set_cr_points_observer).
+SceneMatch scene_match_range(const RangeGate& gate, Span<const Point> cr_points);
+// The measure of the Pipeline's last processed frame (it must have had a model: has_background()):
+// with a range gate `range_measure` (scene_match_range of that frame's CR points), else the image's.
+SceneMatch scene_match(const Pipeline& pipeline, const SceneMatch& range_measure);
 
 }  // namespace lxg
