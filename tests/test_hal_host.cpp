@@ -3,6 +3,8 @@
 
 #include <array>
 #include <cstdint>
+#include <cstring>
+#include <string>
 #include <vector>
 
 #include "hal/clock.h"
@@ -221,6 +223,45 @@ TEST_CASE("sim uplink: captures messages with their time, enforces size and link
   CHECK(hal::uplink_send(lxg::ByteSpan(one)).code() == StatusCode::kResourceExhausted);
   hal::sim::clear_uplink_sent();
   CHECK(hal::uplink_send(lxg::ByteSpan(one)).is_ok());
+}
+
+TEST_CASE("sim uplink: settings checked, datagrams from the train side queued, status counted") {
+  hal::sim::reset();
+  CHECK(hal::uplink_status().state == lxg::LinkState::kOff);
+  CHECK(hal::sim::uplink_settings() == nullptr);
+  hal::UplinkSettings u;
+  CHECK(hal::uplink_init(u).code() == StatusCode::kInvalidArgument);  // empty SSID
+  std::strcpy(u.ssid, "crossing-7");
+  CHECK(std::string(hal::uplink_init(u).reason()).find("train_ip") != std::string::npos);
+  u.train_ip = 0x7F000001u;
+  REQUIRE(hal::uplink_init(u).is_ok());
+  REQUIRE(hal::sim::uplink_settings() != nullptr);
+  CHECK(std::string(hal::sim::uplink_settings()->ssid) == "crossing-7");
+  hal::uplink_poll();
+  CHECK(hal::sim::uplink_poll_count() == 1);
+  CHECK(hal::uplink_status().state == lxg::LinkState::kReady);
+
+  std::uint8_t buf[8];
+  std::size_t len = 5;
+  CHECK(hal::uplink_receive(lxg::MutableByteSpan(buf), &len).code() == StatusCode::kUnavailable);
+  CHECK(len == 0);
+  CHECK(hal::uplink_receive(lxg::MutableByteSpan(buf), nullptr).code() == StatusCode::kInvalidArgument);
+  const std::uint8_t hello[3] = {'h', 'i', '!'};
+  const std::uint8_t big[9] = {};
+  for (int i = 0; i < 4; ++i) CHECK(hal::sim::inject_uplink_datagram(i == 1 ? lxg::ByteSpan(big) : lxg::ByteSpan(hello)));
+  CHECK_FALSE(hal::sim::inject_uplink_datagram(lxg::ByteSpan(hello)));  // queue full
+  REQUIRE(hal::uplink_receive(lxg::MutableByteSpan(buf), &len).is_ok());
+  CHECK(len == 3);
+  CHECK(buf[2] == '!');
+  CHECK(hal::uplink_receive(lxg::MutableByteSpan(buf), &len).code() == StatusCode::kResourceExhausted);
+  CHECK(len == 9);
+  const auto st = hal::uplink_status();
+  CHECK(st.counters.rx_datagrams == 4);
+  CHECK(st.counters.rx_dropped == 1);
+  hal::sim::set_uplink_up(false);
+  CHECK(hal::uplink_send(lxg::ByteSpan(hello)).code() == StatusCode::kUnavailable);
+  CHECK(hal::uplink_status().counters.tx_refused_down == 1);
+  CHECK_FALSE(hal::uplink_status().ready);
 }
 
 TEST_CASE("sim power: lidar switch and standby preconditions") {

@@ -43,6 +43,11 @@ struct SimState {
   bool uplink_up = true;
   std::size_t uplink_limit = SIZE_MAX;
   std::vector<sim::SentMessage> sent;
+  bool uplink_started = false;
+  UplinkSettings uplink_settings{};
+  std::uint32_t uplink_polls = 0;
+  std::deque<std::vector<std::uint8_t>> uplink_rx;
+  lxg::LinkCounters uplink_counters{};
 
   std::string console;
 
@@ -121,13 +126,59 @@ Status uplink_send(ByteSpan message) {
   SimState& s = sim_state();
   if (message.empty() || message.size() > kMaxUplinkBytes)
     return Status(StatusCode::kInvalidArgument, "uplink: message empty or longer than kMaxUplinkBytes");
-  if (!s.uplink_up) return Status(StatusCode::kUnavailable, "uplink: link down");
-  if (s.sent.size() >= s.uplink_limit) return Status(StatusCode::kResourceExhausted, "uplink: transmit queue full");
+  if (!s.uplink_up) {
+    ++s.uplink_counters.tx_refused_down;
+    return Status(StatusCode::kUnavailable, "uplink: link down");
+  }
+  if (s.sent.size() >= s.uplink_limit) {
+    ++s.uplink_counters.tx_queue_full;
+    return Status(StatusCode::kResourceExhausted, "uplink: transmit queue full");
+  }
   s.sent.push_back(sim::SentMessage{s.now_us, std::vector<std::uint8_t>(message.begin(), message.end())});
+  ++s.uplink_counters.tx_sent;
   return Status::ok();
 }
 
 bool uplink_ready() { return sim_state().uplink_up; }
+
+// The simulated link needs no bring-up: uplink_init checks and records the settings, and the
+// link's state is whatever the test set with set_uplink_up.
+Status uplink_init(const UplinkSettings& settings) {
+  SimState& s = sim_state();
+  if (std::memchr(settings.ssid, '\0', sizeof settings.ssid) == nullptr || settings.ssid[0] == '\0')
+    return Status(StatusCode::kInvalidArgument, "uplink: ssid empty or longer than 32 bytes");
+  if (std::memchr(settings.passphrase, '\0', sizeof settings.passphrase) == nullptr)
+    return Status(StatusCode::kInvalidArgument, "uplink: passphrase longer than 64 bytes");
+  if (settings.train_ip == 0 || settings.train_port == 0 || settings.local_port == 0)
+    return Status(StatusCode::kInvalidArgument, "uplink: train_ip or a port is 0");
+  s.uplink_settings = settings;
+  s.uplink_started = true;
+  return Status::ok();
+}
+
+void uplink_poll() { ++sim_state().uplink_polls; }
+
+Status uplink_receive(MutableByteSpan buf, std::size_t* len) {
+  SimState& s = sim_state();
+  if (len == nullptr) return Status(StatusCode::kInvalidArgument, "uplink: len is null");
+  *len = 0;
+  if (s.uplink_rx.empty()) return Status(StatusCode::kUnavailable, "uplink: no datagram waiting");
+  std::vector<std::uint8_t> d = std::move(s.uplink_rx.front());
+  s.uplink_rx.pop_front();
+  *len = d.size();
+  if (d.size() > buf.size()) return Status(StatusCode::kResourceExhausted, "uplink: datagram longer than the buffer, dropped");
+  std::memcpy(buf.data(), d.data(), d.size());
+  return Status::ok();
+}
+
+lxg::LinkStatus uplink_status() {
+  const SimState& s = sim_state();
+  lxg::LinkStatus st;
+  st.state = !s.uplink_started ? lxg::LinkState::kOff : s.uplink_up ? lxg::LinkState::kReady : lxg::LinkState::kJoining;
+  st.ready = s.uplink_up;
+  st.counters = s.uplink_counters;
+  return st;
+}
 
 // --- power.h --------------------------------------------------------------------------------
 Status power_lidar(bool on) {
@@ -259,6 +310,18 @@ const std::vector<SentMessage>& uplink_sent() { return sim_state().sent; }
 void clear_uplink_sent() { sim_state().sent.clear(); }
 void set_uplink_up(bool up) { sim_state().uplink_up = up; }
 void set_uplink_queue_limit(std::size_t messages) { sim_state().uplink_limit = messages; }
+bool inject_uplink_datagram(ByteSpan datagram) {
+  SimState& s = sim_state();
+  if (datagram.empty() || datagram.size() > kMaxUplinkBytes || s.uplink_rx.size() >= kUplinkRxQueue) {
+    ++s.uplink_counters.rx_dropped;
+    return false;
+  }
+  s.uplink_rx.emplace_back(datagram.begin(), datagram.end());
+  ++s.uplink_counters.rx_datagrams;
+  return true;
+}
+const UplinkSettings* uplink_settings() { return sim_state().uplink_started ? &sim_state().uplink_settings : nullptr; }
+std::uint32_t uplink_poll_count() { return sim_state().uplink_polls; }
 
 const std::string& console_output() { return sim_state().console; }
 void clear_console() { sim_state().console.clear(); }

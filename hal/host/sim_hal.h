@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "hal/types.h"
+#include "hal/uplink.h"
 
 namespace hal::sim {
 
@@ -74,6 +75,13 @@ void set_uplink_up(bool up);
 // Messages uplink_send accepts before reporting kResourceExhausted (a driver's full TX
 // queue); clear_uplink_sent() empties the queue again. Default: unlimited.
 void set_uplink_queue_limit(std::size_t messages);
+// Datagrams from the train side: queued for uplink_receive (up to kUplinkRxQueue, like the
+// ESP-AT driver's queue); false (and counted in rx_dropped) when full, empty or too long.
+inline constexpr std::size_t kUplinkRxQueue = 4;
+bool inject_uplink_datagram(ByteSpan datagram);
+// The settings of the last successful uplink_init, or nullptr before it.
+const hal::UplinkSettings* uplink_settings();
+std::uint32_t uplink_poll_count();  // uplink_poll calls since reset()
 
 // --- Console --------------------------------------------------------------------------------
 const std::string& console_output();  // everything console_write has written, as written

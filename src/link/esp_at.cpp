@@ -81,7 +81,8 @@ Status validate(const EspAtConfig& c) {
   if (c.train_ip == 0) return Status(StatusCode::kInvalidArgument, "esp_at: train_ip is 0.0.0.0");
   if (c.train_port == 0 || c.local_port == 0) return Status(StatusCode::kInvalidArgument, "esp_at: a port is 0");
   if (c.boot_timeout_us == 0 || c.command_timeout_us == 0 || c.join_timeout_us == 0 || c.open_timeout_us == 0 ||
-      c.prompt_timeout_us == 0 || c.send_timeout_us == 0 || c.busy_retry_us == 0 || c.backoff_min_us == 0)
+      c.prompt_timeout_us == 0 || c.send_timeout_us == 0 || c.busy_retry_us == 0 || c.backoff_min_us == 0 ||
+      c.max_age_us == 0)
     return Status(StatusCode::kInvalidArgument, "esp_at: a timeout is 0");
   if (c.backoff_min_us > c.backoff_max_us)
     return Status(StatusCode::kInvalidArgument, "esp_at: backoff_min_us above backoff_max_us");
@@ -94,6 +95,7 @@ Status EspAt::init(const EspAtConfig& config, ByteStream* stream, std::uint64_t 
   if (!st.is_ok()) return st;
   config_ = config;
   stream_ = stream;
+  last_poll_us_ = now_us;
   tx_head_ = tx_count_ = rx_head_ = rx_count_ = 0;
   inflight_ = false;
   line_len_ = 0;
@@ -489,6 +491,7 @@ void EspAt::feed(std::uint8_t b, std::uint64_t now_us) {
 
 void EspAt::poll(std::uint64_t now_us) {
   if (stream_ == nullptr) return;
+  last_poll_us_ = now_us;
   std::uint8_t buf[256];
   for (std::size_t total = 0; total < kPollReadBytes;) {
     const std::size_t n = stream_->read(MutableByteSpan(buf, sizeof buf));
@@ -497,7 +500,13 @@ void EspAt::poll(std::uint64_t now_us) {
     total += n;
   }
   if (step_ != Step::kIdle && now_us >= deadline_us_) on_timeout(now_us);
-  if (step_ == Step::kIdle && state_ == LinkState::kReady && tx_count_ > 0) start(Step::kSendLength, now_us);
+  if (step_ == Step::kIdle && state_ == LinkState::kReady) {
+    while (tx_count_ > 0 && now_us - tx_[tx_head_].queued_us > config_.max_age_us) {
+      drop_head(false);
+      inc(counters_.tx_expired);
+    }
+    if (tx_count_ > 0) start(Step::kSendLength, now_us);
+  }
   pump();
 }
 
@@ -515,6 +524,7 @@ Status EspAt::send(ByteSpan message) {
   Datagram& d = tx_[(tx_head_ + tx_count_) % kEspTxQueueDatagrams];
   std::memcpy(d.bytes, message.data(), message.size());
   d.len = static_cast<std::uint16_t>(message.size());
+  d.queued_us = last_poll_us_;
   ++tx_count_;
   return Status::ok();
 }

@@ -75,6 +75,10 @@ struct EspAtConfig {
   std::uint32_t busy_retry_us = 100000;        // wait after "busy p..." before repeating
   std::uint32_t backoff_min_us = 100000;       // first backoff; doubles per consecutive failure
   std::uint32_t backoff_max_us = 2000000;      // bounds the recovery time after a fault ends
+  // A queued datagram older than this is discarded unsent (tx_expired): the train rejects an
+  // alert delayed by more than its freshness window (message.h, 500 ms) anyway, and a slow
+  // module must not turn the queue into a delay line.
+  std::uint32_t max_age_us = 250000;
 };
 
 // Ok, or the first bad field: empty SSID, unterminated strings, train_ip or a port zero,
@@ -93,7 +97,8 @@ class EspAt {
   // call it every main-loop iteration. `now_us` must not go backwards.
   void poll(std::uint64_t now_us);
 
-  // Queues one datagram; `message` is copied, the caller keeps its buffer.
+  // Queues one datagram, stamped with the last poll's time; `message` is copied, the caller
+  // keeps its buffer.
   //   kOk                 queued (sent by later polls; SEND OK counts it in tx_sent)
   //   kInvalidArgument    empty or longer than kEspMaxDatagramBytes
   //   kUnavailable        not ready (counted in tx_refused_down)
@@ -121,6 +126,7 @@ class EspAt {
     kSendPrompt, kSendData, kWait,
   };
   struct Datagram {
+    std::uint64_t queued_us;
     std::uint16_t len;
     std::uint8_t bytes[kEspMaxDatagramBytes];
   };
@@ -150,6 +156,7 @@ class EspAt {
   Step step_ = Step::kIdle;
   Step after_wait_ = Step::kIdle;     // what kWait (backoff, busy retry) leads to
   std::uint64_t deadline_us_ = 0;
+  std::uint64_t last_poll_us_ = 0;
   std::uint32_t failures_ = 0;        // consecutive, for the backoff
   std::uint32_t probe_failures_ = 0;  // consecutive, for the reset decision
   std::uint32_t open_failures_ = 0;

@@ -48,6 +48,7 @@ struct LinkCounters {
   std::uint32_t tx_refused_down = 0;  // sends refused because the link was not ready
   std::uint32_t tx_failed = 0;        // datagrams lost in the exchange (SEND FAIL, ERROR, timeout)
   std::uint32_t tx_flushed = 0;       // queued datagrams discarded when the link dropped
+  std::uint32_t tx_expired = 0;       // queued longer than max_age_us: discarded unsent
   // Receive path (+IPD).
   std::uint32_t rx_datagrams = 0;     // delivered to uplink_receive's queue
   std::uint32_t rx_dropped = 0;       // lost because the receive queue was full
