@@ -21,5 +21,6 @@ int cmd_explore(int argc, char** argv);
 int cmd_render(int argc, char** argv);
 int cmd_listen(int argc, char** argv);
 int cmd_config(int argc, char** argv);
+int cmd_esp_sim(int argc, char** argv);
 
 }  // namespace lxg::cli

@@ -20,6 +20,7 @@ constexpr Command kCommands[] = {
     {"render", lxg::cli::cmd_render, "PNG images of every stage of one frame"},
     {"listen", lxg::cli::cmd_listen, "the train side: verify and print alert messages"},
     {"config", lxg::cli::cmd_config, "check a JSON config or turn it into the firmware blob"},
+    {"esp-sim", lxg::cli::cmd_esp_sim, "a simulated ESP-AT Wi-Fi module for the node's UART (tests)"},
 };
 
 void print_help(std::FILE* out) {
