@@ -270,6 +270,26 @@ TEST_CASE("esp_at: a flood while the queue is full is counted and never waits", 
   CHECK(r.c().tx_queue_full == 1000);
 }
 
+TEST_CASE("esp_at: datagrams queued behind a slow exchange past max_age are discarded unsent", "[esp_at]") {
+  Rig r;
+  r.up();
+  r.m.expect("AT+CIPSEND=2\r\n");  // the module takes 300 ms to answer
+  REQUIRE(r.esp.send(bytes("a0")).is_ok());
+  r.run_ms(1);
+  REQUIRE(r.esp.send(bytes("a1")).is_ok());
+  REQUIRE(r.esp.send(bytes("a2")).is_ok());
+  r.run_ms(150);
+  REQUIRE(r.esp.send(bytes("a3")).is_ok());  // younger: survives
+  r.run_ms(150);
+  r.m.say(kOk + "> ");
+  r.m.expect("a0", send_ok(2));
+  expect_send(r.m, "a3");
+  r.run_ms(10);
+  CHECK_CONSUMED(r);
+  CHECK(r.c().tx_sent == 2);
+  CHECK(r.c().tx_expired == 2);
+}
+
 TEST_CASE("esp_at: join failures map +CWJAP codes, back off, and re-join", "[esp_at]") {
   Rig r;
   r.m.expect("AT+RST\r\n", kOk + "ready\r\n");
@@ -464,9 +484,9 @@ TEST_CASE("esp_at: a lost prompt, a lost SEND OK", "[esp_at]") {
     r.m.expect("AT+CIPSEND=3\r\n", kOk);
     r.m.expect("one", send_ok(3));
     REQUIRE(r.esp.send(bytes("one")).is_ok());
-    r.run_ms(400);
+    r.run_ms(100);
     CHECK(r.m.pending() == 1);
-    r.run_ms(200);
+    r.run_ms(100);
     CHECK_CONSUMED(r);
     CHECK(r.c().prompts_lost == 1);
     CHECK(r.c().tx_sent == 1);

@@ -70,15 +70,18 @@ struct EspAtConfig {
   std::uint32_t command_timeout_us = 1000000;  // AT, ATE0, CWMODE, CIPMUX, CIPSEND's OK
   std::uint32_t join_timeout_us = 20000000;
   std::uint32_t open_timeout_us = 5000000;
-  std::uint32_t prompt_timeout_us = 500000;    // CIPSEND's OK until '>'
+  // CIPSEND's OK until '>': the module sends them together, so a late '>' is a lost one, and
+  // the wait adds to the alert's delay (see max_age_us).
+  std::uint32_t prompt_timeout_us = 150000;
   std::uint32_t send_timeout_us = 1000000;     // data written until SEND OK
   std::uint32_t busy_retry_us = 100000;        // wait after "busy p..." before repeating
   std::uint32_t backoff_min_us = 100000;       // first backoff; doubles per consecutive failure
-  std::uint32_t backoff_max_us = 2000000;      // bounds the recovery time after a fault ends
+  std::uint32_t backoff_max_us = 1000000;      // bounds the recovery time after a fault ends
   // A queued datagram older than this is discarded unsent (tx_expired): the train rejects an
   // alert delayed by more than its freshness window (message.h, 500 ms) anyway, and a slow
-  // module must not turn the queue into a delay line.
-  std::uint32_t max_age_us = 250000;
+  // module must not turn the queue into a delay line. Budget: 200 ms queued + a lost prompt's
+  // 150 ms + the exchange stays inside the 500 ms window.
+  std::uint32_t max_age_us = 200000;
 };
 
 // Ok, or the first bad field: empty SSID, unterminated strings, train_ip or a port zero,
