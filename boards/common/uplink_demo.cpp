@@ -58,7 +58,8 @@ void uplink_demo(SelfCheck& checks) {
   const std::uint64_t end = t0 + static_cast<std::uint64_t>(seconds) * 1000000u;
   std::uint64_t next_sweep = t0, next_report = t0 + 1000000u, last = t0;
   std::uint32_t sweeps = 0, late = 0, queued = 0, refused = 0, rx = 0, sweeps_this_s = 0;
-  std::uint64_t max_loop_us = 0, max_loop_this_s = 0;
+  std::uint64_t max_loop_us = 0, max_loop_this_s = 0, max_poll_us = 0, max_poll_this_s = 0;
+  std::uint64_t down_us_this_s = 0;  // time the link was not ready during this second
   for (;;) {
     const std::uint64_t now = hal::clock_now_us();
     const std::uint64_t loop_us = now - last;
@@ -66,7 +67,11 @@ void uplink_demo(SelfCheck& checks) {
     if (loop_us > max_loop_us) max_loop_us = loop_us;
     if (loop_us > max_loop_this_s) max_loop_this_s = loop_us;
     if (now >= end) break;
+    if (!hal::uplink_ready()) down_us_this_s += loop_us;
     hal::uplink_poll();
+    const std::uint64_t poll_us = hal::clock_now_us() - now;  // the driver's share of the loop
+    if (poll_us > max_poll_us) max_poll_us = poll_us;
+    if (poll_us > max_poll_this_s) max_poll_this_s = poll_us;
     std::size_t len = 0;
     if (hal::uplink_receive(MutableByteSpan(g_rx, sizeof g_rx), &len).is_ok()) {
       ++rx;
@@ -98,6 +103,10 @@ void uplink_demo(SelfCheck& checks) {
       print_u32(sweeps_this_s);
       print(" max_loop_us=");
       print_u32(static_cast<std::uint32_t>(max_loop_this_s));
+      print(" max_poll_us=");
+      print_u32(static_cast<std::uint32_t>(max_poll_this_s));
+      print(" down_ms=");
+      print_u32(static_cast<std::uint32_t>(down_us_this_s / 1000));
       print(" ready=");
       print(s.ready ? "1" : "0");
       print_link(s);
@@ -106,6 +115,8 @@ void uplink_demo(SelfCheck& checks) {
       print("\n");
       sweeps_this_s = 0;
       max_loop_this_s = 0;
+      max_poll_this_s = 0;
+      down_us_this_s = 0;
     }
   }
   const LinkStatus s = hal::uplink_status();
@@ -119,6 +130,8 @@ void uplink_demo(SelfCheck& checks) {
   print_u32(late);
   print(" max_loop_us=");
   print_u32(static_cast<std::uint32_t>(max_loop_us));
+  print(" max_poll_us=");
+  print_u32(static_cast<std::uint32_t>(max_poll_us));
   print(" queued=");
   print_u32(queued);
   print(" refused=");

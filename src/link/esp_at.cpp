@@ -263,7 +263,9 @@ void EspAt::on_timeout(std::uint64_t now_us) {
     case Step::kSendPrompt:
       // The prompt is one byte without a line end: if it alone was lost the module now waits
       // for exactly these bytes, and sending them completes the exchange. If the module never
-      // took the command, it reads them as a bad command line and answers ERROR.
+      // took the command, it reads them as command lines and answers ERROR. Residual risk, for
+      // review: a payload holding a line that is itself a valid AT command would be executed;
+      // an alert starts with "LXGA", and only bytes after a '\n' inside it could do that.
       inc(counters_.prompts_lost);
       reason_ = LinkReason::kPromptLost;
       step_ = Step::kSendData;

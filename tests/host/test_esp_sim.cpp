@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "lxguard/link/esp_at.h"
+#include "tests/host/cli_helpers.h"
 #include "tools/lib/esp_sim.h"
 
 using lxg::tools::EspFault;
@@ -173,4 +174,28 @@ TEST_CASE("esp-sim: a wrong passphrase never reports ready, and says why", "[esp
   CHECK(r.refused == r.made);
   CHECK(r.status.reason == lxg::LinkReason::kJoinPassword);
   CHECK(r.status.counters.join_failures >= 4);  // retried, with a backoff of at most 1 s
+}
+
+TEST_CASE("esp-sim: the command refuses bad input with a one-line reason", "[esp_sim]") {
+  using lxg::test::kLxguard;
+  using lxg::test::run;
+  const auto help = run(kLxguard + " esp-sim --help");
+  CHECK(help.status == 0);
+  CHECK(help.out.find("--faults") != std::string::npos);
+  const auto none = run(kLxguard + " esp-sim");
+  CHECK(none.status == 2);
+  CHECK(none.out.find("--serial is required") != std::string::npos);
+  const auto serial = run(kLxguard + " esp-sim --serial pty:x --train 127.0.0.1:9");
+  CHECK(serial.status == 2);
+  CHECK(serial.out.find("--serial: expected tcp:HOST:PORT or listen:HOST:PORT") != std::string::npos);
+  const auto faults = run(kLxguard + " esp-sim --serial listen:127.0.0.1:0 --train 127.0.0.1:9 --faults nap@1+2");
+  CHECK(faults.status == 2);
+  CHECK(faults.out.find("fault 'nap@1+2'") != std::string::npos);
+  const auto train = run(kLxguard + " esp-sim --serial listen:127.0.0.1:0 --train nowhere");
+  CHECK(train.status == 2);
+  CHECK(train.out.find("--train") != std::string::npos);
+  // Nothing connects: it gives up after --connect-ms, saying so.
+  const auto alone = run(kLxguard + " esp-sim --serial tcp:127.0.0.1:1 --train 127.0.0.1:9 --connect-ms 200");
+  CHECK(alone.status == 2);
+  CHECK(alone.out.find("nothing accepted a connection") != std::string::npos);
 }
