@@ -11,7 +11,9 @@
 //   AT+CWJAP="s","p"  -> [WIFI CONNECTED, WIFI GOT IP] OK | [+CWJAP:<code>] FAIL|ERROR
 //   AT+CIPSTART="UDP","a.b.c.d",<port>,<local port>,0 -> [CONNECT] OK | ALREADY CONNECTED ERROR
 //   AT+CIPSEND=<len>  -> OK then '>' (no line end); <len> data bytes -> [Recv <len> bytes] SEND OK|FAIL
-// and, at any time, the unsolicited lines: "ready" (the module rebooted), "WIFI DISCONNECT",
+// (Espressif's "ESP-AT User Guide", docs.espressif.com/projects/esp-at: "Basic AT Commands",
+// "Wi-Fi AT Commands", "TCP/IP AT Commands" and the TCP/IP examples) and, at any time, the
+// unsolicited lines: "ready" (the module rebooted), "WIFI DISCONNECT",
 // "CLOSED", "+IPD,<len>:<data>" (a datagram from the train side, <data> binary), and the
 // "busy p..." / "busy s..." answers to a command sent while the module was still working.
 //
