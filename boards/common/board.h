@@ -7,6 +7,11 @@
 
 #include <cstdint>
 
+namespace lxg {
+class Node;
+struct NodeParams;
+}
+
 namespace lxg::fw {
 class SelfCheck;
 }
@@ -32,6 +37,12 @@ void board_self_checks(SelfCheck& checks);
 // (SYS_GET_CMDLINE); sama5d3, "" (no semihosting on the real board). "eth-node" in it makes the
 // firmware run the Ethernet receive path after its self-checks (eth_node.h).
 const char* board_command_line();
+// The node application (boards/common/node_main.cpp) on this board: its parameters, whether the
+// run is over (sama5d3: never; zynq-qemu: once its emulated crossing's script has played out),
+// and, when it is, the board's verdict on what the node did: the number of failed checks.
+NodeParams board_node_params();
+bool board_node_run_over(const Node& node);
+std::uint32_t board_node_run_report(const Node& node);
 
 #if defined(LXG_FW_FAULT_INJECTION)
 // Test builds only (FW_EXTRA_DEFS=-DLXG_FW_FAULT_INJECTION=1, zynq-qemu): the word after
