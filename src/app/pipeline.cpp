@@ -59,6 +59,7 @@ Status Pipeline::configure(const PipelineSettings& s) {
   if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned)
     LXG_TRY(validate_gate_sweeps(s.range_gate, s.calibration.frames));
   LXG_TRY(sweep_.configure(s.sweep, Span<Point>(points_, kMaxFramePoints)));
+  tracker_ = Tracker{};  // a new configuration is a new life: track IDs from 1 again
   LXG_TRY(tracker_.configure(s.tracker));
   LXG_TRY(alarm_.configure(s.alarm));
   settings_ = s;

@@ -126,7 +126,9 @@ class Pipeline {
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
-  // Validates and applies settings; forgets the stream, the background, tracks and alarm.
+  // Validates and applies settings; forgets the stream, the background, tracks and alarm, and
+  // track IDs start again from 1 (as a fresh Pipeline's: the firmware's self-test leaves none).
+  // start_calibration() keeps the IDs counting.
   Status configure(const PipelineSettings& settings);
 
   // A golden background given from outside: a raw raster (smoothed here) or an image already
