@@ -407,6 +407,36 @@ TEST_CASE("message: stale messages against the fastest delivery, with clock drif
   CHECK(feed(r, node.send(monitor_alert(0), node_us), recv_us + 100000 + 1000000) == Reject::kStale);
 }
 
+TEST_CASE("message: node times of 2^63 and more, and far-future jumps, under valid tags") {
+  Node node;
+  auto r = receiver(0);
+  REQUIRE(feed(r, node.send(monitor_alert(0), 1000000), 8000000) == Reject::kNone);
+  // A valid tag over a node time of 2^63, 2^63 + 1 and 2^64 - 1: the signed subtraction in the
+  // freshness check used to overflow here. Now they are named, and nothing moved.
+  for (std::uint64_t t : {std::uint64_t{1} << 63, (std::uint64_t{1} << 63) + 1, ~std::uint64_t{0}}) {
+    auto m = node.send(monitor_alert(0), 1100000);
+    for (int i = 0; i < 8; ++i) m[24 + i] = static_cast<std::uint8_t>(t >> (8 * i));
+    remac(m);
+    CHECK(feed(r, m, 8100000) == Reject::kBadField);
+  }
+  // The encoder refuses them too.
+  lxg::Alert a = monitor_alert(0);
+  std::vector<std::uint8_t> out(lxg::kMaxMessageBytes);
+  CHECK_FALSE(node.sender.send(a, std::uint64_t{1} << 63, lxg::MutableByteSpan(out.data(), out.size())).is_ok());
+  // 2^62 (valid, but hours ahead of the receiver's clock) would make every later message look
+  // stale: it is a clock jump, and the stream goes on.
+  auto far = node.send(monitor_alert(0), 1200000);
+  for (int i = 0; i < 8; ++i) far[24 + i] = static_cast<std::uint8_t>((std::uint64_t{1} << 62) >> (8 * i));
+  remac(far);
+  CHECK(feed(r, far, 8200000) == Reject::kClockJump);
+  CHECK(feed(r, node.send(monitor_alert(0), 1300000), 8300000) == Reject::kNone);
+  // A new epoch (a reboot) may start anywhere below 2^63, even right at the edge.
+  Node rebooted(4);
+  CHECK(feed(r, rebooted.send(monitor_alert(0), (std::uint64_t{1} << 63) - 1), 8400000) == Reject::kNone);
+  CHECK(feed(r, rebooted.send(monitor_alert(0), (std::uint64_t{1} << 63) - 1), 8500000) == Reject::kNone);
+  CHECK(r.counters().of(Reject::kClockJump) == 1);
+}
+
 TEST_CASE("message: wrong node, and locking onto the first authentic node") {
   auto r = receiver(0, 0);  // no expected node
   Node a(1, 11), b(1, 12);

@@ -187,6 +187,27 @@ Sha256Digest hmac_sha256(ByteSpan key, ByteSpan data) {
   return t;
 }
 
+bool hkdf_sha256(ByteSpan salt, ByteSpan ikm, ByteSpan info, MutableByteSpan okm) {
+  if (okm.empty() || okm.size() > kMaxHkdfBytes) return false;
+  std::uint8_t prk[kSha256DigestBytes];
+  hmac_sha256(salt, ikm, prk);
+  HmacSha256 expand(ByteSpan(prk, sizeof prk));
+  secure_wipe(prk, sizeof prk);
+  std::uint8_t t[kSha256DigestBytes];
+  std::size_t done = 0;
+  for (std::uint8_t i = 1; done < okm.size(); ++i) {
+    if (i > 1) expand.update(t, sizeof t);
+    expand.update(info);
+    expand.update(&i, 1);
+    expand.finish(t);
+    const std::size_t n = okm.size() - done < sizeof t ? okm.size() - done : sizeof t;
+    std::memcpy(okm.data() + done, t, n);
+    done += n;
+  }
+  secure_wipe(t, sizeof t);
+  return true;
+}
+
 bool constant_time_equal(const std::uint8_t* a, const std::uint8_t* b, std::size_t n) {
   // Every byte is read and folded in; the volatile accumulator keeps the compiler from
   // turning the loop back into an early exit.

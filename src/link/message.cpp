@@ -21,6 +21,17 @@ constexpr std::size_t kOffCount = 7;
 constexpr std::size_t kOffLength = 8;
 constexpr std::size_t kOffNode = 12;
 
+// now - node as int64, saturated at both ends: no overflow for any pair of u64 clocks.
+std::int64_t clamped_offset(std::uint64_t now_us, std::uint64_t node_us) {
+  constexpr auto kMax = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
+  if (now_us >= node_us) {
+    const std::uint64_t d = now_us - node_us;
+    return d > kMax ? std::numeric_limits<std::int64_t>::max() : static_cast<std::int64_t>(d);
+  }
+  const std::uint64_t d = node_us - now_us;
+  return d > kMax ? std::numeric_limits<std::int64_t>::min() : -static_cast<std::int64_t>(d);
+}
+
 constexpr std::size_t message_bytes(std::size_t objects) {
   return kAlertHeaderBytes + kAlertObjectBytes * objects + kAlertTagBytes;
 }
@@ -132,6 +143,8 @@ Status check_alert(const Alert& a) {
   if (a.lidar_time_valid ? a.lidar_t_us >= kLidarHourUs : a.lidar_t_us != 0)
     return Status(StatusCode::kInvalidArgument,
                   "alert: lidar time must be below one hour, and 0 when not valid");
+  if (a.node_time_us >= kMaxNodeTimeUs)
+    return Status(StatusCode::kInvalidArgument, "alert: node time of 2^63 us or more");
   for (const AlertObject& o : a.objects)
     for (int axis = 0; axis < 3; ++axis)
       if (o.bbox_mm[axis] > o.bbox_mm[axis + 3])
@@ -139,18 +152,52 @@ Status check_alert(const Alert& a) {
   return Status::ok();
 }
 
-Result<std::size_t> encode_alert(const Alert& a, HmacSha256& mac, MutableByteSpan out) {
+Result<std::size_t> encode_alert_framed(const Alert& a, HmacSha256& mac, MutableByteSpan out,
+                                        std::size_t prefix_bytes) {
   LXG_TRY(check_alert(a));
   const std::size_t body = message_bytes(a.objects.size()) - kAlertTagBytes;
-  if (out.size() < body + kAlertTagBytes)
+  if (out.size() < prefix_bytes || out.size() - prefix_bytes < body + kAlertTagBytes)
     return Status(StatusCode::kResourceExhausted, "alert: output buffer too small");
-  ByteWriter w(out);
+  ByteWriter w(out.subspan(prefix_bytes));
   write_body(a, w);
   if (!w.ok() || w.size() != body) return Status(StatusCode::kInternal, "alert: layout mismatch");
   mac.reset();
-  mac.update(out.data(), body);
-  mac.finish(out.data() + body);
-  return body + kAlertTagBytes;
+  mac.update(out.data(), prefix_bytes + body);
+  mac.finish(out.data() + prefix_bytes + body);
+  return prefix_bytes + body + kAlertTagBytes;
+}
+
+Result<std::size_t> encode_alert(const Alert& a, HmacSha256& mac, MutableByteSpan out) {
+  return encode_alert_framed(a, mac, out, 0);
+}
+
+Reject verify_alert_framed(ByteSpan datagram, std::size_t prefix_bytes, HmacSha256& mac,
+                           std::uint32_t expected_node, Alert* out) {
+  // Framing first, from the bytes alone, so that nothing below reads past the datagram.
+  if (datagram.size() < prefix_bytes) return Reject::kTruncated;
+  const ByteSpan d = datagram.subspan(prefix_bytes);
+  if (d.size() < kMinMessageBytes) return Reject::kTruncated;
+  if (d.size() > kMaxMessageBytes) return Reject::kOversized;
+  if (std::memcmp(d.data(), kAlertMagic, sizeof(kAlertMagic)) != 0) return Reject::kBadMagic;
+  if (d[kOffVersion] != kAlertVersion) return Reject::kBadVersion;
+  const std::size_t length = load_le16(d.data() + kOffLength);
+  if (length > d.size()) return Reject::kTruncated;
+  if (length < d.size()) return Reject::kOversized;
+  const std::size_t count = d[kOffCount];
+  if (count > kMaxMessageObjects || length != message_bytes(count)) return Reject::kCountMismatch;
+  // The node id is checked before the tag: a message for another node fails either way, and
+  // naming it "wrong node" rather than "bad MAC" tells the engineer what is misconfigured.
+  const std::uint32_t node = load_le32(d.data() + kOffNode);
+  if (expected_node != 0 && node != expected_node) return Reject::kWrongNode;
+
+  const std::size_t body = length - kAlertTagBytes;
+  std::uint8_t tag[kAlertTagBytes];
+  mac.reset();
+  mac.update(datagram.data(), prefix_bytes + body);
+  mac.finish(tag);
+  if (!constant_time_equal(tag, d.data() + body, kAlertTagBytes)) return Reject::kBadMac;
+  if (!read_body(d.first(body), out) || !check_alert(*out).is_ok()) return Reject::kBadField;
+  return Reject::kNone;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -214,6 +261,15 @@ const char* reject_name(Reject r) {
     case Reject::kOldSequence: return "old_sequence";
     case Reject::kStale: return "stale";
     case Reject::kNotReady: return "not_ready";
+    case Reject::kNoSession: return "no_session";
+    case Reject::kWrongSession: return "wrong_session";
+    case Reject::kUnknownKey: return "unknown_key";
+    case Reject::kClockJump: return "clock_jump";
+    case Reject::kSequenceJump: return "sequence_jump";
+    case Reject::kUnexpected: return "unexpected";
+    case Reject::kLateAnswer: return "late_answer";
+    case Reject::kExpired: return "expired";
+    case Reject::kBadFrame: return "bad_frame";
   }
   return "unknown";
 }
@@ -233,6 +289,15 @@ const char* reject_reason(Reject r) {
     case Reject::kOldSequence: return "sequence number below the last accepted one";
     case Reject::kStale: return "delayed beyond the freshness window";
     case Reject::kNotReady: return "receiver has no valid key";
+    case Reject::kNoSession: return "node has no session with this train: a heartbeat, never an all clear";
+    case Reject::kWrongSession: return "alert of another session (a recording, or an abandoned session)";
+    case Reject::kUnknownKey: return "names a key id this receiver does not hold";
+    case Reject::kClockJump: return "node time ahead of the receiver's clock or before the session";
+    case Reject::kSequenceJump: return "sequence step larger than the node could have sent";
+    case Reject::kUnexpected: return "handshake message matching no open challenge";
+    case Reject::kLateAnswer: return "answer to the challenge after the allowed round trip";
+    case Reject::kExpired: return "session older than its maximum life";
+    case Reject::kBadFrame: return "session frame of unknown type or wrong size";
   }
   return "unknown rejection";
 }
@@ -271,30 +336,8 @@ Reject Receiver::reject(Reject r) {
 
 Reject Receiver::accept(ByteSpan d, std::uint64_t now_us, Alert* out) {
   if (!ready_) return reject(Reject::kNotReady);
-  // Framing first, from the bytes alone, so that nothing below reads past the datagram.
-  if (d.size() < kMinMessageBytes) return reject(Reject::kTruncated);
-  if (d.size() > kMaxMessageBytes) return reject(Reject::kOversized);
-  if (std::memcmp(d.data(), kAlertMagic, sizeof(kAlertMagic)) != 0) return reject(Reject::kBadMagic);
-  if (d[kOffVersion] != kAlertVersion) return reject(Reject::kBadVersion);
-  const std::size_t length = load_le16(d.data() + kOffLength);
-  if (length > d.size()) return reject(Reject::kTruncated);
-  if (length < d.size()) return reject(Reject::kOversized);
-  const std::size_t count = d[kOffCount];
-  if (count > kMaxMessageObjects || length != message_bytes(count))
-    return reject(Reject::kCountMismatch);
-  // The node id is checked before the tag: a message for another node fails either way, and
-  // naming it "wrong node" rather than "bad MAC" tells the engineer what is misconfigured.
-  const std::uint32_t node = load_le32(d.data() + kOffNode);
-  if (node_id_ != 0 && node != node_id_) return reject(Reject::kWrongNode);
-
-  const std::size_t body = length - kAlertTagBytes;
-  std::uint8_t tag[kAlertTagBytes];
-  mac_.reset();
-  mac_.update(d.data(), body);
-  mac_.finish(tag);
-  if (!constant_time_equal(tag, d.data() + body, kAlertTagBytes)) return reject(Reject::kBadMac);
-
-  if (!read_body(d.first(body), out) || !check_alert(*out).is_ok()) return reject(Reject::kBadField);
+  const Reject framing = verify_alert_framed(d, 0, mac_, node_id_, out);
+  if (framing != Reject::kNone) return reject(framing);
 
   const std::uint64_t seq = out->sequence;
   const bool new_epoch = !have_last_ || sequence_epoch(seq) > sequence_epoch(last_seq_);
@@ -302,16 +345,32 @@ Reject Receiver::accept(ByteSpan d, std::uint64_t now_us, Alert* out) {
   if (have_last_ && seq < last_seq_) return reject(Reject::kOldSequence);
 
   // Freshness against the fastest delivery seen in this epoch, allowed to creep up by the
-  // clock drift. (Receiver - node) offsets fit int64 for any clock below 292,000 years.
-  const std::int64_t offset =
-      static_cast<std::int64_t>(now_us) - static_cast<std::int64_t>(out->node_time_us);
+  // clock drift. The offset (receiver - node time) is formed in unsigned arithmetic and
+  // saturated to int64: a node time of 2^63 or more (a node bug under a valid tag) overflowed
+  // the signed subtraction this used to be.
+  const std::int64_t offset = clamped_offset(now_us, out->node_time_us);
   std::int64_t allowed = offset;
   if (!new_epoch) {
     std::uint64_t elapsed = now_us > baseline_at_us_ ? now_us - baseline_at_us_ : 0;
     if (elapsed > (std::uint64_t{1} << 44)) elapsed = std::uint64_t{1} << 44;  // 203 days: no overflow
-    allowed = baseline_us_ + static_cast<std::int64_t>(elapsed * settings_.drift_ppm / 1000000u);
-    if (offset > allowed && static_cast<std::uint64_t>(offset - allowed) > settings_.freshness_us)
+    const auto creep = static_cast<std::int64_t>(elapsed * settings_.drift_ppm / 1000000u);
+    allowed = baseline_us_ > std::numeric_limits<std::int64_t>::max() - creep
+                  ? std::numeric_limits<std::int64_t>::max()
+                  : baseline_us_ + creep;
+    if (offset > allowed &&
+        static_cast<std::uint64_t>(offset) - static_cast<std::uint64_t>(allowed) > settings_.freshness_us)
       return reject(Reject::kStale);
+  }
+
+  // Bounded jump: within an epoch the node's clock may not run ahead of the receiver's by more
+  // than the freshness window (the previous message may have been that late) plus drift, nor
+  // go backwards. Without it one authentic message with a far-future time would make every
+  // later one look delayed (stale) for the rest of the epoch.
+  if (!new_epoch) {
+    if (out->node_time_us < last_node_us_) return reject(Reject::kClockJump);
+    const std::uint64_t since = now_us > baseline_at_us_ ? now_us - baseline_at_us_ : 0;
+    const std::uint64_t room = since + settings_.freshness_us + since / 1000000u * settings_.drift_ppm + 2000u;
+    if (out->node_time_us - last_node_us_ > room) return reject(Reject::kClockJump);
   }
 
   // Accepted: commit.
@@ -324,6 +383,7 @@ Reject Receiver::accept(ByteSpan d, std::uint64_t now_us, Alert* out) {
   baseline_us_ = offset < allowed ? offset : allowed;
   baseline_at_us_ = now_us;
   last_seq_ = seq;
+  last_node_us_ = out->node_time_us;
   have_last_ = true;
   if (node_id_ == 0) node_id_ = out->node_id;
   last_valid_us_ = now_us;

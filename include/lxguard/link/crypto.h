@@ -82,6 +82,13 @@ class HmacSha256 {
 void hmac_sha256(ByteSpan key, ByteSpan data, std::uint8_t* tag_out);
 Sha256Digest hmac_sha256(ByteSpan key, ByteSpan data);
 
+// HKDF-SHA256 (RFC 5869): extract PRK = HMAC(salt, ikm), then expand T(1) || T(2) || ... with
+// T(i) = HMAC(PRK, T(i-1) || info || i) into okm. The session keys of the alert link come from
+// here (session.h). okm may be 1..kMaxHkdfBytes long; false (okm untouched) beyond that or when
+// it is empty. The PRK and every T(i) are wiped before returning.
+inline constexpr std::size_t kMaxHkdfBytes = 255 * kSha256DigestBytes;
+[[nodiscard]] bool hkdf_sha256(ByteSpan salt, ByteSpan ikm, ByteSpan info, MutableByteSpan okm);
+
 // true when a[0..n) == b[0..n); the time taken depends on n only, never on where they differ.
 bool constant_time_equal(const std::uint8_t* a, const std::uint8_t* b, std::size_t n);
 

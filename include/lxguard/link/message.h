@@ -16,7 +16,7 @@
 // | 10       | 2    | fault code u16 (FaultCode); non-zero exactly when the state is fault   |
 // | 12       | 4    | node id u32, 1.. (0 is never a node)                                   |
 // | 16       | 8    | sequence u64: (boot epoch << 32) | message counter of this boot         |
-// | 24       | 8    | node time u64: microseconds since the node booted (monotonic)          |
+// | 24       | 8    | node time u64: microseconds since the node booted (monotonic), < 2^63  |
 // | 32       | 4    | lidar time u32: microseconds past the hour of the sweep's first packet |
 // |          |      | (< 3,600,000,000; 0 when the lidar time is not valid)                  |
 // | 36       | 4    | frame u32: sweeps processed since boot                                 |
@@ -57,8 +57,13 @@
 // delivery, the baseline. A message whose offset exceeds the baseline by more than the freshness
 // window was held back somewhere and is rejected as stale. The baseline may rise by the allowed
 // clock drift (kDefaultDriftPpm of the elapsed time) so that a slow node clock is not mistaken for
-// delay. Limitation: the first message of an epoch defines the baseline and cannot itself be
-// judged stale; without synchronised clocks no one-way scheme can do better.
+// delay. Within an epoch the node time may not run ahead of the receiver's clock by more than
+// the freshness window (kClockJump), so one authentic far-future time cannot make the rest of
+// the epoch look stale. Limitation: the first message of an epoch defines the baseline and
+// cannot itself be judged stale, and a recording replayed to a receiver that was not running
+// verifies: no one-way scheme can do better. The session layer (session.h) closes both holes
+// with a challenge from the receiver; this Receiver stays for the firmware self-check and for
+// links where the train cannot send.
 #pragma once
 
 #include <array>
@@ -154,14 +159,21 @@ inline constexpr std::uint32_t sequence_counter(std::uint64_t seq) {
   return static_cast<std::uint32_t>(seq);
 }
 
+// Node times stay below 2^63 us (292,000 years): (receiver - node) differences then fit int64.
+inline constexpr std::uint64_t kMaxNodeTimeUs = std::uint64_t{1} << 63;
+
 // The rules every alert obeys beyond its byte layout (known state and fault code, fault code set
-// exactly in FAULT, lidar time below an hour and 0 when invalid, node id non-zero, boxes with
-// min <= max). The encoder refuses to send and the receiver refuses to accept what breaks them.
+// exactly in FAULT, lidar time below an hour and 0 when invalid, node id non-zero, node time
+// below kMaxNodeTimeUs, boxes with min <= max). The encoder refuses to send and the receiver refuses to accept what breaks them.
 Status check_alert(const Alert& a);
 
 // Encodes `a` and appends its tag under `mac`'s key. Returns the message size. Refuses an alert
 // that fails check_alert, or an `out` too small for it (kMaxMessageBytes always suffices).
 Result<std::size_t> encode_alert(const Alert& a, HmacSha256& mac, MutableByteSpan out);
+// The same, after `prefix_bytes` the caller has already written at the start of `out`: the tag
+// then covers the prefix too (the session layer's header, session.h). Returns the total size.
+Result<std::size_t> encode_alert_framed(const Alert& a, HmacSha256& mac, MutableByteSpan out,
+                                        std::size_t prefix_bytes);
 
 // The node side: owns the key, the node id and the sequence, and knows when a heartbeat is due.
 class AlertSender {
@@ -204,10 +216,27 @@ enum class Reject : std::uint8_t {
   kOldSequence,     // below the last accepted sequence number
   kStale,           // delayed beyond the freshness window
   kNotReady,        // the receiver was never given a valid key
+  // The session layer (session.h). Appended: names and counters above keep their indices.
+  kNoSession,       // an authentic heartbeat of a node without a session: never an all clear
+  kWrongSession,    // an alert of another session: a recording, or a session this train dropped
+  kUnknownKey,      // names a key id the receiver does not hold (or no longer holds)
+  kClockJump,       // node time ahead of the receiver's clock, or before its session began
+  kSequenceJump,    // a sequence step larger than the node could have sent in the time elapsed
+  kUnexpected,      // a handshake message matching no open challenge (late, stray or replayed)
+  kLateAnswer,      // the answer to the open challenge came after the allowed round trip
+  kExpired,         // the session outlived its maximum life without renewal
+  kBadFrame,        // a session frame of unknown type or wrong size
 };
-inline constexpr std::size_t kRejectKinds = 13;
+inline constexpr std::size_t kRejectKinds = 22;
 const char* reject_name(Reject r);    // "truncated", "bad_mac", ... ("accepted" for kNone)
 const char* reject_reason(Reject r);  // one line for an engineer
+
+// Everything one datagram can prove about itself: framing, the node (when expected_node is not
+// 0), the tag under `mac` over the first `prefix_bytes` and the alert body, and check_alert. The
+// alert starts at `prefix_bytes`. No state: sequence and freshness are the caller's (Receiver
+// below, SessionTrain in session.h). On kNone *out holds the alert, else it is unspecified.
+Reject verify_alert_framed(ByteSpan datagram, std::size_t prefix_bytes, HmacSha256& mac,
+                           std::uint32_t expected_node, Alert* out);
 
 struct ReceiverSettings {
   std::uint32_t expected_node = 0;  // 0: lock onto the first node that authenticates
@@ -257,6 +286,7 @@ class Receiver {
   ReceiverCounters counters_{};
   std::uint32_t node_id_ = 0;
   std::uint64_t last_seq_ = 0;
+  std::uint64_t last_node_us_ = 0;    // node time of the last accepted message
   bool have_last_ = false;
   std::int64_t baseline_us_ = 0;      // smallest (receiver - node) time seen in this epoch
   std::uint64_t baseline_at_us_ = 0;  // receiver time when it was set
