@@ -66,4 +66,22 @@ UdpReceiver::Wait UdpReceiver::receive(std::vector<std::uint8_t>* data, int time
   return Wait::kDatagram;
 }
 
+bool UdpReceiver::send_to(const Ipv4Endpoint& to, const std::uint8_t* data, std::size_t size,
+                          std::string* error) {
+  if (fd_ < 0) {
+    *error = "udp send: socket not bound";
+    return false;
+  }
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(to.port);
+  a.sin_addr.s_addr = htonl(to.ip);
+  const ssize_t n = ::sendto(fd_, data, size, 0, reinterpret_cast<const sockaddr*>(&a), sizeof(a));
+  if (n < 0 || static_cast<std::size_t>(n) != size) {
+    *error = "udp send to " + format_endpoint(to) + ": " + (n < 0 ? std::strerror(errno) : "short send");
+    return false;
+  }
+  return true;
+}
+
 }  // namespace lxg::tools

@@ -1,5 +1,6 @@
-// A UDP receiver for the host tools (`lxguard listen`, live lidar input): bind, then wait for
-// one datagram at a time with a timeout, so callers can keep their own clocks running.
+// A UDP receiver for the host tools (`lxguard listen`, live lidar input, the session port of
+// `lxguard run --send`): bind, then wait for one datagram at a time with a timeout, so callers
+// can keep their own clocks running; send_to answers from the same socket.
 #pragma once
 
 #include <cstddef>
@@ -32,6 +33,9 @@ class UdpReceiver {
   // its length, which may be 0). kInterrupted when a signal arrived first.
   Wait receive(std::vector<std::uint8_t>* data, int timeout_ms, Ipv4Endpoint* from,
                std::string* error);
+  // Sends one datagram from the bound socket (so that replies come back to it): the session
+  // handshake of `lxguard listen` and `lxguard run --send`. False with *error when refused.
+  bool send_to(const Ipv4Endpoint& to, const std::uint8_t* data, std::size_t size, std::string* error);
 
  private:
   int fd_ = -1;

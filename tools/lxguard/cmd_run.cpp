@@ -1,71 +1,130 @@
 // lxguard run: the node's detection pipeline on a capture or on live UDP, one JSON line per
 // frame (tools/lib/report_json.h), optionally sending the authenticated alerts.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "lxguard/link/message.h"
 #include "lxguard/app/pipeline.h"
+#include "lxguard/base/fixed.h"
+#include "lxguard/link/message.h"
+#include "lxguard/link/session.h"
 #include "tools/lib/args.h"
 #include "tools/lib/config_json.h"
+#include "tools/lib/ipv4_addr.h"
+#include "tools/lib/os_random.h"
 #include "tools/lib/pcap_reader.h"
 #include "tools/lib/report_json.h"
 #include "tools/lib/run_setup.h"
-#include "tools/lib/udp_send.h"
+#include "tools/lib/udp_recv.h"
 #include "tools/lib/udp_source.h"
 #include "tools/lxguard/commands.h"
 
 namespace lxg::cli {
 namespace {
 
-// Sends one alert per frame, and heartbeats in between when the input is live.
+std::uint64_t steady_us() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+      std::chrono::steady_clock::now().time_since_epoch()).count());
+}
+
+// The node's side of the uplink: a secure session (lxguard/link/session.h) opened by the train,
+// one alert per frame, heartbeats in between when the input is live. The train's challenges
+// arrive on the session port; everything goes to the --send address.
+//
+// Boot epoch: a random 32-bit value from the operating system, no longer Unix seconds (two
+// starts within one second reused sequence numbers). Nothing depends on epochs growing any
+// more: every session has its own key from the train's fresh challenge, so a sequence number
+// of an earlier run, whatever its value, can never verify in a later run's session; the epoch
+// only keeps the sequence of one run distinct, and the nonce generator is seeded from the
+// operating system besides.
 class AlertOutput {
  public:
   bool open(const std::string& host_port, const Config& cfg, const std::string& key_path,
-            std::string* error) {
+            std::uint16_t key_id, const tools::Ipv4Endpoint& session_at, std::string* error) {
     std::vector<std::uint8_t> key;
     if (!tools::read_key_file(key_path, &key, error)) return false;
-    const auto boot_epoch = static_cast<std::uint32_t>(
-        std::chrono::duration_cast<std::chrono::seconds>(
-            std::chrono::system_clock::now().time_since_epoch()).count());
-    Status s = sender_.init(ByteSpan(key.data(), key.size()), cfg.node.id, boot_epoch,
-                            cfg.uplink.heartbeat_ms);
+    std::uint8_t random[4 + 32];
+    if (!tools::os_random(random, sizeof random, error)) return false;
+    const std::uint32_t boot_epoch = load_le32(random);
+    Status s = node_.init(cfg.node.id, boot_epoch, key_id, ByteSpan(key.data(), key.size()),
+                          ByteSpan(random + 4, 32), cfg.uplink.heartbeat_ms);
+    std::fill(key.begin(), key.end(), 0);
     if (!s.is_ok()) {
       *error = std::string("--send: ") + s.reason();
       return false;
     }
-    if (!udp_.open_host_port(host_port, error)) return false;
+    if (!tools::parse_endpoint(host_port, &to_, error)) {
+      *error = "--send: " + *error;
+      return false;
+    }
+    if (!udp_.bind(session_at, error)) return false;
+    std::fprintf(stderr, "lxguard run: session port %u (the train's challenges arrive here)\n",
+                 static_cast<unsigned>(udp_.port()));
     open_ = true;
     return true;
   }
   bool is_open() const { return open_; }
-  bool heartbeat_due(std::uint64_t now_us) const { return open_ && sender_.heartbeat_due(now_us); }
+  bool in_session() const { return node_.in_session(); }
+  bool heartbeat_due(std::uint64_t now_us) const { return open_ && node_.heartbeat_due(now_us); }
+
+  // Handles what the train sent (challenges, confirms), waiting up to wait_ms for the first.
+  // The node's clock is read after each datagram arrived: the answer carries it, and the
+  // train allows its node times only kClockSlackUs ahead of its own.
+  bool service(int wait_ms, std::string* error) {
+    for (int i = 0; i < 64; ++i) {  // a bounded burst; the rest waits for the next call
+      tools::Ipv4Endpoint from;
+      const auto got = udp_.receive(&in_, i == 0 ? wait_ms : 0, &from, error);
+      if (got == tools::UdpReceiver::Wait::kError) return false;
+      if (got != tools::UdpReceiver::Wait::kDatagram) return true;
+      const std::uint64_t now_us = steady_us() - t0_us_ + 1;
+      std::uint8_t reply[kMaxSessionFrameBytes];
+      auto n = node_.on_datagram(ByteSpan(in_.data(), in_.size()), now_us, MutableByteSpan(reply, sizeof reply));
+      if (n.is_ok() && *n > 0 && !udp_.send_to(to_, reply, *n, error)) return false;
+    }
+    return true;
+  }
+  // Waits for a train to open a session, sending no-session heartbeats meanwhile.
+  bool wait_for_session(std::uint64_t t0_us, std::uint64_t timeout_ms, std::string* error) {
+    t0_us_ = t0_us;
+    const std::uint64_t until = steady_us() + timeout_ms * 1000;
+    while (!node_.in_session() && steady_us() < until) {
+      const std::uint64_t now = steady_us() - t0_us + 1;
+      if (node_.heartbeat_due(now)) {
+        Alert a;
+        a.state = NodeState::kCalibrating;
+        if (!send(a, now, error)) return false;
+      }
+      if (!service(10, error)) return false;
+    }
+    return true;
+  }
+  void set_clock(std::uint64_t t0_us) { t0_us_ = t0_us; }
 
   bool send(Alert& a, std::uint64_t now_us, std::string* error) {
-    std::uint8_t buf[kMaxMessageBytes];
-    auto n = sender_.send(a, now_us, MutableByteSpan(buf, sizeof buf));
+    std::uint8_t buf[kMaxSessionFrameBytes];
+    auto n = node_.send(a, now_us, MutableByteSpan(buf, sizeof buf));
     if (!n.is_ok()) {
       *error = std::string("alert: ") + n.status().reason();
       return false;
     }
     ++sent_;
-    return udp_.send(buf, *n, error);
+    return udp_.send_to(to_, buf, *n, error);
   }
   std::uint64_t sent() const { return sent_; }
 
  private:
-  AlertSender sender_;
-  tools::UdpSender udp_;
+  SessionNode node_;
+  tools::UdpReceiver udp_;
+  tools::Ipv4Endpoint to_{};
+  std::vector<std::uint8_t> in_;
+  std::uint64_t t0_us_ = 0;
   bool open_ = false;
   std::uint64_t sent_ = 0;
 };
 
-std::uint64_t steady_us() {
-  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
-      std::chrono::steady_clock::now().time_since_epoch()).count());
-}
 
 void print_counters(const NetCounters& net, const Pipeline& p, std::FILE* out) {
   std::string s = "{\"summary\":true,\"net\":{";
@@ -105,8 +164,12 @@ int cmd_run(int argc, char** argv) {
        {"bind", "ADDR", "with --udp: the local address to bind (default 0.0.0.0)"},
        {"config", "C", "JSON config (ARCHITECTURE.md); defaults are the paper's values"},
        {"background", "B", "golden background: a calibration file from lxguard calibrate, or a PGM raster"},
-       {"send", "HOST:PORT", "send the authenticated alert of every frame (and heartbeats) here"},
+       {"send", "HOST:PORT", "the train (lxguard listen): send it the alert of every frame, in a secure session"},
        {"key", "K", "the node key file (default: node.key_file of the config)"},
+       {"key-id", "I", "the key's id, named in every frame (default 1)"},
+       {"session-port", "P", "with --send: the UDP port the train's challenges arrive on (default 0: any, printed on stderr)"},
+       {"session-bind", "ADDR", "with --send: the address to bind it (default 0.0.0.0)"},
+       {"session-wait-ms", "T", "with --send: wait up to T ms for the train's session before the first frame (default 5000 with --pcap, 0 with --udp)"},
        {"frames", "N", "stop after N frames"},
        {"silence-ms", "T", "with --udp: report a lidar_silent fault after T ms without data (default 1000)"},
        {"summary", nullptr, "print the ingest counters as a last JSON line on stderr"}},
@@ -121,7 +184,10 @@ int cmd_run(int argc, char** argv) {
   auto max_frames = args->get_int("frames", INT64_MAX, 1, INT64_MAX, &error);
   auto silence_ms = args->get_int("silence-ms", 1000, 10, 3600000, &error);
   auto udp_port = args->get_int("udp", 0, 1, 65535, &error);
-  if (!max_frames || !silence_ms || !udp_port) {
+  auto key_id = args->get_int("key-id", 1, 0, 65535, &error);
+  auto session_port = args->get_int("session-port", 0, 0, 65535, &error);
+  auto session_wait_ms = args->get_int("session-wait-ms", from_pcap ? 5000 : 0, 0, 3600000, &error);
+  if (!max_frames || !silence_ms || !udp_port || !key_id || !session_port || !session_wait_ms) {
     std::fprintf(stderr, "lxguard run: %s\n", error.c_str());
     return 2;
   }
@@ -137,7 +203,15 @@ int cmd_run(int argc, char** argv) {
   if (args->has("send")) {
     const std::string key = args->has("key") ? args->get("key")
                                              : tools::resolve_key_file(args->get("config"), setup->config());
-    if (!alerts.open(args->get("send"), setup->config(), key, &error)) {
+    tools::Ipv4Endpoint session_at;
+    const std::string bind_text = args->get("session-bind", "0.0.0.0");
+    if (!tools::parse_ipv4(bind_text, &session_at.ip)) {
+      std::fprintf(stderr, "lxguard run: --session-bind: expected an IPv4 address, got '%s'\n", bind_text.c_str());
+      return 2;
+    }
+    session_at.port = static_cast<std::uint16_t>(*session_port);
+    if (!alerts.open(args->get("send"), setup->config(), key, static_cast<std::uint16_t>(*key_id), session_at,
+                     &error)) {
       std::fprintf(stderr, "lxguard run: %s\n", error.c_str());
       return 2;
     }
@@ -145,6 +219,17 @@ int cmd_run(int argc, char** argv) {
 
   std::int64_t frames = 0;
   std::uint64_t t0_us = steady_us();
+  if (alerts.is_open()) {
+    alerts.set_clock(t0_us);
+    if (!alerts.wait_for_session(t0_us, static_cast<std::uint64_t>(*session_wait_ms), &error)) {
+      std::fprintf(stderr, "lxguard run: %s\n", error.c_str());
+      return 1;
+    }
+    if (*session_wait_ms > 0 && !alerts.in_session())
+      std::fprintf(stderr, "lxguard run: no train opened a session within %lld ms: sending no-session "
+                   "heartbeats only (is lxguard listen --peer aimed at the session port?)\n",
+                   static_cast<long long>(*session_wait_ms));
+  }
   bool send_failed = false;
   auto emit = [&](const FrameReport* r, std::uint64_t node_time_us) {
     if (!r) return;
@@ -155,7 +240,15 @@ int cmd_run(int argc, char** argv) {
     if (alerts.is_open()) {
       Alert a;
       fill_alert(*r, &a);
-      if (!alerts.send(a, node_time_us, &error) && !send_failed) {
+      // The session's freshness is judged against the train's clock: the node's clock is the
+      // real one here, also when a capture is replayed (its own timestamps would run ahead).
+      (void)node_time_us;
+      const std::uint64_t now = steady_us() - t0_us + 1;
+      if (!alerts.service(0, &error) && !send_failed) {
+        std::fprintf(stderr, "lxguard run: %s\n", error.c_str());
+        send_failed = true;
+      }
+      if (!alerts.send(a, now, &error) && !send_failed) {
         std::fprintf(stderr, "lxguard run: %s\n", error.c_str());
         send_failed = true;
       }
@@ -204,7 +297,7 @@ int cmd_run(int argc, char** argv) {
     bool silent = false;
     while (frames < *max_frames) {
       tools::ReceivedDatagram d;
-      const int got = src.receive(&d, 100, &error);
+      const int got = src.receive(&d, alerts.is_open() ? 10 : 100, &error);
       const std::uint64_t now = steady_us() - t0_us + 1;
       if (got < 0) {
         std::fprintf(stderr, "lxguard run: %s\n", error.c_str());
@@ -226,6 +319,10 @@ int cmd_run(int argc, char** argv) {
                     "\"fault_reason\":\"no lidar data for %lld ms\",\"objects\":[]}\n",
                     static_cast<long long>(*silence_ms));
         std::fflush(stdout);
+      }
+      if (alerts.is_open() && !alerts.service(0, &error) && !send_failed) {
+        std::fprintf(stderr, "lxguard run: %s\n", error.c_str());
+        send_failed = true;
       }
       if (alerts.heartbeat_due(now)) {
         Alert a;

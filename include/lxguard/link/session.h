@@ -185,7 +185,10 @@ class SessionNode {
   // More unpredictability for the next nonce (a lidar timestamp, a timer's low bits).
   void stir(ByteSpan jitter) { drbg_.stir(jitter); }
 
-  // One datagram from the train. Writes the reply into `reply` and returns its size, or 0 when
+  // One datagram from the train; `node_time_us` is the node's clock read after it arrived (the
+  // answer carries it, and the train allows it only kClockSlackUs ahead of its own clock, so a
+  // time read before a wait for the datagram is too old by the wait: a clock jump at the train).
+  // Writes the reply into `reply` and returns its size, or 0 when
   // nothing is to be sent (a confirm). An error names why the datagram was refused (framing,
   // unknown key, wrong node, bad tag, no pending session); the node's state is then unchanged.
   Result<std::size_t> on_datagram(ByteSpan datagram, std::uint64_t node_time_us, MutableByteSpan reply);
