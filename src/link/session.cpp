@@ -487,6 +487,7 @@ Reject SessionTrain::check_alert_in(Session& s, ByteSpan d, std::uint64_t now_us
 
 TrainOutcome SessionTrain::accept(ByteSpan d, std::uint64_t now_us, Alert* out) {
   if (!ready_) return {TrainEvent::kRejected, reject(Reject::kNotReady)};
+  if (d.size() > kMaxSessionFrameBytes) return {TrainEvent::kRejected, reject(Reject::kOversized)};
   Header h;
   const Reject framing = read_header(d, &h);
   if (framing != Reject::kNone) return {TrainEvent::kRejected, reject(framing)};

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "tests/host/cli_helpers.h"
+#include "lxguard/site/config.h"
+#include "tools/lib/udp_recv.h"
 
 using lxg::test::kLxguard;
 using lxg::test::run;
@@ -97,14 +99,25 @@ TEST_CASE("run --send: every frame's alert verifies at the train side") {
     for (int i = 0; i < 32; ++i) k.put(static_cast<char>(0x40 + i * 7));
   }
   const auto cfg = write_file("send.json", R"({"lidar":{"source_ip":"0.0.0.0"},"background":{"frame":1},"node":{"id":7}})");
-  lxg::test::Child listen(kLxguard + " listen --udp 0 --key " + key + " --node 7 --timeout-ms 8000 --count 400");
+  // The node's session port: a free one, reserved until run takes it (the listener challenges
+  // it from the start and retries until run answers).
+  std::uint16_t session_port = 0;
+  {
+    lxg::tools::UdpReceiver probe;
+    std::string error;
+    REQUIRE(probe.bind({lxg::ipv4(127, 0, 0, 1), 0}, &error));
+    session_port = probe.port();
+  }
+  lxg::test::Child listen(kLxguard + " listen --udp 0 --key " + key + " --node 7 --timeout-ms 15000 --count 400" +
+                          " --peer 127.0.0.1:" + std::to_string(session_port));
   std::string l;
   REQUIRE(listen.line(&l));
   const json hello = json::parse(l);
   REQUIRE(hello["event"] == "listening");
   const int port = hello["port"];
   auto r = run(kLxguard + " run --pcap " + kVeloview + " --config " + cfg + " --key " + key +
-               " --send 127.0.0.1:" + std::to_string(port));
+               " --send 127.0.0.1:" + std::to_string(port) + " --session-bind 127.0.0.1 --session-port " +
+               std::to_string(session_port));
   REQUIRE(r.status == 0);
   const std::size_t frames = lines(r.out).size();
   std::size_t accepted = 0, rejected = 0;
@@ -113,8 +126,8 @@ TEST_CASE("run --send: every frame's alert verifies at the train side") {
     if (e["event"] == "alert") {
       ++accepted;
       CHECK(e.contains("state"));
-    } else if (e["event"] == "reject") {
-      ++rejected;
+    } else if (e["event"] == "reject" && e["reason"] != "no_session") {
+      ++rejected;  // no-session heartbeats before the session opened are expected
     }
     if (accepted == frames) break;
   }
