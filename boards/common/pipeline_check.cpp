@@ -7,6 +7,7 @@
 #include "lxguard/site/config.h"
 #include "lxguard/ingest/geom.h"
 #include "lxguard/link/message.h"
+#include "lxguard/link/session.h"
 #include "lxguard/ingest/net.h"
 #include "lxguard/app/pipeline.h"
 #include "lxguard/image/raster_map.h"
@@ -43,6 +44,11 @@ std::uint8_t g_frame[kFrameBytes];
 std::uint8_t g_message[kMaxMessageBytes];
 Alert g_alert;
 Alert g_received;
+SessionNode g_node;     // static, as the node keeps them
+SessionTrain g_train;
+SessionTrain g_fresh_train;
+std::uint8_t g_reply[kMaxSessionFrameBytes];
+std::uint8_t g_frame_out[kMaxSessionFrameBytes];
 
 void put_le16(std::uint8_t* p, std::uint32_t v) {
   p[0] = static_cast<std::uint8_t>(v);
@@ -130,9 +136,37 @@ struct Seen {
   bool target_points = false;
   bool tracked_alarm = false;
   bool alert_verified = false;
+  bool session_verified = false;
   std::uint32_t points = 0;
   Object object;
 };
+
+// The same alert through a secure session (session.h) on this board: challenge, answer,
+// confirm, the alert verifies at the train; a fresh train (a recording replayed) rejects it.
+bool check_session(const Object& object) {
+  TrainSettings ts;
+  ts.node_id = 1;
+  static constexpr std::uint8_t kSeed[32] = {0x5e, 0x1f, 0x7e, 0x57};  // a test seed, not random
+  const ByteSpan key(kSelfTestKey, sizeof kSelfTestKey);
+  if (!g_node.init(1, 1, 1, key) || !g_train.init(ts, 1, key, ByteSpan(kSeed, sizeof kSeed), 0) ||
+      !g_fresh_train.init(ts, 1, key, ByteSpan(kSeed, sizeof kSeed), 0))
+    return false;
+  const auto challenge = g_train.poll(10, MutableByteSpan(g_frame_out, sizeof g_frame_out));
+  if (!challenge || *challenge == 0) return false;
+  const auto answer = g_node.on_datagram(ByteSpan(g_frame_out, *challenge), 5000, MutableByteSpan(g_reply, sizeof g_reply));
+  if (!answer || *answer == 0) return false;
+  if (g_train.accept(ByteSpan(g_reply, *answer), 20, &g_received).event != TrainEvent::kSessionOpen) return false;
+  const auto confirm = g_train.poll(30, MutableByteSpan(g_frame_out, sizeof g_frame_out));
+  if (!confirm || *confirm == 0) return false;
+  if (!g_node.on_datagram(ByteSpan(g_frame_out, *confirm), 5020, MutableByteSpan(g_reply, sizeof g_reply)) ||
+      !g_node.in_session())
+    return false;
+  const auto n = g_node.send(g_alert, 5100, MutableByteSpan(g_frame_out, sizeof g_frame_out));
+  if (!n) return false;
+  if (g_fresh_train.accept(ByteSpan(g_frame_out, *n), 120, &g_received).event == TrainEvent::kAlert) return false;
+  return g_train.accept(ByteSpan(g_frame_out, *n), 120, &g_received).event == TrainEvent::kAlert && g_received.alarm &&
+         g_received.objects.size() == 1 && g_received.objects[0].bbox_mm == object.bbox_mm;
+}
 
 // Frame 1: one object holding every target return, tracked, alarm raised; its alert verifies.
 void check_target_frame(const FrameReport& r, std::uint32_t target_returns, const PipelineSettings& s, Seen* seen) {
@@ -169,6 +203,7 @@ void check_target_frame(const FrameReport& r, std::uint32_t target_returns, cons
   const Reject verdict = receiver.accept(ByteSpan(g_message, *n), 2000, &g_received);
   seen->alert_verified = verdict == Reject::kNone && g_received.alarm && g_received.objects.size() == 1 &&
                          g_received.objects[0].bbox_mm == seen->object.bbox_mm;
+  seen->session_verified = check_session(seen->object);
 }
 
 }  // namespace
@@ -204,6 +239,7 @@ void pipeline_self_checks(SelfCheck& checks) {
   checks.expect(seen.detected, "pipeline: frame 1 has one object whose box holds the target");
   checks.expect(seen.tracked_alarm, "pipeline: the object is tracked and raises the alarm");
   checks.expect(seen.alert_verified, "message: the frame's alert encodes, authenticates and verifies");
+  checks.expect(seen.session_verified, "session: handshake, the alert verifies in the session, not at a fresh train");
   print("pipeline: ");
   print_u32(packets);
   print(" packets, frame 1: object box ");

@@ -5,6 +5,7 @@
 
 #include <openssl/evp.h>
 #include <openssl/hmac.h>
+#include <openssl/kdf.h>
 
 #include <random>
 #include <vector>
@@ -81,5 +82,32 @@ TEST_CASE("hmac-sha256 matches OpenSSL on random keys and messages, one shot and
     const auto m2 = random_bytes(rng, rng() % 301);
     feed_in_pieces(mac, m2, rng);
     REQUIRE(mac.finish() == openssl_hmac(k, m2));
+  }
+}
+
+TEST_CASE("hkdf-sha256 matches OpenSSL on random salts, keys, infos and lengths", "[session]") {
+  std::mt19937 rng(0x4b3fu);
+  for (int i = 0; i < 300; ++i) {
+    const auto salt = random_bytes(rng, rng() % 100);
+    const auto ikm = random_bytes(rng, 1 + rng() % 100);
+    const auto info = random_bytes(rng, rng() % 60);
+    const std::size_t len = 1 + rng() % 200;
+    std::vector<std::uint8_t> ours(len), theirs(len);
+    REQUIRE(lxg::hkdf_sha256(lxg::ByteSpan(salt.data(), salt.size()), lxg::ByteSpan(ikm.data(), ikm.size()),
+                             lxg::ByteSpan(info.data(), info.size()), lxg::MutableByteSpan(ours.data(), len)));
+    EVP_PKEY_CTX* ctx = EVP_PKEY_CTX_new_id(EVP_PKEY_HKDF, nullptr);
+    REQUIRE(ctx != nullptr);
+    static const std::uint8_t empty = 0;
+    REQUIRE(EVP_PKEY_derive_init(ctx) == 1);
+    REQUIRE(EVP_PKEY_CTX_set_hkdf_md(ctx, EVP_sha256()) == 1);
+    REQUIRE(EVP_PKEY_CTX_set1_hkdf_salt(ctx, salt.empty() ? &empty : salt.data(), static_cast<int>(salt.size())) == 1);
+    REQUIRE(EVP_PKEY_CTX_set1_hkdf_key(ctx, ikm.data(), static_cast<int>(ikm.size())) == 1);
+    if (!info.empty()) REQUIRE(EVP_PKEY_CTX_add1_hkdf_info(ctx, info.data(), static_cast<int>(info.size())) == 1);
+    std::size_t out_len = len;
+    REQUIRE(EVP_PKEY_derive(ctx, theirs.data(), &out_len) == 1);
+    EVP_PKEY_CTX_free(ctx);
+    REQUIRE(out_len == len);
+    INFO("case " << i);
+    REQUIRE(ours == theirs);
   }
 }
