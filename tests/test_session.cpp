@@ -550,6 +550,18 @@ TEST_CASE("session: key ids and rotation with an overlap", "[session]") {
   }
 }
 
+TEST_CASE("session: the node answers at most one challenge per kMinAnswerGapUs", "[session]") {
+  Link l;
+  const Bytes ch = l.poll();
+  CHECK(l.to_node(ch).size() == lxg::kAnswerBytes);
+  l.now += lxg::kMinAnswerGapUs - 1;
+  CHECK(l.to_node(ch).empty());  // a flood of challenges costs the node nothing more
+  CHECK(l.node.counters().ignored == 1);
+  l.now += 1;
+  CHECK(l.to_node(ch).size() == lxg::kAnswerBytes);
+  CHECK(l.node.counters().challenges == 2);
+}
+
 TEST_CASE("session: settings and keys refused at init", "[session]") {
   lxg::SessionNode n;
   CHECK_FALSE(n.init(0, 1, 1, span(kKey)));

@@ -188,6 +188,8 @@ Status SessionNode::init(std::uint32_t node_id, std::uint32_t boot_epoch, std::u
   counter_ = 0;
   period_us_ = std::uint64_t{heartbeat_ms} * 1000;
   last_sent_us_ = 0;
+  last_answer_us_ = 0;
+  answered_any_ = false;
   sent_any_ = false;
   active_ = Slot{};
   pending_ = Slot{};
@@ -230,6 +232,8 @@ Result<std::size_t> SessionNode::on_datagram(ByteSpan d, std::uint64_t node_time
 
   if (h.type == FrameType::kChallenge) {
     if (reply.size() < kAnswerBytes) return Status(StatusCode::kResourceExhausted, "session node: reply buffer too small");
+    if (answered_any_ && node_time_us >= last_answer_us_ && node_time_us - last_answer_us_ < kMinAnswerGapUs)
+      return refuse("session node: challenges too close together (rate limit)");
     const std::uint8_t* rt = d.data() + kSessionHeaderBytes;
     std::uint8_t rn[kSessionNonceBytes];
     std::uint8_t when[8];
@@ -257,6 +261,8 @@ Result<std::size_t> SessionNode::on_datagram(ByteSpan d, std::uint64_t node_time
     w.u64((std::uint64_t{epoch_} << 32) | counter_);  // the session's alerts continue above it
     tag(pending_.mac, reply.first(kAnswerBytes - kTagBytes), reply.data() + kAnswerBytes - kTagBytes);
     if (counters_.challenges != std::numeric_limits<std::uint32_t>::max()) ++counters_.challenges;
+    last_answer_us_ = node_time_us;
+    answered_any_ = true;
     return kAnswerBytes;
   }
   if (h.type == FrameType::kConfirm) {

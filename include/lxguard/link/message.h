@@ -228,6 +228,7 @@ enum class Reject : std::uint8_t {
   kBadFrame,        // a session frame of unknown type or wrong size
 };
 inline constexpr std::size_t kRejectKinds = 22;
+static_assert(kRejectKinds == static_cast<std::size_t>(Reject::kBadFrame) + 1, "kRejectKinds counts every Reject");
 const char* reject_name(Reject r);    // "truncated", "bad_mac", ... ("accepted" for kNone)
 const char* reject_reason(Reject r);  // one line for an engineer
 

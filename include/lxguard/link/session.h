@@ -85,6 +85,12 @@
 // retries, so both orders of rolling a new key out work. The overlap is stated by the bundles:
 // a key is valid at a receiver from install_key until retire_key, nothing else ends it.
 //
+// Cost on the node (measured under qemu-arm -cpu cortex-a7, instructions): an alert costs 20
+// bytes more than a bare message.h alert and one SHA-256 compression more (the header pushes the
+// MAC input over a block boundary): about 8,500 instead of 6,050 instructions without objects,
+// 16,300 instead of 13,900 with three. A handshake (both ends: HKDF, the nonce, three tags)
+// costs about 340,000, once per rekey_us.
+//
 // Boot epoch: the node's non-volatile boot counter (issue 13) is given to SessionNode::init. It
 // keeps the sequence growing across reboots and, above all, seeds the nonce generator
 // (drbg.h) so that a reboot never repeats a nonce. Replay across sessions does not depend on it.
@@ -120,6 +126,10 @@ inline constexpr std::uint64_t kMinMessageGapUs = 1000;
 inline constexpr std::uint64_t kDefaultRetryUs = 250000;
 inline constexpr std::uint64_t kDefaultRekeyUs = 60000000;
 inline constexpr std::uint64_t kDefaultMaxSessionUs = 120000000;
+// The node answers at most one challenge per kMinAnswerGapUs: challenges are not authenticated,
+// and a flood of them must not eat the sweep's time (an answer costs an HKDF and a nonce,
+// about 170,000 instructions). The train retries every retry_us (250 ms), far above it.
+inline constexpr std::uint64_t kMinAnswerGapUs = 50000;
 // How long the node keeps a pending session (answered, not yet confirmed), in its own time.
 inline constexpr std::uint64_t kPendingSessionUs = 2000000;
 
@@ -167,7 +177,7 @@ SessionSecrets derive_session(ByteSpan long_term_key, std::uint32_t node_id, std
 struct SessionNodeCounters {
   std::uint32_t challenges = 0;  // challenges answered
   std::uint32_t sessions = 0;    // sessions confirmed (activated)
-  std::uint32_t ignored = 0;     // datagrams from the train that were refused
+  std::uint32_t ignored = 0;     // datagrams from the train that were refused (rate limit included)
 };
 
 // The node side, portable: the firmware feeds it the train's datagrams (hal/uplink.h's receive
@@ -218,6 +228,8 @@ class SessionNode {
   std::uint32_t counter_ = 0;  // messages of this boot, sessions or not: the sequence's low half
   std::uint64_t period_us_ = 0;
   std::uint64_t last_sent_us_ = 0;
+  std::uint64_t last_answer_us_ = 0;
+  bool answered_any_ = false;
   bool sent_any_ = false;
   bool ready_ = false;
   KeyRing keys_;
