@@ -132,10 +132,10 @@ void Sweep::account_coverage(std::int32_t lo, std::int32_t hi, std::int32_t step
 
 // Decodes one block (pair) into the current frame. kFilter: keep only returns whose window
 // offset d_lo + delta is in [lo_limit, hi_limit) (blocks on a window edge). kPose: apply the pose.
-// The gate skips, before any arithmetic, the distances that cannot reach the crop box.
+// The window skips, before any arithmetic, the distances that cannot reach the crop box.
 template <bool kFilter, bool kPose>
 static inline void decode_block(const DataPacket& p, std::size_t b, std::int32_t d_lo, std::int32_t lo_limit,
-                                std::int32_t hi_limit, const LaserGeometry& g, const RawGate& gate,
+                                std::int32_t hi_limit, const LaserGeometry& g, const DistanceWindow& window,
                                 const SweepConfig& cfg, Point* base,
                                 std::size_t* count, std::size_t cap, FrameStats* st) {
   std::size_t n = *count;
@@ -143,7 +143,7 @@ static inline void decode_block(const DataPacket& p, std::size_t b, std::int32_t
   const CropBox crop = cfg.crop;
   // always_inline: the per-return body must be part of the channel loop (GCC, especially at -Os,
   // otherwise calls it per return and goes through memory for every field).
-  for_block_returns(p, b, gate, [&](const Return& r) __attribute__((always_inline)) {
+  for_block_returns(p, b, window, [&](const Return& r) __attribute__((always_inline)) {
     if (kFilter) {
       const std::int32_t d = d_lo + r.delta_cdeg;
       if (d < lo_limit || d >= hi_limit) return;
@@ -190,10 +190,10 @@ static std::uint32_t first_raw(Pred&& holds) {
   return lo;
 }
 
-// The no-pose records: the geometry, and the gate intersected with the raw distances whose z is
+// The no-pose records: the geometry, and the window intersected with the raw distances whose z is
 // in [z_min, z_max]. z_mm_of is monotonic in raw for a fixed laser (the sign of sin2 is fixed),
 // so those distances are one interval, found by bisection on the very formula the decode uses.
-static void fill_laser_terms(const LaserGeometry& g, const RawGate& gate, const CropBox& crop,
+static void fill_laser_terms(const LaserGeometry& g, const DistanceWindow& window, const CropBox& crop,
                              LaserTerms terms[kLasers]) {
   for (std::size_t l = 0; l < kLasers; ++l) {
     LaserTerms& t = terms[l];
@@ -210,15 +210,15 @@ static void fill_laser_terms(const LaserGeometry& g, const RawGate& gate, const 
       a = first_raw([&](std::uint32_t r) { return z(r) <= crop.z_max_mm; });
       b_end = first_raw([&](std::uint32_t r) { return z(r) < crop.z_min_mm; });
     }
-    const std::uint32_t lo = a > gate.lo[l] ? a : gate.lo[l];
-    const std::uint32_t gate_end = static_cast<std::uint32_t>(gate.lo[l]) + gate.span[l] + 1;
-    const std::uint32_t end = b_end < gate_end ? b_end : gate_end;
+    const std::uint32_t lo = a > window.lo[l] ? a : window.lo[l];
+    const std::uint32_t window_end = static_cast<std::uint32_t>(window.lo[l]) + window.span[l] + 1;
+    const std::uint32_t end = b_end < window_end ? b_end : window_end;
     if (lo < end) {
-      t.gate_lo = lo;
-      t.gate_span = end - 1 - lo;
+      t.window_lo = lo;
+      t.window_span = end - 1 - lo;
     } else {
-      t.gate_lo = 0x10000;  // above every raw distance: nothing passes
-      t.gate_span = 0;
+      t.window_lo = 0x10000;  // above every raw distance: nothing passes
+      t.window_span = 0;
     }
   }
 }
@@ -226,7 +226,7 @@ static void fill_laser_terms(const LaserGeometry& g, const RawGate& gate, const 
 // decode_block<false, false> written out for the common case (no pose, the block inside the
 // window, no azimuth or clock wrap inside it), where nearly every return of a dense scene goes:
 // the same returns, points and order (test_sweep compares them with geom's formulas), but one
-// per-laser record with the z test folded into the gate, the block step's azimuth offsets from
+// per-laser record with the z test folded into the window, the block step's azimuth offsets from
 // a table, x and y tested as soon as they are known, and the time only for kept points. Through
 // the generic lambda GCC spills most of the per-return state (about 100 instructions per return
 // on the Cortex-A5 build; this path takes about half).
@@ -234,7 +234,7 @@ template <bool kDual>
 static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTerms* terms,
                                const std::uint8_t* delta, const CropBox& crop, Point* base,
                                std::size_t* count, FrameStats* st) {
-  const std::uint8_t* rec = p.bytes + b * 100 + 4;
+  const std::uint8_t* rec = p.bytes + record_offset(b, 0);
   const std::uint32_t az_block = p.azimuth_cdeg[b];
   const std::uint32_t ts = p.timestamp_us;
   // The block's two firing sequences are consecutive rows: offset of channel ch = off[ch].
@@ -260,7 +260,7 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
     }
     o->x_mm = x;
     o->y_mm = y;
-    o->z_mm = z_mm_of(raw, l.sin2_q24, l.z_bias_q24);  // inside: the gate holds only those
+    o->z_mm = z_mm_of(raw, l.sin2_q24, l.z_bias_q24);  // inside: the window holds only those
     o->distance_mm = 2u * raw;
     o->t_us = ts + off[ch];  // < one hour: the caller checked the block
     o->azimuth_cdeg = static_cast<std::uint16_t>(az);
@@ -269,25 +269,25 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
     o->return_kind = kind;
     ++o;
   };
-  const auto gate = [&](std::uint32_t raw, std::size_t ch) __attribute__((always_inline)) {
+  const auto in_window = [&](std::uint32_t raw, std::size_t ch) __attribute__((always_inline)) {
     const LaserTerms& l = terms[ch & 15];
-    return raw - l.gate_lo <= l.gate_span;  // unsigned: below the gate wraps high
+    return raw - l.window_lo <= l.window_span;  // unsigned: below the window wraps high
   };
   if constexpr (!kDual) {
     const ReturnKind kind = p.mode == ReturnMode::kLast ? ReturnKind::kLast : ReturnKind::kStrongest;
-    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += 3) {
+    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += kRecordBytes) {
       const std::uint32_t raw = load_le16(rec);
-      if (gate(raw, ch)) emit(raw, ch, rec[2], kind);
+      if (in_window(raw, ch)) emit(raw, ch, rec[2], kind);
     }
   } else {
     // As for_block_returns_mode<true>: the even block holds the last return, the odd one the
     // strongest (or the second strongest); identical records are one return.
-    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += 3) {
-      const std::uint32_t raw = load_le16(rec), raw2 = load_le16(rec + 100);
-      const std::uint8_t refl = rec[2], refl2 = rec[102];
+    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += kRecordBytes) {
+      const std::uint32_t raw = load_le16(rec), raw2 = load_le16(rec + kBlockBytes);  // next block
+      const std::uint8_t refl = rec[2], refl2 = rec[kBlockBytes + 2];
       const bool same = raw == raw2 && refl == refl2;
-      if (gate(raw, ch)) emit(raw, ch, refl, same ? ReturnKind::kLastAndStrongest : ReturnKind::kLast);
-      if (!same && gate(raw2, ch))
+      if (in_window(raw, ch)) emit(raw, ch, refl, same ? ReturnKind::kLastAndStrongest : ReturnKind::kLast);
+      if (!same && in_window(raw2, ch))
         emit(raw2, ch, refl2, (raw == 0 || refl2 > refl) ? ReturnKind::kStrongest : ReturnKind::kSecond);
     }
   }
@@ -297,60 +297,101 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
   *count += kept;
 }
 
+// Packet-to-packet accounting: whether p continues the stream (else a discontinuity closes the
+// frame), and since the previous packet the window offset, azimuth, time and lost packets.
+// (Inlined: once per packet, and out of line it costs 0.4 % of the decode on the ARM build.)
+__attribute__((always_inline)) inline Sweep::Continuity Sweep::follow_stream(const DataPacket& p) {
+  Continuity c;
+  if (!have_prev_) return c;
+  std::int32_t fwd = static_cast<std::int32_t>(p.azimuth_cdeg[0]) - prev_last_az_;
+  if (fwd < 0) fwd += kTurn;
+  if (fwd >= kTurn / 2) {
+    events_.add(SweepEvent::kDiscontinuities);
+    if (state_ == FrameState::kCollecting) complete_frame(true);
+    state_ = FrameState::kIdle;
+    have_prev_ = false;
+    return c;
+  }
+  c.continued = true;
+  c.d0 = prev_last_d_ + fwd;
+  std::int64_t t = static_cast<std::int64_t>(p.timestamp_us) - prev_ts_us_;
+  if (t < 0) t += kLidarHourUs;
+  c.dt = static_cast<std::uint64_t>(t);
+  std::int32_t a = static_cast<std::int32_t>(p.azimuth_cdeg[0]) - prev_az0_;
+  if (a < 0) a += kTurn;
+  c.daz = static_cast<std::uint64_t>(a);
+  // Less than half a turn of azimuth cannot take more than a second even at 300 rpm: a
+  // longer gap is the clock being set (PPS lock acquired), so the azimuth alone counts.
+  if (c.dt > kMaxPacketGapUs) {
+    events_.add(SweepEvent::kClockJumps);
+    c.dt = 0;
+    c.daz = 0;
+  }
+  const std::uint64_t period_ns = p.period_ns();
+  std::int64_t lost_t = c.dt ? static_cast<std::int64_t>((c.dt * 1000 + period_ns / 2) / period_ns) - 1 : 0;
+  const std::uint64_t daz_lost = static_cast<std::uint64_t>(a);  // the azimuth gap, even across a clock jump
+  std::int64_t lost_a = prev_span_cdeg_ ? static_cast<std::int64_t>((daz_lost + prev_span_cdeg_ / 2) / prev_span_cdeg_) - 1 : 0;
+  std::int64_t lost = lost_t > lost_a ? lost_t : lost_a;
+  if (lost < 0) lost = 0;
+  if (lost > 0xFFFFFF) lost = 0xFFFFFF;
+  packet_lost_ = static_cast<std::uint32_t>(lost);
+  events_.add(SweepEvent::kLostPackets, packet_lost_);
+  stream_daz_cdeg_ += c.daz;
+  stream_dt_us_ += c.dt;
+  return c;
+}
+
+// Block b's returns inside the window ([lo, hi) its azimuth span as window offsets), into the
+// frame buffer (or the spill, once this call emitted a frame), by the cheapest path that is exact.
+// (Out of line: inlined, the per-return paths get fewer registers: +1.5 % ARM instructions.)
+void Sweep::decode_in_window(const DataPacket& p, std::size_t b, std::int32_t lo, std::int32_t hi) {
+  const std::int32_t width = width_cdeg_;
+  const bool edge = lo < 0 || hi > width;
+  Point* base = emitted_this_call_ ? spill_ : buffer_.data();
+  std::size_t* count = emitted_this_call_ ? &spill_count_ : &buffer_count_;
+  const std::size_t cap = emitted_this_call_ ? kSpillPoints : buffer_.size();
+  const bool pose = !config_.pose.identity;
+  if (edge) {
+    if (pose) decode_block<true, true>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
+    else decode_block<true, false>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
+    return;
+  }
+  if (pose) {
+    decode_block<false, true>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
+    return;
+  }
+  const std::uint8_t* delta = kAzimuthDeltas.cdeg[p.step_cdeg[b]];  // step <= 200: checked
+  // The fast path needs room for every return of the block (it has no drop test) and no wrap
+  // inside it: the last channel has the block's largest azimuth offset and firing time.
+  // Otherwise (a frame buffer nearly full, a block at 0 deg or at the hour) the generic path.
+  const std::size_t most = (p.dual() ? 2 : 1) * kChannelsPerBlock;
+  const std::uint32_t last_t_us = p.timestamp_us + kFiringTables.offset_us[p.dual() ? b + 1 : 2 * b + 1][kLasers - 1];
+  const bool slow = cap - *count < most || p.azimuth_cdeg[b] + delta[kChannelsPerBlock - 1] >= kFullTurnCdeg ||
+                    last_t_us >= kLidarHourUs;
+  if (slow)
+    decode_block<false, false>(p, b, lo, 0, width, geometry_, window_, config_, base, count, cap, &cur_);
+  else if (p.dual())
+    decode_block_plain<true>(p, b, terms_, delta, config_.crop, base, count, &cur_);
+  else
+    decode_block_plain<false>(p, b, terms_, delta, config_.crop, base, count, &cur_);
+}
+
 void Sweep::process_packet(const DataPacket& p) {
   ++counters_.data_packets;
   last_mode_ = p.mode;
   packet_lost_ = 0;
-  std::int32_t d0 = 0;
-  bool continued = false;
-  std::uint64_t daz = 0, dt = 0;
-  if (have_prev_) {
-    std::int32_t fwd = static_cast<std::int32_t>(p.azimuth_cdeg[0]) - prev_last_az_;
-    if (fwd < 0) fwd += kTurn;
-    if (fwd >= kTurn / 2) {
-      events_.add(SweepEvent::kDiscontinuities);
-      if (state_ == FrameState::kCollecting) complete_frame(true);
-      state_ = FrameState::kIdle;
-      have_prev_ = false;
-    } else {
-      continued = true;
-      d0 = prev_last_d_ + fwd;
-      std::int64_t t = static_cast<std::int64_t>(p.timestamp_us) - prev_ts_us_;
-      if (t < 0) t += kLidarHourUs;
-      dt = static_cast<std::uint64_t>(t);
-      std::int32_t a = static_cast<std::int32_t>(p.azimuth_cdeg[0]) - prev_az0_;
-      if (a < 0) a += kTurn;
-      daz = static_cast<std::uint64_t>(a);
-      // Less than half a turn of azimuth cannot take more than a second even at 300 rpm: a
-      // longer gap is the clock being set (PPS lock acquired), so the azimuth alone counts.
-      if (dt > kMaxPacketGapUs) {
-        events_.add(SweepEvent::kClockJumps);
-        dt = 0;
-        daz = 0;
-      }
-      const std::uint64_t period_ns = p.period_ns();
-      std::int64_t lost_t = dt ? static_cast<std::int64_t>((dt * 1000 + period_ns / 2) / period_ns) - 1 : 0;
-      const std::uint64_t daz_lost = static_cast<std::uint64_t>(a);  // the azimuth gap, even across a clock jump
-      std::int64_t lost_a = prev_span_cdeg_ ? static_cast<std::int64_t>((daz_lost + prev_span_cdeg_ / 2) / prev_span_cdeg_) - 1 : 0;
-      std::int64_t lost = lost_t > lost_a ? lost_t : lost_a;
-      if (lost < 0) lost = 0;
-      if (lost > 0xFFFFFF) lost = 0xFFFFFF;
-      packet_lost_ = static_cast<std::uint32_t>(lost);
-      events_.add(SweepEvent::kLostPackets, packet_lost_);
-      stream_daz_cdeg_ += daz;
-      stream_dt_us_ += dt;
-    }
-  }
-  packet_continued_ = continued;
-  if (!continued) {
+  const Continuity c = follow_stream(p);
+  std::int32_t d0 = c.d0;
+  packet_continued_ = c.continued;
+  if (!c.continued) {
     d0 = static_cast<std::int32_t>(config_.fov.offset_cdeg(p.azimuth_cdeg[0]));
     state_ = FrameState::kIdle;
   }
-  if (state_ == FrameState::kCollecting && continued) {
+  if (state_ == FrameState::kCollecting && c.continued) {
     cur_.lost_packets += packet_lost_;
     packet_lost_ = 0;
-    frame_daz_cdeg_ += daz;
-    frame_dt_us_ += dt;
+    frame_daz_cdeg_ += c.daz;
+    frame_dt_us_ += c.dt;
   }
   packet_counted_ = false;
 
@@ -387,37 +428,7 @@ void Sweep::process_packet(const DataPacket& p) {
           packet_counted_ = true;
         }
         account_coverage(lo, hi, p.step_cdeg[b]);
-        const bool edge = lo < 0 || hi > width;
-        Point* base = emitted_this_call_ ? spill_ : buffer_.data();
-        std::size_t* count = emitted_this_call_ ? &spill_count_ : &buffer_count_;
-        const std::size_t cap = emitted_this_call_ ? kSpillPoints : buffer_.size();
-        const bool pose = !config_.pose.identity;
-        if (edge) {
-          if (pose) decode_block<true, true>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
-          else decode_block<true, false>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
-        } else {
-          if (pose) {
-            decode_block<false, true>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
-          } else {
-            const std::uint8_t* delta = kAzimuthDeltas.cdeg[p.step_cdeg[b]];  // step <= 200: checked
-            // The fast path needs room for every return of the block (it has no drop test) and
-            // no wrap inside it: the last channel has the block's largest azimuth offset and
-            // firing time. Otherwise (a frame buffer nearly full, a block at 0 deg or at the
-            // hour) the generic path.
-            const std::size_t most = (p.dual() ? 2 : 1) * kChannelsPerBlock;
-            const std::uint32_t last_t_us =
-                p.timestamp_us + kFiringTables.offset_us[p.dual() ? b + 1 : 2 * b + 1][kLasers - 1];
-            const bool slow = cap - *count < most ||
-                              p.azimuth_cdeg[b] + delta[kChannelsPerBlock - 1] >= kFullTurnCdeg ||
-                              last_t_us >= kLidarHourUs;
-            if (slow)
-              decode_block<false, false>(p, b, lo, 0, width, geometry_, gate_, config_, base, count, cap, &cur_);
-            else if (p.dual())
-              decode_block_plain<true>(p, b, terms_, delta, config_.crop, base, count, &cur_);
-            else
-              decode_block_plain<false>(p, b, terms_, delta, config_.crop, base, count, &cur_);
-          }
-        }
+        decode_in_window(p, b, lo, hi);
       }
       if (state_ == FrameState::kCollecting && hi >= width) complete_frame(false);  // left the window
     }
@@ -435,8 +446,8 @@ void Sweep::decode_known(const DataPacket& p) {
     const LaserGeometry* g = laser_geometry(id_.model());
     if (!g) return;  // unreachable: kKnown implies a decodable model
     geometry_ = with_vertical_offsets(*g, config_.vertical_offset_mm);
-    gate_ = make_raw_gate(geometry_, config_.crop, config_.pose);
-    fill_laser_terms(geometry_, gate_, config_.crop, terms_);
+    window_ = make_distance_window(geometry_, config_.crop, config_.pose);
+    fill_laser_terms(geometry_, window_, config_.crop, terms_);
     geometry_model_ = id_.model();
   }
   process_packet(p);

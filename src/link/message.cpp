@@ -113,6 +113,7 @@ const char* node_state_name(NodeState s) {
     case NodeState::kCalibrating: return "calibrating";
     case NodeState::kMonitor: return "monitor";
     case NodeState::kFault: return "fault";
+    case NodeState::kCount: break;
   }
   return "unknown";
 }
@@ -127,6 +128,7 @@ const char* fault_code_name(FaultCode f) {
     case FaultCode::kBackground: return "background";
     case FaultCode::kOverload: return "overload";
     case FaultCode::kInternal: return "internal";
+    case FaultCode::kCount: break;
   }
   return "unknown";
 }
@@ -270,6 +272,7 @@ const char* reject_name(Reject r) {
     case Reject::kLateAnswer: return "late_answer";
     case Reject::kExpired: return "expired";
     case Reject::kBadFrame: return "bad_frame";
+    case Reject::kCount: break;
   }
   return "unknown";
 }
@@ -298,6 +301,7 @@ const char* reject_reason(Reject r) {
     case Reject::kLateAnswer: return "answer to the challenge after the allowed round trip";
     case Reject::kExpired: return "session older than its maximum life";
     case Reject::kBadFrame: return "session frame of unknown type or wrong size";
+    case Reject::kCount: break;
   }
   return "unknown rejection";
 }

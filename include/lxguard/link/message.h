@@ -107,8 +107,9 @@ enum class NodeState : std::uint8_t {
   kCalibrating = 2,
   kMonitor = 3,
   kFault = 4,
+  kCount,  // not a state: how many there are (a new state goes before it)
 };
-inline constexpr std::uint8_t kNodeStateCount = 5;
+inline constexpr std::uint8_t kNodeStateCount = static_cast<std::uint8_t>(NodeState::kCount);
 const char* node_state_name(NodeState s);  // "standby", ..., "fault"; "unknown" otherwise
 
 // Why the node is in FAULT. Wire codes: never renumber, only append.
@@ -121,8 +122,9 @@ enum class FaultCode : std::uint16_t {
   kBackground = 5,      // no valid golden background
   kOverload = 6,        // a frame exceeded a fixed capacity (points, components)
   kInternal = 7,        // a broken invariant, a watchdog-recovered hang
+  kCount,               // not a code: how many there are (a new code goes before it)
 };
-inline constexpr std::uint16_t kFaultCodeCount = 8;
+inline constexpr std::uint16_t kFaultCodeCount = static_cast<std::uint16_t>(FaultCode::kCount);
 const char* fault_code_name(FaultCode f);  // "none", "lidar_silent", ...; "unknown" otherwise
 
 struct AlertObject {
@@ -226,9 +228,9 @@ enum class Reject : std::uint8_t {
   kLateAnswer,      // the answer to the open challenge came after the allowed round trip
   kExpired,         // the session outlived its maximum life without renewal
   kBadFrame,        // a session frame of unknown type or wrong size
+  kCount,           // not a reason: how many there are (a new one goes before it)
 };
-inline constexpr std::size_t kRejectKinds = 22;
-static_assert(kRejectKinds == static_cast<std::size_t>(Reject::kBadFrame) + 1, "kRejectKinds counts every Reject");
+inline constexpr std::size_t kRejectKinds = static_cast<std::size_t>(Reject::kCount);
 const char* reject_name(Reject r);    // "truncated", "bad_mac", ... ("accepted" for kNone)
 const char* reject_reason(Reject r);  // one line for an engineer
 
