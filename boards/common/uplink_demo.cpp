@@ -1,7 +1,8 @@
 // Test firmware only (FW_EXTRA_DEFS=-DLXG_FW_UPLINK_DEMO=SECONDS, tests/firmware/test-uplink-e2e):
 // after the self-checks, a main loop of the shape the node application will have, run for
-// SECONDS of board time: a 20 Hz "sweep" (an authenticated monitor alert encoded and queued on
-// the uplink, as the node does after every sweep) and uplink_poll on every iteration. Until the
+// SECONDS of board time: a 20 Hz "sweep" (a monitor alert, sent under the session the train side
+// opens through the uplink's receive path, or a no-session heartbeat before it, queued on the
+// uplink as the node does after every sweep) and uplink_poll on every iteration. Until the
 // node application lands (issue 13) this is what drives the ESP-AT driver end to end.
 //
 // It prints one line per second on the console ("uplink-demo: t_s=..") with the sweeps done,
@@ -17,6 +18,7 @@
 #include "hal/clock.h"
 #include "hal/uplink.h"
 #include "lxguard/link/message.h"
+#include "lxguard/link/session.h"
 
 namespace lxg::fw {
 namespace {
@@ -29,9 +31,10 @@ constexpr std::uint8_t kDemoKey[kMinKeyBytes] = {'u', 'p', 'l', 'i', 'n', 'k', '
 constexpr std::uint64_t kSweepUs = 50000;  // 20 sweeps per second, the VLP-16 at 1200 rpm
 constexpr std::uint32_t kNodeId = 1;
 
-AlertSender g_sender;
+SessionNode g_session;  // the train side opens sessions through the uplink's receive path
 Alert g_alert;
-std::uint8_t g_message[kMaxMessageBytes];
+std::uint8_t g_message[kMaxSessionFrameBytes];
+std::uint8_t g_reply[kMaxSessionFrameBytes];
 std::uint8_t g_rx[hal::kMaxUplinkBytes];
 
 void print_link(const LinkStatus& s) {
@@ -53,7 +56,7 @@ void uplink_demo(SelfCheck& checks) {
   u.train_port = 47800;
   u.local_port = 47801;
   checks.expect(hal::uplink_init(u).is_ok(), "uplink-demo: uplink_init");
-  checks.expect(g_sender.init(ByteSpan(kDemoKey, sizeof kDemoKey), kNodeId, 1).is_ok(), "uplink-demo: sender");
+  checks.expect(g_session.init(kNodeId, 1, 1, ByteSpan(kDemoKey, sizeof kDemoKey)).is_ok(), "uplink-demo: session node");
 
   const std::uint64_t t0 = hal::clock_now_us();
   const std::uint64_t end = t0 + static_cast<std::uint64_t>(seconds) * 1000000u;
@@ -76,6 +79,10 @@ void uplink_demo(SelfCheck& checks) {
     std::size_t len = 0;
     if (hal::uplink_receive(MutableByteSpan(g_rx, sizeof g_rx), &len).is_ok()) {
       ++rx;
+      // A challenge (or a confirm) from the train: answer it through the uplink.
+      const auto reply = g_session.on_datagram(ByteSpan(g_rx, len), hal::clock_now_us() - t0 + 1,
+                                               MutableByteSpan(g_reply, sizeof g_reply));
+      if (reply && *reply > 0 && !hal::uplink_send(ByteSpan(g_reply, *reply)).is_ok()) ++refused;
       print("uplink-demo: received ");
       print_u32(static_cast<std::uint32_t>(len));
       print(" bytes from the train side\n");
@@ -88,7 +95,7 @@ void uplink_demo(SelfCheck& checks) {
       g_alert = Alert{};
       g_alert.state = NodeState::kMonitor;
       g_alert.frame = sweeps;
-      const auto n = g_sender.send(g_alert, now - t0 + 1, MutableByteSpan(g_message, sizeof g_message));
+      const auto n = g_session.send(g_alert, now - t0 + 1, MutableByteSpan(g_message, sizeof g_message));
       if (n && hal::uplink_send(ByteSpan(g_message, *n)).is_ok()) {
         ++queued;
       } else {
