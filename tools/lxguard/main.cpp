@@ -22,6 +22,7 @@ constexpr Command kCommands[] = {
     {"config", lxg::cli::cmd_config, "check a JSON config or turn it into the firmware blob"},
     {"replay", lxg::cli::cmd_replay, "send a capture's Ethernet frames over UDP (into QEMU's netdev)"},
     {"bundle", lxg::cli::cmd_bundle, "make, show or check a site bundle (config, model, key) for a firmware image"},
+    {"esp-sim", lxg::cli::cmd_esp_sim, "a simulated ESP-AT Wi-Fi module for the node's UART (tests)"},
 };
 
 void print_help(std::FILE* out) {
