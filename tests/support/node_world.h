@@ -74,6 +74,7 @@ inline std::vector<std::uint8_t> synthetic_model(const lxg::Config& config, lxg:
   lxg::PipelineSettings settings;
   REQUIRE(lxg::pipeline_settings(c, &settings).is_ok());
   REQUIRE(pipeline.configure(settings).is_ok());
+  pipeline.set_cr_points_observer(nullptr, nullptr);  // no node watches this pipeline here
   const lxg::SyntheticLidar lidar(1000000000u, 26000, aim_cdeg);
   std::vector<std::uint8_t> frame(lxg::kSyntheticFrameBytes);
   for (std::uint32_t p = 0; p < 4 * lxg::kSyntheticPacketsPerTurn && !pipeline.has_background(); ++p) {
@@ -107,6 +108,10 @@ struct Received {
 class World {
  public:
   explicit World(lxg::Pipeline& pipeline) : pipeline_(pipeline) {}
+  // The shared Pipeline outlives every node a test makes: it must not call a dead one back.
+  ~World() { pipeline_.set_cr_points_observer(nullptr, nullptr); }
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
 
   // A new node on a fresh card holding `bundle` (empty: no bundle), booted.
   // `before_boot` runs on the fresh simulated board just before the node boots.
