@@ -141,7 +141,7 @@ endif
 # ARM under qemu-arm (BOARDS.md):  make kernel-count
 $(HOST)/kernel-bench: $(call objs,$(HOST),$(KBENCH_SRCS)) $(HOST)/liblxguard.a
 	$(CXX) $(OPT) $^ -o $@
-$(ARMT)/kernel-bench: $(call objs,$(ARMT),$(KBENCH_SRCS) $(CORE_SRCS))
+$(ARMT)/kernel-bench: $(call objs,$(ARMT),$(KBENCH_SRCS) $(CORE_SRCS) $(HOSTHAL_SRCS))
 	$(ARM_CXX) $(ARM_FLAGS) $(ARM_LD) $^ -o $@
 kernel-count: $(HOST)/kernel-bench $(ARMT)/kernel-bench
 	@tools/kernel-bench/count-arm-instructions $(BUILD)

@@ -24,7 +24,8 @@ $(HOST)/bench-count: $(call objs,$(HOST),tools/bench-src/count_main.cpp tools/be
 	$(CXX) $(OPT) $^ -o $@
 # The build the issue asks to count: -O2 -mcpu=cortex-a5 -mfpu=vfpv4-d16 -mfloat-abi=hard -static
 # (the ARM flavour's flags; the toolchain's default instruction set, Thumb-2).
-$(ARMT)/bench-count: $(call objs,$(ARMT),tools/bench-src/count_main.cpp tools/bench-src/workload.cpp $(CORE_SRCS))
+# (The simulated HAL too, as the ARM unit tests: the core's node application calls hal::.)
+$(ARMT)/bench-count: $(call objs,$(ARMT),tools/bench-src/count_main.cpp tools/bench-src/workload.cpp $(CORE_SRCS) $(HOSTHAL_SRCS))
 	$(ARM_CXX) $(ARM_FLAGS) $(ARM_LD) $^ -o $@
 $(HOST)/icount-plugin.so: tools/bench-src/icount_plugin.c
 	@mkdir -p $(@D)
