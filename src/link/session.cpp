@@ -206,7 +206,7 @@ Status SessionNode::init(std::uint32_t node_id, std::uint32_t boot_epoch, std::u
 Status SessionNode::install_key(std::uint16_t key_id, ByteSpan key) {
   LXG_TRY(keys_.install(key_id, key));
   drbg_.stir(key);  // the new key's secrecy now protects the nonces too
-  if (active_.live && active_.key_id == key_id) active_.live = false;  // same id, new bytes
+  if (active_.live && active_.key_id == key_id) active_.live = false;  // same id, other bytes
   if (pending_.live && pending_.key_id == key_id) pending_.live = false;
   return Status::ok();
 }
