@@ -7,6 +7,8 @@
 
 #include <cstdint>
 
+#include "lxguard/base/status.h"
+
 namespace lxg {
 class Node;
 struct NodeParams;
@@ -51,5 +53,13 @@ std::uint32_t board_node_run_report(const Node& node);
 // test must catch.
 const char* board_test_injection();
 #endif
+
+// The board's boot-epoch store (boards/<board>/epoch.cpp); hal/epoch.h's contract over it is
+// written once, in boards/common/epoch.cpp. The store's one-line description, the last epoch it
+// holds (0: none, a lost store), and storing `next` so that it survives a reset, read back
+// (a failure is kDataLoss with the store's reason).
+const char* board_epoch_store_name();
+std::uint32_t board_epoch_last();
+lxg::Status board_epoch_store(std::uint32_t next);
 
 }  // namespace lxg::fw

@@ -15,50 +15,35 @@
 // Not testable here (QEMU has no SAMA5D3): the logic is the host-tested one's in kind, the
 // register facts are cited above.
 #include "boards/sama5d3/sama5d3.h"
-#include "hal/epoch.h"
+#include "boards/common/board.h"
 
-namespace hal {
+namespace lxg::fw {
 namespace {
 
 constexpr std::uint32_t kGpbr = 0xFFFFFE60u;
 constexpr const char* kStore = "SAMA5D3 GPBR0..2 (SYSC backup registers, 0xFFFFFE60; kept while VDDBU holds)";
-
-std::uint32_t g_epoch = 0;
 
 std::uint32_t gpbr(std::uint32_t i) { return lxg::sama5d3::reg(kGpbr + 4u * i); }
 void set_gpbr(std::uint32_t i, std::uint32_t v) { lxg::sama5d3::reg(kGpbr + 4u * i) = v; }
 
 }  // namespace
 
-Status boot_epoch_advance(BootEpoch* out) {
-  if (out == nullptr) return Status(StatusCode::kInvalidArgument, "epoch: out is null");
-  *out = BootEpoch{};
-  out->store = kStore;
-  if (g_epoch != 0) {
-    out->value = g_epoch;
-    return Status(StatusCode::kFailedPrecondition, "epoch: already advanced in this boot");
-  }
+const char* board_epoch_store_name() { return kStore; }
+
+std::uint32_t board_epoch_last() {
   const std::uint32_t g0 = gpbr(0), g1 = gpbr(1), g2 = gpbr(2);
-  std::uint32_t last = 0;
-  if (g1 == ~g0 && g0 != 0) {
-    last = g0;
-  } else if (g0 == g2 && g0 != 0 && g0 != 0xFFFFFFFFu) {
-    last = g0;
-  } else {
-    out->restarted = true;
-  }
-  if (last == 0xFFFFFFFFu) return Status(StatusCode::kResourceExhausted, "epoch: exhausted (2^32 - 1 boots)");
-  const std::uint32_t next = last + 1;
+  if (g1 == ~g0 && g0 != 0) return g0;
+  if (g0 == g2 && g0 != 0 && g0 != 0xFFFFFFFFu) return g0;
+  return 0;  // a lost store
+}
+
+Status board_epoch_store(std::uint32_t next) {
   set_gpbr(2, next);
   set_gpbr(0, next);
   set_gpbr(1, ~next);
   if (gpbr(0) != next || gpbr(1) != ~next || gpbr(2) != next)
     return Status(StatusCode::kDataLoss, "epoch: the GPBR did not read back");
-  g_epoch = next;
-  out->value = next;
   return Status::ok();
 }
 
-std::uint32_t boot_epoch() { return g_epoch; }
-
-}  // namespace hal
+}  // namespace lxg::fw

@@ -18,6 +18,7 @@
 
 #include "boards/zynq-qemu/zynq.h"
 #include "hal/clock.h"
+#include "boards/common/board.h"
 #include "hal/epoch.h"
 
 namespace hal {
@@ -33,7 +34,6 @@ constexpr const char* kStore = "zynq SMC NOR flash at 0xE2000000 (QEMU pflash), 
 constexpr std::uint64_t kProgramTimeoutUs = 10000;
 constexpr std::uint64_t kEraseTimeoutUs = 5000000;
 
-std::uint32_t g_epoch = 0;
 
 volatile std::uint8_t& byte_at(std::uint32_t address) {
   return *reinterpret_cast<volatile std::uint8_t*>(static_cast<std::uintptr_t>(address));
@@ -98,19 +98,20 @@ Scan scan(std::uint32_t sector) {
 
 }  // namespace
 
-Status boot_epoch_advance(BootEpoch* out) {
-  if (out == nullptr) return Status(StatusCode::kInvalidArgument, "epoch: out is null");
-  *out = BootEpoch{};
-  out->store = kStore;
-  if (g_epoch != 0) {
-    out->value = g_epoch;
-    return Status(StatusCode::kFailedPrecondition, "epoch: already advanced in this boot");
-  }
+}  // namespace hal
+
+namespace lxg::fw {
+
+const char* board_epoch_store_name() { return hal::kStore; }
+
+std::uint32_t board_epoch_last() {
+  const hal::Scan s[2] = {hal::scan(hal::kSector[0]), hal::scan(hal::kSector[1])};
+  return s[0].newest > s[1].newest ? s[0].newest : s[1].newest;
+}
+
+Status board_epoch_store(std::uint32_t next) {
+  using namespace hal;
   const Scan s[2] = {scan(kSector[0]), scan(kSector[1])};
-  const std::uint32_t last = s[0].newest > s[1].newest ? s[0].newest : s[1].newest;
-  out->restarted = last == 0;
-  if (last == 0xFFFFFFFFu) return Status(StatusCode::kResourceExhausted, "epoch: exhausted (2^32 - 1 boots)");
-  const std::uint32_t next = last + 1;
   // The newest record's sector takes the next one while it has room; then the other, erased.
   std::size_t active = s[1].newest > s[0].newest ? 1 : 0;
   std::uint32_t slot = s[active].free;
@@ -122,11 +123,7 @@ Status boot_epoch_advance(BootEpoch* out) {
   const std::uint32_t at = kSector[active] + slot * kRecordBytes;
   if (!program(at, next) || !program(at + 4, ~next) || word_at(at) != next || word_at(at + 4) != ~next)
     return Status(StatusCode::kDataLoss, "epoch: the NOR record did not read back");
-  g_epoch = next;
-  out->value = next;
   return Status::ok();
 }
 
-std::uint32_t boot_epoch() { return g_epoch; }
-
-}  // namespace hal
+}  // namespace lxg::fw

@@ -25,6 +25,15 @@ enum class Node::Why : std::uint8_t {
 
 namespace {
 
+// The head every console event line shares: {"node":"<kind>","t_node_us":T
+void event_head(JsonWriter& w, const char* kind, std::uint64_t t_node_us) {
+  w.raw("{");
+  w.key("node", true);
+  w.string(kind);
+  w.key("t_node_us");
+  w.u64(t_node_us);
+}
+
 struct Transition {
   NodeMode from;  // kBoot here: from any awake mode (WARMUP .. MONITOR)
   NodeMode to;
@@ -119,11 +128,7 @@ void Node::raise(FaultCode f, const char* reason, std::uint64_t after_us) {
   if (blinds(f)) have_clear_since_ = false;
   const std::uint64_t now = hal::clock_now_us();
   JsonWriter w(event_, sizeof event_);
-  w.raw("{");
-  w.key("node", true);
-  w.string("fault");
-  w.key("t_node_us");
-  w.u64(now);
+  event_head(w, "fault", now);
   w.key("fault");
   w.string(fault_code_name(f));
   w.key("reason");
@@ -145,11 +150,7 @@ void Node::clear(FaultCode f) {
   if (!slot.on) return;
   slot = FaultSlot{};
   JsonWriter w(event_, sizeof event_);
-  w.raw("{");
-  w.key("node", true);
-  w.string("fault_cleared");
-  w.key("t_node_us");
-  w.u64(hal::clock_now_us());
+  event_head(w, "fault_cleared", hal::clock_now_us());
   w.key("fault");
   w.string(fault_code_name(f));
   w.key("mode");
@@ -219,11 +220,7 @@ void Node::boot(const NodeParams& params) {
 
   const std::uint64_t now = hal::clock_now_us();
   JsonWriter w(event_, sizeof event_);
-  w.raw("{");
-  w.key("node", true);
-  w.string("boot");
-  w.key("t_node_us");
-  w.u64(now);
+  event_head(w, "boot", now);
   w.key("version");
   w.string(kVersion);
   w.key("board");
@@ -457,11 +454,7 @@ void Node::go(Why why) {
   ++counters_.mode_changes;
   enter(t.to);
   JsonWriter w(event_, sizeof event_);
-  w.raw("{");
-  w.key("node", true);
-  w.string("mode");
-  w.key("t_node_us");
-  w.u64(mode_since_us_);
+  event_head(w, "mode", mode_since_us_);
   w.key("from");
   w.string(node_mode_name(from));
   w.key("to");
