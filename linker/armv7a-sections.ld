@@ -7,7 +7,7 @@
 
 /* Stack per processor mode. main runs on the SVC stack; the pipeline's buffers are static, so
  * it needs little (the firmware prints its high-water mark). Faults print from ABT/UND. */
-__svc_stack_size = 64K;
+__svc_stack_size = 32K;
 __irq_stack_size = 4K;
 __fiq_stack_size = 1K;
 __abt_stack_size = 4K;
@@ -15,7 +15,7 @@ __und_stack_size = 4K;
 __sys_stack_size = 4K;
 
 /* Two loadable segments: what the loader copies (code, constants, .data) and what only needs
- * zeroing (.bss, stacks, DMA window, MMU table). Between them lies the site bundle's slot
+ * zeroing (MMU tables, .bss, stacks, DMA window). Between them lies the site bundle's slot
  * (lxguard/site/bundle.h: image base + 4 MiB, 1 MiB), in no section and no segment, so that
  * nothing zeroes it and QEMU's `-device loader` may fill it without overlapping the ELF. */
 PHDRS
@@ -72,14 +72,19 @@ SECTIONS
   __bundle_slot_end = __bundle_slot_start + 0x100000;
   ASSERT(__data_end <= __bundle_slot_start, "the loaded image reaches the site bundle slot at image base + 4 MiB")
 
-  .bss __bundle_slot_end (NOLOAD) : ALIGN(8)
+  /* The MMU's translation tables (boards/common/mmu.cpp): 16 KiB, 16 KiB aligned, and the
+   * 1 KiB second-level tables; first, at the 1 MiB-aligned start of the segment, so the alignment
+   * costs no padding. */
+  .mmu_table __bundle_slot_end (NOLOAD) : ALIGN(16384) { *(.mmu_table) *(.mmu_table.pages) } > RAM :zeroed
+
+  .bss (NOLOAD) : ALIGN(8)
   {
     __bss_start = .;
     *(.bss .bss.* .gnu.linkonce.b.*)
     *(COMMON)
     . = ALIGN(8);
     __bss_end = .;
-  } > RAM :zeroed
+  } > RAM
 
   /* One stack per processor mode (startup.S); the SVC stack runs main. */
   .stacks (NOLOAD) : ALIGN(16)
@@ -99,19 +104,16 @@ SECTIONS
     __sys_stack_top = .;
   } > RAM
 
-  /* DMA window: whole 1 MiB sections that the MMU maps uncached (boards/common/mmu.h,
-   * LXG_DMA_BUFFER). Empty until a DMA driver places buffers here. */
-  .dma (NOLOAD) : ALIGN(0x100000)
+  /* DMA window: whole 4 KiB pages that the MMU maps uncached (boards/common/mmu.h,
+   * LXG_DMA_BUFFER), through second-level tables for its first and last MiB, so that it costs
+   * what the buffers need and not a whole uncached MiB. */
+  .dma (NOLOAD) : ALIGN(4096)
   {
     __dma_start = .;
     *(.dma .dma.*)
-    . = ALIGN(0x100000);
+    . = ALIGN(4096);
     __dma_end = .;
   } > RAM
-
-  /* The MMU's translation table (boards/common/mmu.cpp): 16 KiB, 16 KiB aligned, which the
-   * 1 MiB-aligned end of the DMA window gives without padding. */
-  .mmu_table (NOLOAD) : ALIGN(16384) { *(.mmu_table) } > RAM
 
   __image_end = .;
   __ram_start = ORIGIN(RAM);

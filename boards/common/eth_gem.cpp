@@ -16,10 +16,13 @@
 
 namespace {
 
-// 256 x 1536 bytes: a buffer per frame (a 1248-byte VLP-16 packet, or a 1522-byte VLAN frame)
-// and 170 ms of the VLP-16's dual-return rate (1508 packets/s) if the main loop is late.
-constexpr std::size_t kRingSize = 256;
-constexpr std::uint32_t kBufferBytes = 1536;
+// 64 buffers of 1280 bytes: a VLP-16 packet (1248 bytes on the wire without FCS) fills one, a
+// larger frame (1522 bytes with a VLAN tag) spans two. 64 packets are 85 ms of the VLP-16's
+// single-return rate (754 packets/s) and 42 ms of dual return (1508/s) that the main loop may be
+// away: its worst step is the pipeline's sweep (README, "Ethernet": measured under -icount), a
+// few milliseconds at 528 MHz. A full ring is counted (ring_full_events), never silent.
+constexpr std::size_t kRingSize = 64;
+constexpr std::uint32_t kBufferBytes = 1280;
 
 lxg::gem::RxDescriptor g_ring[kRingSize] LXG_DMA_BUFFER;
 std::uint8_t g_buffers[kRingSize * kBufferBytes] LXG_DMA_BUFFER;

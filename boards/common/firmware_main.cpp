@@ -25,6 +25,7 @@
 #include "lxguard/base/version.h"
 
 extern "C" char __bss_start[], __bss_end[];
+extern "C" char __dma_start[], __dma_end[];
 extern "C" char __svc_stack_bottom[], __svc_stack_top[];
 
 namespace {
@@ -59,6 +60,19 @@ bool mmu_identity_ok() {
 bool mmu_null_page_unmapped() {
   std::uint32_t pa = 0;
   return !lxg::arm::mmu_translate(0, &pa) && !lxg::arm::mmu_translate(0xFFCu, &pa);
+}
+
+// The DMA window is mapped in 4 KiB pages (second-level tables, mmu.cpp): each of its pages and
+// the RAM pages on either side of it (cached, in the same sections) translate to themselves.
+bool mmu_dma_window_ok() {
+  const auto start = static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(__dma_start));
+  const auto end = static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(__dma_end));
+  if (start >= end || (start | end) & (lxg::arm::kPageBytes - 1u)) return false;
+  for (std::uint32_t va = start - lxg::arm::kPageBytes; va <= end; va += lxg::arm::kPageBytes) {
+    std::uint32_t pa = 0;
+    if (!lxg::arm::mmu_translate(va + 4u, &pa) || pa != va + 4u) return false;
+  }
+  return true;
 }
 
 // Volatile inputs keep the compiler from folding the arithmetic: these run on the target FPU.
@@ -150,6 +164,7 @@ int main() {
   checks.expect(g_ctor_probe.value == 0x600DF00Du, "startup: static constructors ran");
   checks.expect(mmu_identity_ok(), "mmu: RAM identity-mapped");
   checks.expect(mmu_null_page_unmapped(), "mmu: null page unmapped");
+  checks.expect(mmu_dma_window_ok(), "mmu: DMA window mapped in pages");
   checks.expect(fpu_ok(), "fpu: double and float arithmetic");
   checks.expect(fixed_ok(), "core: fixed-point rounding and saturation");
   checks.expect(static_vector_ok(), "core: static_vector full policy");

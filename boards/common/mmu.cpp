@@ -24,10 +24,48 @@ constexpr std::uint32_t section_attrs(MemType type) {
   return 0;  // fault entry
 }
 
+// First-level entry of a second-level ("coarse") table (ARM ARM B3.5.1): bits[1:0] = 0b01,
+// domain 0, the table's address in bits [31:10]. Small-page entries of that table: bit 1 set,
+// XN bit 0, B bit 2, C bit 3, AP[1:0] bits [5:4], TEX bits [8:6]: the section's attributes at
+// other positions, so a page entry is made from the section entry it refines.
+constexpr std::uint32_t kPageTable = 0b01u;
+constexpr std::uint32_t kEntryKindMask = 0b11u;
+constexpr std::uint32_t kPageTableAddrMask = ~0x3FFu;
+constexpr std::uint32_t kSmallPage = 0b10u;
+
+constexpr std::uint32_t page_attrs_of_section(std::uint32_t section_entry) {
+  if ((section_entry & kEntryKindMask) != kSection) return 0;  // fault section: fault pages
+  return kSmallPage | (section_entry & (kBufferable | kCacheable)) | ((section_entry & kExecuteNever) ? 1u : 0u) |
+         (((section_entry >> 10) & 3u) << 4) | (((section_entry >> 12) & 7u) << 6);
+}
+static_assert(page_attrs_of_section(kSection | kApFullAccess | kTex001 | kCacheable | kBufferable) ==
+                  (kSmallPage | kBufferable | kCacheable | (3u << 4) | (1u << 6)),
+              "Normal write-back page: TEX 001 C 1 B 1, AP 11");
+static_assert(page_attrs_of_section(kSection | kApFullAccess | kBufferable | kExecuteNever) ==
+                  (kSmallPage | 1u | kBufferable | (3u << 4)),
+              "Device page: XN, B, AP 11");
+
 // 4096 entries x 1 MiB cover the 4 GiB space; TTBR0 needs 16 KiB alignment (ARM ARM B4.1.154).
-// Its own NOLOAD section after the 1 MiB-aligned DMA window, so the alignment costs no padding;
-// not zeroed by startup, so mmu_enable writes every entry (0 = fault: unmapped space aborts).
+// Its own NOLOAD section at the start of the zeroed segment (1 MiB aligned), so the alignment
+// costs no padding; not zeroed by startup, so mmu_enable writes every entry (0 = fault: unmapped
+// space aborts). The second-level tables (256 x 4 KiB pages each) need 1 KiB alignment.
+// Two input sections that the linker script places in this order (first level at the 16 KiB
+// boundary, the 1 KiB-aligned pages right after it: no padding).
 __attribute__((section(".mmu_table"))) alignas(16384) std::uint32_t g_table[4096];
+__attribute__((section(".mmu_table.pages"))) alignas(1024) std::uint32_t g_pages[kMaxPageTables][256];
+
+// The second-level table of section `s`, made on first use from the section's current entry
+// (its pages keep what the section mapped); null when every table is taken.
+std::uint32_t* page_table_of(std::uint32_t s, std::size_t* used) {
+  if ((g_table[s] & kEntryKindMask) == kPageTable)
+    return reinterpret_cast<std::uint32_t*>(static_cast<std::uintptr_t>(g_table[s] & kPageTableAddrMask));
+  if (*used == kMaxPageTables) return nullptr;
+  std::uint32_t* table = g_pages[(*used)++];
+  const std::uint32_t attrs = page_attrs_of_section(g_table[s]);
+  for (std::uint32_t p = 0; p < 256u; ++p) table[p] = attrs == 0 ? 0u : ((s << 20) | (p << 12) | attrs);
+  g_table[s] = static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(table)) | kPageTable;
+  return table;
+}
 
 enum class SetWayOp { kInvalidate, kClean };
 
@@ -72,17 +110,30 @@ MemRegion dma_window_region() {
 
 std::uint32_t mmu_enable(Span<const MemRegion> regions) {
   for (const MemRegion& r : regions)
-    if ((r.base | r.size) & (kSectionBytes - 1u)) return 0;
+    if ((r.base | r.size) & (kPageBytes - 1u)) return 0;
   for (std::uint32_t& entry : g_table) entry = 0;
-  std::uint32_t mapped = 0;
+  std::size_t tables_used = 0;
   for (const MemRegion& r : regions) {
-    const std::uint32_t first = r.base >> 20;
-    const std::uint32_t count = r.size >> 20;
-    for (std::uint32_t i = first; i < first + count && i < 4096u; ++i) {
-      g_table[i] = (i << 20) | section_attrs(r.type);
-      ++mapped;
+    // In 4 KiB page numbers, so that a region that ends at 4 GiB does not overflow.
+    const std::uint32_t first_page = r.base >> 12;
+    const std::uint32_t end_page = first_page + (r.size >> 12);
+    for (std::uint32_t page = first_page; page < end_page;) {
+      const std::uint32_t s = page >> 8;
+      const std::uint32_t section_end = (s + 1u) << 8;
+      const std::uint32_t stop = end_page < section_end ? end_page : section_end;
+      if (page == (s << 8) && stop == section_end && (g_table[s] & kEntryKindMask) != kPageTable) {
+        g_table[s] = (s << 20) | section_attrs(r.type);
+      } else {
+        std::uint32_t* table = page_table_of(s, &tables_used);
+        if (table == nullptr) return 0;
+        const std::uint32_t attrs = page_attrs_of_section(section_attrs(r.type));
+        for (std::uint32_t p = page; p < stop; ++p) table[p & 255u] = (p << 12) | attrs;
+      }
+      page = stop;
     }
   }
+  std::uint32_t mapped = 0;
+  for (std::uint32_t entry : g_table) mapped += entry != 0 ? 1u : 0u;
   const std::uint32_t zero = 0;
   // Nothing cached may survive from before: invalidate TLBs (TLBIALL), I-cache (ICIALLU),
   // branch predictor (BPIALL) and the D-cache (the Cortex-A9 does not do it at reset).

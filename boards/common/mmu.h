@@ -1,4 +1,5 @@
-// MMU and L1 caches for the ARMv7-A boards: one flat (identity) map in 1 MiB sections,
+// MMU and L1 caches for the ARMv7-A boards: one flat (identity) map, in 1 MiB sections where a
+// region covers whole sections and in 4 KiB pages (a second-level table) where one does not,
 // kept in this one place.
 //
 // Why the firmware turns the MMU on at all: with it off, every data access is Strongly-ordered
@@ -20,7 +21,7 @@ enum class MemType : std::uint8_t {
   kDevice,          // peripheral registers: ordered, never cached, never executed (XN)
 };
 
-// [base, base + size) with base and size multiples of 1 MiB.
+// [base, base + size) with base and size multiples of 4 KiB (kPageBytes).
 struct MemRegion {
   std::uint32_t base;
   std::uint32_t size;
@@ -28,16 +29,22 @@ struct MemRegion {
 };
 
 inline constexpr std::uint32_t kSectionBytes = 1u << 20;
+inline constexpr std::uint32_t kPageBytes = 1u << 12;
+// Sections a map may split into pages (one 1 KiB second-level table each): the DMA window's
+// first and last section (it is page-aligned, so it need not cost a whole uncached MiB).
+inline constexpr std::size_t kMaxPageTables = 2;
 
 // Builds the translation table (regions in order; a later region overrides an earlier one, so
 // a DMA window can be carved out of RAM), invalidates TLBs, branch predictor and L1 caches,
 // and enables the MMU, the I- and D-caches and branch prediction. Call once, with the caches
-// off, before anything depends on them. Returns the number of sections mapped (0 if a region
-// is not section aligned: nothing is enabled then).
+// off, before anything depends on them. A section that the regions cover only in part, or with
+// more than one type, is mapped through a second-level table of 4 KiB pages. Returns the number
+// of sections mapped (0 if a region is not page aligned, or more than kMaxPageTables sections
+// need pages: nothing is enabled then).
 std::uint32_t mmu_enable(Span<const MemRegion> regions);
 
 // The RAM region the image is linked into (linker script MEMORY RAM), cached, and the DMA
-// window inside it (the .dma output section, 1 MiB aligned), uncached: every board maps both.
+// window inside it (the .dma output section, page aligned), uncached: every board maps both.
 MemRegion linked_ram_region();
 MemRegion dma_window_region();
 
