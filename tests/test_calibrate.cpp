@@ -28,7 +28,7 @@ using lxg::testing::TestImage;
 namespace {
 
 const RasterMap kMap;  // the paper's 160 x 160 over the default CR
-Calibrator g_cal;
+OwnedCalibrator g_cal;
 Background g_bg, g_ref;
 DetectScratch g_scratch;
 GaussianScratch g_gs;

@@ -14,7 +14,7 @@ namespace {
 
 ClusterFinder g_finder;
 RangeGate g_gate;
-RangeGateLearner g_learner;
+OwnedRangeGateLearner g_learner;
 
 // A point with its ray and its coordinates (mm).
 Point at(std::uint8_t laser, std::uint16_t azimuth_cdeg, std::uint32_t distance_mm, std::int32_t x, std::int32_t z) {

@@ -97,6 +97,7 @@ Frame frame_of(const std::vector<Point>& pts, std::uint32_t t_us) {
 }
 
 struct Feeder {
+  Pipeline* pipe = &g_pipe;
   std::mt19937 rng{7};
   std::uint32_t t = 1000000;
   std::vector<Point> pts;
@@ -108,19 +109,22 @@ struct Feeder {
     t += 100000;
     Frame f = frame_of(pts, t);
     f.stats.coverage_pct = coverage;
-    return g_pipe.on_frame(f);
+    return pipe->on_frame(f);
   }
 };
 
-void configure(BackgroundMode mode, bool gate, bool isolated = false) {
+void configure(BackgroundMode mode, bool gate, bool isolated = false, bool update = false, Pipeline* pipe = &g_pipe) {
   Config c;
   c.background.mode = mode;
   c.background.frame = 0;
   c.background.range_gate = gate;
   c.background.isolated = isolated;
+  c.background.update = update;
+  c.background.update_quiet_s = 1;
+  c.background.update_interval_s = 1;
   PipelineSettings s;
   REQUIRE(pipeline_settings(c, &s).is_ok());
-  REQUIRE(g_pipe.configure(s).is_ok());
+  REQUIRE(pipe->configure(s).is_ok());
 }
 
 // Calibrates on empty sweeps, then counts the frames of `frames` with the pedestrian that
@@ -386,4 +390,43 @@ TEST_CASE("pipeline gate: a frame with more CR points than the frame buffer hold
   REQUIRE(r != nullptr);
   CHECK(r->fault != FaultCode::kOverload);
   CHECK(r->sweep.points_dropped == 0);
+}
+
+// The range gate's learning, the band calibration and the guarded update share one storage
+// (pipeline.h, PhaseBuffers): a calibration after monitoring with guarded updates (which wrote
+// the shared frame) learns exactly what a fresh Pipeline learns from the same sweeps.
+Pipeline g_fresh;
+
+TEST_CASE("pipeline: the calibration phases and the guarded update share storage without leaking into each other",
+          "[pipeline][gate]") {
+  configure(BackgroundMode::kLearned, true, false, true);
+  Feeder before;
+  for (int k = 0; k < 10; ++k) REQUIRE(before(false)->state == NodeState::kCalibrating);
+  const FrameReport* r = nullptr;
+  for (int k = 0; k < 40; ++k) REQUIRE((r = before(false))->state == NodeState::kMonitor);
+  REQUIRE(r->background_updates > 0);  // the update frame was written
+
+  g_pipe.start_calibration();
+  Feeder again;
+  again.rng.seed(99);
+  configure(BackgroundMode::kLearned, true, false, true, &g_fresh);
+  Feeder fresh;
+  fresh.pipe = &g_fresh;
+  fresh.rng.seed(99);
+  for (int k = 0; k < 10; ++k) {
+    REQUIRE(again(false)->state == NodeState::kCalibrating);
+    REQUIRE(fresh(false)->state == NodeState::kCalibrating);
+  }
+  REQUIRE(again(false)->state == NodeState::kMonitor);
+  REQUIRE(fresh(false)->state == NodeState::kMonitor);
+  const Span<const std::uint16_t> a = g_pipe.range_gate().table(), b = g_fresh.range_gate().table();
+  CHECK(std::equal(a.begin(), a.end(), b.begin()));
+  CHECK(g_pipe.range_gate().static_cells() == g_fresh.range_gate().static_cells());
+  const Background& x = g_pipe.background();
+  const Background& y = g_fresh.background();
+  const std::size_t n = std::size_t{x.width} * x.height;
+  REQUIRE(n == std::size_t{y.width} * y.height);
+  CHECK(std::equal(x.smoothed, x.smoothed + n, y.smoothed));
+  CHECK(std::equal(x.tolerance_up, x.tolerance_up + n, y.tolerance_up));
+  CHECK(std::equal(x.tolerance_down, x.tolerance_down + n, y.tolerance_down));
 }

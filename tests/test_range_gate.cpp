@@ -16,7 +16,7 @@ using namespace lxg;
 
 namespace {
 
-RangeGateLearner g_learner;
+OwnedRangeGateLearner g_learner;
 RangeGate g_gate;
 
 Point ray(std::uint8_t laser, std::uint16_t azimuth_cdeg, std::uint32_t distance_mm) {

@@ -320,7 +320,10 @@ void Pipeline::finish_report(bool had_model, FrameReport* r) {
 // is calibrate_step's to act on.
 Status Pipeline::add_gate_sweep(Span<const Point> with_guard_band, std::uint32_t frame) {
   Status st = Status::ok();
-  if (!gate_learner_.started()) st = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames);
+  if (!gate_learner_.started()) {
+    st = phase_buffers_free(Phase::kGate);
+    if (st.is_ok()) st = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames);
+  }
   if (st.is_ok()) st = gate_learner_.add_sweep(with_guard_band, frame);
   return st;
 }
@@ -346,8 +349,10 @@ void Pipeline::calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport
     return;
   }
   if (!calibrator_.started()) {
-    const Status st = calibrator_.begin(settings_.calibration, settings_.map.width, settings_.map.height,
-                                        settings_.detect, settings_.objects);
+    Status st = phase_buffers_free(Phase::kBand);
+    if (st.is_ok())
+      st = calibrator_.begin(settings_.calibration, settings_.map.width, settings_.map.height, settings_.detect,
+                             settings_.objects);
     if (!st.is_ok()) {
       r->fault = FaultCode::kBackground;
       r->fault_reason = st.reason();
@@ -373,6 +378,17 @@ void Pipeline::calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport
   }
 }
 
+// Whether `phase` may use the phase buffers (pipeline.h): no other phase is started. The phases
+// are sequential by construction; a breach of that would be an internal fault, never two phases
+// writing one storage.
+Status Pipeline::phase_buffers_free(Phase phase) const {
+  if (phase != Phase::kGate && gate_learner_.started())
+    return Status(StatusCode::kInternal, "phase buffers: the range gate's learning holds them");
+  if (phase != Phase::kBand && calibrator_.started())
+    return Status(StatusCode::kInternal, "phase buffers: the band calibration holds them");
+  return Status::ok();
+}
+
 // The guarded update of the reference (see pipeline.h), and the background fields of the report.
 // Any fault, detection, track or alarm restarts the quiet time: a stalled car is never absorbed.
 void Pipeline::guarded_update(ConstImageView raw, std::uint32_t t_us, FrameReport* r) {
@@ -386,8 +402,8 @@ void Pipeline::guarded_update(ConstImageView raw, std::uint32_t t_us, FrameRepor
   quiet_us_ = busy ? 0 : quiet_us_ + dt;
   const UpdateParams& u = settings_.update;
   if (u.enabled && !busy && quiet_us_ >= std::uint64_t{u.quiet_s} * 1000000u &&
-      since_update_us_ >= std::uint64_t{u.interval_s} * 1000000u) {
-    const ImageView smoothed{update_frame_, raw.width, raw.height, raw.width};
+      since_update_us_ >= std::uint64_t{u.interval_s} * 1000000u && phase_buffers_free(Phase::kUpdate).is_ok()) {
+    const ImageView smoothed{phase_.update_frame, raw.width, raw.height, raw.width};
     if (gaussian11(raw, smoothed, &scratch_.gaussian).is_ok()) {
       background_update(&background_, smoothed, scratch_.dilated, u.step);
       ++updates_;

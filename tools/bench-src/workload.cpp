@@ -82,7 +82,7 @@ struct Workload::Impl {
   std::uint8_t message[kMaxMessageBytes];
   std::uint64_t node_time_us = 0;
   // Learned mode's front (kGate): a gate learned from the first monitor frames' CR points.
-  RangeGateLearner learner;
+  OwnedRangeGateLearner learner;
   RangeGate gate;
   ForegroundStage front;
   std::vector<Point> front_work = std::vector<Point>(kMaxFramePoints);  // its foreground points

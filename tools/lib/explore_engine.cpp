@@ -128,8 +128,8 @@ class GridPlan {
 
   // Runs the Pipeline's calibration for every schedule the grid needs.
   bool prepare(Worker* w, std::string* error) {
-    auto cal = std::make_unique<Calibrator>();
-    learner_ = std::make_unique<RangeGateLearner>();
+    auto cal = std::make_unique<OwnedCalibrator>();
+    learner_ = std::make_unique<OwnedRangeGateLearner>();
     auto bg = std::make_unique<Background>();
     schedule_index_.assign(g_.size(), 0);
     first_set_.assign(geometries(), PTRDIFF_MAX);
@@ -291,7 +291,7 @@ class GridPlan {
   bool per_setting_ = false;
   bool fused_ = false;
   std::vector<std::unique_ptr<Model>> models_;
-  std::unique_ptr<RangeGateLearner> learner_;
+  std::unique_ptr<OwnedRangeGateLearner> learner_;
   std::vector<std::unique_ptr<RangeGate>> gates_;
   std::vector<std::ptrdiff_t> gate_first_;  // per gate: its first sweep
   std::vector<Schedule> schedules_;

@@ -4,7 +4,7 @@
 //   absdiff vs the smoothed background, threshold, dilate, ccl) -> objects -> tracker -> alarm
 //
 // The Pipeline owns every buffer it needs, sized by the build's capacities (limits.h: about
-// 2.5 MB at the firmware's, 15 MB at the host's; `make bench` lists every buffer): make it a
+// 2.2 MB at the firmware's, 14 MB at the host's; `make bench` lists every buffer): make it a
 // static object. One frame buffer: the sweep collects into it, the CR crop and the front end
 // filter it in place (last_points()). Nothing allocates, nothing throws, nothing touches
 // hardware; the node's state machine (app) and the host tools drive it.
@@ -227,13 +227,26 @@ class Pipeline {
   void* cr_observer_context_ = nullptr;
   ForegroundStage front_;
   RangeGate gate_;
-  RangeGateLearner gate_learner_;
+  // The phases never overlap: the range gate learns (calibration's phase 1, while
+  // gate_learner_.started()), then the band model (phase 2, while calibrator_.started()), and
+  // the guarded update's frame is scratch of one call in monitoring, when neither is started.
+  // So the three share one storage (the largest of them, not their sum); each start checks that
+  // no other phase holds it (phase_buffers_free).
+  union PhaseBuffers {
+    RangeGateLearnerBuffers gate;
+    CalibratorBuffers band;
+    std::uint8_t update_frame[kMaxImagePixels];  // the smoothed frame an update moves towards
+  };
+  enum class Phase : std::uint8_t { kGate, kBand, kUpdate };
+  Status phase_buffers_free(Phase phase) const;
+  PhaseBuffers phase_{};
+  RangeGateLearner gate_learner_{phase_.gate};
   std::uint8_t raw_[kMaxImagePixels]{};
   Background background_;
   bool background_given_ = false;
   BackgroundMode background_mode_ = BackgroundMode::kGolden;
   std::uint32_t calibrate_from_ = 0;  // first frame calibration may use
-  Calibrator calibrator_;
+  Calibrator calibrator_{phase_.band};
   // Guarded update state (lidar-time sums, so hours wrap correctly: lidar_time.h).
   std::uint64_t quiet_us_ = 0;
   std::uint64_t since_update_us_ = 0;
@@ -241,7 +254,6 @@ class Pipeline {
   bool have_prev_t_ = false;
   std::uint32_t updates_ = 0;
   std::uint32_t last_update_t_us_ = 0;
-  std::uint8_t update_frame_[kMaxImagePixels]{};  // the smoothed frame an update moves towards
   DetectScratch scratch_;
   ComponentList components_;
   ObjectList objects_;

@@ -39,8 +39,8 @@
 // learned background: calibrate on an empty scene (the band model's self-checks still run on the
 // gated sweeps that follow).
 //
-// Memory: RangeGate 170 KB (the table and its cut in mm); RangeGateLearner 16 x 56 KB + 56 KB,
-// static. Cost per point: one table load and a compare; filter() measured 24 ARM instructions per
+// Memory: RangeGate 170 KB (the table and its cut in mm); RangeGateLearner 16 x 56 KB + 2 x 56 KB
+// (RangeGateLearnerBuffers, which the Pipeline shares with the band calibration), static. Cost per point: one table load and a compare; filter() measured 24 ARM instructions per
 // point (Cortex-A7 model, 13 % foreground), about 60k per frame of 2500 CR points.
 #pragma once
 
@@ -164,9 +164,20 @@ struct RangeGateReport {
   std::uint32_t nearest_static_mm = 0;  // over static cells (0: none)
 };
 
+// The learner's per-sweep storage (16 x 56 KB + 2 x 56 KB at the host's capacities), apart from
+// the learner so that the Pipeline can share it with the other phases of a calibration, which
+// never overlap (pipeline.h, PhaseBuffers). Everything in it is written before it is read, by
+// each learning from begin() on.
+struct RangeGateLearnerBuffers {
+  std::uint16_t nearest[kMaxCalibrationFrames][kRangeGateCells];  // 2 mm units, 0 = none
+  std::uint16_t table[kRangeGateCells];
+  std::uint16_t filled[kRangeGateCells];
+};
+
 class RangeGateLearner {
  public:
-  RangeGateLearner() = default;
+  // `buffers` is borrowed for the learner's life; only while started() does the learner use it.
+  explicit RangeGateLearner(RangeGateLearnerBuffers& buffers) : buffers_(buffers) {}
   RangeGateLearner(const RangeGateLearner&) = delete;
   RangeGateLearner& operator=(const RangeGateLearner&) = delete;
 
@@ -189,9 +200,19 @@ class RangeGateLearner {
   RangeGateParams params_;
   std::uint16_t target_ = 0;
   RangeGateReport report_;
-  std::uint16_t nearest_[kMaxCalibrationFrames][kRangeGateCells]{};  // 2 mm units, 0 = none
-  std::uint16_t table_[kRangeGateCells]{};
-  std::uint16_t filled_[kRangeGateCells]{};
+  RangeGateLearnerBuffers& buffers_;
+  std::uint16_t (&nearest_)[kMaxCalibrationFrames][kRangeGateCells] = buffers_.nearest;
+  std::uint16_t (&table_)[kRangeGateCells] = buffers_.table;
+  std::uint16_t (&filled_)[kRangeGateCells] = buffers_.filled;
+};
+
+// A learner with buffers of its own (tools and tests; the Pipeline shares them).
+struct RangeGateLearnerStorage {
+  RangeGateLearnerBuffers learner_buffers;
+};
+class OwnedRangeGateLearner : private RangeGateLearnerStorage, public RangeGateLearner {
+ public:
+  OwnedRangeGateLearner() : RangeGateLearner(learner_buffers) {}
 };
 
 }  // namespace lxg

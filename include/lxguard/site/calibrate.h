@@ -37,9 +37,9 @@
 // test (the largest excess over the others' band, negative when every pixel stayed inside, and
 // the largest component against the area limit).
 //
-// Memory: the N smoothed sweeps (kMaxCalibrationFrames images) and a few planes, static inside
-// the Calibrator (about 1.4 MB at the largest image): make it a static object (the Pipeline
-// owns one). Cost: calibration-time only (a few dense passes per sweep); nothing per frame.
+// Memory: the N smoothed sweeps (kMaxCalibrationFrames images) and a few planes, static in
+// CalibratorBuffers (about 1.4 MB at the largest image, 230 KB at the firmware's), which the
+// Pipeline shares with the range gate's learning (OwnedCalibrator has its own). Cost: calibration-time only (a few dense passes per sweep); nothing per frame.
 #pragma once
 
 #include <cstdint>
@@ -147,9 +147,22 @@ Status validate(const UpdateParams& params);  // names "background.update_..." f
 std::uint32_t background_update(Background* bg, ConstImageView frame_smoothed,
                                 const BitImage& foreground, std::uint8_t step);
 
+// The calibrator's images (the sweeps, smoothed, and the band's working envelopes), apart from
+// the calibrator so that the Pipeline can share them with the other phases of a calibration,
+// which never overlap (pipeline.h, PhaseBuffers). Everything in them is written before it is
+// read, by each calibration from begin() on.
+struct CalibratorBuffers {
+  std::uint8_t sweeps[kMaxCalibrationFrames][kMaxImagePixels];  // smoothed
+  std::uint8_t lo[kMaxImagePixels];
+  std::uint8_t hi[kMaxImagePixels];
+  std::uint8_t lower[kMaxImagePixels];  // the band at the detection threshold
+  std::uint8_t upper[kMaxImagePixels];
+};
+
 class Calibrator {
  public:
-  Calibrator() = default;
+  // `buffers` is borrowed for the calibrator's life; only while started() is it used.
+  explicit Calibrator(CalibratorBuffers& buffers) : buffers_(buffers) {}
   Calibrator(const Calibrator&) = delete;
   Calibrator& operator=(const Calibrator&) = delete;
 
@@ -186,13 +199,22 @@ class Calibrator {
   std::uint16_t width_ = 0;
   std::uint16_t height_ = 0;
   CalibrationReport report_;
-  std::uint8_t sweeps_[kMaxCalibrationFrames][kMaxImagePixels]{};  // smoothed
-  // Planes of the model being built (stride = width).
-  std::uint8_t lo_[kMaxImagePixels]{};
-  std::uint8_t hi_[kMaxImagePixels]{};
-  std::uint8_t lower_[kMaxImagePixels]{};  // the band at the detection threshold
-  std::uint8_t upper_[kMaxImagePixels]{};
+  CalibratorBuffers& buffers_;
+  std::uint8_t (&sweeps_)[kMaxCalibrationFrames][kMaxImagePixels] = buffers_.sweeps;
+  std::uint8_t (&lo_)[kMaxImagePixels] = buffers_.lo;
+  std::uint8_t (&hi_)[kMaxImagePixels] = buffers_.hi;
+  std::uint8_t (&lower_)[kMaxImagePixels] = buffers_.lower;
+  std::uint8_t (&upper_)[kMaxImagePixels] = buffers_.upper;
   std::uint8_t row_[kMaxImageWidth > kMaxImageHeight ? kMaxImageWidth : kMaxImageHeight]{};
+};
+
+// A calibrator with buffers of its own (tools and tests; the Pipeline shares them).
+struct CalibratorStorage {
+  CalibratorBuffers calibrator_buffers;
+};
+class OwnedCalibrator : private CalibratorStorage, public Calibrator {
+ public:
+  OwnedCalibrator() : Calibrator(calibrator_buffers) {}
 };
 
 }  // namespace lxg
