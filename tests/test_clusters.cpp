@@ -12,7 +12,7 @@ using namespace lxg;
 
 namespace {
 
-ClusterFinder g_finder;
+OwnedClusterFinder g_finder;
 RangeGate g_gate;
 OwnedRangeGateLearner g_learner;
 

@@ -238,8 +238,9 @@ Span<const Point> Pipeline::crop_to_cr(Span<const Point> points, FrameReport* r)
 // Learned mode's front end (foreground.h): the range gate, the isolated filter, the clusters.
 void Pipeline::run_front_end(Span<const Point> cr_points, FrameReport* r) {
   // In place: behind a gate the foreground overwrites the CR points in the frame buffer.
-  const Foreground& fg = front_.run(cr_points, Span<Point>(points_, kMaxFramePoints), &gate_,
-                                    foreground_params(settings_), settings_.map);
+  ForegroundParams params = foreground_params(settings_);
+  params.clusters = phase_buffers_free(Phase::kClusters).is_ok();  // not while calibrating
+  const Foreground& fg = front_.run(cr_points, Span<Point>(points_, kMaxFramePoints), &gate_, params, settings_.map);
   if (fg.gated) last_points_ = fg.points;
   r->range_gate = fg.gated;
   r->gated_points = fg.gated_points;

@@ -24,8 +24,10 @@ const Foreground& ForegroundStage::run(Span<const Point> cr_points, Span<Point> 
   r.points = Span<const Point>(out, kept);
   if (r.objects.small_size_mm > 0) {
     // The clusters need firing order (neighbours near in the array): before the partition.
-    clusters_.find(r.points, *gate, ClusterParams{r.objects, params.isolated}, map);
-    r.clusters = &clusters_.boxes();
+    if (params.clusters) {
+      clusters_.find(r.points, *gate, ClusterParams{r.objects, params.isolated}, map);
+      r.clusters = &clusters_.boxes();
+    }
     r.evidence = Span<const Point>(out, gate->partition_deep(out, kept, r.objects.small_depth_mm));
   }
   return r;

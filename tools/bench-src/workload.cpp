@@ -84,7 +84,7 @@ struct Workload::Impl {
   // Learned mode's front (kGate): a gate learned from the first monitor frames' CR points.
   OwnedRangeGateLearner learner;
   RangeGate gate;
-  ForegroundStage front;
+  OwnedForegroundStage front;
   std::vector<Point> front_work = std::vector<Point>(kMaxFramePoints);  // its foreground points
 };
 

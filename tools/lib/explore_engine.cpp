@@ -26,7 +26,7 @@ namespace {
 // Everything one worker thread needs (about 1.1 MB, most of it the labelling scratch).
 struct Worker {
   std::vector<Point> points;
-  ForegroundStage front;  // the Pipeline's front end: what w->raw was made of (front.result())
+  OwnedForegroundStage front;  // the Pipeline's front end: what w->raw was made of (front.result())
   std::vector<Point> front_work = std::vector<Point>(kMaxFramePoints);  // its foreground points
   std::uint8_t raw[kMaxImagePixels];
   std::uint8_t smoothed[kMaxImagePixels];

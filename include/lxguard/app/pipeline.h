@@ -225,21 +225,23 @@ class Pipeline {
   Span<const Point> last_points_;
   PointsObserver cr_observer_ = nullptr;
   void* cr_observer_context_ = nullptr;
-  ForegroundStage front_;
-  RangeGate gate_;
   // The phases never overlap: the range gate learns (calibration's phase 1, while
-  // gate_learner_.started()), then the band model (phase 2, while calibrator_.started()), and
-  // the guarded update's frame is scratch of one call in monitoring, when neither is started.
-  // So the three share one storage (the largest of them, not their sum); each start checks that
-  // no other phase holds it (phase_buffers_free).
+  // gate_learner_.started()), then the band model (phase 2, while calibrator_.started()); the
+  // clusters' scratch (one front-end call) and the guarded update's frame (one call) are used in
+  // monitoring only, when neither is started (a calibrating frame's front end finds no clusters:
+  // nothing detects then). So the four share one storage (the largest of them, not their sum);
+  // each use checks that no other phase holds it (phase_buffers_free).
   union PhaseBuffers {
     RangeGateLearnerBuffers gate;
     CalibratorBuffers band;
+    ClusterFinderBuffers clusters;
     std::uint8_t update_frame[kMaxImagePixels];  // the smoothed frame an update moves towards
   };
-  enum class Phase : std::uint8_t { kGate, kBand, kUpdate };
+  enum class Phase : std::uint8_t { kGate, kBand, kClusters, kUpdate };
   Status phase_buffers_free(Phase phase) const;
   PhaseBuffers phase_{};
+  ForegroundStage front_{phase_.clusters};
+  RangeGate gate_;
   RangeGateLearner gate_learner_{phase_.gate};
   std::uint8_t raw_[kMaxImagePixels]{};
   Background background_;

@@ -21,7 +21,7 @@
 // Input order: the points in firing order (Sweep's), so a point's neighbours are near it in the
 // array (as drop_isolated relies on). At most kMaxClusterPoints deep points are clustered; a
 // frame with more counts the rest in skipped() (the image chain sees such a crowd anyway).
-// Memory: about 200 KB, static. Cost: O(deep points x window), a union-find over them.
+// Memory: about 260 KB of scratch (ClusterFinderBuffers, which the Pipeline shares), static. Cost: O(deep points x window), a union-find over them.
 #pragma once
 
 #include <cstddef>
@@ -47,9 +47,22 @@ struct ClusterParams {
   IsolatedParams link;  // its `enabled` is not asked
 };
 
+// The finder's scratch (about 260 KB at kMaxClusterPoints), used within find() only: apart from
+// the finder so that the Pipeline can lend it from storage the calibration phases use while no
+// calibration holds it (pipeline.h, PhaseBuffers). find() writes before it reads.
+struct ClusterFinderBuffers {
+  std::uint32_t index[kMaxClusterPoints];  // into the points span
+  std::uint16_t parent[kMaxClusterPoints];
+  std::uint16_t count[kMaxClusterPoints];
+  std::int32_t x_min[kMaxClusterPoints], x_max[kMaxClusterPoints];
+  std::int32_t y_min[kMaxClusterPoints], y_max[kMaxClusterPoints];
+  std::int32_t z_min[kMaxClusterPoints], z_max[kMaxClusterPoints];
+};
+
 class ClusterFinder {
  public:
-  ClusterFinder() = default;
+  // `buffers` is borrowed for the finder's life, used only during find().
+  explicit ClusterFinder(ClusterFinderBuffers& buffers) : buffers_(buffers) {}
   ClusterFinder(const ClusterFinder&) = delete;
   ClusterFinder& operator=(const ClusterFinder&) = delete;
 
@@ -64,15 +77,28 @@ class ClusterFinder {
  private:
   std::uint16_t root(std::uint16_t i);  // union-find
 
-  std::uint32_t index_[kMaxClusterPoints];  // into the points span
-  std::uint16_t parent_[kMaxClusterPoints];
-  std::uint16_t count_[kMaxClusterPoints];
-  std::int32_t x_min_[kMaxClusterPoints], x_max_[kMaxClusterPoints];
-  std::int32_t y_min_[kMaxClusterPoints], y_max_[kMaxClusterPoints];
-  std::int32_t z_min_[kMaxClusterPoints], z_max_[kMaxClusterPoints];
+  ClusterFinderBuffers& buffers_;
+  std::uint32_t (&index_)[kMaxClusterPoints] = buffers_.index;
+  std::uint16_t (&parent_)[kMaxClusterPoints] = buffers_.parent;
+  std::uint16_t (&count_)[kMaxClusterPoints] = buffers_.count;
+  std::int32_t (&x_min_)[kMaxClusterPoints] = buffers_.x_min;
+  std::int32_t (&x_max_)[kMaxClusterPoints] = buffers_.x_max;
+  std::int32_t (&y_min_)[kMaxClusterPoints] = buffers_.y_min;
+  std::int32_t (&y_max_)[kMaxClusterPoints] = buffers_.y_max;
+  std::int32_t (&z_min_)[kMaxClusterPoints] = buffers_.z_min;
+  std::int32_t (&z_max_)[kMaxClusterPoints] = buffers_.z_max;
   ComponentList boxes_;
   std::uint32_t clustered_ = 0;
   std::uint32_t skipped_ = 0;
+};
+
+// A finder with buffers of its own (tools and tests).
+struct ClusterFinderStorage {
+  ClusterFinderBuffers finder_buffers;
+};
+class OwnedClusterFinder : private ClusterFinderStorage, public ClusterFinder {
+ public:
+  OwnedClusterFinder() : ClusterFinder(finder_buffers) {}
 };
 
 // Appends to *components (the image chain's) the cluster boxes that meet none of them; returns

@@ -38,6 +38,9 @@ namespace lxg {
 struct ForegroundParams {
   IsolatedParams isolated;  // the filter (when enabled) and the clusters' neighbour relation
   ObjectParams objects;     // the small-object rule's fields (small_size_mm 0: off)
+  // Whether to find the clusters (their scratch is free); false leaves Foreground::clusters
+  // null and everything else as it is (the Pipeline, while a calibration holds the scratch).
+  bool clusters = true;
 };
 
 // The object settings that apply to a frame: the small-object rule is off unless a range gate
@@ -66,7 +69,8 @@ inline std::size_t append_clusters(const Foreground& f, ComponentList* component
 
 class ForegroundStage {
  public:
-  ForegroundStage() = default;
+  // The cluster finder's scratch is borrowed for the stage's life (used during run() only).
+  explicit ForegroundStage(ClusterFinderBuffers& cluster_buffers) : clusters_(cluster_buffers) {}
   ForegroundStage(const ForegroundStage&) = delete;
   ForegroundStage& operator=(const ForegroundStage&) = delete;
 
@@ -85,6 +89,15 @@ class ForegroundStage {
   std::uint8_t isolated_marks_[kMaxFramePoints];
   ClusterFinder clusters_;
   Foreground result_;
+};
+
+// A front end with cluster scratch of its own (tools and tests; the Pipeline shares it).
+struct ForegroundStageStorage {
+  ClusterFinderBuffers stage_cluster_buffers;
+};
+class OwnedForegroundStage : private ForegroundStageStorage, public ForegroundStage {
+ public:
+  OwnedForegroundStage() : ForegroundStage(stage_cluster_buffers) {}
 };
 
 }  // namespace lxg
