@@ -7,7 +7,8 @@
 
 /* Stack per processor mode. main runs on the SVC stack; the pipeline's buffers are static, so
  * it needs little (the firmware prints its high-water mark). Faults print from ABT/UND. */
-__svc_stack_size = 32K;
+__svc_stack_size = 28K;
+__svc_guard_size = 4K;   /* below the SVC stack, unmapped (boards/common/mmu.h) */
 __irq_stack_size = 4K;
 __fiq_stack_size = 1K;
 __abt_stack_size = 4K;
@@ -86,9 +87,13 @@ SECTIONS
     __bss_end = .;
   } > RAM
 
-  /* One stack per processor mode (startup.S); the SVC stack runs main. */
-  .stacks (NOLOAD) : ALIGN(16)
+  /* One stack per processor mode (startup.S); the SVC stack runs main, above a guard page that
+   * the MMU leaves unmapped, so that an overflow aborts instead of overwriting .bss. */
+  .stacks (NOLOAD) : ALIGN(4096)
   {
+    __svc_guard_start = .;
+    . += __svc_guard_size;
+    __svc_guard_end = .;
     __svc_stack_bottom = .;
     . += __svc_stack_size;
     __svc_stack_top = .;

@@ -25,7 +25,7 @@
 #include "lxguard/base/version.h"
 
 extern "C" char __bss_start[], __bss_end[];
-extern "C" char __dma_start[], __dma_end[];
+extern "C" char __dma_start[], __dma_end[], __svc_guard_start[], __svc_guard_end[];
 extern "C" char __svc_stack_bottom[], __svc_stack_top[];
 
 namespace {
@@ -74,6 +74,26 @@ bool mmu_dma_window_ok() {
   }
   return true;
 }
+
+// The guard page below the SVC stack aborts any access (an overflow is a reported fault); the
+// stack's first word above it is mapped.
+bool mmu_stack_guard_ok() {
+  const auto start = static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(__svc_guard_start));
+  const auto end = static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(__svc_guard_end));
+  std::uint32_t pa = 0;
+  return end > start && !lxg::arm::mmu_translate(start, &pa) && !lxg::arm::mmu_translate(end - 4u, &pa) &&
+         lxg::arm::mmu_translate(end, &pa) && pa == end;
+}
+
+#if defined(LXG_FW_FAULT_INJECTION)
+// Recursion that outgrows the SVC stack (the bound only keeps -Winfinite-recursion quiet).
+__attribute__((noinline)) std::uint32_t overflow_stack(std::uint32_t depth) {
+  volatile std::uint8_t frame[256];
+  frame[0] = static_cast<std::uint8_t>(depth);
+  if (depth > 1000000u) return frame[0];
+  return overflow_stack(depth + 1) + frame[0];
+}
+#endif
 
 // Volatile inputs keep the compiler from folding the arithmetic: these run on the target FPU.
 bool fpu_ok() {
@@ -157,6 +177,10 @@ int main() {
     print_u32(*reinterpret_cast<volatile std::uint32_t*>(null_address));
   }
 
+#if defined(LXG_FW_FAULT_INJECTION)
+  if (inject("stack-overflow")) print_u32(overflow_stack(0));
+#endif
+
   SelfCheck checks;
   if (inject("fail-check")) checks.expect(false, "test: injected failure");
   checks.expect(g_data_probe == 0xC0FFEE11u, "startup: .data initialised");
@@ -165,6 +189,7 @@ int main() {
   checks.expect(mmu_identity_ok(), "mmu: RAM identity-mapped");
   checks.expect(mmu_null_page_unmapped(), "mmu: null page unmapped");
   checks.expect(mmu_dma_window_ok(), "mmu: DMA window mapped in pages");
+  checks.expect(mmu_stack_guard_ok(), "mmu: SVC stack guard page unmapped");
   checks.expect(fpu_ok(), "fpu: double and float arithmetic");
   checks.expect(fixed_ok(), "core: fixed-point rounding and saturation");
   checks.expect(static_vector_ok(), "core: static_vector full policy");

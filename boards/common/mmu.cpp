@@ -20,6 +20,7 @@ constexpr std::uint32_t section_attrs(MemType type) {
     case MemType::kNormalCached: return kSection | kApFullAccess | kTex001 | kCacheable | kBufferable;
     case MemType::kNormalUncached: return kSection | kApFullAccess | kTex001;
     case MemType::kDevice: return kSection | kApFullAccess | kBufferable | kExecuteNever;
+    case MemType::kNoAccess: return 0;
   }
   return 0;  // fault entry
 }
@@ -94,7 +95,7 @@ void dcache_by_set_way(SetWayOp op) {
 
 }  // namespace
 
-extern "C" char __ram_start[], __ram_end[], __dma_start[], __dma_end[];
+extern "C" char __ram_start[], __ram_end[], __dma_start[], __dma_end[], __svc_guard_start[], __svc_guard_end[];
 
 namespace {
 std::uint32_t address_of(const char* p) { return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(p)); }
@@ -106,6 +107,11 @@ MemRegion linked_ram_region() {
 
 MemRegion dma_window_region() {
   return MemRegion{address_of(__dma_start), address_of(__dma_end) - address_of(__dma_start), MemType::kNormalUncached};
+}
+
+MemRegion svc_stack_guard_region() {
+  return MemRegion{address_of(__svc_guard_start), address_of(__svc_guard_end) - address_of(__svc_guard_start),
+                   MemType::kNoAccess};
 }
 
 std::uint32_t mmu_enable(Span<const MemRegion> regions) {
@@ -127,7 +133,7 @@ std::uint32_t mmu_enable(Span<const MemRegion> regions) {
         std::uint32_t* table = page_table_of(s, &tables_used);
         if (table == nullptr) return 0;
         const std::uint32_t attrs = page_attrs_of_section(section_attrs(r.type));
-        for (std::uint32_t p = page; p < stop; ++p) table[p & 255u] = (p << 12) | attrs;
+        for (std::uint32_t p = page; p < stop; ++p) table[p & 255u] = attrs == 0 ? 0u : ((p << 12) | attrs);
       }
       page = stop;
     }

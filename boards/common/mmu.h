@@ -19,6 +19,7 @@ enum class MemType : std::uint8_t {
   kNormalCached,    // RAM: write-back, write-allocate
   kNormalUncached,  // RAM shared with a DMA master, or code that must not touch the caches
   kDevice,          // peripheral registers: ordered, never cached, never executed (XN)
+  kNoAccess,        // a guard: any access aborts (mapped as a fault entry)
 };
 
 // [base, base + size) with base and size multiples of 4 KiB (kPageBytes).
@@ -47,6 +48,9 @@ std::uint32_t mmu_enable(Span<const MemRegion> regions);
 // window inside it (the .dma output section, page aligned), uncached: every board maps both.
 MemRegion linked_ram_region();
 MemRegion dma_window_region();
+// The page below the SVC stack (linker/armv7a-sections.ld), no access: a stack that outgrows its
+// size aborts there (a reported fault) instead of overwriting .bss. Every board maps it last.
+MemRegion svc_stack_guard_region();
 
 // Translates `va` with the current map for a privileged read (ATS1CPR, ARM ARM B4.2.4).
 // Returns true and sets *pa when mapped, false when the access would abort.

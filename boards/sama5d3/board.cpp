@@ -22,7 +22,7 @@ extern "C" void lxg_board_early_init() {
       lxg::arm::dma_window_region(),
       // Internal SRAM, uncached: the standby core runs there with DDR in self-refresh.
       {kSramBase, lxg::arm::kSectionBytes, lxg::arm::MemType::kNormalUncached},
-      {kPeripheralBase, kPeripheralSize, lxg::arm::MemType::kDevice},
+      {kPeripheralBase, kPeripheralSize, lxg::arm::MemType::kDevice},      lxg::arm::svc_stack_guard_region(),
   };
   lxg::arm::mmu_enable(regions);
   const std::uint32_t mck = mck_hz();

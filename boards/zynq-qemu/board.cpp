@@ -20,7 +20,7 @@ extern "C" void lxg_board_early_init() {
   const lxg::arm::MemRegion regions[] = {
       lxg::arm::linked_ram_region(),
       lxg::arm::dma_window_region(),
-      {lxg::zynq::kPeripheralBase, lxg::zynq::kPeripheralSize, lxg::arm::MemType::kDevice},
+      {lxg::zynq::kPeripheralBase, lxg::zynq::kPeripheralSize, lxg::arm::MemType::kDevice},      lxg::arm::svc_stack_guard_region(),
   };
   lxg::arm::mmu_enable(regions);
   lxg::zynq::uart_init();
