@@ -7,8 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "lxguard/ingest/sweep.h"
@@ -171,7 +173,7 @@ void compare(const Run& got, const std::vector<RefFrame>& ref, double tol_mm = 0
       const Point& p = g[i];
       const RefPoint& q = e[i];
       if (p.laser != q.laser || p.azimuth_cdeg != q.azimuth_cdeg || p.distance_mm != q.distance_mm ||
-          p.reflectivity != q.reflectivity || p.return_kind != q.kind || p.t_us != q.t_us)
+          p.reflectivity != q.reflectivity || p.return_kind != q.kind)
         ++mismatched;
       worst = std::max({worst, std::fabs(p.x_mm - q.x), std::fabs(p.y_mm - q.y), std::fabs(p.z_mm - q.z)});
     }
@@ -364,8 +366,8 @@ TEST_CASE("sweep: the lidar clock's hour wrap and the 0/36000 wrap break nothing
     CHECK(r.frames[f].stats.coverage_pct == 100);
     CHECK(std::abs(r.frames[f].stats.rpm - 603) <= 1);
     CHECK(r.frames[f].stats.lost_packets == 0);
-    for (const Point& p : r.frames[f].points) CHECK(p.t_us < 3600000000u);
-    if (r.frames[f].points.front().t_us > r.frames[f].points.back().t_us) crossed_hour = true;
+    CHECK(r.frames[f].stats.t_us < 3600000000u);
+    if (r.frames[f].stats.t_us < r.frames[f - 1].stats.t_us) crossed_hour = true;
   }
   CHECK(crossed_hour);
   compare(r, reference(ps, 0, 36000));
@@ -424,18 +426,22 @@ TEST_CASE("sweep: CR crop and mounting pose against the reference") {
     CHECK(g.size() >= inside.size());
     CHECK(g.size() <= inside.size() + maybe.size());
     total += g.size();
-    // Every kept point matches a reference point within 0.52 mm (same firing and laser).
-    std::size_t matched = 0, k = 0;
-    std::vector<RefPoint> both = inside;
-    both.insert(both.end(), maybe.begin(), maybe.end());
-    std::sort(both.begin(), both.end(), [](const RefPoint& p, const RefPoint& q) {
-      return p.t_us != q.t_us ? p.t_us < q.t_us : p.laser < q.laser;
-    });
+    // Every kept point matches a reference point within 0.52 mm (same return: azimuth, laser,
+    // distance), each reference point at most once.
+    std::size_t matched = 0;
+    std::multimap<std::tuple<int, int, std::uint32_t>, RefPoint> both;
+    for (const auto* set : {&inside, &maybe})
+      for (const RefPoint& q : *set) both.emplace(std::make_tuple(q.azimuth_cdeg, q.laser, q.distance_mm), q);
     for (const Point& p : g) {
-      while (k < both.size() && (both[k].t_us < p.t_us || (both[k].t_us == p.t_us && both[k].laser < p.laser))) ++k;
-      if (k < both.size() && both[k].t_us == p.t_us && both[k].laser == p.laser &&
-          std::fabs(p.x_mm - both[k].x) <= 0.52 && std::fabs(p.y_mm - both[k].y) <= 0.52 && std::fabs(p.z_mm - both[k].z) <= 0.52)
-        ++matched;
+      auto [lo, hi] = both.equal_range(std::make_tuple(int{p.azimuth_cdeg}, int{p.laser}, p.distance_mm));
+      for (auto it = lo; it != hi; ++it) {
+        const RefPoint& q = it->second;
+        if (std::fabs(p.x_mm - q.x) <= 0.52 && std::fabs(p.y_mm - q.y) <= 0.52 && std::fabs(p.z_mm - q.z) <= 0.52) {
+          ++matched;
+          both.erase(it);
+          break;
+        }
+      }
       CHECK(cfg.crop.contains(p.x_mm, p.y_mm, p.z_mm));
     }
     CHECK(matched == g.size());
@@ -623,7 +629,6 @@ TEST_CASE("sweep: every point is exactly geom's decode of its return, and every 
         spherical_to_mm(*geometry, ret.raw_distance, ret.laser, ret.azimuth_cdeg, &q.x_mm, &q.y_mm, &q.z_mm);
         if (!c.box.contains(q.x_mm, q.y_mm, q.z_mm)) return;
         q.distance_mm = 2u * ret.raw_distance;
-        q.t_us = ret.t_us;
         q.azimuth_cdeg = ret.azimuth_cdeg;
         q.laser = ret.laser;
         q.reflectivity = ret.reflectivity;
@@ -637,7 +642,7 @@ TEST_CASE("sweep: every point is exactly geom's decode of its return, and every 
       const Point& a = got[i];
       const Point& b = expect[i];
       if (a.x_mm != b.x_mm || a.y_mm != b.y_mm || a.z_mm != b.z_mm || a.distance_mm != b.distance_mm ||
-          a.t_us != b.t_us || a.azimuth_cdeg != b.azimuth_cdeg || a.laser != b.laser ||
+          a.azimuth_cdeg != b.azimuth_cdeg || a.laser != b.laser ||
           a.reflectivity != b.reflectivity || a.return_kind != b.return_kind)
         ++differ;
     }

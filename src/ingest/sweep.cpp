@@ -165,7 +165,6 @@ static inline void decode_block(const DataPacket& p, std::size_t b, std::int32_t
     pt.y_mm = y;
     pt.z_mm = z;
     pt.distance_mm = 2u * r.raw_distance;
-    pt.t_us = r.t_us;
     pt.azimuth_cdeg = r.azimuth_cdeg;
     pt.laser = r.laser;
     pt.reflectivity = r.reflectivity;
@@ -227,7 +226,7 @@ static void fill_laser_terms(const LaserGeometry& g, const DistanceWindow& windo
 // window, no azimuth or clock wrap inside it), where nearly every return of a dense scene goes:
 // the same returns, points and order (test_sweep compares them with geom's formulas), but one
 // per-laser record with the z test folded into the window, the block step's azimuth offsets from
-// a table, x and y tested as soon as they are known, and the time only for kept points. Through
+// a table, x and y tested as soon as they are known (a point carries no time of its own). Through
 // the generic lambda GCC spills most of the per-return state (about 100 instructions per return
 // on the Cortex-A5 build; this path takes about half).
 template <bool kDual>
@@ -236,9 +235,6 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
                                std::size_t* count, FrameStats* st) {
   const std::uint8_t* rec = p.bytes + record_offset(b, 0);
   const std::uint32_t az_block = p.azimuth_cdeg[b];
-  const std::uint32_t ts = p.timestamp_us;
-  // The block's two firing sequences are consecutive rows: offset of channel ch = off[ch].
-  const std::uint16_t* off = kFiringTables.offset_us[kDual ? b : 2 * b];
   const std::uint32_t x_lo = static_cast<std::uint32_t>(crop.x_min_mm);
   const std::uint32_t x_span = static_cast<std::uint32_t>(crop.x_max_mm) - x_lo;
   const std::uint32_t y_lo = static_cast<std::uint32_t>(crop.y_min_mm);
@@ -262,7 +258,6 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
     o->y_mm = y;
     o->z_mm = z_mm_of(raw, l.sin2_q24, l.z_bias_q24);  // inside: the window holds only those
     o->distance_mm = 2u * raw;
-    o->t_us = ts + off[ch];  // < one hour: the caller checked the block
     o->azimuth_cdeg = static_cast<std::uint16_t>(az);
     o->laser = static_cast<std::uint8_t>(ch & 15);
     o->reflectivity = refl;

@@ -43,7 +43,6 @@ void check_frame(const Frame* f, const SweepConfig& cfg) {
     check(p.distance_mm != 0 && p.distance_mm <= 131070);
     check(p.azimuth_cdeg < 36000);
     check(cfg.fov.contains(p.azimuth_cdeg));
-    check(p.t_us < kLidarHourUs);
     check(cfg.crop.contains(p.x_mm, p.y_mm, p.z_mm));
   }
 }
