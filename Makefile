@@ -26,6 +26,7 @@ CORE_SRCS     := $(sort $(wildcard src/*/*.cpp))
 HOSTHAL_SRCS  := $(sort $(wildcard hal/host/*.cpp))
 TOOLLIB_SRCS  := $(sort $(wildcard tools/lib/*.cpp tools/lib/*/*.cpp))
 CLI_SRCS      := $(sort $(wildcard tools/lxguard/*.cpp))
+VIEW_SRCS     := $(sort $(wildcard tools/view/*.cpp))
 UNIT_SRCS     := tests/main.cpp $(sort $(wildcard tests/test_*.cpp))
 HOSTTEST_SRCS := tests/main.cpp $(sort $(wildcard tests/host/test_*.cpp))
 # Board driver code that is portable enough to unit-test on the host against fakes (the Cadence
@@ -49,6 +50,10 @@ ARM_LD    := -static
 QEMU_ARM  := qemu-arm -cpu cortex-a7
 
 HOST_LIBS := -lpcap -lcrypto -lpthread
+# lxguard view's web server: Debian's cpp-httplib, a compiled library whose class layout
+# depends on the defines its .pc file gives, so its sources get exactly those flags.
+HTTPLIB_FLAGS := $(shell pkg-config --cflags cpp-httplib 2>/dev/null)
+HTTPLIB_LIBS  := $(or $(shell pkg-config --libs cpp-httplib 2>/dev/null),-lcpp-httplib)
 
 # Compile rules for one flavour of build: $(1) = output dir, $(2) = compiler, $(3) = extra flags.
 # Device code (src/) gets the strict device flags; tests and tools get exceptions for Catch2.
@@ -87,8 +92,33 @@ $(HOST)/liblxgtools.a: $(HOST_TOOL_OBJS)
 	@mkdir -p $(@D)
 	rm -f $@ && ar rcs $@ $^ $(if $^,,&& ar rcs $@)
 
-$(HOST)/lxguard: $(call objs,$(HOST),$(CLI_SRCS)) $(HOST)/liblxgtools.a $(HOST)/liblxguard.a
-	$(CXX) $(OPT) $^ $(HOST_LIBS) -o $@
+$(HOST)/obj/view/%.o: tools/view/%.cpp
+	@mkdir -p $(@D)
+	$(CXX) $(CXXSTD) $(OPT) $(TESTWARN) $(INCS) $(HTTPLIB_FLAGS) -MMD -MP -c $< -o $@
+$(HOST)/lxguard: $(call objs,$(HOST),$(CLI_SRCS)) $(patsubst tools/view/%.cpp,$(HOST)/obj/view/%.o,$(VIEW_SRCS)) $(HOST)/liblxgtools.a $(HOST)/liblxguard.a
+	$(CXX) $(OPT) $^ $(HOST_LIBS) $(HTTPLIB_LIBS) -o $@
+
+# lxguard view's page (tools/view/web) and its npm packages (three.js for the page, puppeteer-core
+# for its browser test), installed at build time from tools/view/package-lock.json with `npm ci`
+# into $(BUILD)/view-npm, and the page's files gathered in $(HOST)/view-web, next to the binary,
+# where `lxguard view` looks for them. The page loads nothing from outside the machine.
+VIEW_NPM := $(BUILD)/view-npm
+VIEW_WEB := $(HOST)/view-web
+VIEW_PAGE_SRCS := $(sort $(wildcard tools/view/web/*))
+$(VIEW_NPM)/.installed: tools/view/package.json tools/view/package-lock.json
+	@mkdir -p $(@D)
+	cp tools/view/package.json tools/view/package-lock.json $(@D)/
+	cd $(@D) && npm ci --no-audit --no-fund --loglevel=error
+	@touch $@
+$(VIEW_WEB)/.built: $(VIEW_NPM)/.installed $(VIEW_PAGE_SRCS)
+	@mkdir -p $(@D)
+	cp $(VIEW_PAGE_SRCS) $(@D)/
+	cp $(VIEW_NPM)/node_modules/three/build/three.module.js $(VIEW_NPM)/node_modules/three/build/three.core.js $(@D)/
+	cp $(VIEW_NPM)/node_modules/three/examples/jsm/controls/OrbitControls.js $(@D)/
+	cp $(VIEW_NPM)/node_modules/three/LICENSE $(@D)/three-LICENSE.txt
+	@touch $@
+view-web: $(VIEW_WEB)/.built
+.PHONY: view-web
 $(HOST)/unit-tests: $(call objs,$(HOST),$(UNIT_SRCS) $(BOARDTEST_SRCS)) $(HOST)/liblxguard.a
 	$(CXX) $(OPT) $^ -o $@
 $(HOST)/host-tests: $(call objs,$(HOST),$(HOSTTEST_SRCS)) $(HOST)/liblxgtools.a $(HOST)/liblxguard.a
@@ -162,14 +192,14 @@ include tools/bench-src/bench.mk
 # Top-level targets
 .PHONY: all host deps test test-build demo bench clean firmware
 
-all: host
+all: host view-web
 host: $(HOST)/lxguard $(HOST)/unit-tests $(HOST)/host-tests
 
 deps:
 	@tools/install-deps
 
 # Everything `make test` runs, built first (in parallel where make -j allows).
-test-build: host $(ARMT)/unit-tests $(ASAN)/unit-tests
+test-build: host view-web $(ARMT)/unit-tests $(ASAN)/unit-tests
 	@$(MAKE) --no-print-directory firmware BOARD=sama5d3
 	@$(MAKE) --no-print-directory firmware BOARD=zynq-qemu
 	@$(MAKE) --no-print-directory firmware BOARD=zynq-qemu BUILD=$(BUILD)/uplink-e2e/s24 FW_EXTRA_DEFS=-DLXG_FW_UPLINK_DEMO=24  # tests/firmware/test-uplink-e2e

@@ -12,6 +12,13 @@ namespace lxg::tools {
 
 CaptureFile::~CaptureFile() { close(); }
 
+std::string CaptureFile::wrong_source_error() const {
+  if (net_.data_datagrams != 0 || net_.dropped[NetDrop::kWrongSource] == 0) return "";
+  return path_ + ": no data from the configured lidar (lidar.source_ip); " +
+         std::to_string(net_.dropped[NetDrop::kWrongSource]) +
+         " datagrams came from other sources (set lidar.source_ip, or 0.0.0.0 for any)";
+}
+
 void CaptureFile::close() {
   if (mapped_ && data_) munmap(const_cast<std::uint8_t*>(data_), size_);
   data_ = nullptr;

@@ -34,6 +34,10 @@ class CaptureFile {
   const std::string& end_error() const { return end_error_; }
   const std::string& path() const { return path_; }
   std::size_t size_bytes() const { return size_; }
+  // After the whole file was read: "PATH: no data from the configured lidar ..." when no data
+  // datagram passed the source filter but some came from other sources (a filter mismatch must
+  // never pass for an empty, quiet scene), else "".
+  std::string wrong_source_error() const;
 
  private:
   void close();

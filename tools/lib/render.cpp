@@ -90,4 +90,15 @@ bool write_png_rgb(const std::string& path, const RgbImage& img, std::string* er
   return true;
 }
 
+std::vector<std::uint8_t> png_bytes(int width, int height, int channels, const std::uint8_t* pixels) {
+  std::vector<std::uint8_t> out;
+  auto append = [](void* context, void* data, int size) {
+    auto* v = static_cast<std::vector<std::uint8_t>*>(context);
+    const auto* b = static_cast<const std::uint8_t*>(data);
+    v->insert(v->end(), b, b + size);
+  };
+  if (stbi_write_png_to_func(append, &out, width, height, channels, pixels, width * channels) == 0) out.clear();
+  return out;
+}
+
 }  // namespace lxg::tools

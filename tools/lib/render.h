@@ -45,5 +45,7 @@ inline int number_height(int font_scale) { return 5 * font_scale; }
 bool write_png_grey(const std::string& path, int width, int height, const std::vector<std::uint8_t>& pixels,
                     std::string* error);
 bool write_png_rgb(const std::string& path, const RgbImage& img, std::string* error);
+// The same in memory (channels 1 or 3, rows packed): the PNG file's bytes (empty on failure).
+std::vector<std::uint8_t> png_bytes(int width, int height, int channels, const std::uint8_t* pixels);
 
 }  // namespace lxg::tools

@@ -15,14 +15,21 @@ Pipeline g_pipeline;  // static: several MB, like on the board
 std::optional<RunSetup> RunSetup::create(const std::string& config_path,
                                          const std::string& background_path, std::string* error,
                                          void (*override_config)(Config*)) {
+  Config config;
+  if (!config_path.empty() && !load_config_file(config_path, &config, error)) return std::nullopt;
+  if (override_config) override_config(&config);
+  return create_from(config, config_path.empty() ? std::string("config") : config_path, background_path, error);
+}
+
+std::optional<RunSetup> RunSetup::create_from(const Config& config, const std::string& config_name,
+                                              const std::string& background_path, std::string* error) {
   RunSetup s;
-  if (!config_path.empty() && !load_config_file(config_path, &s.config_, error)) return std::nullopt;
-  if (override_config) override_config(&s.config_);
+  s.config_ = config;
   PipelineSettings settings;
   Status st = pipeline_settings(s.config_, &settings);
   if (st.is_ok()) st = g_pipeline.configure(settings);
   if (!st.is_ok()) {
-    *error = (config_path.empty() ? std::string("config") : config_path) + ": " + st.reason();
+    *error = config_name + ": " + st.reason();
     return std::nullopt;
   }
   s.pipeline_ = &g_pipeline;

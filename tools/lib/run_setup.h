@@ -18,6 +18,10 @@ class RunSetup {
   static std::optional<RunSetup> create(const std::string& config_path,
                                         const std::string& background_path, std::string* error,
                                         void (*override_config)(Config*) = nullptr);
+  // The same from a Config already loaded and validated (lxguard view applies edited ones);
+  // errors name `config_name`.
+  static std::optional<RunSetup> create_from(const Config& config, const std::string& config_name,
+                                             const std::string& background_path, std::string* error);
   const Config& config() const { return config_; }
   Pipeline& pipeline() const { return *pipeline_; }
 

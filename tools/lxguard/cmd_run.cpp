@@ -278,13 +278,8 @@ int cmd_run(int argc, char** argv) {
       std::fprintf(stderr, "lxguard run: %s\n", file.end_error().c_str());
       return 1;
     }
-    const NetCounters& net = file.net_counters();
-    if (net.data_datagrams == 0 && net.dropped[NetDrop::kWrongSource] > 0) {
-      // Never let a filter mismatch pass for an empty, quiet scene.
-      std::fprintf(stderr,
-                   "lxguard run: %s: no data from the configured lidar (lidar.source_ip); %u "
-                   "datagrams came from other sources (set lidar.source_ip, or 0.0.0.0 for any)\n",
-                   args->get("pcap").c_str(), net.dropped[NetDrop::kWrongSource]);
+    if (const std::string why = file.wrong_source_error(); !why.empty()) {
+      std::fprintf(stderr, "lxguard run: %s\n", why.c_str());
       return 1;
     }
   } else {

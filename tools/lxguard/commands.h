@@ -24,5 +24,6 @@ int cmd_config(int argc, char** argv);
 int cmd_replay(int argc, char** argv);
 int cmd_bundle(int argc, char** argv);
 int cmd_esp_sim(int argc, char** argv);
+int cmd_view(int argc, char** argv);
 
 }  // namespace lxg::cli

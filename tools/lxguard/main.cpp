@@ -23,6 +23,7 @@ constexpr Command kCommands[] = {
     {"replay", lxg::cli::cmd_replay, "send a capture's Ethernet frames over UDP (into QEMU's netdev)"},
     {"bundle", lxg::cli::cmd_bundle, "make, show or check a site bundle (config, model, key) for a firmware image"},
     {"esp-sim", lxg::cli::cmd_esp_sim, "a simulated ESP-AT Wi-Fi module for the node's UART (tests)"},
+    {"view", lxg::cli::cmd_view, "the commissioning view: the crossing live in a browser, the CR drawn on it"},
 };
 
 void print_help(std::FILE* out) {
