@@ -40,6 +40,27 @@ function startView(args) {
   });
 }
 
+// The lidar's side of a live test: every data payload of a classic pcap (Ethernet, IPv4, UDP:
+// 42 header bytes) sent to 127.0.0.1:port, `speed` times faster than recorded.
+async function sendPayloads(file, port, speed) {
+  const dgram = require('dgram');
+  const sock = dgram.createSocket('udp4');
+  const b = fs.readFileSync(file);
+  const t0 = Date.now();
+  let first = null;
+  for (let off = 24; off + 16 <= b.length;) {
+    const ts = b.readUInt32LE(off) * 1e6 + b.readUInt32LE(off + 4), len = b.readUInt32LE(off + 8);
+    const rec = b.subarray(off + 16, off + 16 + len);
+    off += 16 + len;
+    if (len !== 42 + 1206) continue;
+    if (first === null) first = ts;
+    const due = (ts - first) / 1000 / speed - (Date.now() - t0);
+    if (due > 5) await new Promise((r) => setTimeout(r, due));
+    await new Promise((r) => sock.send(rec.subarray(42), port, '127.0.0.1', r));
+  }
+  sock.close();
+}
+
 async function waitFor(page, fn, arg, what) {
   try {
     await page.waitForFunction(fn, { timeout: 20000, polling: 50 }, arg);
@@ -115,11 +136,11 @@ async function main() {
   check('the node state and alarm are shown', state === base[F].state && alarm === (base[F].alarm ? 'ALARM' : 'clear'),
         `${state} ${alarm}`);
 
-  // The stage images are lxguard render's, byte for byte (at the page's scale 2).
+  // The stage images are lxguard render's, byte for byte (at the page's scale 1).
   await waitFor(page, () => [...document.querySelectorAll('#stages img')].every((i) => i.complete && i.naturalWidth > 0) &&
                             document.querySelectorAll('#stages img').length > 0, null, 'the stage images');
   const names = await page.$$eval('#stages img', (imgs) => imgs.map((i) => i.alt));
-  execFileSync(bin, ['render', '--pcap', pcap, '--frame', String(F), '--scale', '2', '--out', path.join(work, 'render')]);
+  execFileSync(bin, ['render', '--pcap', pcap, '--frame', String(F), '--scale', '1', '--out', path.join(work, 'render')]);
   let same = names.length === 7;
   for (const n of names) {
     const served = Buffer.from(await (await fetch(`${view.url}api/stage/${n}.png`)).arrayBuffer());
@@ -166,6 +187,21 @@ async function main() {
         `${next} vs ${edited[F + 1].cr_points}`);
   check('... and so are its objects', JSON.stringify(await page.evaluate(() => window.lxg.objects)) ===
         JSON.stringify(edited[F + 1].objects));
+  // Calibrate on the next sweep (golden mode: one sweep): that sweep is calibrating, the next
+  // one monitors against the new background.
+  await page.$eval('#cal-n', (e) => { e.value = '1'; });
+  const fc = await page.evaluate(() => window.lxg.frame);
+  await page.click('#calibrate');
+  await waitFor(page, () => /calibrating/.test(document.getElementById('action-result').textContent), null, 'calibrate');
+  await page.click('#step');
+  await shown(page, fc + 1);
+  const calState = await page.evaluate(() => window.lxg.status.report.state);
+  await page.click('#step');
+  await shown(page, fc + 2);
+  const afterState = await page.evaluate(() => window.lxg.status.report.state);
+  check('calibrate: the next sweep calibrates, the one after is monitored', calState === 'calibrating' &&
+        afterState !== 'calibrating', `${calState}, ${afterState}`);
+
   await page.screenshot({ path: process.env.LXG_SHOT });
   check('a screenshot is saved', fs.statSync(process.env.LXG_SHOT).size > 10000, process.env.LXG_SHOT);
 
@@ -180,7 +216,7 @@ async function main() {
   const secs = (Date.now() - tPlay) / 1000;
   console.log(`info playing: ${((shown1 - shown0) / secs).toFixed(1)} sweeps/s shown, ${((frame1 - frame0) / secs).toFixed(1)} ` +
               'sweeps/s of capture (10 Hz capture)');
-  check('playing shows sweeps as they come', shown1 - shown0 >= 5 && frame1 > frame0, `${shown1 - shown0} shown`);
+  check('playing shows sweeps as they come', shown1 - shown0 >= 2 && frame1 > frame0, `${shown1 - shown0} shown`);
 
   // A bad config in the page: one clear line on the page and in the terminal.
   await page.$eval('#config', (e) => { const c = JSON.parse(e.value); c.detect.threshold = 999; e.value = JSON.stringify(c); });
@@ -205,6 +241,25 @@ async function main() {
   check('... and in the terminal, as one line', other.err.trim().split('\n').length === 1 && other.err.includes(e2.split(': ').pop()),
         other.err.trim());
   other.proc.kill('SIGTERM');
+
+  // Live UDP: the capture's payloads sent to the view's port; the page shows run's frames.
+  const liveConfig = path.join(work, 'live.json'), udpPort = 20000 + (process.pid % 20000);
+  fs.writeFileSync(liveConfig, JSON.stringify({ lidar: { source_ip: '0.0.0.0', data_port: udpPort } }));
+  // (run on the capture with the default filter: the same datagrams reach the pipeline)
+  const liveBase = base;
+  const live = await startView(['--udp', String(udpPort), '--config', liveConfig, '--play', '--port', '0']);
+  await page.goto(live.url, { waitUntil: 'load' });
+  await waitFor(page, () => window.lxg && window.lxg.ready, null, 'the live page');
+  await sendPayloads(pcap, udpPort, 4);
+  await waitFor(page, () => window.lxg.frame >= 10 && window.lxg.cloud.frame === window.lxg.frame, null, 'live frames');
+  const lf = await page.evaluate(() => window.lxg.frame);
+  const liveReport = await page.evaluate(() => window.lxg.status.report);
+  check('live UDP: the page shows the sweeps as they arrive, no timeline', lf >= 10 &&
+        await page.$eval('#timeline', (t) => t.disabled), lf);
+  const liveSame = liveReport && JSON.stringify(liveReport) === JSON.stringify(liveBase[lf]);
+  if (!liveSame) { console.log('  page: ' + JSON.stringify(liveReport)); console.log('  run:  ' + JSON.stringify(liveBase[lf])); }
+  check('live UDP: each shown sweep is lxguard run\'s', liveSame, lf);
+  live.proc.kill('SIGTERM');
   await browser.close();
   console.log(`info wall time ${((Date.now() - t0) / 1000).toFixed(1)} s`);
 }

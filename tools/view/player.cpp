@@ -19,8 +19,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Stage images at twice the image's size: the page scales them up without smoothing.
-constexpr int kStageScale = 2;
+// Stage images at the image's own size (PNG encoding is most of their cost, once per frame and
+// image): the page scales them up without smoothing.
+constexpr int kStageScale = 1;
 
 std::string quote(const std::string& text) { return nlohmann::json(text).dump(); }
 
@@ -137,6 +138,8 @@ void Player::set_error(const std::string& e) {
   if (e == error_) return;
   error_ = e;
   if (!e.empty()) std::fprintf(stderr, "lxguard view: %s\n", e.c_str());
+  ++snap_.seq;  // the page hears of it at once, also when no frame comes (a silent lidar)
+  cv_.notify_all();
 }
 
 // Reads input until the Pipeline reports a frame; publishes it when asked. False at the end of
