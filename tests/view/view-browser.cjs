@@ -187,6 +187,9 @@ async function main() {
         `${next} vs ${edited[F + 1].cr_points}`);
   check('... and so are its objects', JSON.stringify(await page.evaluate(() => window.lxg.objects)) ===
         JSON.stringify(edited[F + 1].objects));
+  await page.screenshot({ path: process.env.LXG_SHOT });
+  check('a screenshot is saved', fs.statSync(process.env.LXG_SHOT).size > 10000, process.env.LXG_SHOT);
+
   // Calibrate on the next sweep (golden mode: one sweep): that sweep is calibrating, the next
   // one monitors against the new background.
   await page.$eval('#cal-n', (e) => { e.value = '1'; });
@@ -202,8 +205,6 @@ async function main() {
   check('calibrate: the next sweep calibrates, the one after is monitored', calState === 'calibrating' &&
         afterState !== 'calibrating', `${calState}, ${afterState}`);
 
-  await page.screenshot({ path: process.env.LXG_SHOT });
-  check('a screenshot is saved', fs.statSync(process.env.LXG_SHOT).size > 10000, process.env.LXG_SHOT);
 
   // Play at the VLP-16's rate (the capture's own timing): the page keeps up.
   await page.$eval('#speed', (e) => { e.value = '1'; });

@@ -6,12 +6,15 @@ import { OrbitControls } from 'three/addons/OrbitControls.js';
 const $ = (id) => document.getElementById(id);
 // What the browser test reads (tests/tools/view-browser-test.mjs): the shown frame and its data.
 const lxg = (window.lxg = { frame: -1, status: null, objects: [], cloud: { frame: -1, total: 0, cr: 0, foreground: 0 },
-                            shown: 0, cr: null, planHandle: null });
+                            shown: 0, cr: null, planHandle: null, timing: {} });
 
 // ---------------------------------------------------------------------------------------------
 // The cloud. Lidar axes (x right, y forward, z up, metres) shown as three's (x, z, -y).
 const canvas = $('cloud');
-const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+// No antialiasing: multisampling is most of the cost of a frame on a laptop without a GPU (and
+// in the headless test's software WebGL); points need none.
+const renderer = new THREE.WebGLRenderer({ canvas, antialias: false });
+renderer.setPixelRatio(1);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0x0b0d10);
 const camera = new THREE.PerspectiveCamera(55, 1, 0.1, 500);
@@ -51,7 +54,9 @@ function animate() {
   requestAnimationFrame(animate);
   if (!redraw) return;
   redraw = false;
+  const t = performance.now();
   renderer.render(scene, camera);
+  lxg.timing.render_ms = performance.now() - t;
 }
 resize();
 animate();
@@ -168,6 +173,7 @@ function drawPlan() {
   if (!lxg.cr) return;
   if (!planWindow) planFit();
   pg.fillStyle = '#000'; pg.fillRect(0, 0, plan.width, plan.height);
+  const t = performance.now();
   const f = lxg.points;
   if (f) for (let k = 0; k < kColours.length; ++k) {  // one colour at a time: fillStyle is slow
     const c = kColours[k];
@@ -186,6 +192,7 @@ function drawPlan() {
   for (const h of Object.values(handles)) pg.fillRect(h[0] - 4, h[1] - 4, 8, 8);
   const [sx, sy] = toPlan(0, 0);
   pg.fillStyle = '#f33'; pg.fillRect(sx - 3, sy - 3, 6, 6);  // the lidar
+  lxg.timing.plan_ms = performance.now() - t;
 }
 // The drag handles (canvas pixels): the middle of each edge, and the centre to move the box.
 function planHandles() {
@@ -272,21 +279,15 @@ $('save').onclick = async () => {
   lxg.saved = j;
 };
 
-let fetching = false, wanted = null, shownTimes = [];
-async function fetchFrame(status) {
-  if (fetching) { wanted = status; return; }  // never queue behind: show the newest
-  fetching = true;
-  try {
-    const r = await fetch('/api/points');
-    const frame = Number(r.headers.get('X-Frame'));
-    showPoints(await r.arrayBuffer(), frame);
-    showObjects(status.report ? status.report.objects : []);
-    const stages = $('stages');
+// The stage images of the shown frame: one figure per stage, kept, only their sources change.
+function showStages(status) {
+  const stages = $('stages');
+  const names = status.stages.map((x) => x.name).join(',');
+  if (stages.dataset.names !== names) {
     stages.innerHTML = '';
     for (const s of status.stages) {
       const fig = document.createElement('figure');
       const img = document.createElement('img');
-      img.src = `/api/stage/${s.name}.png?frame=${status.frame}`;
       img.alt = s.name;
       fig.appendChild(img);
       const cap = document.createElement('figcaption');
@@ -294,6 +295,30 @@ async function fetchFrame(status) {
       fig.appendChild(cap);
       stages.appendChild(fig);
     }
+    stages.dataset.names = names;
+  }
+  const imgs = stages.querySelectorAll('img');
+  status.stages.forEach((s, i) => {
+    imgs[i].src = `/api/stage/${s.name}.png?frame=${status.frame}`;
+    imgs[i].nextSibling.textContent = s.name + ': ' + s.what;
+  });
+}
+
+let fetching = false, wanted = null, shownTimes = [];
+async function fetchFrame(status) {
+  if (fetching) { wanted = status; return; }  // never queue behind: show the newest
+  fetching = true;
+  try {
+    const t0 = performance.now();
+    const r = await fetch('/api/points');
+    const frame = Number(r.headers.get('X-Frame'));
+    const buffer = await r.arrayBuffer();
+    const t1 = performance.now();
+    showPoints(buffer, frame);
+    showObjects(status.report ? status.report.objects : []);
+    lxg.timing.fetch_ms = t1 - t0;
+    lxg.timing.show_ms = performance.now() - t1;
+    showStages(status);
     lxg.frame = status.frame;
     lxg.shown += 1;
     const now = performance.now();
