@@ -8,6 +8,9 @@ const path = require('path');
 const puppeteer = require('puppeteer-core');
 
 const bin = process.env.LXG_BIN, pcap = process.env.LXG_PCAP, work = process.env.LXG_WORK;
+// The config of the whole test (default: none, the project's defaults), for trying other modes.
+const baseConfig = process.env.LXG_VIEW_CONFIG || null;
+const withConfig = (args) => (baseConfig ? [...args, '--config', baseConfig] : args);
 let passed = 0, failed = 0;
 const started = [];  // every lxguard view this test started, stopped at the end whatever happens
 function check(name, ok, detail) {
@@ -75,12 +78,16 @@ const shown = (page, f) => waitFor(page, (n) => window.lxg && window.lxg.frame =
 
 async function main() {
   const t0 = Date.now();
-  const base = runReports(null);
+  const base = runReports(baseConfig);
   // A frame with objects, after the golden background (frame 5) and a few tracked sweeps.
-  const F = base.findIndex((r, i) => i >= 8 && r.objects.length > 0 && i + 1 < base.length);
-  check('the capture has a frame with objects for the test', F > 0, F);
+  // A frame with objects, after the golden background (frame 5) and a few tracked sweeps; with a
+  // config that sees none (learned mode on this short capture), the first monitored frame.
+  let F = base.findIndex((r, i) => i >= 8 && r.objects.length > 0 && i + 2 < base.length);
+  if (F < 0) F = base.findIndex((r, i) => r.state === 'monitor' && i + 2 < base.length);
+  check('the capture has a monitored frame for the test', F > 0, F);
+  console.log(`info frame ${F}: ${base[F].objects.length} objects, state ${base[F].state}`);
 
-  const view = await startView(['--pcap', pcap, '--port', '0']);
+  const view = await startView(withConfig(['--pcap', pcap, '--port', '0']));
   check('lxguard view starts and prints its URL', !!view.url, view.err);
   const browser = await puppeteer.launch({
     executablePath: '/usr/bin/chromium', headless: true,
@@ -112,8 +119,8 @@ async function main() {
   check('the cloud holds the sweep\'s CR points (lxguard run\'s cr_points)', cloud.cr === base[F].cr_points,
         `${cloud.cr} vs ${base[F].cr_points}`);
   check('the cloud also shows the scene around the CR', cloud.total > cloud.cr, `${cloud.total} points`);
-  check('foreground points are coloured apart once a model exists', cloud.foreground > 0 && cloud.foreground < cloud.cr,
-        cloud.foreground);
+  check('foreground points are coloured apart once a model exists', cloud.foreground < cloud.cr &&
+        (cloud.foreground > 0) === (base[F].objects.length > 0 || base[F].components > 0), cloud.foreground);
   const inside = await page.evaluate(() => {
     const f = window.lxg.points, c = window.lxg.cr, e = 0.0015;
     for (let i = 0; i < f.length; i += 4) {
@@ -140,8 +147,8 @@ async function main() {
   await waitFor(page, () => [...document.querySelectorAll('#stages img')].every((i) => i.complete && i.naturalWidth > 0) &&
                             document.querySelectorAll('#stages img').length > 0, null, 'the stage images');
   const names = await page.$$eval('#stages img', (imgs) => imgs.map((i) => i.alt));
-  execFileSync(bin, ['render', '--pcap', pcap, '--frame', String(F), '--scale', '1', '--out', path.join(work, 'render')]);
-  let same = names.length === 7;
+  execFileSync(bin, withConfig(['render', '--pcap', pcap, '--frame', String(F), '--scale', '1', '--out', path.join(work, 'render')]));
+  let same = names.length === (base[F].background.range_gate ? 8 : 7);  // 0-all-points with a range gate
   for (const n of names) {
     const served = Buffer.from(await (await fetch(`${view.url}api/stage/${n}.png`)).arrayBuffer());
     const file = fs.readFileSync(path.join(work, 'render', `frame${F}-${n}.png`));
@@ -190,9 +197,10 @@ async function main() {
   await page.screenshot({ path: process.env.LXG_SHOT });
   check('a screenshot is saved', fs.statSync(process.env.LXG_SHOT).size > 10000, process.env.LXG_SHOT);
 
-  // Calibrate on the next sweep (golden mode: one sweep): that sweep is calibrating, the next
-  // one monitors against the new background.
-  await page.$eval('#cal-n', (e) => { e.value = '1'; });
+  // Calibrate on the next sweeps (the page proposes the config's count; golden mode: one sweep,
+  // and the one after is monitored against the new background).
+  const golden = base[F].background.mode === 'golden';
+  const calN = await page.$eval('#cal-n', (e) => Number(e.value));
   const fc = await page.evaluate(() => window.lxg.frame);
   await page.click('#calibrate');
   await waitFor(page, () => /calibrating/.test(document.getElementById('action-result').textContent), null, 'calibrate');
@@ -202,9 +210,9 @@ async function main() {
   await page.click('#step');
   await shown(page, fc + 2);
   const afterState = await page.evaluate(() => window.lxg.status.report.state);
-  check('calibrate: the next sweep calibrates, the one after is monitored', calState === 'calibrating' &&
-        afterState !== 'calibrating', `${calState}, ${afterState}`);
-
+  check(`calibrate on the next ${calN} sweeps: they calibrate` + (golden ? ', the one after is monitored' : ''),
+        calState === 'calibrating' && (golden ? afterState !== 'calibrating' : afterState === 'calibrating'),
+        `${calState}, ${afterState}`);
 
   // Play at the VLP-16's rate (the capture's own timing): the page keeps up.
   await page.$eval('#speed', (e) => { e.value = '1'; });
@@ -245,7 +253,11 @@ async function main() {
 
   // Live UDP: the capture's payloads sent to the view's port; the page shows run's frames.
   const liveConfig = path.join(work, 'live.json'), udpPort = 20000 + (process.pid % 20000);
-  fs.writeFileSync(liveConfig, JSON.stringify({ lidar: { source_ip: '0.0.0.0', data_port: udpPort } }));
+  const effective = JSON.parse(execFileSync(bin, baseConfig ? ['config', '--check', baseConfig] : ['config', '--defaults'],
+                                            { encoding: 'utf8' }));
+  effective.lidar.source_ip = '0.0.0.0';
+  effective.lidar.data_port = udpPort;
+  fs.writeFileSync(liveConfig, JSON.stringify(effective));
   // (run on the capture with the default filter: the same datagrams reach the pipeline)
   const liveBase = base;
   const live = await startView(['--udp', String(udpPort), '--config', liveConfig, '--play', '--port', '0']);

@@ -356,6 +356,8 @@ function showStatus(s) {
 async function start() {
   config = await (await fetch('/api/config')).json();
   setCr(crFromConfig());
+  // The sweeps a calibration takes under this config (golden mode: one).
+  $('cal-n').value = config.background.mode === 'golden' ? 1 : config.background.calibration_frames;
   planFit();
   drawPlan();
   showStatus(await (await fetch('/api/status')).json());
