@@ -114,7 +114,7 @@ $(VIEW_WEB)/.built: $(VIEW_NPM)/.installed $(VIEW_PAGE_SRCS)
 	@mkdir -p $(@D)
 	cp $(VIEW_PAGE_SRCS) $(@D)/
 	cp $(VIEW_NPM)/node_modules/three/build/three.module.js $(VIEW_NPM)/node_modules/three/build/three.core.js $(@D)/
-	cp $(VIEW_NPM)/node_modules/three/examples/jsm/controls/OrbitControls.js $(@D)/
+	cp $(VIEW_NPM)/node_modules/three/examples/jsm/controls/OrbitControls.js $(VIEW_NPM)/node_modules/three/examples/jsm/controls/TransformControls.js $(@D)/
 	cp $(VIEW_NPM)/node_modules/three/LICENSE $(@D)/three-LICENSE.txt
 	@touch $@
 view-web: $(VIEW_WEB)/.built

@@ -87,6 +87,16 @@ async function main() {
   check('the capture has a monitored frame for the test', F > 0, F);
   console.log(`info frame ${F}: ${base[F].objects.length} objects, state ${base[F].state}`);
 
+  // Bad command lines: one line naming the problem, exit 2, no server.
+  const bad = (args) => spawnSync(bin, ['view', ...args], { encoding: 'utf8', timeout: 10000 });
+  let r = bad(['--port', '0']);
+  check('no input: exit 2, says what to give', r.status === 2 && /--pcap F or --udp PORT/.test(r.stderr), r.stderr);
+  r = bad(['--pcap', path.join(work, 'none.pcap'), '--port', '0']);
+  check('a missing capture is named', r.status === 2 && r.stderr.includes('none.pcap'), r.stderr);
+  fs.writeFileSync(path.join(work, 'bad.json'), '{"detect": {"treshold": 9}}');
+  r = bad(['--pcap', pcap, '--config', path.join(work, 'bad.json'), '--port', '0']);
+  check('a bad config file is refused naming the field', r.status === 2 && /detect\.treshold/.test(r.stderr), r.stderr);
+
   const view = await startView(withConfig(['--pcap', pcap, '--port', '0']));
   check('lxguard view starts and prints its URL', !!view.url, view.err);
   const browser = await puppeteer.launch({
@@ -156,6 +166,10 @@ async function main() {
   }
   check('the stage images are lxguard render\'s, byte for byte', same, names.join(','));
 
+  // For a person to look at: the frame with its objects, before the CR is edited.
+  await page.screenshot({ path: process.env.LXG_SHOT });
+  check('a screenshot is saved', fs.statSync(process.env.LXG_SHOT).size > 10000, process.env.LXG_SHOT);
+
   // Drag the CR's right and far edges inwards on the top view, with the mouse.
   const before = await page.evaluate(() => ({ ...window.lxg.cr }));
   for (const [edge, dx, dy] of [['x1', -40, 0], ['y1', 0, 25]]) {
@@ -194,8 +208,6 @@ async function main() {
         `${next} vs ${edited[F + 1].cr_points}`);
   check('... and so are its objects', JSON.stringify(await page.evaluate(() => window.lxg.objects)) ===
         JSON.stringify(edited[F + 1].objects));
-  await page.screenshot({ path: process.env.LXG_SHOT });
-  check('a screenshot is saved', fs.statSync(process.env.LXG_SHOT).size > 10000, process.env.LXG_SHOT);
 
   // Calibrate on the next sweeps (the page proposes the config's count; golden mode: one sweep,
   // and the one after is monitored against the new background).

@@ -2,6 +2,7 @@
 // the commands. Everything comes from the lxguard server on 127.0.0.1 (server.h).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/OrbitControls.js';
+import { TransformControls } from 'three/addons/TransformControls.js';
 
 const $ = (id) => document.getElementById(id);
 // What the browser test reads (tests/tools/view-browser-test.mjs): the shown frame and its data.
@@ -38,6 +39,32 @@ const kColours = [[0.35, 0.42, 0.5], [0.85, 0.85, 0.85], [1.0, 0.5, 0.1]];  // o
 const crMesh = new THREE.LineSegments(new THREE.EdgesGeometry(new THREE.BoxGeometry(1, 1, 1)),
                                       new THREE.LineBasicMaterial({ color: 0x33ccff }));
 scene.add(crMesh);
+// The CR box in 3D: drag the gizmo's arrows to move it, or its handles to resize it (buttons
+// "move" / "resize", keys m / r); the numbers and the top view follow.
+const gizmo = new TransformControls(camera, canvas);
+gizmo.attach(crMesh);
+gizmo.setMode('translate');
+scene.add(gizmo.getHelper());
+gizmo.addEventListener('change', requestDraw);
+gizmo.addEventListener('dragging-changed', (e) => { orbit.enabled = !e.value; });
+gizmo.addEventListener('objectChange', () => {
+  const p = crMesh.position, k = crMesh.scale;
+  setCr({ x0: (p.x - k.x / 2) * 1000, x1: (p.x + k.x / 2) * 1000, y0: (-p.z - k.z / 2) * 1000, y1: (-p.z + k.z / 2) * 1000,
+          z0: (p.y - k.y / 2) * 1000, z1: (p.y + k.y / 2) * 1000 });
+});
+const setGizmoMode = (mode) => {
+  gizmo.setMode(mode);
+  $('cr-move').classList.toggle('on', mode === 'translate');
+  $('cr-resize').classList.toggle('on', mode === 'scale');
+  requestDraw();
+};
+$('cr-move').onclick = () => setGizmoMode('translate');
+$('cr-resize').onclick = () => setGizmoMode('scale');
+window.addEventListener('keydown', (e) => {
+  if (e.target.tagName === 'INPUT' || e.target.tagName === 'TEXTAREA') return;
+  if (e.key === 'm') setGizmoMode('translate');
+  if (e.key === 'r') setGizmoMode('scale');
+});
 const objectGroup = new THREE.Group();
 scene.add(objectGroup);
 
