@@ -420,10 +420,15 @@ std::string Player::apply_config(const Config& config) {
   return "";
 }
 
-Snapshot Player::snapshot(std::uint64_t after_seq, int timeout_ms) {
+Snapshot Player::snapshot() {
+  std::lock_guard<std::mutex> lock(mu_);
+  return snap_;
+}
+
+std::uint64_t Player::wait_newer(std::uint64_t after_seq, int timeout_ms) {
   std::unique_lock<std::mutex> lock(mu_);
   cv_.wait_for(lock, std::chrono::milliseconds(timeout_ms), [&] { return stop_ || snap_.seq > after_seq; });
-  return snap_;
+  return snap_.seq;
 }
 
 Config Player::config() {

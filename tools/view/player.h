@@ -63,8 +63,10 @@ class Player {
   // frame shown, so the next frame is processed with it).
   std::string apply_config(const Config& config);
 
-  // The last snapshot, waiting up to timeout_ms for one newer than `after_seq`.
-  Snapshot snapshot(std::uint64_t after_seq, int timeout_ms);
+  // The last snapshot (a copy: the points are ~200 KB).
+  Snapshot snapshot();
+  // Waits up to timeout_ms for a snapshot newer than `after_seq`; returns the latest seq.
+  std::uint64_t wait_newer(std::uint64_t after_seq, int timeout_ms);
   // The state the page shows beside the frame, as one JSON object.
   std::string status_json();
   Config config();

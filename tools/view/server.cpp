@@ -130,10 +130,10 @@ void routes(httplib::Server& svr, Player& player, const std::string& web_dir) {
     auto last = std::make_shared<std::uint64_t>(0);
     res.set_chunked_content_provider("text/event-stream", [&player, last](std::size_t, httplib::DataSink& sink) {
       if (g_stopping) return false;
-      const Snapshot s = player.snapshot(*last, 1000);
+      const std::uint64_t seq = player.wait_newer(*last, 1000);
       std::string msg;
-      if (s.seq > *last) {
-        *last = s.seq;
+      if (seq > *last) {
+        *last = seq;
         msg = "data: " + player.status_json() + "\n\n";
       } else {
         msg = ": idle\n\n";  // lets a closed page be noticed
@@ -143,14 +143,14 @@ void routes(httplib::Server& svr, Player& player, const std::string& web_dir) {
   });
   // The shown frame's points: float32 little-endian x, y, z (m), class (player.h), 4 per point.
   svr.Get("/api/points", [&player](const httplib::Request&, httplib::Response& res) {
-    const Snapshot s = player.snapshot(UINT64_MAX, 0);
+    const Snapshot s = player.snapshot();
     res.set_header("X-Frame", std::to_string(s.frame));
     res.set_header("Cache-Control", "no-store");
     res.set_content(std::string(reinterpret_cast<const char*>(s.points.data()), s.points.size() * sizeof(float)),
                     "application/octet-stream");
   });
   svr.Get(R"(/api/stage/([0-9a-z-]+)\.png)", [&player](const httplib::Request& req, httplib::Response& res) {
-    const Snapshot s = player.snapshot(UINT64_MAX, 0);
+    const Snapshot s = player.snapshot();
     if (s.stages)
       for (const tools::StageImage& img : s.stages->images)
         if (img.name == req.matches[1]) {
