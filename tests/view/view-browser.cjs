@@ -228,15 +228,16 @@ async function main() {
 
   // Play at the VLP-16's rate (the capture's own timing): the page keeps up.
   await page.$eval('#speed', (e) => { e.value = '1'; });
-  const shown0 = await page.evaluate(() => window.lxg.shown), frame0 = await page.evaluate(() => window.lxg.frame);
+  const serverFrame = async () => (await (await fetch(`${view.url}api/status`)).json()).frame;
+  const shown0 = await page.evaluate(() => window.lxg.shown), frame0 = await serverFrame();
   const tPlay = Date.now();
   await page.click('#play');
   await new Promise((r) => setTimeout(r, 2000));
-  const shown1 = await page.evaluate(() => window.lxg.shown), frame1 = await page.evaluate(() => window.lxg.frame);
+  const shown1 = await page.evaluate(() => window.lxg.shown), frame1 = await serverFrame();
   await page.click('#pause');
   const secs = (Date.now() - tPlay) / 1000;
   console.log(`info playing: ${((shown1 - shown0) / secs).toFixed(1)} sweeps/s shown, ${((frame1 - frame0) / secs).toFixed(1)} ` +
-              'sweeps/s of capture (10 Hz capture)');
+              'sweeps/s processed by the server (the capture is 10 Hz)');
   check('playing shows sweeps as they come', shown1 - shown0 >= 2 && frame1 > frame0, `${shown1 - shown0} shown`);
 
   // A bad config in the page: one clear line on the page and in the terminal.
