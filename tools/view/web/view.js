@@ -199,18 +199,20 @@ const fromPlan = (px, py) => [(px - planWindow.cx) / planWindow.s + planWindow.x
 function drawPlan() {
   if (!lxg.cr) return;
   if (!planWindow) planFit();
-  pg.fillStyle = '#000'; pg.fillRect(0, 0, plan.width, plan.height);
   const t = performance.now();
+  // The points as one image (a fillRect per point would be thousands of GPU draws a sweep).
+  const img = pg.createImageData(plan.width, plan.height);
+  const px = new Uint32Array(img.data.buffer);
+  px.fill(0xff000000);
   const f = lxg.points;
-  if (f) for (let k = 0; k < kColours.length; ++k) {  // one colour at a time: fillStyle is slow
-    const c = kColours[k];
-    pg.fillStyle = `rgb(${c[0] * 255},${c[1] * 255},${c[2] * 255})`;
-    for (let i = 0; i < f.length; i += 4) {
-      if (f[i + 3] !== k) continue;
-      const [px, py] = toPlan(f[i], f[i + 1]);
-      pg.fillRect(px, py, 1, 1);
-    }
+  const packed = kColours.map((c) => 0xff000000 | (Math.round(c[2] * 255) << 16) | (Math.round(c[1] * 255) << 8) |
+                                     Math.round(c[0] * 255));
+  if (f) for (let i = 0; i < f.length; i += 4) {
+    const [x, y] = toPlan(f[i], f[i + 1]);
+    const xi = Math.floor(x), yi = Math.floor(y);
+    if (xi >= 0 && yi >= 0 && xi < plan.width && yi < plan.height) px[yi * plan.width + xi] = packed[f[i + 3]] ?? packed[0];
   }
+  pg.putImageData(img, 0, 0);
   const cr = lxg.cr;
   const [ax, ay] = toPlan(cr.x0 / 1000, cr.y1 / 1000), [bx, by] = toPlan(cr.x1 / 1000, cr.y0 / 1000);
   pg.strokeStyle = '#3cf'; pg.lineWidth = 2; pg.strokeRect(ax, ay, bx - ax, by - ay);
