@@ -197,6 +197,14 @@ async function main() {
   check('lxguard config --check accepts the saved config', chk.status === 0, chk.stderr);
   check('the saved config has the dragged CR', cr && cr.x[1] === after.x1 && cr.y[1] === after.y1 && cr.x[0] === before.x0,
         JSON.stringify(cr));
+  // Only the page itself may command the server (save writes files): not another site's page.
+  const evil = path.join(work, 'evil.json');
+  const cross = await fetch(`${view.url}api/save`, { method: 'POST', headers: { 'Content-Type': 'application/json',
+    Origin: 'http://evil.example' }, body: JSON.stringify({ path: evil, config: {} }) });
+  const plain = await fetch(`${view.url}api/save`, { method: 'POST', headers: { 'Content-Type': 'text/plain' },
+    body: JSON.stringify({ path: evil, config: {} }) });
+  check('a save from another origin, or not as JSON, is refused', cross.status === 403 && plain.status === 403 &&
+        !fs.existsSync(evil), `${cross.status} ${plain.status}`);
   // The next sweep is processed with it: step, and compare with lxguard run on the saved config.
   await shown(page, F);
   await page.click('#step');

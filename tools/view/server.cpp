@@ -190,6 +190,26 @@ void routes(httplib::Server& svr, Player& player, const std::string& web_dir) {
   svr.Post("/api/control", [&player](const httplib::Request& req, httplib::Response& res) { control(player, req, res); });
 }
 
+// Only this machine's own page may talk to the server: save writes files, and a web page from
+// elsewhere open in the same browser could otherwise post to 127.0.0.1 (cross-site requests) or
+// reach it under another host name (DNS rebinding). So: the Host must be this address, a request
+// that carries an Origin must come from it, and commands must be JSON (which a cross-site form
+// cannot send without a preflight this server never grants).
+void guard_origin(httplib::Server& svr, const int* port) {
+  svr.set_pre_routing_handler([port](const httplib::Request& req, httplib::Response& res) {
+    const std::string p = std::to_string(*port);
+    const std::string host = req.get_header_value("Host");
+    const bool host_ok = host == "127.0.0.1:" + p || host == "localhost:" + p;
+    const std::string origin = req.get_header_value("Origin");
+    const bool origin_ok = origin.empty() || origin == "http://127.0.0.1:" + p || origin == "http://localhost:" + p;
+    const bool json_ok = req.method != "POST" || req.get_header_value("Content-Type").starts_with("application/json");
+    if (host_ok && origin_ok && json_ok) return httplib::Server::HandlerResponse::Unhandled;
+    res.status = 403;
+    res.set_content("lxguard view answers its own page on 127.0.0.1:" + p + " only", "text/plain");
+    return httplib::Server::HandlerResponse::Handled;
+  });
+}
+
 }  // namespace
 
 int serve(Player& player, const ServerOptions& options) {
@@ -218,6 +238,7 @@ int serve(Player& player, const ServerOptions& options) {
   });
   routes(svr, player, options.web_dir);
   int port = options.port;
+  guard_origin(svr, &port);
   errno = 0;
   if (port == 0) {
     port = svr.bind_to_any_port("127.0.0.1");

@@ -296,7 +296,7 @@ function editedConfig() {
 $('apply').onclick = async () => {
   const c = editedConfig();
   if (!c) return;
-  const r = await fetch('/api/config', { method: 'POST', body: JSON.stringify(c) });
+  const r = await fetch('/api/config', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(c) });
   const j = await r.json();
   if (!j.ok) showError(j.error); else { showError(''); result('applied'); }
 };
