@@ -214,7 +214,7 @@ bool Player::next_report(bool publish_it, bool pace) {
   }
   if (!r) return false;
   m.last_frame = r->frame;
-  for (const auto& [after, sweeps] : calibrations_)
+  for (const std::int64_t after : calibrations_)
     if (after == r->frame) p.start_calibration();
   if (publish_it) {
     Snapshot s;
@@ -271,7 +271,8 @@ void Player::replay_to(std::int64_t frame) {
     set_error(error);
     return;
   }
-  std::erase_if(calibrations_, [&](const auto& c) { return c.first >= frame; });
+  // A calibration asked for after the frame shown stays: the next frame calibrates, as before.
+  std::erase_if(calibrations_, [&](std::int64_t after) { return after > frame; });
   {
     std::lock_guard<std::mutex> lock(mu_);
     ended_ = false;
@@ -320,7 +321,7 @@ void Player::run() {
     }
     if (calibrate_sweeps_) {
       calibrate_sweeps_ = 0;
-      calibrations_.push_back({m.last_frame, 0});
+      calibrations_.push_back(m.last_frame);
       lock.unlock();
       m.setup->pipeline().start_calibration();
       publish();

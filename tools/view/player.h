@@ -9,7 +9,6 @@
 // shows what `lxguard run` reports for frame N under the config in use.
 #pragma once
 
-#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <memory>
@@ -72,7 +71,6 @@ class Player {
   Config config();
 
  private:
-  struct Command;
   bool reopen(std::string* error);
   bool configure_pipeline(std::string* error);
   bool next_report(bool publish_it, bool pace);
@@ -101,7 +99,7 @@ class Player {
   // Player thread only:
   struct Impl;
   std::shared_ptr<Impl> impl_;
-  std::vector<std::pair<std::int64_t, std::uint32_t>> calibrations_;  // (frame, sweeps) to replay
+  std::vector<std::int64_t> calibrations_;  // CALIBRATE after these frames: replayed on a seek
 };
 
 }  // namespace lxg::view
