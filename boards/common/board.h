@@ -36,8 +36,8 @@ const char* board_name();
 void board_self_checks(SelfCheck& checks);
 
 // The image's command line: zynq-qemu, QEMU's -append text read through semihosting
-// (SYS_GET_CMDLINE); sama5d3, "" (no semihosting on the real board). "eth-node" in it makes the
-// firmware run the Ethernet receive path after its self-checks (eth_node.h).
+// (SYS_GET_CMDLINE); sama5d3, "" (no semihosting on the real board). On zynq-qemu "lidar=gem"
+// in it feeds the node from GEM0 instead of the emulated crossing (boards/zynq-qemu/replayed.h).
 const char* board_command_line();
 // The node application (boards/common/node_main.cpp) on this board: its parameters, whether the
 // run is over (sama5d3: never; zynq-qemu: once its emulated crossing's script has played out),

@@ -11,7 +11,6 @@
 #include <cstring>
 
 #include "boards/common/board.h"
-#include "boards/common/eth_node.h"
 #include "boards/common/mmu.h"
 #include "boards/common/node_main.h"
 #include "boards/common/pipeline_check.h"
@@ -173,10 +172,6 @@ int main() {
   print_u32(checks.failed());
   print(" failed\n");
   if (checks.failed() != 0) return static_cast<int>(checks.failed());
-  // The Ethernet receive path alone on request (zynq-qemu: -append eth-node; tests/e2e/ compare
-  // its reports with the host's); otherwise the node application, which never returns on the
-  // real board.
-  if (std::strstr(board_command_line(), "eth-node") != nullptr)
-    return run_eth_node(parse_eth_node_options(board_command_line()), g_pipeline);
+  // The node application, which never returns on the real board.
   return static_cast<int>(run_node_application(g_pipeline));
 }

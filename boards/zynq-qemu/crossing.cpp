@@ -16,11 +16,13 @@
 // board_node_run_report then checks what the node did (lines "app-check NAME: ok|FAIL").
 //
 // The synthetic lidar is what the boot test and the qemu-node suite run on; a capture replayed
-// into GEM0 (tests/e2e/, -append eth-node or lidar=gem) is the real receive path.
+// into GEM0 (tests/e2e/, -append lidar=gem) is the real receive path, and then the input and
+// the run are replayed.h's.
 #include <cstdint>
 
 #include "boards/common/board.h"
 #include "boards/zynq-qemu/crossing.h"
+#include "boards/zynq-qemu/replayed.h"
 #include "boards/common/print.h"
 #include "hal/clock.h"
 #include "hal/eth.h"
@@ -84,7 +86,9 @@ Status power_lidar(bool on) {
 
 bool power_lidar_is_on() { return g.lidar_on; }
 
-bool power_train_approach() { return !g.ever_on || since_first_on(clock_now_us()) < kApproachDropUs; }
+bool power_train_approach() {
+  return lxg::fw::lidar_is_gem() || !g.ever_on || since_first_on(clock_now_us()) < kApproachDropUs;
+}
 
 // No low-power state worth emulating: waits (awake) for the input or the deadline.
 Status power_standby_until_wake(std::uint64_t wake_at_us, WakeReason* reason) {
@@ -150,11 +154,13 @@ namespace lxg::fw {
 
 NodeParams board_node_params() {
   NodeParams p;
+  if (lidar_is_gem()) return p;  // a real stream: the node's own defaults
   p.standby_hold_ms = 1000;  // the script's crossing is short
   return p;
 }
 
 bool board_node_run_over(const Node& node) {
+  if (lidar_is_gem()) return replay_run_over(node);
   const std::uint64_t now = hal::clock_now_us();
   switch (node.mode()) {
     case NodeMode::kWarmup: g.saw_warmup = true; break;
@@ -187,6 +193,7 @@ std::uint32_t summary(const SelfCheck& checks) {
 }  // namespace
 
 std::uint32_t board_node_run_report(const Node& node) {
+  if (lidar_is_gem()) return replay_run_report(node);
   SelfCheck checks;
   const NodeCounters& c = node.counters();
   print("app: ");

@@ -171,6 +171,7 @@ int cmd_run(int argc, char** argv) {
        {"session-bind", "ADDR", "with --send: the address to bind it (default 0.0.0.0)"},
        {"session-wait-ms", "T", "with --send: wait up to T ms for the train's session before the first frame (default 5000 with --pcap, 0 with --udp)"},
        {"frames", "N", "stop after N frames"},
+       {"flush-after", "N", "with --pcap: end the sweep being collected after the capture's N-th Ethernet frame, as the node does when its lidar falls silent there (lxguard replay --gap-after N)"},
        {"silence-ms", "T", "with --udp: report a lidar_silent fault after T ms without data (default 1000)"},
        {"summary", nullptr, "print the ingest counters as a last JSON line on stderr"}},
       &code);
@@ -187,7 +188,8 @@ int cmd_run(int argc, char** argv) {
   auto key_id = args->get_int("key-id", 1, 0, 65535, &error);
   auto session_port = args->get_int("session-port", 0, 0, 65535, &error);
   auto session_wait_ms = args->get_int("session-wait-ms", from_pcap ? 5000 : 0, 0, 3600000, &error);
-  if (!max_frames || !silence_ms || !udp_port || !key_id || !session_port || !session_wait_ms) {
+  auto flush_after = args->get_int("flush-after", 0, 1, INT64_MAX, &error);
+  if (!flush_after || !silence_ms || !udp_port || !key_id || !session_port || !session_wait_ms) {
     std::fprintf(stderr, "lxguard run: %s\n", error.c_str());
     return 2;
   }
@@ -264,10 +266,17 @@ int cmd_run(int argc, char** argv) {
     UdpDatagram d;
     std::uint64_t ts_ns = 0, first_ns = 0;
     bool have_first = false;
+    bool flushed = false;
     while (frames < *max_frames && file.next_datagram(pipeline.settings().net, &d, &ts_ns)) {
       if (!have_first) {
         first_ns = ts_ns;
         have_first = true;
+      }
+      // This datagram came after the silence: the node has flushed what it had collected.
+      if (*flush_after > 0 && !flushed && file.net_counters().frames > static_cast<std::uint64_t>(*flush_after)) {
+        flushed = true;
+        emit(pipeline.flush(), 1 + (ts_ns - first_ns) / 1000);
+        if (frames >= *max_frames) break;
       }
       // Replay: the node clock follows the capture's own timestamps.
       emit(pipeline.on_datagram(d.kind, d.payload), 1 + (ts_ns - first_ns) / 1000);
