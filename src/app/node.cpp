@@ -385,10 +385,12 @@ void Node::handle_report(const FrameReport& r, std::uint64_t now) {
 }
 
 // While the stored model is checked: the range-gate measure of the frame's CR points, before the
-// Pipeline's front end filters them (check_model uses it when the model has a gate).
+// Pipeline's front end filters them (check_model uses it when the model has a gate). In WARMUP
+// too: the first fully seen sweep is checked as it moves the node to CHECK, after its points
+// went by (without it, that check read the measure of no sweep and failed a matching scene).
 void Node::on_cr_points(void* node, Span<const Point> cr_points) {
   Node& n = *static_cast<Node*>(node);
-  if (n.mode_ != NodeMode::kCheck) return;
+  if (n.mode_ != NodeMode::kCheck && n.mode_ != NodeMode::kWarmup) return;
   n.range_scene_ = n.pipeline_.has_background() ? scene_match_range(n.pipeline_.range_gate(), cr_points) : SceneMatch{};
 }
 
