@@ -33,8 +33,10 @@ std::vector<std::string> frame_lines(const std::string& text) {
 
 // Boots a node with a bundle of `config_path` (no model: it calibrates as lxguard run does),
 // asserts the approach input, then replays every frame of `capture` at its capture time and
-// lets the lidar fall silent. Returns the console.
-std::string node_on_capture(const std::string& capture, const std::string& config_path) {
+// lets the lidar fall silent. With gap_after > 0 the lidar is silent for 1 s after that many
+// frames (the node flushes the sweep it was collecting), then streams on. Returns the console.
+std::string node_on_capture(const std::string& capture, const std::string& config_path,
+                            std::size_t gap_after = 0) {
   lxgtest::BundleSpec spec;
   std::string error;
   REQUIRE(lxg::tools::load_config_file(config_path, &spec.config, &error));
@@ -62,7 +64,11 @@ std::string node_on_capture(const std::string& capture, const std::string& confi
     if (at > w.now()) hal::sim::advance_us(at - w.now());
     CHECK(hal::sim::inject_frame(rec.data) == hal::sim::InjectResult::kQueued);
     w.node().step();
-    ++frames;
+    if (++frames == gap_after) {
+      w.run_for(1000000);
+      CHECK(w.node().fault() == lxg::FaultCode::kLidarSilent);
+      start_us += 1000000;  // the rest of the capture, as recorded, after the silence
+    }
   }
   CHECK(frames > 900);
   w.run_for(1000000);  // the capture ends: the lidar is silent, the last sweep is flushed
@@ -70,9 +76,10 @@ std::string node_on_capture(const std::string& capture, const std::string& confi
   return hal::sim::console_output();
 }
 
-void same_as_lxguard_run(const std::string& capture, const std::string& config) {
-  const auto node = frame_lines(node_on_capture(capture, config));
-  const auto run = lxg::test::run(lxg::test::kLxguard + " run --pcap " + capture + " --config " + config);
+void same_as_lxguard_run(const std::string& capture, const std::string& config, std::size_t gap_after = 0) {
+  const auto node = frame_lines(node_on_capture(capture, config, gap_after));
+  const std::string flush = gap_after ? " --flush-after " + std::to_string(gap_after) : "";
+  const auto run = lxg::test::run(lxg::test::kLxguard + " run --pcap " + capture + " --config " + config + flush);
   REQUIRE(run.status == 0);
   const auto host = frame_lines(run.out);
   REQUIRE(host.size() >= 10);
@@ -91,4 +98,15 @@ TEST_CASE("node on a real capture: veloview frames through the HAL give lxguard 
 
 TEST_CASE("node on a real capture: vlp16-go frames through the HAL give lxguard run's sweep lines") {
   same_as_lxguard_run(lxgtest::kGoPcap, "tests/data/calib/vlp16-go.json");
+}
+
+// lxguard run --flush-after N is what the node does when its lidar falls silent after N frames
+// (the e2e suite replays vlp16-go into the emulated node so, and compares with it).
+TEST_CASE("node on a real capture: a silence after 500 frames gives lxguard run --flush-after 500's lines") {
+  same_as_lxguard_run(lxgtest::kGoPcap, "tests/data/calib/vlp16-go.json", 500);
+  const auto plain = frame_lines(lxg::test::run(lxg::test::kLxguard + " run --pcap " + lxgtest::kGoPcap +
+                                                " --config tests/data/calib/vlp16-go.json").out);
+  const auto split = frame_lines(lxg::test::run(lxg::test::kLxguard + " run --pcap " + lxgtest::kGoPcap +
+                                                " --config tests/data/calib/vlp16-go.json --flush-after 500").out);
+  CHECK(split.size() == plain.size() + 1);  // the sweep the silence cut is two
 }
