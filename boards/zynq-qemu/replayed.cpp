@@ -16,7 +16,8 @@ namespace lxg::fw {
 namespace {
 
 // 3 s without a frame: the replay is over (its gaps, which the node reports and recovers from,
-// are shorter; the VLP-16 sends every 1.33 ms).
+// are shorter; the VLP-16 sends every 1.33 ms). "replay-stop-ms=N" on the command line sets it
+// (the counting runs under -icount, where node time at an idle loop costs QEMU ~25x wall time).
 constexpr std::uint64_t kIdleStopUs = 3000000;
 constexpr std::uint64_t kFirstFrameTimeoutUs = 120000000;
 constexpr std::uint64_t kNoBundleRunUs = 1500000;
@@ -38,6 +39,17 @@ struct Replay {
 Replay g;
 
 }  // namespace
+
+std::uint64_t idle_stop_us() {
+  static const std::uint64_t us = [] {
+    const char* at = std::strstr(board_command_line(), "replay-stop-ms=");
+    if (at == nullptr) return kIdleStopUs;
+    std::uint64_t ms = 0;
+    for (const char* p = at + 15; *p >= '0' && *p <= '9' && ms < 600000; ++p) ms = ms * 10 + static_cast<std::uint64_t>(*p - '0');
+    return ms > 0 ? ms * 1000 : kIdleStopUs;
+  }();
+  return us;
+}
 
 bool lidar_is_gem() {
   static const bool gem = std::strstr(board_command_line(), "lidar=gem") != nullptr;
@@ -77,7 +89,7 @@ bool replay_run_over(const Node& node) {
   const std::uint64_t now = hal::clock_now_us();
   if (!node.bundle_ok()) return now >= kNoBundleRunUs;
   if (!g.any_frame) return now >= kFirstFrameTimeoutUs;
-  return now - g.last_frame_us >= kIdleStopUs;
+  return now - g.last_frame_us >= idle_stop_us();
 }
 
 std::uint32_t replay_run_report(const Node& node) {

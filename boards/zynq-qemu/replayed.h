@@ -4,8 +4,8 @@
 //
 //   train-approach input  asserted for the whole run: a train is near while the capture plays,
 //                         so the node leaves STANDBY at once and stays awake through a silence
-//   the run               over once the lidar has been silent for kIdleStopUs of node time after
-//                         it streamed (the replay ended; the node has reported it), or when no
+//   the run               over once the lidar has been silent for 3 s of node time after it
+//                         streamed ("replay-stop-ms=N" on the command line: N ms) (the replay ended; the node has reported it), or when no
 //                         frame came within kFirstFrameTimeoutUs; without a valid bundle after
 //                         kNoBundleRunUs
 //   the report            "eth: rx_frames N, rx_overrun N, ..." (the driver's counters, which

@@ -96,6 +96,20 @@ ojson arm_figures(const std::string& name, const Facts& facts) {
   return arm;
 }
 
+// The emulated node's instructions per sweep, counted in place ("emu.<name> MEAN MAX SWEEPS",
+// or "emu.<name>.note" saying why not): the zynq-qemu image's node application under
+// qemu-system-arm -icount shift=0, fed the capture through GEM0 (tools/bench, step 5).
+ojson emulated_figures(const std::string& name, const Facts& facts) {
+  const auto v = facts.numbers("emu." + name);
+  if (v && v->size() == 3 && (*v)[2] > 0)
+    return {{"available", true},
+            {"instructions_per_sweep_mean", num((*v)[0])},
+            {"instructions_per_sweep_max", num((*v)[1])},
+            {"sweeps", num((*v)[2])}};
+  const auto note = facts.text("emu." + name + ".note");
+  return {{"available", false}, {"note", note ? *note : std::string("n/a (not run on this capture)")}};
+}
+
 void check(ojson* misses, bool ok, const std::string& what) {
   if (!ok) misses->push_back(what);
 }
@@ -184,6 +198,7 @@ ojson build_report(const std::vector<ojson>& datasets, const Facts& facts) {
                {"arm_compiler", text_or_null(facts, "meta.arm_compiler")},
                {"arm_flags", text_or_null(facts, "meta.arm_flags")},
                {"arm_counter", text_or_null(facts, "meta.arm_counter")},
+               {"emulated_counter", text_or_null(facts, "meta.emulated_counter")},
                {"image", "160x160 (the default configuration)"}};
   b["assumptions"] = {{"clock_mhz", kClockMhz},
                       {"cpi", kAssumedCpi},
@@ -214,6 +229,7 @@ ojson build_report(const std::vector<ojson>& datasets, const Facts& facts) {
     ojson d = {{"available", true}};
     d.update(it->at("dataset"));
     d["arm"] = arm_figures(name, facts);
+    d["emulated"] = emulated_figures(name, facts);
     ds[name] = d;
   }
   b["datasets"] = ds;
@@ -380,6 +396,10 @@ std::string format_table(const ojson& b) {
             " ms (paper: 230 ms)");
   for (const auto& [n, d] : ds.items())
     if (!d["arm"].value("available", false)) t.line(n + ": ARM " + s(d["arm"]["note"]));
+  t.row("node application per sweep, in place", cells(ds, "/emulated/instructions_per_sweep_mean", g),
+        "zynq-qemu image (-Os), qemu-system-arm -icount");
+  t.row("  the sweep that cost most", cells(ds, "/emulated/instructions_per_sweep_max", g));
+  if (b["meta"]["emulated_counter"].is_string()) t.line("in place: " + s(b["meta"]["emulated_counter"]));
 
   t.section("MEMORY: firmware sections (bytes; bss includes stacks and the MMU table)");
   for (const char* board : {"sama5d3", "zynq-qemu"}) {
