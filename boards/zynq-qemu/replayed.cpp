@@ -38,8 +38,6 @@ struct Replay {
 };
 Replay g;
 
-}  // namespace
-
 std::uint64_t idle_stop_us() {
   static const std::uint64_t us = [] {
     const char* at = std::strstr(board_command_line(), "replay-stop-ms=");
@@ -50,6 +48,8 @@ std::uint64_t idle_stop_us() {
   }();
   return us;
 }
+
+}  // namespace
 
 bool lidar_is_gem() {
   static const bool gem = std::strstr(board_command_line(), "lidar=gem") != nullptr;
