@@ -16,12 +16,19 @@
 
 namespace {
 
-// 64 buffers of 1280 bytes: a VLP-16 packet (1248 bytes on the wire without FCS) fills one, a
-// larger frame (1522 bytes with a VLAN tag) spans two. 64 packets are 85 ms of the VLP-16's
-// single-return rate (754 packets/s) and 42 ms of dual return (1508/s) that the main loop may be
-// away: its worst step is the pipeline's sweep (README, "Ethernet": measured under -icount), a
-// few milliseconds at 528 MHz. A full ring is counted (ring_full_events), never silent.
+// Buffers of 1280 bytes: a VLP-16 packet (1248 bytes on the wire without FCS) fills one, a
+// larger frame (1522 bytes with a VLAN tag) spans two. SAMA5D3: 64 of them, 85 ms of the
+// VLP-16's single-return rate (754 packets/s) and 42 ms of dual return (1508/s) that the main
+// loop may be away: its worst step is the pipeline's sweep (README, "Ethernet": at most 5.7
+// million instructions under -icount, about 16 ms at 528 MHz). zynq-qemu: 256, because the
+// emulated CPU shares the host's cores with the replay and everything else and can stall far
+// longer than the real board (the qemu-eth suite tests the driver, not the emulator's speed);
+// its RAM is no memory target. A full ring is counted (ring_full_events), never silent.
+#if defined(LXG_BOARD_ZYNQ_QEMU)
+constexpr std::size_t kRingSize = 256;
+#else
 constexpr std::size_t kRingSize = 64;
+#endif
 constexpr std::uint32_t kBufferBytes = 1280;
 
 lxg::gem::RxDescriptor g_ring[kRingSize] LXG_DMA_BUFFER;

@@ -25,9 +25,10 @@ constexpr int kStageScale = 1;
 
 std::string quote(const std::string& text) { return nlohmann::json(text).dump(); }
 
-// A point's identity within one sweep (the gate reorders the frame buffer in place).
+// A point's identity within one sweep (the gate reorders the frame buffer in place): its firing
+// (azimuth and laser), which return, and its range; points carry no time of their own.
 std::uint64_t point_key(const Point& p) {
-  return (std::uint64_t{p.t_us} << 16) ^ (std::uint64_t{p.laser} << 8) ^ (std::uint64_t{p.azimuth_cdeg} << 40) ^
+  return (std::uint64_t{p.distance_mm} << 32) | (std::uint64_t{p.azimuth_cdeg} << 16) | (std::uint64_t{p.laser} << 8) |
          static_cast<std::uint64_t>(p.return_kind);
 }
 
