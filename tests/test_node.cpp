@@ -87,9 +87,16 @@ TEST_CASE("node: boot into STANDBY, lidar off, heartbeats at the configured rate
   CHECK(hal::sim::lidar_switch_count() == 0);
   CHECK(hal::sim::standby_count() >= 10);
   CHECK(hal::sim::standby_total_us() > 2500000);
+  // The boot's first heartbeat says "no session" (the train's challenge has not come yet); the
+  // train opened one at once, and every heartbeat after it verified under the session key.
+  REQUIRE(!w.refused().empty());
+  CHECK(w.refused().front() == lxg::Reject::kNoSession);
+  CHECK(w.train().counters().sessions == 1);
   const auto& rx = w.received();
-  REQUIRE(rx.size() >= 12);
+  REQUIRE(rx.size() >= 11);
+  CHECK(rx.front().world_us < 300000);
   for (std::size_t i = 0; i < rx.size(); ++i) {
+    CHECK(rx[i].session_id == rx[0].session_id);
     CHECK(rx[i].alert.state == NodeState::kStandby);
     CHECK(rx[i].alert.fault == FaultCode::kNone);
     CHECK(!rx[i].alert.alarm);
@@ -320,7 +327,10 @@ TEST_CASE("node: a reboot in MONITOR: the epoch grows, sequence numbers never re
   for (std::size_t i = 1; i < rx.size(); ++i) CHECK(rx[i].alert.sequence > rx[i - 1].alert.sequence);
   CHECK(rx.back().alert.sequence > last_before);
   CHECK(lxg::sequence_epoch(rx.back().alert.sequence) == 2);
-  CHECK(w.receiver().counters().node_restarts == 1);
+  // The reboot ended the node's session; the train opened a new one (its no-session heartbeats
+  // asked for it), and the alerts after the reboot verified under it.
+  CHECK(w.train().counters().sessions >= 2);
+  CHECK(rx.back().session_id != 0);
   CHECK(rx.back().alert.alarm);  // the car is seen again
 
   // And a third boot: 3.

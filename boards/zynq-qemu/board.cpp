@@ -4,7 +4,7 @@
 // What QEMU's machine does not model is stated per function below; nothing pretends: the
 // watchdog reports kUnavailable. The crossing around the node (the train-approach input, and a
 // synthetic lidar unless the command line picks GEM0: eth.cpp) is emulated in crossing.cpp; the
-// uplink is honestly down until the Wi-Fi driver lands (boards/common/uplink_unavailable.cpp).
+// uplink is the ESP-AT driver on UART1 (boards/common/esp_uplink.cpp, wifi_uart.cpp).
 #include <cstdint>
 #include <cstring>
 

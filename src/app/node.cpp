@@ -1,5 +1,7 @@
 #include "lxguard/app/node.h"
 
+#include <cstring>
+
 #include "hal/clock.h"
 #include "hal/console.h"
 #include "hal/epoch.h"
@@ -7,6 +9,7 @@
 #include "hal/power.h"
 #include "hal/uplink.h"
 #include "hal/watchdog.h"
+#include "lxguard/base/fixed.h"
 #include "lxguard/base/version.h"
 
 namespace lxg {
@@ -186,6 +189,9 @@ void Node::boot(const NodeParams& params) {
     site = decode_config_blob(parts.config_blob, &cfg);
     if (site.is_ok() && cfg.node.id != parts.node_id)
       site = Status(StatusCode::kInvalidArgument, "bundle: the config's node.id is not the bundle's node id");
+    if (site.is_ok() && parts.wifi.ssid[0] != '\0' &&
+        (cfg.uplink.dest_ip != parts.wifi.train_ip || cfg.uplink.port != parts.wifi.train_port))
+      site = Status(StatusCode::kInvalidArgument, "bundle: the config's uplink.dest_ip/port are not the bundle's train address");
     PipelineSettings settings;
     if (site.is_ok()) site = pipeline_settings(cfg, &settings);
     if (site.is_ok()) site = pipeline_.configure(settings);
@@ -210,8 +216,19 @@ void Node::boot(const NodeParams& params) {
   epoch_ = epoch.is_ok() ? be.value : 0;
   if (bundle.identity.is_ok() && epoch_ != 0) {
     const std::uint32_t hb_ms = static_cast<std::uint32_t>(heartbeat_us_ / 1000u);
-    can_send_ = sender_.init(parts.key, parts.node_id, epoch_, hb_ms).is_ok();
+    // The next key goes in first, so that the current one is the newest: no-session heartbeats
+    // go out under it (session.h), and every train holds the current key.
+    std::uint8_t jitter[4];
+    store_le32(jitter, static_cast<std::uint32_t>(hal::clock_now_us()));
+    const bool two = !parts.next_key.empty();
+    can_send_ = session_
+                    .init(parts.node_id, epoch_, two ? parts.next_key_id : parts.key_id,
+                          two ? parts.next_key : parts.key, ByteSpan(jitter, sizeof jitter), hb_ms)
+                    .is_ok() &&
+                (!two || session_.install_key(parts.key_id, parts.key).is_ok());
   }
+  if (can_send_) start_uplink(parts.wifi);
+  else uplink_why_ = "uplink: not started (no key, or no boot epoch)";
 
   const Status watchdog = hal::watchdog_start(params_.watchdog_timeout_ms);
   watchdog_on_ = watchdog.is_ok();
@@ -241,6 +258,12 @@ void Node::boot(const NodeParams& params) {
   w.string(!bundle_ok_ ? "none" : has_stored_model_ ? "stored" : "none: calibrates on site");
   w.key("sends");
   w.boolean(can_send_);
+  w.key("key_id");
+  w.u64(bundle.identity.is_ok() ? parts.key_id : 0);
+  w.key("next_key_id");
+  w.u64(bundle.identity.is_ok() && !parts.next_key.empty() ? parts.next_key_id : 0);
+  w.key("uplink");
+  w.string(uplink_started_ ? "started" : uplink_why_);
   w.raw("}");
   print_line(w);
 
@@ -249,6 +272,7 @@ void Node::boot(const NodeParams& params) {
   if (!bundle_ok_) raise(site_fault, site.reason());
   if (!epoch.is_ok()) raise(FaultCode::kInternal, epoch.reason());
   if (!eth_started_) raise(FaultCode::kLidarLink, eth.reason());
+  if (!uplink_started_) raise(FaultCode::kUplinkDown, uplink_why_);
   // The heartbeat is due at once (none went out in this boot).
   last_message_us_ = now;
 }
@@ -257,11 +281,14 @@ void Node::boot(const NodeParams& params) {
 
 void Node::step() {
   if (mode_ == NodeMode::kBoot) return;  // boot() first
+  poll_uplink();
   if (awake(mode_)) {
     poll_eth(hal::clock_now_us());
     check_lidar(hal::clock_now_us());
   }
-  if (!hal::uplink_ready()) {
+  if (!uplink_started_) {
+    // (raised at boot, for the whole boot: nothing will bring this uplink up)
+  } else if (!hal::uplink_ready()) {
     raise(FaultCode::kUplinkDown, "uplink: down (not associated): messages are not delivered");
   } else if (faults_[index(FaultCode::kUplinkDown)].on) {
     faults_[index(FaultCode::kUplinkDown)].clear_after_send = true;  // said once it is back
@@ -270,6 +297,51 @@ void Node::step() {
   heartbeat(hal::clock_now_us());
   feed_watchdog(hal::clock_now_us());
   if (mode_ == NodeMode::kStandby) standby(hal::clock_now_us());
+}
+
+// --- The uplink -------------------------------------------------------------------------------
+
+// The uplink from the bundle's header alone (its identity part): a node whose config blob is
+// bad still reaches the train and says so.
+void Node::start_uplink(const BundleWifi& wifi) {
+  if (wifi.ssid[0] == '\0') {
+    uplink_why_ = "bundle: no Wi-Fi settings (wifi.ssid empty): the node cannot reach a train";
+    return;
+  }
+  hal::UplinkSettings u;
+  static_assert(sizeof u.ssid == sizeof wifi.ssid && sizeof u.passphrase == sizeof wifi.passphrase);
+  std::memcpy(u.ssid, wifi.ssid, sizeof u.ssid);
+  std::memcpy(u.passphrase, wifi.passphrase, sizeof u.passphrase);
+  u.train_ip = wifi.train_ip;
+  u.train_port = wifi.train_port;
+  u.local_port = wifi.local_port;
+  const Status st = hal::uplink_init(u);
+  uplink_started_ = st.is_ok();
+  uplink_why_ = st.is_ok() ? "" : st.reason();
+}
+
+// The link's work for this step, then the train's datagrams: challenges answered, confirms
+// taken. Bounded: uplink_rx_per_step datagrams, each a few hundred thousand instructions at most
+// (an answer's HKDF; the session rate-limits them).
+void Node::poll_uplink() {
+  if (!uplink_started_) return;
+  hal::uplink_poll();
+  for (std::uint32_t i = 0; i < params_.uplink_rx_per_step; ++i) {
+    std::size_t len = 0;
+    const Status s = hal::uplink_receive(MutableByteSpan(rx_, sizeof rx_), &len);
+    if (s.code() == StatusCode::kUnavailable) return;  // nothing waiting
+    ++counters_.datagrams_in;
+    if (!s.is_ok()) {  // longer than any session frame: not the train's
+      ++counters_.datagrams_refused;
+      continue;
+    }
+    const auto reply = session_.on_datagram(ByteSpan(rx_, len), hal::clock_now_us(), MutableByteSpan(reply_, sizeof reply_));
+    if (!reply.is_ok()) {
+      ++counters_.datagrams_refused;
+      continue;
+    }
+    if (*reply > 0) queue(ByteSpan(reply_, *reply));  // the answer to a challenge
+  }
 }
 
 void Node::poll_eth(std::uint64_t) {
@@ -378,6 +450,10 @@ void Node::handle_report(const FrameReport& r, std::uint64_t now) {
   }
 
   if (!can_send_) return;
+  if (!session_.in_session() || !uplink_started_) {
+    ++counters_.not_sent;  // only the no-session heartbeats go out (heartbeat())
+    return;
+  }
   fill_alert(r, &alert_);
   alert_.state = state();
   alert_.fault = fault();
@@ -501,7 +577,7 @@ void Node::enter(NodeMode m) {
 
 void Node::send(Alert& a, std::uint64_t now, bool is_heartbeat) {
   a.watchdog_off = !watchdog_on_;
-  const auto n = sender_.send(a, now, MutableByteSpan(message_, sizeof message_));
+  const auto n = session_.send(a, now, MutableByteSpan(message_, sizeof message_));
   if (!n.is_ok()) {
     raise(FaultCode::kInternal, n.status().reason());
     return;
@@ -509,15 +585,23 @@ void Node::send(Alert& a, std::uint64_t now, bool is_heartbeat) {
   ++counters_.messages;
   if (is_heartbeat) ++counters_.heartbeats;
   last_message_us_ = now;
-  const Status s = hal::uplink_send(ByteSpan(message_, *n));
-  if (s.code() == StatusCode::kUnavailable) {
-    ++counters_.send_failures;
-    raise(FaultCode::kUplinkDown, "uplink: down (not associated): messages are not delivered");
-  } else if (!s.is_ok()) {
-    ++counters_.send_failures;  // the queue is full: this one is lost, the receiver sees the gap
-  } else if (faults_[index(FaultCode::kUplinkDown)].clear_after_send) {
+  if (!uplink_started_) return;  // nowhere to send it: uplink_down says so (since boot)
+  if (queue(ByteSpan(message_, *n)) && faults_[index(FaultCode::kUplinkDown)].clear_after_send)
     clear(FaultCode::kUplinkDown);
+}
+
+// Hands one frame to the uplink; false when it was refused (counted; a lost frame is a gap the
+// train sees in the sequence, or a challenge it retries).
+bool Node::queue(ByteSpan frame) {
+  const Status s = hal::uplink_send(frame);
+  if (s.is_ok()) return true;
+  ++counters_.send_failures;
+  if (s.code() == StatusCode::kUnavailable) {
+    raise(FaultCode::kUplinkDown, "uplink: down (not associated): messages are not delivered");
+  } else if (s.code() == StatusCode::kResourceExhausted) {
+    ++counters_.queue_full;
   }
+  return false;
 }
 
 void Node::heartbeat(std::uint64_t now) {
@@ -526,7 +610,7 @@ void Node::heartbeat(std::uint64_t now) {
     if (now - last_message_us_ >= heartbeat_us_) last_message_us_ = now;
     return;
   }
-  if (!sender_.heartbeat_due(now)) return;
+  if (!session_.heartbeat_due(now)) return;
   alert_ = Alert{};
   alert_.state = state();
   alert_.fault = fault();
@@ -550,14 +634,16 @@ void Node::standby(std::uint64_t now) {
     hal::clock_delay_us(static_cast<std::uint32_t>(wait < 10000u ? wait : 10000u));
     return;
   }
+  // A running uplink is polled at least every kUplinkPollGapUs, standby or not.
+  const std::uint64_t wake = uplink_started_ && due - now > kUplinkPollGapUs ? now + kUplinkPollGapUs : due;
   const std::uint64_t late = hal::power_standby_late_us();
-  if (due <= now + late) {  // the board could wake too late for the heartbeat: wait awake
-    const std::uint64_t wait = due - now;
+  if (wake <= now + late) {  // the board could wake too late for the heartbeat: wait awake
+    const std::uint64_t wait = wake - now;
     hal::clock_delay_us(static_cast<std::uint32_t>(wait < 1000u ? wait : 1000u));
     return;
   }
   hal::WakeReason why{};
-  hal::power_standby_until_wake(due - late, &why).ignore();  // (refused only with the lidar on)
+  hal::power_standby_until_wake(wake - late, &why).ignore();  // (refused only with the lidar on)
 }
 
 }  // namespace lxg

@@ -110,3 +110,54 @@ TEST_CASE("bundle cli: refusals name their reason") {
   CHECK(show.status == 1);
   CHECK(show.out.find("bundle: missing") != std::string::npos);
 }
+
+TEST_CASE("bundle cli: Wi-Fi settings, the train's address from the config, key ids and a next key") {
+  TempDir d;
+  const std::string fw = fake_image(d, "firmware.bin", 'A');
+  const std::string key = d.write("node.key", "00112233445566778899aabbccddeeff0123456789abcdef0f1e2d3c4b5a6978\n");
+  const std::string next = d.write("next.key", "ffeeddccbbaa99887766554433221100fedcba98765432100123456789abcdef\n");
+  const std::string cfg = d.write("site.json", R"({"node":{"id":5},"uplink":{"dest_ip":"10.1.2.3","port":47900}})");
+  const std::string pass = d.write("wifi.pass", "level-crossing\n");
+  const std::string out = d.path() + "/site.bundle";
+  const std::string base = kLxguard + " bundle --config " + cfg + " --key " + key + " --firmware " + fw +
+                           " --board zynq-qemu --out " + out;
+  auto r = run(base + " --key-id 3 --next-key " + next + " --wifi-ssid crossing-5 --wifi-pass-file " + pass +
+               " --local-port 47902");
+  INFO(r.out);
+  REQUIRE(r.status == 0);
+  CHECK(r.out.find("key id 3 and next key id 4") != std::string::npos);
+  CHECK(r.out.find("Wi-Fi \"crossing-5\" to 10.1.2.3:47900") != std::string::npos);
+  const auto bundle = slurp(out);
+  const auto image = slurp(fw);
+  lxg::BundleParts parts;
+  const auto check = lxg::check_bundle(lxg::ByteSpan(bundle.data(), bundle.size()),
+                                       lxg::ByteSpan(image.data(), 3000), "zynq-qemu", &parts);
+  REQUIRE(check.status.is_ok());
+  CHECK(parts.key_id == 3);
+  CHECK(parts.next_key_id == 4);
+  CHECK(parts.next_key.size() == 32);
+  CHECK(std::string(parts.wifi.ssid) == "crossing-5");
+  CHECK(std::string(parts.wifi.passphrase) == "level-crossing");  // the file's newline dropped
+  CHECK(parts.wifi.local_port == 47902);
+  CHECK(parts.wifi.train_ip == 0x0A010203u);
+  CHECK(parts.wifi.train_port == 47900);
+  auto show = run(kLxguard + " bundle --show " + out);
+  CHECK(show.out.find("\"key_id\":3,\"next_key_bytes\":32,\"next_key_id\":4") != std::string::npos);
+  CHECK(show.out.find("\"wifi\":{\"ssid\":\"crossing-5\",\"passphrase_set\":true,\"local_port\":47902,"
+                      "\"train\":\"10.1.2.3:47900\"}") != std::string::npos);
+  CHECK(show.out.find("level-crossing") == std::string::npos);  // the secret is not printed
+
+  // Refusals name the field.
+  auto short_pass = run(base + " --wifi-ssid x --wifi-pass-file " + d.write("p2", "seven77"));
+  CHECK(short_pass.status == 2);
+  CHECK(short_pass.out.find("wifi.passphrase") != std::string::npos);
+  auto long_ssid = run(base + " --wifi-ssid " + std::string(33, 's'));
+  CHECK(long_ssid.status == 2);
+  CHECK(long_ssid.out.find("wifi.ssid") != std::string::npos);
+  auto orphan = run(base + " --local-port 5");
+  CHECK(orphan.status == 2);
+  CHECK(orphan.out.find("--wifi-ssid") != std::string::npos);
+  auto same_id = run(base + " --key-id 2 --next-key " + next + " --next-key-id 2");
+  CHECK(same_id.status == 2);
+  CHECK(same_id.out.find("--next-key-id") != std::string::npos);
+}

@@ -3,8 +3,10 @@
 // a synthetic VLP-16 (lxguard/ingest/synthetic.h) that streams once it has been powered for
 // spin_up_us, one Ethernet frame per packet period of world time, with or without the
 // person-sized target, turned on its mount by aim_cdeg, and that can stop streaming (link up) or
-// lose its link; the train-approach input; and the train side, a Receiver that must accept every
-// message the node sends. Header-only.
+// lose its link; the train-approach input; and the train side, a SessionTrain (session.h) that
+// opens a session with the node through the simulated uplink (its challenges are injected as
+// the train's datagrams) and must accept every alert the node sends; the node's only other
+// frames are its answers and, before a session, its no-session heartbeats. Header-only.
 #pragma once
 
 #include <catch2/catch.hpp>
@@ -21,7 +23,9 @@
 #include "hal/power.h"
 #include "lxguard/app/node.h"
 #include "lxguard/ingest/synthetic.h"
+#include "lxguard/base/byte_io.h"
 #include "lxguard/link/message.h"
+#include "lxguard/link/session.h"
 #include "lxguard/site/bundle.h"
 #include "lxguard/site/calib_file.h"
 #include "lxguard/site/config.h"
@@ -46,6 +50,12 @@ struct BundleSpec {
   std::string board = "host";
   std::vector<std::uint8_t> image = node_image();  // what the bundle is bound to
   std::uint32_t node_id = 0;                       // 0: the config's node.id
+  std::uint16_t key_id = 1;
+  std::vector<std::uint8_t> next_key;              // empty: none
+  std::uint16_t next_key_id = 2;
+  std::string ssid = "crossing-7";                 // empty: no Wi-Fi uplink
+  std::string passphrase = "level-crossing";
+  std::uint16_t local_port = 47801;
 };
 
 inline std::vector<std::uint8_t> make_bundle(const BundleSpec& s) {
@@ -56,9 +66,17 @@ inline std::vector<std::uint8_t> make_bundle(const BundleSpec& s) {
   std::snprintf(p.board, sizeof p.board, "%s", s.board.c_str());
   p.image_sha256 = lxg::sha256(lxg::ByteSpan(s.image.data(), s.image.size()));
   p.key = lxg::ByteSpan(s.key.data(), s.key.size());
+  p.key_id = s.key_id;
+  p.next_key = lxg::ByteSpan(s.next_key.data(), s.next_key.size());
+  p.next_key_id = s.next_key.empty() ? 0 : s.next_key_id;
+  std::snprintf(p.wifi.ssid, sizeof p.wifi.ssid, "%s", s.ssid.c_str());
+  std::snprintf(p.wifi.passphrase, sizeof p.wifi.passphrase, "%s", s.passphrase.c_str());
+  p.wifi.local_port = s.ssid.empty() ? 0 : s.local_port;
+  p.wifi.train_ip = s.ssid.empty() ? 0 : s.config.uplink.dest_ip;
+  p.wifi.train_port = s.ssid.empty() ? 0 : s.config.uplink.port;
   p.config_blob = lxg::ByteSpan(blob.data(), blob.size());
   p.calibration = lxg::ByteSpan(s.calibration.data(), s.calibration.size());
-  std::vector<std::uint8_t> out(lxg::bundle_bytes(s.key.size(), blob.size(), s.calibration.size()));
+  std::vector<std::uint8_t> out(lxg::bundle_bytes(s.key.size(), blob.size(), s.calibration.size(), s.next_key.size()));
   const auto n = lxg::encode_bundle(p, lxg::MutableByteSpan(out.data(), out.size()));
   REQUIRE(n.is_ok());
   out.resize(*n);
@@ -103,6 +121,7 @@ inline lxg::NodeParams test_params() {
 struct Received {
   std::uint64_t world_us = 0;
   lxg::Alert alert;
+  std::uint64_t session_id = 0;  // the train's session it verified under
 };
 
 class World {
@@ -123,8 +142,10 @@ class World {
     hal::sim::set_bundle(lxg::ByteSpan(bundle.data(), bundle.size()));
     if (before_boot) before_boot();
     params_ = params;
-    receiver_ready_ = false;
+    train_ready_ = false;
+    train_node_ = bundle.size() >= 16 ? lxg::load_le32(bundle.data() + 12) : 0;
     received_.clear();
+    refused_.clear();
     consumed_ = 0;
     boot();
   }
@@ -163,12 +184,38 @@ class World {
     return done();
   }
 
-  // Every message sent so far, verified by the train side (each must be accepted).
+  // Every alert sent so far, verified by the train side (each must be accepted).
   const std::vector<Received>& received() {
     collect();
     return received_;
   }
-  const lxg::Receiver& receiver() const { return receiver_; }
+  const lxg::SessionTrain& train() const { return train_; }
+  // What the train refused (no-session heartbeats, and what a test made it refuse), in order.
+  const std::vector<lxg::Reject>& refused() {
+    collect();
+    return refused_;
+  }
+  // The train side: false stops it answering and challenging (its datagrams are lost), as a
+  // train out of range would; the node's frames are still collected (and judged).
+  bool train_talks = true;
+  lxg::Reject expected_refusal = lxg::Reject::kNoSession;  // a refusal a test provokes
+  // The train's keys: key_id/key at power-on; install/retire at any time.
+  std::uint16_t train_key_id = 1;
+  std::vector<std::uint8_t> train_key = node_key();
+  void train_install(std::uint16_t id, const std::vector<std::uint8_t>& key) {
+    collect();
+    REQUIRE(train_.install_key(id, lxg::ByteSpan(key.data(), key.size())).is_ok());
+  }
+  void train_retire(std::uint16_t id) {
+    collect();
+    REQUIRE(train_.retire_key(id).is_ok());
+  }
+  // Every frame the node sent (answers and no-session heartbeats included), for replays.
+  std::vector<std::vector<std::uint8_t>> recording() const {
+    std::vector<std::vector<std::uint8_t>> out;
+    for (const auto& m : hal::sim::uplink_sent()) out.push_back(m.bytes);
+    return out;
+  }
 
   // The console's lines that start with `prefix` ({"frame" for sweeps, {"node" for events).
   std::vector<std::string> lines(const std::string& prefix) const {
@@ -192,6 +239,7 @@ class World {
     pump_lidar();
     const std::uint64_t before = now();
     node_->step();
+    collect();
     if (now() == before) {
       const std::uint64_t left = end - now();
       hal::sim::advance_us(left < kTickUs ? left : kTickUs);
@@ -220,24 +268,41 @@ class World {
     }
   }
 
+  // The train side's turn: judge what the node sent, then send what the train has to say.
   void collect() {
+    if (train_node_ == 0) return;  // no bundle: no node id to open a session with
     const auto& sent = hal::sim::uplink_sent();
-    if (!receiver_ready_) {
-      lxg::ReceiverSettings rs;  // locks onto the node that authenticates first
-      const auto key = node_key();
-      REQUIRE(receiver_.init(rs, lxg::ByteSpan(key.data(), key.size()), 0).is_ok());
-      receiver_ready_ = true;
+    if (!train_ready_) {
+      lxg::TrainSettings ts;
+      ts.node_id = train_node_;
+      const std::vector<std::uint8_t> seed(32, 0x5A);
+      REQUIRE(train_.init(ts, train_key_id, lxg::ByteSpan(train_key.data(), train_key.size()),
+                          lxg::ByteSpan(seed.data(), seed.size()), now()).is_ok());
+      train_ready_ = true;
     }
     for (; consumed_ < sent.size(); ++consumed_) {
       Received r;
       r.world_us = sent[consumed_].t_us;
       const auto& b = sent[consumed_].bytes;
-      const lxg::Reject verdict = receiver_.accept(lxg::ByteSpan(b.data(), b.size()), r.world_us, &r.alert);
-      INFO("message " << consumed_ << " at " << r.world_us << " us: " << lxg::reject_name(verdict));
-      CHECK(verdict == lxg::Reject::kNone);
-      if (verdict == lxg::Reject::kNone) received_.push_back(r);
+      const lxg::TrainOutcome o = train_.accept(lxg::ByteSpan(b.data(), b.size()), r.world_us, &r.alert);
+      INFO("frame " << consumed_ << " at " << r.world_us << " us: " << lxg::reject_name(o.reason));
+      if (o.event == lxg::TrainEvent::kAlert) {
+        r.session_id = train_.session_id();
+        received_.push_back(r);
+      } else if (o.event == lxg::TrainEvent::kRejected) {
+        refused_.push_back(o.reason);
+        // Before a session the node's heartbeats say it has none; anything else is a failure
+        // unless the test made the train refuse it (a retired key: unknown_key).
+        CHECK((o.reason == lxg::Reject::kNoSession || o.reason == expected_refusal));
+      }
     }
+    if (!train_talks) return;
+    std::uint8_t out[lxg::kMaxSessionFrameBytes];
+    const auto n = train_.poll(now(), lxg::MutableByteSpan(out, sizeof out));
+    REQUIRE(n.is_ok());
+    if (*n > 0) hal::sim::inject_uplink_datagram(lxg::ByteSpan(out, *n));
   }
+
 
   static constexpr std::uint64_t kTickUs = lxg::kSyntheticPacketNs / 1000u;  // one packet period
 
@@ -246,9 +311,11 @@ class World {
   std::unique_ptr<lxg::Node> node_;
   std::uint64_t session_on_us_ = UINT64_MAX;
   std::uint64_t next_packet_ = 0;
-  lxg::Receiver receiver_;
-  bool receiver_ready_ = false;
+  lxg::SessionTrain train_;
+  bool train_ready_ = false;
+  std::uint32_t train_node_ = 0;
   std::vector<Received> received_;
+  std::vector<lxg::Reject> refused_;
   std::size_t consumed_ = 0;
 };
 

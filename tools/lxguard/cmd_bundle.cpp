@@ -1,6 +1,9 @@
 // lxguard bundle: make a site bundle (lxguard/site/bundle.h) bound to a firmware image, show or
 // check one, and write the SAMA5D3's card file (image + bundle at the bundle slot's offset).
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
+#include <optional>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -12,6 +15,7 @@
 #include "lxguard/site/config.h"
 #include "tools/lib/args.h"
 #include "tools/lib/config_json.h"
+#include "tools/lib/ipv4_addr.h"
 #include "tools/lxguard/commands.h"
 
 namespace lxg::cli {
@@ -94,6 +98,48 @@ bool load_image(const std::string& path, Image* img, std::string* error) {
   return true;
 }
 
+// The Wi-Fi uplink's settings from the command line (--wifi-ssid, --wifi-pass-file, --local-port)
+// and the train's address from the config; validated as the node will (validate_wifi).
+bool wifi_settings(const tools::Args& args, const Config& config, BundleWifi* w, std::string* error) {
+  *w = BundleWifi{};
+  if (!args.has("wifi-ssid")) {
+    if (args.has("wifi-pass-file") || args.has("local-port")) {
+      *error = "--wifi-pass-file and --local-port need --wifi-ssid";
+      return false;
+    }
+    return true;  // no uplink: the node reports uplink_down
+  }
+  const std::string ssid = args.get("wifi-ssid");
+  if (ssid.empty() || ssid.size() > kBundleSsidBytes) {
+    *error = "--wifi-ssid: wifi.ssid must be 1..32 bytes";
+    return false;
+  }
+  std::snprintf(w->ssid, sizeof w->ssid, "%s", ssid.c_str());
+  if (args.has("wifi-pass-file")) {
+    std::vector<std::uint8_t> pass;
+    if (!read_all(args.get("wifi-pass-file"), 4096, &pass, error)) return false;
+    while (!pass.empty() && (pass.back() == '\n' || pass.back() == '\r')) pass.pop_back();  // the file's newline
+    if (pass.size() > kBundlePassphraseBytes) {
+      *error = args.get("wifi-pass-file") + ": bundle: wifi.passphrase: longer than 64 characters";
+      return false;
+    }
+    std::memcpy(w->passphrase, pass.data(), pass.size());
+    std::fill(pass.begin(), pass.end(), 0);
+  }
+  std::string why;
+  const auto port = args.get_int("local-port", 47801, 1, 65535, &why);
+  if (!port) {
+    *error = "--local-port: " + why;
+    return false;
+  }
+  w->local_port = static_cast<std::uint16_t>(*port);
+  w->train_ip = config.uplink.dest_ip;
+  w->train_port = config.uplink.port;
+  const Status st = validate_wifi(*w);
+  if (!st.is_ok()) *error = st.reason();
+  return st.is_ok();
+}
+
 int make(const tools::Args& args) {
   std::string error;
   const std::string out = args.get("out");
@@ -120,6 +166,21 @@ int make(const tools::Args& args) {
   const std::string key_path = args.has("key") ? args.get("key") : tools::resolve_key_file(args.get("config"), config);
   if (!tools::read_key_file(key_path, &key, &error)) return fail(error);
   if (key.size() > kMaxBundleKeyBytes) return fail(key_path + ": a bundle carries keys of 32..64 bytes");
+  const auto key_id = args.get_int("key-id", 1, 0, 65535, &error);
+  if (!key_id) return fail("--key-id: " + error);
+  std::vector<std::uint8_t> next_key;
+  std::optional<std::int64_t> next_key_id = 0;
+  if (args.has("next-key")) {
+    if (!tools::read_key_file(args.get("next-key"), &next_key, &error)) return fail(error);
+    if (next_key.size() > kMaxBundleKeyBytes) return fail(args.get("next-key") + ": a bundle carries keys of 32..64 bytes");
+    next_key_id = args.get_int("next-key-id", *key_id + 1 <= 65535 ? *key_id + 1 : 0, 0, 65535, &error);
+    if (!next_key_id) return fail("--next-key-id: " + error);
+    if (*next_key_id == *key_id) return fail("--next-key-id must differ from --key-id");
+  } else if (args.has("next-key-id")) {
+    return fail("--next-key-id needs --next-key");
+  }
+  BundleWifi wifi;
+  if (!wifi_settings(args, config, &wifi, &error)) return fail(error);
 
   std::vector<std::uint8_t> calibration;
   if (args.has("calibration")) {
@@ -141,16 +202,27 @@ int make(const tools::Args& args) {
   if (board.size() >= kBundleBoardBytes) return fail("--board: at most 15 characters");
   parts.image_sha256 = img.digest;
   parts.key = ByteSpan(key.data(), key.size());
+  parts.key_id = static_cast<std::uint16_t>(*key_id);
+  parts.next_key = ByteSpan(next_key.data(), next_key.size());
+  parts.next_key_id = static_cast<std::uint16_t>(*next_key_id);
+  parts.wifi = wifi;
   parts.config_blob = ByteSpan(blob.data(), blob.size());
   parts.calibration = ByteSpan(calibration.data(), calibration.size());
-  std::vector<std::uint8_t> bundle(bundle_bytes(key.size(), blob.size(), calibration.size()));
+  std::vector<std::uint8_t> bundle(bundle_bytes(key.size(), blob.size(), calibration.size(), next_key.size()));
   const auto n = encode_bundle(parts, MutableByteSpan(bundle.data(), bundle.size()));
+  std::fill(next_key.begin(), next_key.end(), 0);
   if (!n.is_ok()) return fail(n.status().reason());
   if (!write_all(out, bundle.data(), *n, &error)) return fail(error, 1);
-  std::printf("wrote %s: %zu bytes, site bundle version %u for node %u, board %s, image %s (%zu bytes bound), %s\n",
+  std::printf("wrote %s: %zu bytes, site bundle version %u for node %u, board %s, image %s (%zu bytes bound), %s, "
+              "key id %u%s, %s\n",
               out.c_str(), *n, static_cast<unsigned>(kBundleVersion), static_cast<unsigned>(config.node.id),
               board.c_str(), hex(img.digest.data(), 8).c_str(), img.bound,
-              calibration.empty() ? "no model (the node calibrates on site)" : "with the calibration file");
+              calibration.empty() ? "no model (the node calibrates on site)" : "with the calibration file",
+              static_cast<unsigned>(parts.key_id),
+              parts.next_key.empty() ? "" : (" and next key id " + std::to_string(parts.next_key_id)).c_str(),
+              wifi.ssid[0] ? ("Wi-Fi " + json_string(wifi.ssid) + " to " + tools::format_ipv4(wifi.train_ip) + ":" +
+                              std::to_string(wifi.train_port)).c_str()
+                           : "no Wi-Fi uplink (the node reports uplink_down)");
   if (args.has("card")) {
     std::vector<std::uint8_t> card(kBundleSlotOffset + *n);
     const auto c = bundle_card(ByteSpan(img.bin.data(), img.bin.size()), ByteSpan(bundle.data(), *n),
@@ -182,6 +254,16 @@ int show(const tools::Args& args) {
                   ",\"node_id\":" + std::to_string(parts.node_id) + ",\"board\":" + json_string(parts.board) +
                   ",\"image_sha256\":\"" + hex(parts.image_sha256.data(), parts.image_sha256.size()) +
                   "\",\"key_bytes\":" + std::to_string(parts.key.size()) +
+                  ",\"key_id\":" + std::to_string(parts.key_id) +
+                  ",\"next_key_bytes\":" + std::to_string(parts.next_key.size()) +
+                  ",\"next_key_id\":" + std::to_string(parts.next_key_id) +
+                  ",\"wifi\":{\"ssid\":" + json_string(parts.wifi.ssid) +
+                  ",\"passphrase_set\":" + (parts.wifi.passphrase[0] ? "true" : "false") +
+                  ",\"local_port\":" + std::to_string(parts.wifi.local_port) +
+                  ",\"train\":" + json_string(parts.wifi.ssid[0] ? tools::format_ipv4(parts.wifi.train_ip) + ":" +
+                                                                       std::to_string(parts.wifi.train_port)
+                                                                 : "") +
+                  "}" +
                   ",\"calibration_bytes\":" + std::to_string(parts.calibration.size());
   Config config;
   const Status cfg = decode_config_blob(parts.config_blob, &config);
@@ -206,7 +288,9 @@ int cmd_bundle(int argc, char** argv) {
   auto args = tools::parse_or_exit(
       argc, argv, "--config C.json | --blob B  --firmware FW --out OUT [options] | --show F [--firmware FW]",
       "Makes a site bundle: the config (as the firmware's blob), the calibration file (optional:\n"
-      "without one the node learns its model on site) and the node key, bound to the firmware\n"
+      "without one the node learns its model on site), the node key with its id (and a next key\n"
+      "for a rotation) and the Wi-Fi uplink's settings (the train's address is the config's\n"
+      "uplink.dest_ip and uplink.port), bound to the firmware\n"
       "image it goes with (SHA-256 of its code and constants, and the board's name). The\n"
       "firmware finds it at image base + 4 MiB and refuses to monitor with a bad or missing one.\n"
       "--card also writes the SAMA5D3's card file: the image padded to 4 MiB, then the bundle.\n"
@@ -215,6 +299,12 @@ int cmd_bundle(int argc, char** argv) {
        {"blob", "B", "a config blob from lxguard config --blob, instead of --config"},
        {"calibration", "F", "calibration file from lxguard calibrate (checked against the config)"},
        {"key", "K", "node key file (default: node.key_file of the config)"},
+       {"key-id", "I", "the key's id, named by every session frame (default 1)"},
+       {"next-key", "K2", "a second key for a rotation: the node answers challenges under both"},
+       {"next-key-id", "I2", "its id (default: key id + 1)"},
+       {"wifi-ssid", "S", "the Wi-Fi network the node joins (1..32 bytes); without it, no uplink"},
+       {"wifi-pass-file", "P", "file holding its WPA2 passphrase (8..63 characters, or 64 hex digits); none: open"},
+       {"local-port", "N", "the node's UDP port for the train's datagrams (default 47801)"},
        {"firmware", "FW", "build/BOARD/firmware.bin the bundle is bound to"},
        {"board", "B", "sama5d3 or zynq-qemu (default: from the firmware's path)"},
        {"out", "OUT", "the bundle file to write"},

@@ -37,15 +37,27 @@
 //                  not be processed (the Pipeline's reason; in WARMUP only once
 //                  warmup_timeout_ms passed without a fully seen sweep)
 //   scene_mismatch CHECK: the last fully seen sweep did not match the stored model
-//   uplink_down    the uplink refused a message as down; held until one message went out with
-//                  it, so that the train learns there was an outage
+//   uplink_down    the uplink is down (not ready, or it refused a message as down), or the bundle
+//                  has no Wi-Fi settings (for the whole boot); held until one message went out
+//                  with it, so that the train learns there was an outage
 // The node never reports "clear" for a sweep it has not fully seen: a sweep with a fault is sent
 // in state FAULT, and before MONITOR the state says warmup or calibrating. A silent lidar is a
 // FAULT within lidar_silence_ms of node time after its last packet, plus one main-loop step.
 //
-// Messages: an alert after every sweep, and a heartbeat whenever none went out for the config's
-// uplink.heartbeat_ms (message.h), in every mode, standby included; sequence numbers are
-// (boot epoch << 32) | counter, the epoch from hal/epoch.h. The watchdog is fed at the end of a
+// Uplink and session (hal/uplink.h, link/session.h): at boot the node starts the uplink with the
+// bundle's Wi-Fi settings and train address (the config's uplink.dest_ip and port), and a
+// SessionNode under the bundle's key (and next key, for a rotation: both answer challenges).
+// Every step polls the uplink (never waits for it) and hands the train's datagrams (at most
+// uplink_rx_per_step) to the session, sending its answers back. Messages: in a session, an alert
+// after every sweep and a heartbeat whenever none went out for the config's uplink.heartbeat_ms,
+// in every mode, standby included, all under the session key; without a session, only the
+// no-session heartbeats at the heartbeat period (what a train needs to know the node is there
+// and open one: session.h), never a sweep's alert. Every message carries the uplink's state
+// (message.h: link state, reason, drops, messages lost). A full transmit queue loses that
+// message, counted (queue_full), and the sweep goes on. Sequence numbers are
+// (boot epoch << 32) | counter, the epoch from hal/epoch.h. While the uplink runs, standby wakes
+// at least every kUplinkPollGapUs to poll it (the module's bytes wait in a small UART FIFO).
+// The watchdog is fed at the end of a
 // step only while the node keeps its reporting on time (a message produced within one heartbeat
 // period plus kWatchdogSlackUs), so a hang anywhere, or a loop that stopped reporting, resets the
 // node; where the board has no usable watchdog, every message says so (Alert::watchdog_off).
@@ -55,18 +67,21 @@
 // reason), "fault" (raised: code, reason) and "fault_cleared", with the node's clock
 // ("t_node_us") and the state it reports from then on.
 //
-// Memory: the Node holds no Pipeline (the caller's, static: several MB) and about 20 KB itself,
-// most of it the console line buffer (kFrameLineMaxBytes). Threading: main loop only.
+// Memory: the Node holds no Pipeline (the caller's, static: several MB) and about 23 KB itself,
+// most of it the console line buffer (kFrameLineMaxBytes), then the uplink's receive buffer and
+// the session (its keys and two HMAC states). Threading: main loop only.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
 #include "hal/eth.h"
+#include "hal/uplink.h"
 #include "lxguard/app/pipeline.h"
 #include "lxguard/app/report_line.h"
 #include "lxguard/app/scene_check.h"
 #include "lxguard/link/message.h"
+#include "lxguard/link/session.h"
 #include "lxguard/site/bundle.h"
 #include "lxguard/site/config.h"
 
@@ -83,18 +98,26 @@ struct NodeParams {
   std::uint32_t check_min_pct = 50;
   std::uint32_t watchdog_timeout_ms = 2000;  // longer than any step (a sweep: < 0.25 s)
   std::uint32_t frames_per_step = 32;        // eth frames handled per step (the ring holds more)
+  std::uint32_t uplink_rx_per_step = 4;      // train datagrams handled per step (the driver queues 4)
   hal::EthConfig eth;
 };
 
 // Slack on top of the heartbeat period before the node stops feeding the watchdog.
 inline constexpr std::uint64_t kWatchdogSlackUs = 500000;
+// The longest the node sleeps in standby without polling a running uplink: the ESP-AT module's
+// bytes wait in the UART's FIFO (64 bytes: 5.6 ms at 115200 baud).
+inline constexpr std::uint64_t kUplinkPollGapUs = 4000;
 
 struct NodeCounters {
   std::uint32_t sweeps = 0;               // frame reports handled
   std::uint32_t alarm_sweeps = 0;         // of which with the alarm raised
   std::uint32_t messages = 0;             // alerts and heartbeats produced (sent or not)
   std::uint32_t heartbeats = 0;           // of which heartbeats
-  std::uint32_t send_failures = 0;        // uplink_send refusals
+  std::uint32_t send_failures = 0;        // uplink_send refusals (down, queue full), replies included
+  std::uint32_t queue_full = 0;           // of which the transmit queue was full: that message lost
+  std::uint32_t not_sent = 0;             // sweeps' alerts not sent: no session (or no uplink)
+  std::uint32_t datagrams_in = 0;         // datagrams from the train side handed to the session
+  std::uint32_t datagrams_refused = 0;    // of which the session refused (see session.h)
   std::uint32_t mode_changes = 0;
   std::uint32_t faults_raised = 0;
   std::uint32_t watchdog_feeds = 0;
@@ -122,6 +145,8 @@ class Node {
   bool fault_active(FaultCode f) const { return faults_[static_cast<std::size_t>(f)].on; }
   bool bundle_ok() const { return bundle_ok_; }
   bool watchdog_running() const { return watchdog_on_; }
+  bool uplink_started() const { return uplink_started_; }
+  const SessionNode& session() const { return session_; }
   std::uint32_t epoch() const { return epoch_; }
   const Config& config() const { return config_; }
   const NodeCounters& counters() const { return counters_; }
@@ -142,6 +167,8 @@ class Node {
   void raise(FaultCode f, const char* reason, std::uint64_t after_us = 0);
   void clear(FaultCode f);
   void set_sweep_fault(FaultCode f, const char* reason);
+  void start_uplink(const BundleWifi& wifi);
+  void poll_uplink();
   void poll_eth(std::uint64_t now);
   void check_lidar(std::uint64_t now);
   void handle_report(const FrameReport& r, std::uint64_t now);
@@ -149,6 +176,7 @@ class Node {
   static void on_cr_points(void* node, Span<const Point> cr_points);
   void transitions(std::uint64_t now);
   void send(Alert& a, std::uint64_t now, bool heartbeat);
+  bool queue(ByteSpan frame);
   void heartbeat(std::uint64_t now);
   void standby(std::uint64_t now);
   void feed_watchdog(std::uint64_t now);
@@ -157,8 +185,10 @@ class Node {
   Pipeline& pipeline_;
   NodeParams params_;
   Config config_;
-  AlertSender sender_;
+  SessionNode session_;
   bool can_send_ = false;   // a key, a node id and an epoch
+  bool uplink_started_ = false;
+  const char* uplink_why_ = "";  // why the uplink is not started
   bool bundle_ok_ = false;  // everything the node needs to monitor
   bool has_stored_model_ = false;
   bool watchdog_on_ = false;
@@ -196,7 +226,9 @@ class Node {
 
   NodeCounters counters_;
   Alert alert_;
-  std::uint8_t message_[kMaxMessageBytes] = {};
+  std::uint8_t message_[kMaxSessionFrameBytes] = {};
+  std::uint8_t rx_[hal::kMaxUplinkBytes] = {};
+  std::uint8_t reply_[kAnswerBytes] = {};
   std::uint8_t frame_[kMaxFrameBytes] = {};
   char line_[kFrameLineMaxBytes] = {};
   char event_[768] = {};
