@@ -48,6 +48,7 @@ Alert monitor_alert(std::size_t objects) {
   a.lidar_time_valid = true;
   a.lidar_t_us = 3599999999u;
   a.frame = 1234;
+  a.link = {lxg::LinkState::kReady, lxg::LinkReason::kModuleReboot, 3, 17};  // round-trips too
   for (std::size_t i = 0; i < objects; ++i) REQUIRE(a.objects.push_back(object(static_cast<std::uint32_t>(i + 1))));
   return a;
 }
@@ -102,6 +103,7 @@ void require_same(const Alert& a, const Alert& b) {
   CHECK(a.objects_truncated == b.objects_truncated);
   CHECK(a.watchdog_off == b.watchdog_off);
   CHECK(a.fault == b.fault);
+  CHECK(a.link == b.link);
   REQUIRE(a.objects.size() == b.objects.size());
   for (std::size_t i = 0; i < a.objects.size(); ++i) CHECK(a.objects[i] == b.objects[i]);
 }
@@ -112,11 +114,12 @@ TEST_CASE("message: bytes are where the header's table says") {
   Node node(0x01020304u);
   Alert a = monitor_alert(2);
   a.objects_truncated = true;
+  a.link = {lxg::LinkState::kReady, lxg::LinkReason::kWifiDisconnect, 0x0203, 0x04050607u};
   const auto m = node.send(a, 0x1122334455667788ull);
-  REQUIRE(m.size() == 40 + 2 * 64 + 32);
+  REQUIRE(m.size() == 48 + 2 * 64 + 32);
   const std::uint8_t* p = m.data();
   CHECK(std::memcmp(p, "LXGA", 4) == 0);
-  CHECK(p[4] == 1);
+  CHECK(p[4] == 2);
   CHECK(p[5] == 3);                      // monitor
   CHECK(p[6] == (1 | 2 | 4));            // alarm, lidar time valid, truncated
   CHECK(p[7] == 2);
@@ -129,7 +132,11 @@ TEST_CASE("message: bytes are where the header's table says") {
   CHECK(lxg::load_le32(p + 28) == 0x11223344u);
   CHECK(lxg::load_le32(p + 32) == 3599999999u);
   CHECK(lxg::load_le32(p + 36) == 1234u);
-  const std::uint8_t* o = p + 40 + 64;  // the second object, id 2
+  CHECK(p[40] == 5);                              // link ready
+  CHECK(p[41] == 5);                              // its last failure: wifi_disconnect
+  CHECK(lxg::load_le16(p + 42) == 0x0203);        // drops
+  CHECK(lxg::load_le32(p + 44) == 0x04050607u);   // messages lost
+  const std::uint8_t* o = p + 48 + 64;  // the second object, id 2
   CHECK(lxg::load_le32(o + 0) == 2);
   CHECK(lxg::load_le32(o + 4) == 102);
   CHECK(static_cast<std::int32_t>(lxg::load_le32(o + 8)) == -12498);
@@ -142,7 +149,7 @@ TEST_CASE("message: bytes are where the header's table says") {
   CHECK(lxg::load_le32(o + 56) == 40002u);
   CHECK(lxg::load_le16(o + 60) == 2);
   CHECK(lxg::load_le16(o + 62) == 1);   // id 2 is inside the CR
-  CHECK(lxg::load_le16(p + 40 + 62) == 0);
+  CHECK(lxg::load_le16(p + 48 + 62) == 0);
   // The tag is HMAC-SHA256 of everything before it, under the node's key.
   const auto tag = lxg::hmac_sha256(span(kKey), lxg::ByteSpan(p, m.size() - 32));
   CHECK(std::memcmp(tag.data(), p + m.size() - 32, 32) == 0);
@@ -179,7 +186,7 @@ TEST_CASE("message: round trips with 0, 1 and the maximum number of objects") {
     REQUIRE(feed(r, m, 1000 * (n + 1) + 200, &got) == Reject::kNone);
     require_same(got, a);  // send() stamped node id, sequence and node time into `a`
   }
-  CHECK(lxg::kMaxMessageBytes == 1096);
+  CHECK(lxg::kMaxMessageBytes == 1104);
   CHECK(r.counters().accepted == 3);
   CHECK(r.counters().rejected_total() == 0);
 }
@@ -312,15 +319,18 @@ TEST_CASE("message: bad magic, version, object count, node, MAC, field") {
   m[0] = 'l';
   CHECK(feed(r, m, 150) == Reject::kBadMagic);
   m = good;
-  m[4] = 2;
-  remac(m);  // even authentic: version 2 is not ours
+  m[4] = 1;
+  remac(m);  // even authentic: version 1 (no link fields, a shorter header) is refused by name
+  CHECK(feed(r, m, 150) == Reject::kBadVersion);
+  m[4] = 3;
+  remac(m);
   CHECK(feed(r, m, 150) == Reject::kBadVersion);
   m = good;
   m[7] = 3;  // count says 3 objects, length says 2
   CHECK(feed(r, m, 150) == Reject::kCountMismatch);
   // A count above the maximum with a length field that matches it: still refused.
   std::vector<std::uint8_t> big(lxg::kMaxMessageBytes, 0);
-  std::memcpy(big.data(), good.data(), 40);
+  std::memcpy(big.data(), good.data(), 48);
   big[7] = static_cast<std::uint8_t>(lxg::kMaxMessageObjects + 1);
   lxg::store_le16(big.data() + 8, static_cast<std::uint16_t>(big.size()));
   CHECK(feed(r, big, 150) == Reject::kCountMismatch);
@@ -340,7 +350,7 @@ TEST_CASE("message: bad magic, version, object count, node, MAC, field") {
   remac(m);
   CHECK(feed(r, m, 150) == Reject::kBadField);
   m = good;
-  m[40 + 63] = 0x80;  // reserved object flag
+  m[48 + 63] = 0x80;  // reserved object flag
   remac(m);
   CHECK(feed(r, m, 150) == Reject::kBadField);
   m = good;
@@ -351,15 +361,23 @@ TEST_CASE("message: bad magic, version, object count, node, MAC, field") {
   m[10] = 1;  // a fault code while monitoring
   remac(m);
   CHECK(feed(r, m, 150) == Reject::kBadField);
+  m = good;
+  m[40] = lxg::kLinkStateCount;  // an unknown link state
+  remac(m);
+  CHECK(feed(r, m, 150) == Reject::kBadField);
+  m = good;
+  m[41] = lxg::kLinkReasonCount;  // an unknown link reason
+  remac(m);
+  CHECK(feed(r, m, 150) == Reject::kBadField);
 
   const auto& c = r.counters();
   CHECK(c.of(Reject::kBadMagic) == 1);
-  CHECK(c.of(Reject::kBadVersion) == 1);
+  CHECK(c.of(Reject::kBadVersion) == 2);
   CHECK(c.of(Reject::kCountMismatch) == 2);
   CHECK(c.of(Reject::kWrongNode) == 1);
   CHECK(c.of(Reject::kBadMac) == 2);
-  CHECK(c.of(Reject::kBadField) == 4);
-  CHECK(c.rejected_total() == 11);
+  CHECK(c.of(Reject::kBadField) == 6);
+  CHECK(c.rejected_total() == 14);
   CHECK(c.accepted == 0);
   CHECK(feed(r, good, 150) == Reject::kNone);
   CHECK(std::string(lxg::reject_name(Reject::kBadMac)) == "bad_mac");

@@ -4,6 +4,7 @@
 // the watchdog, the uplink. The train side verifies every message (tests/support/node_world.h).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -493,4 +494,232 @@ TEST_CASE("node: a lidar that never streams is a FAULT after the warmup timeout;
   CHECK(w.console_has("the lidar is silent, the approach input low for the hold time"));
   w.run_for(500000);
   CHECK(w.received().back().alert.state == NodeState::kStandby);
+}
+
+// --- The uplink and the session (hal/uplink.h, link/session.h) ---------------------------------
+
+TEST_CASE("node uplink: started with the bundle's Wi-Fi settings and train address, polled every step") {
+  World w(pipeline());
+  BundleSpec s;
+  s.config.uplink.dest_ip = lxg::ipv4(10, 20, 30, 40);
+  s.config.uplink.port = 47999;
+  s.ssid = "crossing-9";
+  s.passphrase = "a wpa2 passphrase";
+  s.local_port = 48001;
+  w.power_on(make_bundle(s));
+  const hal::UplinkSettings* u = hal::sim::uplink_settings();
+  REQUIRE(u != nullptr);
+  CHECK(std::string(u->ssid) == "crossing-9");
+  CHECK(std::string(u->passphrase) == "a wpa2 passphrase");
+  CHECK(u->train_ip == lxg::ipv4(10, 20, 30, 40));
+  CHECK(u->train_port == 47999);
+  CHECK(u->local_port == 48001);
+  CHECK(field(w.lines("{\"node\":\"boot\"")[0], "uplink") == "started");
+  CHECK(field(w.lines("{\"node\":\"boot\"")[0], "key_id") == "1");
+  w.run_for(1000000);
+  // Standby wakes to poll it: at least once per kUplinkPollGapUs of the second.
+  CHECK(hal::sim::uplink_poll_count() >= 1000000 / lxg::kUplinkPollGapUs);
+  CHECK(w.node().fault() == FaultCode::kNone);
+}
+
+TEST_CASE("node uplink: a bundle without Wi-Fi: uplink_down for the whole boot, nothing sent, still watching") {
+  World w(pipeline());
+  BundleSpec s;
+  s.ssid = "";
+  w.power_on(make_bundle(s));
+  CHECK(hal::sim::uplink_settings() == nullptr);
+  CHECK(!w.node().uplink_started());
+  CHECK(w.node().fault() == FaultCode::kUplinkDown);
+  CHECK(w.console_has("bundle: no Wi-Fi settings (wifi.ssid empty)"));
+  w.set_approach(true);
+  REQUIRE(w.run_until([&] { return in_mode(w, NodeMode::kCalibrate); }, 4000000));  // it still watches
+  CHECK(hal::sim::uplink_sent().empty());
+  CHECK(w.node().fault() == FaultCode::kUplinkDown);
+}
+
+TEST_CASE("node session: opens at the train's challenge; every alert under the session key, none under the node key") {
+  World w(pipeline());
+  w.power_on(with_model());
+  w.target = true;
+  w.set_approach(true);
+  REQUIRE(w.run_until([&] { return in_mode(w, NodeMode::kMonitor); }, 4000000));
+  w.run_for(1000000);
+  CHECK(w.node().session().in_session());
+  CHECK(w.node().session().counters().sessions == 1);
+  CHECK(w.train().counters().sessions == 1);
+  CHECK(w.node().counters().datagrams_in >= 2);  // the challenge and the confirm
+  CHECK(w.node().counters().datagrams_refused == 0);
+  const auto& rx = w.received();
+  std::size_t sweeps = 0, alarms = 0;
+  for (const auto& r : rx) {
+    CHECK(r.session_id == w.node().session().session_id());
+    sweeps += r.alert.lidar_time_valid;
+    alarms += r.alert.alarm;
+    CHECK(r.alert.link.state == lxg::LinkState::kReady);
+  }
+  CHECK(sweeps >= 10);
+  CHECK(alarms >= 1);
+  // The node key alone verifies none of them: the tag is the session key's.
+  const auto key = lxgtest::node_key();
+  lxg::HmacSha256 long_term(lxg::ByteSpan(key.data(), key.size()));
+  std::size_t alert_frames = 0;
+  for (const auto& f : w.recording()) {
+    if (f.size() < lxg::kSessionHeaderBytes || f[5] != static_cast<std::uint8_t>(lxg::FrameType::kAlert)) continue;
+    ++alert_frames;
+    lxg::Alert a;
+    CHECK(lxg::verify_alert_framed(lxg::ByteSpan(f.data(), f.size()), lxg::kSessionHeaderBytes, long_term, 0, &a) ==
+          lxg::Reject::kBadMac);
+  }
+  CHECK(alert_frames == rx.size());
+}
+
+TEST_CASE("node session: a recording of an old session is rejected by a new train, after a node reboot too") {
+  World w(pipeline());
+  w.power_on(with_model());
+  w.set_approach(true);
+  REQUIRE(w.run_until([&] { return in_mode(w, NodeMode::kMonitor); }, 4000000));
+  w.run_for(1000000);
+  const auto recording = w.recording();  // handshake answers, heartbeats and alerts
+  REQUIRE(recording.size() > 10);
+  const std::uint64_t old_session = w.node().session().session_id();
+
+  // A fresh train (restarted, or another one), the recording played to it at its own pace.
+  auto replay_to_fresh_train = [&](std::uint64_t start_us) {
+    lxg::SessionTrain t;
+    lxg::TrainSettings ts;
+    ts.node_id = 1;
+    const auto key = lxgtest::node_key();
+    const std::vector<std::uint8_t> seed(32, 0x33);
+    REQUIRE(t.init(ts, 1, lxg::ByteSpan(key.data(), key.size()), lxg::ByteSpan(seed.data(), seed.size()), start_us).is_ok());
+    std::uint8_t challenge[lxg::kMaxSessionFrameBytes];
+    REQUIRE(t.poll(start_us, lxg::MutableByteSpan(challenge, sizeof challenge)).is_ok());  // its challenge: unanswered
+    std::size_t accepted = 0;
+    std::uint64_t now = start_us;
+    for (const auto& f : recording) {
+      now += 10000;
+      lxg::Alert a;
+      if (t.accept(lxg::ByteSpan(f.data(), f.size()), now, &a).event != lxg::TrainEvent::kRejected) ++accepted;
+    }
+    CHECK(t.check_silence(std::max(now, start_us + ts.silence_us) + 1));  // the silence alarm meanwhile
+    return accepted;
+  };
+  CHECK(replay_to_fresh_train(w.now()) == 0);
+
+  w.reboot();
+  REQUIRE(w.run_until([&] { return w.node().session().in_session(); }, 2000000));
+  CHECK(w.node().session().session_id() != old_session);
+  CHECK(replay_to_fresh_train(w.now()) == 0);
+}
+
+TEST_CASE("node session: a train that never challenges hears only no-session heartbeats; sweeps go on") {
+  World w(pipeline());
+  w.train_talks = false;
+  w.power_on(with_model());
+  w.set_approach(true);
+  REQUIRE(w.run_until([&] { return in_mode(w, NodeMode::kMonitor); }, 4000000));
+  w.run_for(2000000);
+  CHECK(w.received().empty());
+  CHECK(!w.node().session().in_session());
+  const auto& refused = w.refused();
+  for (lxg::Reject r : refused) CHECK(r == lxg::Reject::kNoSession);
+  // Heartbeats at the heartbeat period only, not one per sweep.
+  const std::uint64_t awake_us = w.now();
+  CHECK(refused.size() <= awake_us / 250000 + 2);
+  CHECK(refused.size() >= awake_us / 250000 - 2);
+  CHECK(w.node().counters().sweeps >= 20);
+  CHECK(w.node().counters().not_sent >= 20);  // the sweeps' alerts wait for a session
+  CHECK(w.train().counters().no_session_beats == refused.size());
+  // The train comes back into range: a session opens, the sweeps' alerts flow.
+  w.train_talks = true;
+  w.run_for(1000000);
+  CHECK(w.node().session().in_session());
+  REQUIRE(w.received().size() >= 8);
+  CHECK(w.received().back().alert.state == NodeState::kMonitor);
+}
+
+TEST_CASE("node uplink: down: uplink_down raised, nothing sent; back: the first message says so, with the loss") {
+  World w(pipeline());
+  w.power_on(with_model());
+  w.set_approach(true);
+  REQUIRE(w.run_until([&] { return in_mode(w, NodeMode::kMonitor); }, 4000000));
+  w.run_for(500000);
+  const std::uint32_t sweeps_before = w.node().counters().sweeps;
+  const std::size_t before = w.received().size();
+  CHECK(w.received().back().alert.link.lost == 0);
+  hal::sim::set_uplink_up(false);
+  w.run_for(1000000);
+  CHECK(w.node().fault() == FaultCode::kUplinkDown);
+  CHECK(w.node().mode() == NodeMode::kMonitor);  // the uplink's fault does not blind the node
+  CHECK(w.received().size() == before);
+  CHECK(w.node().counters().sweeps >= sweeps_before + 8);  // 10 sweeps a second, link or not
+  const std::uint32_t refused = w.node().counters().send_failures;
+  CHECK(refused >= 8);
+  hal::sim::set_uplink_up(true);
+  w.run_for(1000000);
+  const auto& rx = w.received();
+  REQUIRE(rx.size() > before + 5);
+  CHECK(rx[before].alert.fault == FaultCode::kUplinkDown);  // said once
+  CHECK(rx[before].alert.link.lost >= refused);              // and how much was lost
+  CHECK(rx.back().alert.fault == FaultCode::kNone);
+  CHECK(rx.back().alert.state == NodeState::kMonitor);
+}
+
+TEST_CASE("node uplink: a full transmit queue loses that message, counted; the sweeps never wait") {
+  World w(pipeline());
+  w.power_on(with_model());
+  w.set_approach(true);
+  REQUIRE(w.run_until([&] { return in_mode(w, NodeMode::kMonitor); }, 4000000));
+  const std::size_t sent = hal::sim::uplink_sent().size();
+  hal::sim::set_uplink_queue_limit(sent + 3);  // three more, then the queue stays full
+  const std::uint32_t sweeps_before = w.node().counters().sweeps;
+  w.run_for(1000000);
+  CHECK(w.node().counters().queue_full >= 5);
+  CHECK(w.node().counters().sweeps >= sweeps_before + 8);
+  CHECK(hal::sim::uplink_sent().size() == sent + 3);
+  CHECK(w.node().mode() == NodeMode::kMonitor);
+}
+
+TEST_CASE("node session: key rotation: with a next key the node answers trains holding either key") {
+  std::vector<std::uint8_t> next(32);
+  for (std::size_t i = 0; i < next.size(); ++i) next[i] = static_cast<std::uint8_t>(0xC0 ^ i);
+  BundleSpec s;
+  s.next_key = next;
+  s.next_key_id = 2;
+  SECTION("a train already on the next key") {
+    World w(pipeline());
+    w.train_key_id = 2;
+    w.train_key = next;
+    w.expected_refusal = lxg::Reject::kUnknownKey;  // the node's no-session beats are under key 1
+    w.power_on(make_bundle(s));
+    w.run_for(1000000);
+    CHECK(w.node().session().in_session());
+    CHECK(w.received().size() >= 3);
+    CHECK(field(w.lines("{\"node\":\"boot\"")[0], "next_key_id") == "2");
+  }
+  SECTION("a train still on the current key") {
+    World w(pipeline());
+    w.power_on(make_bundle(s));
+    w.run_for(1000000);
+    CHECK(w.node().session().in_session());
+    CHECK(w.received().size() >= 3);
+  }
+  SECTION("a train holding both: its sessions alternate between them on retries; all verify") {
+    World w(pipeline());
+    w.power_on(make_bundle(s));
+    w.train_install(2, next);
+    w.run_for(1000000);
+    CHECK(w.node().session().in_session());
+    CHECK(w.received().size() >= 3);
+  }
+  SECTION("a train on a key the node does not hold: no session, refused challenges counted") {
+    World w(pipeline());
+    w.train_key_id = 3;
+    w.train_key = next;
+    w.expected_refusal = lxg::Reject::kUnknownKey;
+    w.power_on(make_bundle({}));
+    w.run_for(1000000);
+    CHECK(!w.node().session().in_session());
+    CHECK(w.received().empty());
+    CHECK(w.node().counters().datagrams_refused >= 3);
+  }
 }

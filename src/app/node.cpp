@@ -577,6 +577,7 @@ void Node::enter(NodeMode m) {
 
 void Node::send(Alert& a, std::uint64_t now, bool is_heartbeat) {
   a.watchdog_off = !watchdog_on_;
+  a.link = link_report();
   const auto n = session_.send(a, now, MutableByteSpan(message_, sizeof message_));
   if (!n.is_ok()) {
     raise(FaultCode::kInternal, n.status().reason());
@@ -588,6 +589,22 @@ void Node::send(Alert& a, std::uint64_t now, bool is_heartbeat) {
   if (!uplink_started_) return;  // nowhere to send it: uplink_down says so (since boot)
   if (queue(ByteSpan(message_, *n)) && faults_[index(FaultCode::kUplinkDown)].clear_after_send)
     clear(FaultCode::kUplinkDown);
+}
+
+// The uplink's state for the message (message.h bytes 40..47): what the train learns of an
+// outage once it hears the node again. Lost: refused here (down, queue full), plus what the
+// driver lost after taking it.
+AlertLink Node::link_report() const {
+  AlertLink l;
+  if (!uplink_started_) return l;  // kOff
+  const LinkStatus st = hal::uplink_status();
+  l.state = st.state;
+  l.reason = st.reason;
+  l.drops = st.counters.link_downs > 0xFFFFu ? std::uint16_t{0xFFFFu} : static_cast<std::uint16_t>(st.counters.link_downs);
+  std::uint64_t lost = std::uint64_t{counters_.send_failures} + st.counters.tx_failed + st.counters.tx_flushed +
+                       st.counters.tx_expired;
+  l.lost = lost > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<std::uint32_t>(lost);
+  return l;
 }
 
 // Hands one frame to the uplink; false when it was refused (counted; a lost frame is a gap the

@@ -56,6 +56,10 @@ void write_body(const Alert& a, ByteWriter& w) {
   w.u64(a.node_time_us);
   w.u32(a.lidar_t_us);
   w.u32(a.frame);
+  w.u8(static_cast<std::uint8_t>(a.link.state));
+  w.u8(static_cast<std::uint8_t>(a.link.reason));
+  w.u16(a.link.drops);
+  w.u32(a.link.lost);
   for (const AlertObject& o : a.objects) {
     w.u32(o.id);
     w.u32(o.points);
@@ -84,6 +88,10 @@ bool read_body(ByteSpan body, Alert* a) {
   a->node_time_us = r.u64();
   a->lidar_t_us = r.u32();
   a->frame = r.u32();
+  a->link.state = static_cast<LinkState>(r.u8());
+  a->link.reason = static_cast<LinkReason>(r.u8());
+  a->link.drops = r.u16();
+  a->link.lost = r.u32();
   a->alarm = (flags & kFlagAlarm) != 0;
   a->lidar_time_valid = (flags & kFlagLidarTime) != 0;
   a->objects_truncated = (flags & kFlagTruncated) != 0;
@@ -146,6 +154,10 @@ Status check_alert(const Alert& a) {
     return Status(StatusCode::kInvalidArgument, "alert: unknown node state");
   if (static_cast<std::uint16_t>(a.fault) >= kFaultCodeCount)
     return Status(StatusCode::kInvalidArgument, "alert: unknown fault code");
+  if (static_cast<std::uint8_t>(a.link.state) >= kLinkStateCount)
+    return Status(StatusCode::kInvalidArgument, "alert: unknown link state");
+  if (static_cast<std::uint8_t>(a.link.reason) >= kLinkReasonCount)
+    return Status(StatusCode::kInvalidArgument, "alert: unknown link reason");
   if ((a.state == NodeState::kFault) != (a.fault != FaultCode::kNone))
     return Status(StatusCode::kInvalidArgument,
                   "alert: a fault code is required in the fault state and only there");
@@ -290,7 +302,7 @@ const char* reject_reason(Reject r) {
     case Reject::kTruncated: return "message shorter than its header, tag or length field";
     case Reject::kOversized: return "message longer than the maximum or than its length field";
     case Reject::kBadMagic: return "not an lxguard alert (bad magic)";
-    case Reject::kBadVersion: return "unsupported message version";
+    case Reject::kBadVersion: return "unsupported message version (an older node's format: update its firmware)";
     case Reject::kCountMismatch: return "object count inconsistent with the length";
     case Reject::kWrongNode: return "message from another node";
     case Reject::kBadMac: return "authentication failed (bad HMAC tag)";

@@ -70,7 +70,7 @@ inline std::vector<std::uint8_t> make_bundle(const BundleSpec& s) {
   p.next_key = lxg::ByteSpan(s.next_key.data(), s.next_key.size());
   p.next_key_id = s.next_key.empty() ? 0 : s.next_key_id;
   std::snprintf(p.wifi.ssid, sizeof p.wifi.ssid, "%s", s.ssid.c_str());
-  std::snprintf(p.wifi.passphrase, sizeof p.wifi.passphrase, "%s", s.passphrase.c_str());
+  std::snprintf(p.wifi.passphrase, sizeof p.wifi.passphrase, "%s", s.ssid.empty() ? "" : s.passphrase.c_str());
   p.wifi.local_port = s.ssid.empty() ? 0 : s.local_port;
   p.wifi.train_ip = s.ssid.empty() ? 0 : s.config.uplink.dest_ip;
   p.wifi.train_port = s.ssid.empty() ? 0 : s.config.uplink.port;

@@ -34,6 +34,10 @@ std::string alert_to_json(const Alert& a) {
              {"fault", fault_code_name(a.fault)},
              {"objects_truncated", a.objects_truncated},
              {"watchdog_off", a.watchdog_off},
+             {"link", {{"state", link_state_name(a.link.state)},
+                       {"reason", link_reason_name(a.link.reason)},
+                       {"drops", a.link.drops},
+                       {"lost", a.link.lost}}},
              {"objects", objects}};
   return j.dump();
 }

@@ -177,6 +177,7 @@ class Node {
   void transitions(std::uint64_t now);
   void send(Alert& a, std::uint64_t now, bool heartbeat);
   bool queue(ByteSpan frame);
+  AlertLink link_report() const;
   void heartbeat(std::uint64_t now);
   void standby(std::uint64_t now);
   void feed_watchdog(std::uint64_t now);

@@ -88,7 +88,7 @@ inline constexpr std::size_t kMaxComponents = 256;
 inline constexpr std::size_t kMaxObjects = 32;
 inline constexpr std::size_t kMaxTracks = 32;
 
-// Alert message: objects carried per message. 16 keeps the largest message (1096 bytes) in one
+// Alert message: objects carried per message. 16 keeps the largest message (1104 bytes) in one
 // unfragmented datagram on any path with the IPv6 minimum MTU (see message.h); a node with more
 // objects sends the first 16 and sets the "objects truncated" flag.
 inline constexpr std::size_t kMaxMessageObjects = 16;

@@ -2,7 +2,8 @@
 // with HMAC-SHA256 under a per-node key. The train trusts nothing it cannot verify, and treats
 // silence as an alarm.
 //
-// Wire format, version 1. Little-endian, no padding, byte offsets:
+// Wire format, version 2 (version 1 had no link fields, a 40-byte header: it is rejected as
+// bad_version, never read as version 2). Little-endian, no padding, byte offsets:
 //
 // | offset   | size | field                                                                  |
 // |----------|------|------------------------------------------------------------------------|
@@ -13,7 +14,7 @@
 // |          |      | bit 3 watchdog off (the node runs without a hardware watchdog);        |
 // |          |      | bits 4..7 zero                                                         |
 // | 7        | 1    | n = object count, 0..kMaxMessageObjects                                |
-// | 8        | 2    | length u16: total bytes of the message, = 40 + 64 n + 32               |
+// | 8        | 2    | length u16: total bytes of the message, = 48 + 64 n + 32               |
 // | 10       | 2    | fault code u16 (FaultCode); non-zero exactly when the state is fault   |
 // | 12       | 4    | node id u32, 1.. (0 is never a node)                                   |
 // | 16       | 8    | sequence u64: (boot epoch << 32) | message counter of this boot         |
@@ -21,8 +22,14 @@
 // | 32       | 4    | lidar time u32: microseconds past the hour of the sweep's first packet |
 // |          |      | (< 3,600,000,000; 0 when the lidar time is not valid)                  |
 // | 36       | 4    | frame u32: sweeps processed since boot                                 |
-// | 40 + 64i | 64   | object i, below                                                        |
-// | 40 + 64n | 32   | HMAC-SHA256 over bytes [0, 40 + 64 n), the full 32-byte tag            |
+// | 40       | 1    | link state (LinkState, link_status.h: 5 ready, ...) when it was sent   |
+// | 41       | 1    | link reason (LinkReason): why the uplink last failed, 0 none yet        |
+// | 42       | 2    | link drops u16: times the uplink left "ready" since boot (saturating)  |
+// | 44       | 4    | messages lost u32: messages and answers of this boot that never left   |
+// |          |      | the node (refused as down or queue full, flushed, expired, failed in   |
+// |          |      | the module's exchange), saturating                                     |
+// | 48 + 64i | 64   | object i, below                                                        |
+// | 48 + 64n | 32   | HMAC-SHA256 over bytes [0, 48 + 64 n), the full 32-byte tag            |
 //
 // Object record (64 bytes), coordinates in the sensor frame after the pose, like `lxguard run`:
 //
@@ -37,7 +44,10 @@
 // | 60     | 2    | unseen frames u16: 0 when detected in this sweep, else sweeps held |
 // | 62     | 2    | object flags u16: bit 0 inside the CR; bits 1..15 zero             |
 //
-// Sizes: 72 bytes with no object, kMaxMessageBytes (1096) with 16: within hal::kMaxUplinkBytes
+// The link fields tell the train why it heard nothing, once it hears again: every message that
+// gets through carries the uplink's last failure and how much was lost.
+//
+// Sizes: 80 bytes with no object, kMaxMessageBytes (1104) with 16: within hal::kMaxUplinkBytes
 // (1472), and below even the 1232 bytes of UDP payload an IPv6-minimum (1280) path carries
 // unfragmented, so a tunnel on the Wi-Fi side cannot push an alert into fragments.
 //
@@ -72,6 +82,7 @@
 #include <cstdint>
 
 #include "lxguard/link/crypto.h"
+#include "lxguard/link/link_status.h"
 #include "lxguard/base/lidar_time.h"
 #include "lxguard/base/limits.h"
 #include "lxguard/base/span.h"
@@ -81,8 +92,8 @@
 namespace lxg {
 
 inline constexpr std::uint8_t kAlertMagic[4] = {'L', 'X', 'G', 'A'};
-inline constexpr std::uint8_t kAlertVersion = 1;
-inline constexpr std::size_t kAlertHeaderBytes = 40;
+inline constexpr std::uint8_t kAlertVersion = 2;
+inline constexpr std::size_t kAlertHeaderBytes = 48;
 inline constexpr std::size_t kAlertObjectBytes = 64;
 inline constexpr std::size_t kAlertTagBytes = kSha256DigestBytes;
 inline constexpr std::size_t kMinMessageBytes = kAlertHeaderBytes + kAlertTagBytes;
@@ -145,6 +156,16 @@ struct AlertObject {
   bool operator==(const AlertObject&) const = default;
 };
 
+// The uplink as the node saw it when it sent the message (wire bytes 40..47).
+struct AlertLink {
+  LinkState state = LinkState::kOff;
+  LinkReason reason = LinkReason::kNone;
+  std::uint16_t drops = 0;
+  std::uint32_t lost = 0;
+
+  bool operator==(const AlertLink&) const = default;
+};
+
 struct Alert {
   std::uint32_t node_id = 0;
   std::uint64_t sequence = 0;
@@ -162,6 +183,7 @@ struct Alert {
   // application; 0 before).
   bool watchdog_off = false;
   FaultCode fault = FaultCode::kNone;
+  AlertLink link;
   StaticVector<AlertObject, kMaxMessageObjects> objects;
 };
 
@@ -173,8 +195,8 @@ inline constexpr std::uint32_t sequence_counter(std::uint64_t seq) {
 // Node times stay below 2^63 us (292,000 years): (receiver - node) differences then fit int64.
 inline constexpr std::uint64_t kMaxNodeTimeUs = std::uint64_t{1} << 63;
 
-// The rules every alert obeys beyond its byte layout (known state and fault code, fault code set
-// exactly in FAULT, lidar time below an hour and 0 when invalid, node id non-zero, node time
+// The rules every alert obeys beyond its byte layout (known state, fault code and link state and
+// reason, fault code set exactly in FAULT, lidar time below an hour and 0 when invalid, node id non-zero, node time
 // below kMaxNodeTimeUs, boxes with min <= max). The encoder refuses to send and the receiver refuses to accept what breaks them.
 Status check_alert(const Alert& a);
 

@@ -37,9 +37,9 @@
 //   challenge  20 + 16 Rt                                                         =   36 bytes
 //   answer     20 + 16 Rt + 16 Rn + 8 Tn0 + 8 last sequence + 32 tag(Ks)          =  100 bytes
 //   confirm    20 + 32 tag(Ks)                                                    =   52 bytes
-//   alert      20 + message.h alert (72..1096) whose tag (Ks) covers [0, end - 32)   92..1116
+//   alert      20 + message.h alert (80..1104) whose tag (Ks) covers [0, end - 32)  100..1124
 //   no-session 20 + 8 sequence + 8 node time + 1 state + 1 zero + 2 fault + 32 tag(K) =  72
-// The largest frame (1116 bytes) still fits the 1232-byte IPv6-minimum datagram.
+// The largest frame (1124 bytes) still fits the 1232-byte IPv6-minimum datagram.
 //
 // The challenge is not authenticated (SUBSET-037's AU1 is not either): it only carries a random
 // number, and a forged one makes the node open a pending session nobody can confirm. The node
