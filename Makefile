@@ -172,7 +172,6 @@ deps:
 test-build: host $(ARMT)/unit-tests $(ASAN)/unit-tests
 	@$(MAKE) --no-print-directory firmware BOARD=sama5d3
 	@$(MAKE) --no-print-directory firmware BOARD=zynq-qemu
-	@$(MAKE) --no-print-directory firmware BOARD=zynq-qemu BUILD=$(BUILD)/uplink-e2e/s24 FW_EXTRA_DEFS=-DLXG_FW_UPLINK_DEMO=24  # tests/firmware/test-uplink-e2e
 
 # Each suite is run by tools/run-suite, which records its counts; the last line totals them.
 # Suites are listed in tests/suites.txt (one "name  command" per line) so that later work adds

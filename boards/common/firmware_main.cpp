@@ -16,7 +16,6 @@
 #include "boards/common/node_main.h"
 #include "boards/common/pipeline_check.h"
 #include "boards/common/print.h"
-#include "boards/common/uplink_demo.h"
 #include "hal/clock.h"
 #include "lxguard/base/fixed.h"
 #include "lxguard/base/static_vector.h"
@@ -158,9 +157,6 @@ int main() {
   board_self_checks(checks);
   // Last, so that the stack high-water mark below includes the pipeline's deepest calls.
   pipeline_self_checks(checks, g_pipeline);
-#if defined(LXG_FW_UPLINK_DEMO)
-  uplink_demo(checks);  // test firmware: the uplink's end-to-end loop (uplink_demo.h)
-#endif
 
   print("stack: ");
   print_u32(svc_stack_used_bytes());

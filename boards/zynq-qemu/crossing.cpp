@@ -13,6 +13,8 @@
 //   the run               over once the node is back in STANDBY after the train passed (plus
 //                         kStandbyShownUs of standby heartbeats), or after kRunLimitUs; without a
 //                         valid bundle (the plain boot test loads none) after kNoBundleRunUs.
+//   "uplink-run=SECONDS"  on the command line: a train near for SECONDS instead (the input up,
+//                         the lidar streaming throughout, the run over then: uplink_run.h).
 // board_node_run_report then checks what the node did (lines "app-check NAME: ok|FAIL").
 //
 // The synthetic lidar is what the boot test and the qemu-node suite run on; a capture replayed
@@ -21,6 +23,7 @@
 
 #include "boards/common/board.h"
 #include "boards/zynq-qemu/crossing.h"
+#include "boards/zynq-qemu/uplink_run.h"
 #include "boards/common/print.h"
 #include "hal/clock.h"
 #include "hal/eth.h"
@@ -60,6 +63,7 @@ Crossing g;
 
 std::uint64_t since_first_on(std::uint64_t now) { return g.ever_on ? now - g.first_on_us : 0; }
 bool streaming_stopped(std::uint64_t now) {
+  if (lxg::fw::uplink_run_seconds() != 0) return false;
   const std::uint64_t t = since_first_on(now);
   return t >= kStopUs && t < kResumeUs;
 }
@@ -84,7 +88,10 @@ Status power_lidar(bool on) {
 
 bool power_lidar_is_on() { return g.lidar_on; }
 
-bool power_train_approach() { return !g.ever_on || since_first_on(clock_now_us()) < kApproachDropUs; }
+bool power_train_approach() {
+  if (lxg::fw::uplink_run_seconds() != 0) return true;
+  return !g.ever_on || since_first_on(clock_now_us()) < kApproachDropUs;
+}
 
 // No low-power state worth emulating: waits (awake) for the input or the deadline.
 Status power_standby_until_wake(std::uint64_t wake_at_us, WakeReason* reason) {
@@ -155,6 +162,7 @@ NodeParams board_node_params() {
 }
 
 bool board_node_run_over(const Node& node) {
+  if (uplink_run_seconds() != 0) return uplink_run_over(node);
   const std::uint64_t now = hal::clock_now_us();
   switch (node.mode()) {
     case NodeMode::kWarmup: g.saw_warmup = true; break;
@@ -214,6 +222,10 @@ std::uint32_t board_node_run_report(const Node& node) {
                   "app: without a valid bundle the node reports the bundle fault");
     checks.expect(node.mode() == NodeMode::kStandby && !g.ever_on,
                   "app: without a valid bundle it never powers the lidar (refuses to monitor)");
+    return summary(checks);
+  }
+  if (uplink_run_seconds() != 0) {
+    uplink_run_report(node, checks);
     return summary(checks);
   }
   checks.expect(g.saw_warmup && g.saw_calibrate && g.saw_monitor, "app: STANDBY -> WARMUP -> CALIBRATE -> MONITOR");
