@@ -647,8 +647,8 @@ void Node::standby(std::uint64_t now) {
   if (due <= now) return;  // the next step sends it
   if (hal::power_train_approach() && !bundle_ok_) {
     // Standby would return at once (the input is up), and the node refuses to monitor: wait.
-    const std::uint64_t wait = due - now;
-    hal::clock_delay_us(static_cast<std::uint32_t>(wait < 10000u ? wait : 10000u));
+    const std::uint64_t wait = due - now, most = uplink_started_ ? kUplinkPollGapUs : 10000u;
+    hal::clock_delay_us(static_cast<std::uint32_t>(wait < most ? wait : most));
     return;
   }
   // A running uplink is polled at least every kUplinkPollGapUs, standby or not.
