@@ -67,9 +67,25 @@ TEST_CASE("run: veloview capture, golden background from frame 1: states, number
 }
 
 TEST_CASE("run: a source filter that matches nothing is an error, not a quiet scene") {
-  auto r = run(kLxguard + " run --pcap " + kVeloview);
+  // The config names the factory address; the capture's lidar is 192.168.1.200.
+  const auto cfg = write_file("strict.json", R"({"lidar":{"source_ip":"192.168.1.201"},"background":{"frame":1}})");
+  auto r = run(kLxguard + " run --pcap " + kVeloview + " --config " + cfg);
   CHECK(r.status == 1);
-  CHECK(r.out.find("lidar.source_ip") != std::string::npos);
+  CHECK(r.out.find("no data from the configured lidar (lidar.source_ip)") != std::string::npos);
+  CHECK(r.out.find("taking the capture's one lidar source") == std::string::npos);
+}
+
+TEST_CASE("run: a capture with one lidar source and a config that sets none: it is taken, and said") {
+  const std::string said = "lidar.source_ip not set; taking the capture's one lidar source 192.168.1.200";
+  auto bare = run(kLxguard + " run --pcap " + kVeloview + " --frames 8");
+  REQUIRE(bare.status == 0);
+  CHECK(bare.out.find(said) != std::string::npos);
+  CHECK(lines(bare.out).size() == 8);
+  const auto cfg = write_file("nosource.json", R"({"lidar":{"data_port":2368},"background":{"frame":1}})");
+  auto with_config = run(kLxguard + " run --pcap " + kVeloview + " --config " + cfg + " --frames 8");
+  REQUIRE(with_config.status == 0);
+  CHECK(with_config.out.find(said) != std::string::npos);
+  // A capture from two sources is never guessed at: the strict filter reports what it dropped.
 }
 
 TEST_CASE("run: bad input is named") {

@@ -296,7 +296,7 @@ std::string spaced(const nlohmann::ordered_json& j) {
 
 }  // namespace
 
-bool parse_config_json(const std::string& text, Config* out, std::string* error) {
+bool parse_config_json(const std::string& text, Config* out, std::string* error, bool* sets_source_ip) {
   try {
     const json root = json::parse(text, DuplicateKeyCheck{});
     if (!root.is_object()) {
@@ -311,6 +311,10 @@ bool parse_config_json(const std::string& text, Config* out, std::string* error)
       return false;
     }
     *out = c;
+    if (sets_source_ip) {
+      const auto lidar = root.find("lidar");
+      *sets_source_ip = lidar != root.end() && lidar->contains("source_ip");
+    }
     return true;
   } catch (const json::parse_error& e) {
     *error = syntax_error(e);
@@ -322,7 +326,7 @@ bool parse_config_json(const std::string& text, Config* out, std::string* error)
   return false;
 }
 
-bool load_config_file(const std::string& path, Config* out, std::string* error) {
+bool load_config_file(const std::string& path, Config* out, std::string* error, bool* sets_source_ip) {
   std::string text;
   constexpr std::size_t kMaxConfigBytes = 1 << 20;
   if (!read_file(path, kMaxConfigBytes, &text, error)) return false;
@@ -330,7 +334,7 @@ bool load_config_file(const std::string& path, Config* out, std::string* error) 
     *error = path + ": larger than 1 MiB (not a config file?)";
     return false;
   }
-  if (!parse_config_json(text, out, error)) {
+  if (!parse_config_json(text, out, error, sets_source_ip)) {
     *error = path + ": " + *error;
     return false;
   }

@@ -32,10 +32,14 @@
 namespace lxg::tools {
 
 // Parses JSON text into *out (from defaults) and validates it. On failure returns false with
-// *error a one-line reason naming the field; *out is then unchanged.
-bool parse_config_json(const std::string& text, Config* out, std::string* error);
+// *error a one-line reason naming the field; *out is then unchanged. `sets_source_ip` (may be
+// null) says whether the text names lidar.source_ip: a capture replayed with a config that does
+// not may take the capture's one lidar source (run_setup.h).
+bool parse_config_json(const std::string& text, Config* out, std::string* error,
+                       bool* sets_source_ip = nullptr);
 // Reads and parses a file; errors start with the path ("site.json: detect.threshold: ...").
-bool load_config_file(const std::string& path, Config* out, std::string* error);
+bool load_config_file(const std::string& path, Config* out, std::string* error,
+                      bool* sets_source_ip = nullptr);
 
 // The effective config as JSON, every field, in the order of ARCHITECTURE.md; parsing the text
 // gives the same Config back. indent < 0 writes one line.

@@ -1,23 +1,61 @@
 #include "tools/lib/run_setup.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <vector>
 
 #include "tools/lib/config_json.h"
+#include "tools/lib/ipv4_addr.h"
+#include "tools/lib/pcap_reader.h"
 #include "tools/lib/pgm.h"
 
 namespace lxg::tools {
 namespace {
 Pipeline g_pipeline;  // static: several MB, like on the board
+
+// ReplayedCapture's rule. Two or more sources (or none) leave the config as it is: the strict
+// filter then says what it dropped.
+bool adopt_single_source(const ReplayedCapture& capture, Config* c, std::string* error) {
+  std::vector<std::uint32_t> sources;
+  if (!capture_lidar_sources(capture.path, c->lidar.data_port, 2, &sources, error)) return false;
+  if (sources.size() != 1 || sources[0] == c->lidar.source_ip || c->lidar.source_ip == 0) return true;
+  c->lidar.source_ip = sources[0];
+  std::fprintf(stderr, "%s: %s: lidar.source_ip not set; taking the capture's one lidar source %s\n",
+               capture.tool, capture.path.c_str(), format_ipv4(sources[0]).c_str());
+  return true;
+}
 }  // namespace
+
+bool capture_lidar_sources(const std::string& path, std::uint16_t data_port, std::size_t limit,
+                           std::vector<std::uint32_t>* sources, std::string* error) {
+  CaptureFile file;
+  if (!file.open(path, error)) return false;
+  NetConfig any;  // every source, the data port only
+  any.source_ip = 0;
+  any.data_port = data_port;
+  any.position_port = data_port;
+  UdpDatagram d;
+  while (sources->size() < limit && file.next_datagram(any, &d)) {
+    if (std::find(sources->begin(), sources->end(), d.source_ip) == sources->end())
+      sources->push_back(d.source_ip);
+  }
+  return true;  // a badly ended file is the replay's to report
+}
 
 std::optional<RunSetup> RunSetup::create(const std::string& config_path,
                                          const std::string& background_path, std::string* error,
-                                         void (*override_config)(Config*)) {
+                                         void (*override_config)(Config*),
+                                         const ReplayedCapture* capture) {
   RunSetup s;
-  if (!config_path.empty() && !load_config_file(config_path, &s.config_, error)) return std::nullopt;
+  bool sets_source_ip = false;
+  if (!config_path.empty() && !load_config_file(config_path, &s.config_, error, &sets_source_ip))
+    return std::nullopt;
   if (override_config) override_config(&s.config_);
+  if (capture && capture->raw_record_bytes == 0 && !sets_source_ip &&
+      !adopt_single_source(*capture, &s.config_, error))
+    return std::nullopt;
   PipelineSettings settings;
   Status st = pipeline_settings(s.config_, &settings);
   if (st.is_ok()) st = g_pipeline.configure(settings);

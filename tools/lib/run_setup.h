@@ -5,19 +5,34 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "lxguard/site/config.h"
 #include "lxguard/app/pipeline.h"
 
 namespace lxg::tools {
 
+// A capture the pipeline will replay. When its config leaves lidar.source_ip unset (no config
+// file, or one without that field) and the capture's data-port datagrams all come from one
+// source, that source is taken, and stderr says so ("<tool>: <path>: lidar.source_ip not set;
+// taking the capture's one lidar source 192.168.1.200"): replaying a capture is the first thing
+// a user does, and captures come from lidars at any address. A config that sets the field keeps
+// the strict filter, and so does live input (and the node, which never guesses).
+struct ReplayedCapture {
+  std::string path;
+  std::size_t raw_record_bytes = 0;  // raw payload files have no addresses: nothing to take
+  const char* tool = "lxguard";     // names the message
+};
+
 class RunSetup {
  public:
   // config_path "" = the defaults; background_path "" = take it from the input. A config
-  // override may be applied to the loaded config before the pipeline is configured.
+  // override may be applied to the loaded config before the pipeline is configured; `capture`
+  // (may be null) is the capture to be replayed (ReplayedCapture).
   static std::optional<RunSetup> create(const std::string& config_path,
                                         const std::string& background_path, std::string* error,
-                                        void (*override_config)(Config*) = nullptr);
+                                        void (*override_config)(Config*) = nullptr,
+                                        const ReplayedCapture* capture = nullptr);
   const Config& config() const { return config_; }
   Pipeline& pipeline() const { return *pipeline_; }
 
@@ -31,6 +46,11 @@ class RunSetup {
 // CR, FoV or pose, naming the field), or else a PGM of a raw raster the size of the configured
 // image (the paper's golden frame, smoothed here). `info` (may be null) gets the calibration
 // file's header.
+// The distinct sources of the capture's datagrams to `data_port`, in order of appearance (at
+// most `limit`); false with *error when the file cannot be read.
+bool capture_lidar_sources(const std::string& path, std::uint16_t data_port, std::size_t limit,
+                           std::vector<std::uint32_t>* sources, std::string* error);
+
 bool load_background(const std::string& path, Pipeline* pipeline, std::string* error,
                      CalibrationFileInfo* info = nullptr);
 

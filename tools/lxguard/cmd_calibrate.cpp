@@ -189,7 +189,9 @@ int cmd_calibrate(int argc, char** argv) {
   if (args->has("mode") && !parse_background_mode(args->get("mode").c_str(), &g_over.mode))
     return fail("--mode: expected learned or golden");
 
-  auto setup = tools::RunSetup::create(args->get("config"), "", &error, apply_overrides);
+  const tools::ReplayedCapture replayed{args->get("pcap"), args->has("raw") ? kVlp16PacketBytes : 0,
+                                        "lxguard calibrate"};
+  auto setup = tools::RunSetup::create(args->get("config"), "", &error, apply_overrides, &replayed);
   if (!setup) return fail(error);
   const Config& cfg = setup->config();
   Pipeline& pipeline = setup->pipeline();

@@ -35,7 +35,8 @@ int cmd_eval(int argc, char** argv) {
     std::fprintf(stderr, "lxguard eval: %s\n", error.c_str());
     return 2;
   }
-  auto setup = tools::RunSetup::create(args->get("config"), args->get("background"), &error);
+  const tools::ReplayedCapture replayed{args->get("pcap"), 0, "lxguard eval"};
+  auto setup = tools::RunSetup::create(args->get("config"), args->get("background"), &error, nullptr, &replayed);
   if (!setup) {
     std::fprintf(stderr, "lxguard eval: %s\n", error.c_str());
     return 2;

@@ -177,7 +177,8 @@ int cmd_explore(int argc, char** argv) {
   const auto bar_last = bar_bp(*args, "f1-bar-last", 98.5, &error);
   if (!stage || !threads || !keep || !top || !bar || !bar_last) return fail(error);
 
-  auto setup = tools::RunSetup::create(args->get("config"), "", &error);
+  const tools::ReplayedCapture replayed{args->get("pcap"), 0, "lxguard explore"};
+  auto setup = tools::RunSetup::create(args->get("config"), "", &error, nullptr, &replayed);
   if (!setup) return fail(error);
   const Config& base = setup->config();
   ExploreGrid ranges = paper;

@@ -87,7 +87,8 @@ int cmd_render(int argc, char** argv) {
   const int scale = static_cast<int>(*scale_opt);
   std::vector<tools::LabelFrame> labels;
   if (args->has("labels") && !tools::read_labels(args->get("labels"), &labels, &error)) return fail(error);
-  auto setup = tools::RunSetup::create(args->get("config"), args->get("background"), &error);
+  const tools::ReplayedCapture replayed{args->get("pcap"), 0, "lxguard render"};
+  auto setup = tools::RunSetup::create(args->get("config"), args->get("background"), &error, nullptr, &replayed);
   if (!setup) return fail(error);
   Pipeline& p = setup->pipeline();
   // Every CR point of each frame (the Pipeline filters a gated frame's in place).

@@ -192,7 +192,9 @@ int cmd_run(int argc, char** argv) {
     return 2;
   }
 
-  auto setup = tools::RunSetup::create(args->get("config"), args->get("background"), &error);
+  const tools::ReplayedCapture replayed{args->get("pcap"), args->has("raw") ? kVlp16PacketBytes : 0, "lxguard run"};
+  auto setup = tools::RunSetup::create(args->get("config"), args->get("background"), &error, nullptr,
+                                       from_pcap ? &replayed : nullptr);
   if (!setup) {
     std::fprintf(stderr, "lxguard run: %s\n", error.c_str());
     return 2;
