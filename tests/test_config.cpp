@@ -77,7 +77,7 @@ void fix_crc(std::vector<std::uint8_t>& b) {
 
 }  // namespace
 
-TEST_CASE("config: defaults are the paper's values and valid") {
+TEST_CASE("config: defaults are the paper's values, in learned mode, and valid") {
   const Config c;
   CHECK(c.lidar.source_ip == lxg::ipv4(192, 168, 1, 201));
   CHECK(c.lidar.data_port == 2368);
@@ -95,7 +95,10 @@ TEST_CASE("config: defaults are the paper's values and valid") {
   CHECK(c.detect.min_area == 1100);
   CHECK(c.detect.area_measure == lxg::AreaMeasure::kContour);
   CHECK(c.background.frame == 5);
-  CHECK(c.background.mode == lxg::BackgroundMode::kGolden);  // the paper's, unless asked
+  // The best method by default (the held-out figures' settings); "golden" is the paper's.
+  CHECK(c.background.mode == lxg::BackgroundMode::kLearned);
+  CHECK(c.background.range_gate);
+  CHECK(c.background.isolated);
   CHECK_FALSE(c.background.update);
   CHECK(lxg::calibration_params(c).frames == lxg::CalibrationParams{}.frames);
   CHECK(lxg::calibration_params(c).tolerance_x_px == lxg::CalibrationParams{}.tolerance_x_px);

@@ -19,6 +19,7 @@ Pipeline g_pipe;
 PipelineSettings golden_settings() {
   Config c;
   c.background.frame = 0;
+  c.background.mode = BackgroundMode::kGolden;  // the default is learned
   PipelineSettings s;
   REQUIRE(pipeline_settings(c, &s).is_ok());
   return s;

@@ -117,6 +117,9 @@ void pipeline_self_checks(SelfCheck& checks, Pipeline& pipeline) {
   PipelineSettings settings;
   Config config;            // the paper's defaults, 160 x 160
   config.background.frame = 0;
+  // The paper's chain, which two rotations can check whole: the learned default needs 2N sweeps
+  // of calibration, checked by the host and node suites.
+  config.background.mode = BackgroundMode::kGolden;
   const bool configured = pipeline_settings(config, &settings).is_ok() && pipeline.configure(settings).is_ok();
   checks.expect(configured, "pipeline: configured from the default config");
   if (!configured) return;

@@ -31,7 +31,9 @@
 namespace {
 
 constexpr std::uint64_t kSpinUpUs = 300000;
-constexpr std::uint32_t kTargetFrom = 10, kTargetTo = 14;  // rotations of the first session
+// Rotations of the first session: after the default (learned) calibration, which takes sweeps
+// 5..14 of the stream (background.frame 5, 2 x 5 sweeps), and before the lidar stops.
+constexpr std::uint32_t kTargetFrom = 16, kTargetTo = 20;
 constexpr std::uint64_t kStopUs = 2500000;
 constexpr std::uint64_t kResumeUs = 3500000;
 constexpr std::uint64_t kApproachDropUs = 4000000;

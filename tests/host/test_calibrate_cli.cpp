@@ -163,7 +163,7 @@ TEST_CASE("calibrate cli: real captures, calibrated on their first 5 sweeps, rai
     // The paper's method on the same CR: the golden frame 1 and threshold 9.
     const std::string config = kCalib + c.config;
     auto g = run(kLxguard + " run --pcap " + lxgtest::kData + c.pcap + " --config " +
-                 with_background(d, config, R"({"frame": 1})"));
+                 with_background(d, config, R"({"frame": 1, "mode": "golden"})"));
     REQUIRE(g.status == 0);
     const Sweeps s = count(g.out, 6);
     CHECK(s.monitored >= c.min_monitored);
@@ -349,9 +349,9 @@ TEST_CASE("calibrate: on simulated crossings the learned model keeps the small a
     return nlohmann::json::parse(r.out.substr(r.out.find('{')));
   };
   const std::string learned = R"({"background": {"frame": 5, "mode": "learned"}})";
-  const std::string paper = R"({"background": {"frame": 5}})";
+  const std::string paper = R"({"background": {"frame": 5, "mode": "golden"}})";
   // The paper's way out: a global threshold high enough that the empty crossing is quiet.
-  const std::string paper40 = R"({"background": {"frame": 5}, "detect": {"threshold": 40}})";
+  const std::string paper40 = R"({"background": {"frame": 5, "mode": "golden"}, "detect": {"threshold": 40}})";
   const std::string empty = sim("empty", 200);
   const auto e_learned = eval(empty, learned), e_paper = eval(empty, paper), e_paper40 = eval(empty, paper40);
   CHECK(e_learned["fp"] == 0);

@@ -25,6 +25,13 @@ using namespace lxg::tools;
 
 namespace {
 
+// The paper's exploration runs over golden backgrounds: the config's default is learned mode.
+Config paper_config() {
+  Config c;
+  c.background.mode = lxg::BackgroundMode::kGolden;
+  return c;
+}
+
 using Capture = lxg::test::SimCapture;
 using lxg::test::busy60;
 
@@ -109,18 +116,18 @@ void check_grid_against_eval(const Capture& cap, const Config& base, const Explo
 TEST_CASE("explore: grid scores equal the Pipeline + evaluate path (shared smoothing, several b and t)") {
   // Two backgrounds and two thresholds: each frame smoothed once, difference per background,
   // threshold per (background, threshold), labelling per dilation, the min area from one list.
-  ExploreGrid g = ExploreGrid::single(setting_from_config(Config{}));
+  ExploreGrid g = ExploreGrid::single(setting_from_config(paper_config()));
   g[Param::kBackground] = {2, 4};
   g[Param::kThreshold] = {9, 40};
   g[Param::kDilations] = {3, 13};
   g[Param::kColour] = {34, 80};
   g[Param::kMinArea] = {100, 1100};
   g[Param::kWidth] = {150, 161};
-  check_grid_against_eval(busy60(), Config{}, g, 2);
+  check_grid_against_eval(busy60(), paper_config(), g, 2);
 }
 
 TEST_CASE("explore: grid scores equal the eval path (fused kernel: one background, one threshold)") {
-  ExploreGrid g = ExploreGrid::single(setting_from_config(Config{}));
+  ExploreGrid g = ExploreGrid::single(setting_from_config(paper_config()));
   g[Param::kBackground] = {3};
   g[Param::kThreshold] = {30};
   g[Param::kDilations] = {2, 9};
@@ -128,11 +135,11 @@ TEST_CASE("explore: grid scores equal the eval path (fused kernel: one backgroun
   g[Param::kMinArea] = {50, 900};
   g[Param::kWidth] = {97, 200};
   g[Param::kHeight] = {63, 160};
-  check_grid_against_eval(busy60(), Config{}, g, 3);
+  check_grid_against_eval(busy60(), paper_config(), g, 3);
 }
 
 TEST_CASE("explore: other area measures and a background past the clear frames match eval too") {
-  Config base;
+  Config base = paper_config();
   base.detect.area_measure = lxg::AreaMeasure::kBox;
   ExploreGrid g = ExploreGrid::single(setting_from_config(base));
   g[Param::kBackground] = {1, 30};
@@ -148,7 +155,7 @@ TEST_CASE("explore: the learned background model (calibrate.h) scores as eval do
   // checks refuse collections ("not empty", "moving": a fault frame, then a new collection), at
   // frames that depend on the threshold (from 40: the model is set at frame 57 with threshold 9,
   // at 48 with 30; from 50 with threshold 9 never), so settings end up with different models.
-  Config base;
+  Config base = paper_config();
   base.background.mode = lxg::BackgroundMode::kLearned;
   base.background.range_gate = false;  // (the band model alone; with the gate: the next test)
   base.background.calibration_frames = 3;
@@ -161,7 +168,7 @@ TEST_CASE("explore: the learned background model (calibrate.h) scores as eval do
   check_grid_against_eval(busy60(), base, g, 2);
 
   // The learned model changes the outcome against the golden frame of the same settings.
-  const ExploreInput learned = load(busy60(), base), golden = load(busy60(), Config{});
+  const ExploreInput learned = load(busy60(), base), golden = load(busy60(), paper_config());
   std::vector<Confusion> a, b;
   std::string error;
   REQUIRE(evaluate_grid(learned, g, 2, nullptr, &a, &error));
@@ -175,7 +182,7 @@ TEST_CASE("explore: the range gate's two calibration phases score as eval does")
   // Gate from 3 sweeps, then the band from the next 3 gated ones, per setting: from frame 35 on
   // targets pass during calibration, refusals restart both phases at frames that depend on the
   // detection settings, and gates learned from the same sweeps are shared.
-  Config base;
+  Config base = paper_config();
   base.background.mode = lxg::BackgroundMode::kLearned;
   base.background.calibration_frames = 3;
   ExploreGrid g = ExploreGrid::single(setting_from_config(base));
@@ -200,7 +207,7 @@ TEST_CASE("explore: the range gate's two calibration phases score as eval does")
 }
 
 TEST_CASE("explore: learned model of five sweeps through the fused kernel") {
-  Config base;
+  Config base = paper_config();
   base.background.mode = lxg::BackgroundMode::kLearned;
   // The band model alone (the fused kernel's concern; the gate has its own test below): behind
   // the gate every setting of this grid scores alike on this capture.
@@ -218,8 +225,8 @@ TEST_CASE("explore: learned model of five sweeps through the fused kernel") {
 }
 
 TEST_CASE("explore: the thread count does not change any score") {
-  const ExploreInput in = load(busy60(), Config{});
-  ExploreGrid g = ExploreGrid::single(setting_from_config(Config{}));
+  const ExploreInput in = load(busy60(), paper_config());
+  ExploreGrid g = ExploreGrid::single(setting_from_config(paper_config()));
   g[Param::kBackground] = {2, 3, 4};
   g[Param::kThreshold] = {9, 20, 40};
   g[Param::kDilations] = {5, 13};
@@ -236,7 +243,7 @@ TEST_CASE("explore: a real capture with partial frames: background rule and faul
                     std::string(LXG_BUILD_DIR) + "/test-explore-veloview.labels.jsonl"};
   // A FoV window the capture starts inside of (its first azimuth is 212.52 deg), and a CR on
   // that side of the sensor.
-  Config base;
+  Config base = paper_config();
   base.lidar.source_ip = 0;
   base.fov.start_cdeg = 20000;
   base.fov.end_cdeg = 30000;
@@ -363,24 +370,24 @@ TEST_CASE("explore grid: index order, single grids, paper ranges, validation") {
     CHECK(p.index_of(ax) == i);
   }
   std::string error;
-  CHECK(validate_grid(p, Config{}, &error));
+  CHECK(validate_grid(p, paper_config(), &error));
   ExploreGrid bad = p;
   bad[Param::kWidth] = {160, 300};
-  CHECK_FALSE(validate_grid(bad, Config{}, &error));
+  CHECK_FALSE(validate_grid(bad, paper_config(), &error));
   CHECK(error.find("image.width = 300") != std::string::npos);
   bad = p;
   bad[Param::kThreshold] = {};
-  CHECK_FALSE(validate_grid(bad, Config{}, &error));
+  CHECK_FALSE(validate_grid(bad, paper_config(), &error));
   CHECK(error.find("detect.threshold") != std::string::npos);
-  Config c;
+  Config c = paper_config();
   apply_setting(p.at(0), &c);
   CHECK(setting_from_config(c) == p.at(0));
 }
 
 TEST_CASE("explore staged: each stage varies its pair around the previous choice") {
-  const ExploreInput in = load(busy60(), Config{});
+  const ExploreInput in = load(busy60(), paper_config());
   StagedOptions o;
-  o.start = setting_from_config(Config{});
+  o.start = setting_from_config(paper_config());
   o.ranges[Param::kBackground] = {2, 3, 4};
   o.ranges[Param::kThreshold] = {9, 30, 40};
   o.ranges[Param::kDilations] = {8, 13};

@@ -104,8 +104,12 @@ TEST_CASE("render: seven PNGs of the scaled size, stages consistent with the ker
   const std::string dir = std::string(LXG_BUILD_DIR) + "/test-render-out";
   std::system(("rm -rf '" + dir + "'").c_str());
   const int scale = 3;
+  // The paper's chain, stage by stage (the default, learned mode, projects the foreground only).
+  const std::string golden = std::string(LXG_BUILD_DIR) + "/test-render-golden.json";
+  std::ofstream(golden) << R"({"background": {"mode": "golden"}})";
   const auto r = run(kLxguard + " render --pcap " + cap.pcap + " --labels " + cap.labels + " --frame " +
-                     std::to_string(frame) + " --out " + dir + " --scale " + std::to_string(scale));
+                     std::to_string(frame) + " --out " + dir + " --scale " + std::to_string(scale) +
+                     " --config " + golden);
   INFO(r.out);
   REQUIRE(r.status == 0);
   const std::string stem = dir + "/frame" + std::to_string(frame) + "-";

@@ -37,7 +37,7 @@ std::vector<json> lines(const std::string& out) {
 }  // namespace
 
 TEST_CASE("run: veloview capture, golden background from frame 1: states, numbering, contract fields") {
-  const auto cfg = write_file("any.json", R"({"lidar":{"source_ip":"0.0.0.0"},"background":{"frame":1}})");
+  const auto cfg = write_file("any.json", R"({"lidar":{"source_ip":"0.0.0.0"},"background":{"frame":1,"mode":"golden"}})");
   auto r = run(kLxguard + " run --pcap " + kVeloview + " --config " + cfg);
   REQUIRE(r.status == 0);
   auto frames = lines(r.out);

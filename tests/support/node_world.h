@@ -39,8 +39,16 @@ inline std::vector<std::uint8_t> node_key() {
   return k;
 }
 
+// The node's state machine over the synthetic stream: the paper's chain (golden mode), which one
+// rotation calibrates; the learned default needs 2N sweeps (test_node_capture runs it).
+inline lxg::Config golden_config() {
+  lxg::Config c;
+  c.background.mode = lxg::BackgroundMode::kGolden;
+  return c;
+}
+
 struct BundleSpec {
-  lxg::Config config;                     // the paper's defaults: golden, frame 5
+  lxg::Config config = golden_config();   // the paper's chain, frame 5
   std::vector<std::uint8_t> calibration;  // empty: no model, the node calibrates on site
   std::vector<std::uint8_t> key = node_key();
   std::string board = "host";

@@ -8,7 +8,7 @@
 // any numbers (rounded to the nearest 0.01 deg); area_measure is "contour", "pixels" or "box".
 // Beyond ARCHITECTURE.md's fields: tracker.alpha_q15, beta_q15, max_gap_us (tracker.h),
 // uplink.dest_ip, port, heartbeat_ms (config.h, message.h), and the background model's
-// (calibrate.h): background.mode ("golden", the paper's default, or "learned"),
+// (calibrate.h): background.mode ("learned", the default, or "golden", the paper's chain),
 // calibration_frames (1..16), tolerance_px ([x, z], 0..4 each), spread_gain_pct (0..1000),
 // min_returns_pct (0..100), max_unstable_pct (1..100), update (true/false), update_quiet_s
 // (0..86400), update_interval_s (1..86400), update_step (1..255).

@@ -153,9 +153,10 @@ int cmd_run(int argc, char** argv) {
       argc, argv, "--pcap F | --udp PORT [options]",
       "Runs the detection pipeline and prints one JSON object per field-of-view frame (JSON\n"
       "Lines). Without --background the node calibrates from its input as configured:\n"
-      "background.mode \"golden\" (default) takes frame background.frame, as the paper does;\n"
-      "\"learned\" learns the site's scatter from background.calibration_frames sweeps from\n"
-      "that frame on (see lxguard calibrate). Frames until then are reported as \"calibrating\";\n"
+      "background.mode \"learned\" (default) learns a per-ray range gate and the site's scatter\n"
+      "from 2 x background.calibration_frames sweeps from background.frame on (see lxguard\n"
+      "calibrate); \"golden\" takes frame background.frame, as the paper does (its chain bit for\n"
+      "bit). Frames until then are reported as \"calibrating\";\n"
       "a refused calibration is a \"background\" fault and starts again. A fault (lost\n"
       "coverage, overload, silent lidar) is reported as state \"fault\", never as clear.",
       {{"pcap", "F", "read a pcap/pcapng capture (or raw 1206-byte records with --raw)"},

@@ -5,7 +5,8 @@
 // reads the same settings as a blob that `lxguard config --blob` writes. Both paths end in
 // validate(), so a setting the host accepts is exactly a setting the board accepts. Defaults
 // are the paper's chosen values (Wisultschew et al. 2021, section VII.A: threshold 9, 13
-// dilations, point colour 34, min box 1100 px^2, 160 x 160 image, background frame 5).
+// dilations, point colour 34, min box 1100 px^2, 160 x 160 image, background frame 5), in
+// learned mode (BackgroundConfig).
 //
 // Field names follow the JSON ("detect.threshold"); validate() names the field it refuses.
 // Units are in the member names. Angles in 0.01 deg (the JSON's rotation_deg is converted to
@@ -171,10 +172,13 @@ struct DetectConfig {
 // The background model (calibrate.h). "golden" is the paper's: frame `frame` of the input, one
 // global threshold. "learned" calibrates from `calibration_frames` sweeps starting at `frame`,
 // learning a per-pixel tolerance of the site's scatter; `update` turns on the guarded slow
-// update of the reference (Pipeline). Defaults: the paper's behaviour (golden, no update).
+// update of the reference (Pipeline). Defaults: learned mode with the range gate, the isolated
+// filter and the small-object rule, the settings the README's held-out figures were measured
+// with (the paper's golden chain alarms on nearly every sweep of a cluttered site); "golden"
+// keeps the paper's chain bit for bit. No update by default.
 struct BackgroundConfig {
   std::uint32_t frame = 5;  // golden: this frame of the input, counted from 0; learned: the first
-  BackgroundMode mode = BackgroundMode::kGolden;
+  BackgroundMode mode = BackgroundMode::kLearned;
   std::uint16_t calibration_frames = CalibrationParams{}.frames;
   std::uint8_t tolerance_px[2] = {CalibrationParams{}.tolerance_x_px, CalibrationParams{}.tolerance_z_px};
   std::uint16_t spread_gain_pct = CalibrationParams{}.spread_gain_pct;
