@@ -88,7 +88,10 @@ int cmd_run(int argc, char** argv) {
   const auto min_seconds = a->get_double("min-seconds", 0.3, 0.0, 60.0, &error);
   if (!min_seconds) return fail(error);
   if (!a->has("name") || !a->has("capture") || !a->has("out")) return fail("run: --name, --capture and --out are required");
+  // The stage rows time the paper's chain: golden mode unless the config says otherwise (the
+  // default config is learned mode).
   Config config;
+  config.background.mode = BackgroundMode::kGolden;
   if (a->has("config") && !tools::load_config_file(a->get("config"), &config, &error)) return fail(error);
   if (a->has("blob")) {
     std::uint8_t blob[kConfigBlobBytes];
