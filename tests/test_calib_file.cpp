@@ -89,7 +89,7 @@ TEST_CASE("calibration file: layout at the documented offsets") {
   const auto b = encode(g_bg, info_for(c));
   CHECK(b.size() == 104 + 3 * 37 * 23);
   CHECK(std::memcmp(b.data(), "LXGB", 4) == 0);
-  CHECK(load_le16(b.data() + 4) == 2);
+  CHECK(load_le16(b.data() + 4) == 3);
   CHECK(load_le16(b.data() + 6) == 100);
   CHECK(load_le32(b.data() + 8) == b.size());
   CHECK(load_le16(b.data() + 12) == 37);
@@ -199,13 +199,13 @@ TEST_CASE("calibration file: every corruption is refused and named") {
   CHECK(decode(b, c) == "calibration file: bad magic (not an lxguard calibration)");
   CHECK_FALSE(is_calibration_file(ByteSpan(b.data(), b.size())));
   b = good;
-  b[4] = 3;
+  b[4] = 4;
   CHECK(decode(b, c) == "calibration file: unsupported version");
   b[4] = 1;  // before the range gate: refused with what to do
   CHECK(decode(b, c) == "calibration file: version 1 (before the range gate) is no longer read: run lxguard calibrate again");
   b = good;
   b[6] = 92;
-  CHECK(decode(b, c) == "calibration file: wrong header size for version 2");
+  CHECK(decode(b, c) == "calibration file: wrong header size for version 2 or 3");
   b = good;
   b.push_back(0);
   CHECK(decode(b, c) == "calibration file: length field disagrees with the file size");
@@ -261,6 +261,9 @@ void fill_gate(RangeGate* gate, std::uint16_t margin_mm, unsigned seed) {
   std::mt19937 rng(seed);
   for (auto& v : table) v = rng() % 3 == 0 ? 0 : static_cast<std::uint16_t>(250 + rng() % 40000);
   REQUIRE(gate->set(Span<const std::uint16_t>(table, kRangeGateCells), margin_mm).is_ok());
+  static std::uint8_t unsteady[kRangeGateCells];
+  for (auto& v : unsteady) v = rng() % 5 == 0 ? static_cast<std::uint8_t>(1 + rng() % 255) : 0;
+  REQUIRE(gate->set_unsteady(ByteSpan(unsteady, kRangeGateCells)).is_ok());
 }
 
 RangeGate g_gate, g_gate_out;
@@ -276,7 +279,7 @@ TEST_CASE("calibration file: carries the range gate, its margin and sweeps, unde
   info.range_gate_sweeps = 5;
   info.range_margin_mm = 999;  // the gate's own margin is written
   std::vector<std::uint8_t> b(calibration_file_bytes(37, 23, true));
-  REQUIRE(b.size() == 104 + 3 * 37 * 23 + 2 * 28800);
+  REQUIRE(b.size() == 104 + 3 * 37 * 23 + 3 * 28800);
   auto n = encode_calibration_file(g_bg, info, MutableByteSpan(b.data(), b.size()), &g_gate);
   REQUIRE(n.is_ok());
   REQUIRE(*n == b.size());
@@ -299,6 +302,22 @@ TEST_CASE("calibration file: carries the range gate, its margin and sweeps, unde
   REQUIRE(g_gate_out.valid());
   CHECK(g_gate_out.margin_mm() == 350);
   CHECK(std::memcmp(g_gate_out.table().data(), g_gate.table().data(), 2 * kRangeGateCells) == 0);
+  REQUIRE(g_gate.unsteady_cells() > 0);
+  CHECK(g_gate_out.unsteady_cells() == g_gate.unsteady_cells());
+  CHECK(std::memcmp(g_gate_out.unsteady().data(), g_gate.unsteady().data(), kRangeGateCells) == 0);
+  CHECK(std::memcmp(b.data() + table_at + 2 * kRangeGateCells, g_gate.unsteady().data(), kRangeGateCells) == 0);
+  // Version 2 (no unsteady table) is still read: the same gate, every cell steady.
+  {
+    std::vector<std::uint8_t> v2(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(table_at + 2 * kRangeGateCells));
+    v2.resize(v2.size() + 4);
+    v2[4] = 2;
+    store_le32(v2.data() + 8, static_cast<std::uint32_t>(v2.size()));
+    fix_crc(v2);
+    REQUIRE(decode_calibration_file(ByteSpan(v2.data(), v2.size()), calibration_geometry(c), &g_out, &got, &g_gate_out)
+                .reason() == std::string("ok"));
+    CHECK(std::memcmp(g_gate_out.table().data(), g_gate.table().data(), 2 * kRangeGateCells) == 0);
+    CHECK(g_gate_out.unsteady_cells() == 0);
+  }
   // A reader that takes no gate refuses a file that has one (the band was learned behind it).
   CHECK(decode(b, c) == "calibration file: holds a range gate and the reader takes none");
   // A file without a gate clears the reader's gate.

@@ -386,3 +386,45 @@ TEST_CASE("range gate: learned table equals a naive reference on random sweeps")
   }
   CHECK(total_filled > 0);  // the weak-cell rule was exercised
 }
+
+TEST_CASE("range gate: a ray that returned on only some calibration sweeps is no evidence when it returns again") {
+  // 5 gate sweeps, then 5 band sweeps. Laser 3 at 160.8 deg: a dark wall at 7.6 m seen in 2 of
+  // the 10 (once in each phase), as on the real vlp16-go capture; laser 5 at 100 deg: a wall at
+  // 6 m in every sweep; laser 7 at 50 deg: nothing ever.
+  std::vector<Sweep> gate_sweeps(5), band_sweeps(5);
+  for (auto* phase : {&gate_sweeps, &band_sweeps})
+    for (Sweep& s : *phase) s.push_back(ray(5, 10000, 6000));
+  gate_sweeps[3].push_back(ray(3, 16080, 7600));
+  band_sweeps[1].push_back(ray(3, 16090, 7610));
+  learn(gate_sweeps);
+  REQUIRE(g_learner.counting_band());
+  for (const Sweep& s : band_sweeps) g_learner.add_band_sweep(Span<const Point>(s.data(), s.size()));
+  REQUIRE(g_learner.finish_unsteady(&g_gate).is_ok());
+  CHECK_FALSE(g_learner.counting_band());
+  CHECK(g_learner.report().counted_sweeps == 10);
+  // The dark wall's cell and its widened neighbours; the steady wall is not unsteady.
+  CHECK(g_gate.unsteady_cells() >= 3);
+  CHECK(g_gate.unsteady_cells() <= 4);
+  CHECK(g_learner.report().unsteady_cells == g_gate.unsteady_cells());
+  const std::uint32_t depth = 500;
+  // The dark wall again: foreground (no static range), but no evidence; nor just in front of it.
+  CHECK(fg(3, 16080, 7600));
+  CHECK_FALSE(g_gate.deep(ray(3, 16080, 7600), depth));
+  CHECK_FALSE(g_gate.deep(ray(3, 16080, 7000), depth));
+  // A target clearly in front of it is evidence.
+  CHECK(g_gate.deep(ray(3, 16080, 5500), depth));
+  // The steady wall's rule is the static range's, as before; a ray that never returned takes all.
+  CHECK(g_gate.deep(ray(5, 10000, 5400), depth));
+  CHECK_FALSE(g_gate.deep(ray(5, 10000, 5700), depth));
+  CHECK(g_gate.deep(ray(7, 5000, 20000), depth));
+  // A restarted band phase forgets its sweeps' counts (the gate's stay): 1 of 5 + 5 sweeps.
+  learn(gate_sweeps);
+  g_learner.add_band_sweep(Span<const Point>(band_sweeps[1].data(), band_sweeps[1].size()));
+  g_learner.restart_band();
+  for (const Sweep& s : {band_sweeps[0], band_sweeps[2]}) g_learner.add_band_sweep(Span<const Point>(s.data(), s.size()));
+  REQUIRE(g_learner.finish_unsteady(&g_gate).is_ok());
+  CHECK(g_learner.report().counted_sweeps == 7);
+  CHECK_FALSE(g_gate.deep(ray(3, 16080, 7600), depth));  // still 1 of 7
+  // Without the band phase there is nothing to finish.
+  CHECK(g_learner.finish_unsteady(&g_gate).code() == StatusCode::kFailedPrecondition);
+}

@@ -191,6 +191,8 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   // sweep is added first (its result is acted on in calibrate_step, after the front end).
   Status gate_sweep = Status::ok();
   if (calibrating && r.fault == FaultCode::kNone && gate_phase()) gate_sweep = add_gate_sweep(frame.points, r.frame);
+  else if (calibrating && r.fault == FaultCode::kNone && gate_learner_.counting_band())
+    gate_learner_.add_band_sweep(frame.points);  // how often each ray returns (range_gate.h step 5)
   last_points_ = crop_to_cr(frame.points, &r);
   if (cr_observer_ != nullptr) cr_observer_(cr_observer_context_, last_points_);
   run_front_end(last_points_, &r);
@@ -328,15 +330,15 @@ Status Pipeline::add_gate_sweep(Span<const Point> with_guard_band, std::uint32_t
 void Pipeline::calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport* r) {
   if (r->fault != FaultCode::kNone) {  // restarts the phase in progress
     calibrator_.abort();
-    gate_learner_.abort();
+    if (gate_phase()) gate_learner_.abort();
+    else gate_learner_.restart_band();
     return;
   }
   if (gate_phase()) {  // phase 1: the range gate (its sweep added by add_gate_sweep)
     Status st = gate_sweep;
     if (st.is_ok() && gate_learner_.complete()) {
-      st = gate_learner_.finish(&gate_);
+      st = gate_learner_.finish(&gate_);  // (the learner goes on counting returns: step 5)
       if (st.is_ok()) r->range_gate_learned = &gate_learner_.report();
-      gate_learner_.abort();  // (the report stays readable)
     }
     if (!st.is_ok()) {
       r->fault = FaultCode::kBackground;
@@ -358,6 +360,10 @@ void Pipeline::calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport
   if (st.is_ok() && calibrator_.complete()) {
     st = calibrator_.finish(&background_, &scratch_);
     r->calibration = &calibrator_.report();
+    if (st.is_ok() && gate_learner_.counting_band()) {
+      st = gate_learner_.finish_unsteady(&gate_);
+      gate_learner_.abort();  // (the report stays readable)
+    }
     if (st.is_ok()) {
       model_adopted(settings_.calibration.mode, false);  // (ends the calibration)
       r->background_learned = background_.learned;
@@ -370,6 +376,7 @@ void Pipeline::calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport
     r->fault_reason = st.reason();
     calibrator_.abort();  // the report stays readable until the next begin()
     gate_.clear();        // and the gate is learned again first
+    gate_learner_.abort();
   }
 }
 

@@ -18,6 +18,21 @@ void RangeGate::clear() {
   valid_ = false;
   static_cells_ = 0;
   margin_mm_ = 0;
+  std::memset(unsteady_, 0, sizeof unsteady_);
+  unsteady_cells_ = 0;
+}
+
+Status RangeGate::set_unsteady(ByteSpan unsteady) {
+  if (!valid_) return Status(StatusCode::kFailedPrecondition, "range gate: no gate to add return counts to");
+  if (unsteady.size() != kRangeGateCells)
+    return Status(StatusCode::kInvalidArgument, "range gate: unsteady table is not 16 lasers x 1800 bins");
+  std::uint32_t n = 0;
+  for (std::size_t i = 0; i < kRangeGateCells; ++i) {
+    unsteady_[i] = unsteady[i];
+    n += unsteady[i] != 0 ? 1u : 0u;
+  }
+  unsteady_cells_ = n;
+  return Status::ok();
 }
 
 template <typename Get>
@@ -89,6 +104,7 @@ Status validate_gate_sweeps(const RangeGateParams& params, std::uint32_t calibra
 
 Status RangeGateLearner::begin(const RangeGateParams& params, std::uint16_t sweeps) {
   target_ = 0;
+  band_ = false;
   LXG_TRY(validate(params));
   if (sweeps == 0 || sweeps > kMaxCalibrationFrames)
     return Status(StatusCode::kInvalidArgument, "background.calibration_frames: must be 1.." LXG_STRINGIFY(LXG_MAX_CALIBRATION_FRAMES));
@@ -216,7 +232,75 @@ Status RangeGateLearner::finish(RangeGate* out) {
   }
   fill_weak_cells();
   report_.nearest_static_mm = std::uint32_t{nearest_static} * kRangeGateUnitMm;
-  return out->set(Span<const std::uint16_t>(table_, kRangeGateCells), params_.margin_mm);
+  LXG_TRY(out->set(Span<const std::uint16_t>(table_, kRangeGateCells), params_.margin_mm));
+  // Step 5 over the gate's sweeps; the band model's sweeps follow (add_band_sweep).
+  std::memset(table_, 0, sizeof table_);
+  std::memset(filled_, 0, sizeof filled_);
+  for (std::uint16_t k = 0; k < n; ++k) count_sweep(nearest_[k], table_, filled_);
+  band_ = true;
+  restart_band();
+  return Status::ok();
+}
+
+void RangeGateLearner::count_sweep(const std::uint16_t* near, std::uint16_t* count, std::uint16_t* nearest) const {
+  for (std::size_t l = 0; l < kLasers; ++l) {
+    for (std::size_t b = 0; b < kRangeGateBins; ++b) {
+      const std::size_t c = l * kRangeGateBins + b;
+      const std::size_t lo = l * kRangeGateBins + (b == 0 ? kRangeGateBins - 1 : b - 1);
+      const std::size_t hi = l * kRangeGateBins + (b + 1 == kRangeGateBins ? 0 : b + 1);
+      const std::uint16_t w = nearest3(near[lo], near[c], near[hi]);
+      if (w == 0) continue;
+      ++count[c];
+      if (nearest[c] == 0 || w < nearest[c]) nearest[c] = w;
+    }
+  }
+}
+
+void RangeGateLearner::restart_band() {
+  static_assert(kMaxCalibrationFrames >= 3, "the band counts use nearest_[0..2]");
+  if (!band_) return;
+  band_sweeps_ = 0;
+  std::memset(nearest_[1], 0, sizeof nearest_[1]);
+  std::memset(nearest_[2], 0, sizeof nearest_[2]);
+}
+
+void RangeGateLearner::add_band_sweep(Span<const Point> points) {
+  if (!band_) return;
+  std::uint16_t* near = nearest_[0];
+  std::memset(near, 0, sizeof nearest_[0]);
+  for (const Point& p : points) {
+    const std::int32_t c = range_gate_cell(p);
+    if (c < 0) continue;
+    std::uint16_t u = range_gate_units(p.distance_mm);
+    if (u == 0) u = 1;
+    if (near[c] == 0 || u < near[c]) near[c] = u;
+  }
+  count_sweep(near, nearest_[1], nearest_[2]);
+  ++band_sweeps_;
+}
+
+Status RangeGateLearner::finish_unsteady(RangeGate* out) {
+  if (!band_) return Status(StatusCode::kFailedPrecondition, "range gate: no return counts");
+  const std::uint32_t sweeps = std::uint32_t{report_.sweeps} + band_sweeps_;
+  std::uint32_t unsteady = 0;
+  // (nearest_[0] is free now: the table is built there, as bytes.)
+  std::uint8_t* table = reinterpret_cast<std::uint8_t*>(nearest_[0]);
+  for (std::size_t c = 0; c < kRangeGateCells; ++c) {
+    const std::uint32_t count = std::uint32_t{table_[c]} + nearest_[1][c];
+    std::uint16_t near = filled_[c];
+    if (nearest_[2][c] != 0 && (near == 0 || nearest_[2][c] < near)) near = nearest_[2][c];
+    std::uint8_t v = 0;
+    if (count > 0 && count < sweeps) {
+      const std::uint32_t q = std::uint32_t{near} * kRangeGateUnitMm / kUnsteadyUnitMm + 1;
+      v = static_cast<std::uint8_t>(q > 255 ? 255 : q);
+      ++unsteady;
+    }
+    table[c] = v;
+  }
+  report_.counted_sweeps = static_cast<std::uint16_t>(sweeps);
+  report_.unsteady_cells = unsteady;
+  band_ = false;
+  return out->set_unsteady(ByteSpan(table, kRangeGateCells));
 }
 
 }  // namespace lxg

@@ -106,8 +106,10 @@ Result<std::size_t> encode_calibration_file(const Background& bg, const Calibrat
   io.w.bytes(bg.smoothed, plane);
   io.w.bytes(bg.tolerance_up, plane);
   io.w.bytes(bg.tolerance_down, plane);
-  if (has_gate)
+  if (has_gate) {
     for (std::uint16_t v : gate->table()) io.w.u16(v);
+    io.w.bytes(gate->unsteady().data(), kRangeGateCells);
+  }
   io.w.u32(crc32(ByteSpan(out.data(), total - 4)));
   if (!io.w.ok()) return Status(StatusCode::kInternal, "calibration file: layout mismatch");
   return total;
@@ -122,10 +124,10 @@ Status decode_calibration_file(ByteSpan file, const CalibrationGeometry& expecte
   if (version == 1)
     return Status(StatusCode::kUnsupported,
                   "calibration file: version 1 (before the range gate) is no longer read: run lxguard calibrate again");
-  if (version != kCalibrationFileVersion)
+  if (version != kCalibrationFileVersion && version != 2)
     return Status(StatusCode::kUnsupported, "calibration file: unsupported version");
   if (load_le16(file.data() + 6) != kCalibrationHeaderBytes)
-    return malformed("calibration file: wrong header size for version 2");
+    return malformed("calibration file: wrong header size for version 2 or 3");
   const std::uint32_t length = load_le32(file.data() + 8);
   if (length != file.size()) return malformed("calibration file: length field disagrees with the file size");
   if (crc32(file.first(file.size() - 4)) != load_le32(file.data() + file.size() - 4))
@@ -146,7 +148,7 @@ Status decode_calibration_file(ByteSpan file, const CalibrationGeometry& expecte
   if (gate_cells != 0 && gate_cells != kRangeGateCells)
     return malformed("calibration file: range gate is not 16 lasers x 1800 bins");
   const bool has_gate = gate_cells != 0;
-  if (length != calibration_file_bytes(g.image.width, g.image.height, has_gate))
+  if (length != calibration_file_bytes(g.image.width, g.image.height, has_gate, version))
     return malformed("calibration file: length does not match the image size");
   if (has_gate && (info.range_margin_mm > kMaxRangeMarginMm || info.range_min_sweeps == 0 ||
                    info.range_min_sweeps > info.range_gate_sweeps || info.range_gate_sweeps > kMaxCalibrationFrames))
@@ -181,6 +183,7 @@ Status decode_calibration_file(ByteSpan file, const CalibrationGeometry& expecte
     gate->clear();
     if (has_gate) {
       LXG_TRY(gate->set_le16(ByteSpan(p + 3 * plane, 2 * kRangeGateCells), info.range_margin_mm));
+      if (version >= 3) LXG_TRY(gate->set_unsteady(ByteSpan(p + 3 * plane + 2 * kRangeGateCells, kRangeGateCells)));
       info.range_static_cells = gate->static_cells();
     }
   }

@@ -239,6 +239,11 @@ class GridPlan {
         if (st.is_ok()) {
           out->model_set = static_cast<std::ptrdiff_t>(k);
           *first_sweep = {gate < 0 ? -1 : gate_first_[static_cast<std::size_t>(gate)], cal->report().sweep[0].frame};
+          // The Pipeline's gate counts the band model's sweeps too (range_gate.h step 5).
+          if (gate >= 0) {
+            gate = gate_with_band(gate, cal->report(), w);
+            if (gate < 0) return Status(StatusCode::kInternal, "explore: range gate refused its sweeps");
+          }
           *gate_out = gate;
           cal->abort();
           return Status::ok();
@@ -257,11 +262,47 @@ class GridPlan {
   // (the same sweeps make the same gate). -1 if finish() refused (never expected).
   int gate_from(std::size_t first) {
     for (std::size_t i = 0; i < gate_first_.size(); ++i)
-      if (gate_first_[i] == static_cast<std::ptrdiff_t>(first)) return static_cast<int>(i);
+      if (gate_first_[i] == static_cast<std::ptrdiff_t>(first) && !band_gates_[i]) return static_cast<int>(i);
     auto g = std::make_unique<RangeGate>();
     if (!learner_->finish(g.get()).is_ok()) return -1;
     gates_.push_back(std::move(g));
     gate_first_.push_back(static_cast<std::ptrdiff_t>(first));
+    band_first_.push_back(-1);
+    band_gates_.push_back(false);
+    return static_cast<int>(gates_.size() - 1);
+  }
+
+  // The gate `gate` completed with the return counts of the band model's sweeps (its unsteady
+  // table, range_gate.h step 5), as the Pipeline ends its calibration: one per (gate sweeps,
+  // band sweeps). The learner learns the gate again from its sweeps (the same sweeps give the
+  // same table) to have the gate sweeps' counts. -1 if the learner refused (never expected).
+  int gate_with_band(int gate, const CalibrationReport& band, Worker* w) {
+    const std::ptrdiff_t first = gate_first_[static_cast<std::size_t>(gate)];
+    const std::ptrdiff_t band_first = band.sweep[0].frame;
+    for (std::size_t i = 0; i < band_first_.size(); ++i)
+      if (band_first_[i] == band_first && gate_first_[i] == first && band_gates_[i]) return static_cast<int>(i);
+    const std::uint16_t n = in_.settings.calibration.frames;
+    learner_->abort();
+    if (!learner_->begin(in_.settings.range_gate, n).is_ok()) return -1;
+    for (std::uint16_t j = 0; j < n; ++j) {
+      const std::size_t f = static_cast<std::size_t>(first) + j;
+      load_points(in_, f, &w->points, true);
+      if (!learner_->add_sweep(Span<const Point>(w->points.data(), w->points.size()), static_cast<std::uint32_t>(f)).is_ok())
+        return -1;
+    }
+    auto g = std::make_unique<RangeGate>();
+    if (!learner_->finish(g.get()).is_ok()) return -1;
+    for (std::uint16_t j = 0; j < band.sweeps; ++j) {
+      load_points(in_, band.sweep[j].frame, &w->points, true);
+      learner_->add_band_sweep(Span<const Point>(w->points.data(), w->points.size()));
+    }
+    const Status st = learner_->finish_unsteady(g.get());
+    learner_->abort();
+    if (!st.is_ok()) return -1;
+    gates_.push_back(std::move(g));
+    gate_first_.push_back(first);
+    band_first_.push_back(band_first);
+    band_gates_.push_back(true);
     return static_cast<int>(gates_.size() - 1);
   }
 
@@ -294,6 +335,8 @@ class GridPlan {
   std::unique_ptr<RangeGateLearner> learner_;
   std::vector<std::unique_ptr<RangeGate>> gates_;
   std::vector<std::ptrdiff_t> gate_first_;  // per gate: its first sweep
+  std::vector<std::ptrdiff_t> band_first_;  // per gate: the band's first sweep (gate_with_band)
+  std::vector<bool> band_gates_;            // per gate: made by gate_with_band
   std::vector<Schedule> schedules_;
   std::vector<std::uint32_t> schedule_index_;  // per setting
   std::vector<std::vector<std::uint32_t>> empty_at_;  // per frame: schedules scoring it empty

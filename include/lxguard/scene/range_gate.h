@@ -25,6 +25,14 @@
 //      targets: false negatives); a too-far one, or none, only lets static points through to
 //      the XZ chain, whose band model (learned on gated sweeps) absorbs them.
 //   A cell no sweep supports has no static range: every CR point there is foreground.
+//   5. how often each ray returns: per cell, the sweeps (of the gate's and then the band model's,
+//      2N in all, widened as in 2) that saw a return. A cell that returned in some of them but
+//      not all is *unsteady*: a dark or grazing surface at the edge of the sensor's reach (on
+//      the real vlp16-go capture, laser 3 at 160.8 deg read 7.6 m in 3 of 10 calibration sweeps,
+//      laser 1 at 166.9 deg 5.23 m in 1), rain, or a return that comes and goes with the firing
+//      phase. Its nearest return then bounds what is evidence there (deep(), below): a return of
+//      that surface again, or near it, is not evidence; something clearly in front of it is.
+//      One byte per cell: that range in kUnsteadyUnitMm steps (0: steady or never returned).
 // Decision: foreground when distance < static - margin (margin_mm, 200 mm by default; the
 // VLP-16 scatters by about +-3 cm, the support rule and widening take the nearest, so the
 // surface's own returns stay well behind static - margin). The margin also gives the support
@@ -39,8 +47,8 @@
 // learned background: calibrate on an empty scene (the band model's self-checks still run on the
 // gated sweeps that follow).
 //
-// Memory: RangeGate 170 KB (the table and its cut in mm); RangeGateLearner 16 x 56 KB + 56 KB,
-// static. Cost per point: one table load and a compare; filter() measured 24 ARM instructions per
+// Memory: RangeGate 199 KB (the table, its cut in mm and the unsteady byte); RangeGateLearner
+// 16 x 56 KB + 2 x 56 KB, static (step 5's counts reuse its tables). Cost per point: one table load and a compare; filter() measured 24 ARM instructions per
 // point (Cortex-A7 model, 13 % foreground), about 60k per frame of 2500 CR points.
 #pragma once
 
@@ -65,6 +73,8 @@ inline constexpr std::uint16_t kMaxRangeMarginMm = 5000;
 inline constexpr std::int32_t kRangeGateGuardMm = 500;
 // Reach of the weak-cell fill (step 4 below): 2 bins, 0.4 deg.
 inline constexpr std::size_t kRangeGateFillBins = 2;
+// The unsteady table's unit (step 5): 0.5 m steps, up to 127 m in a byte.
+inline constexpr std::uint32_t kUnsteadyUnitMm = 512;
 
 struct RangeGateParams {
   bool enabled = true;             // acts in learned mode only (the Pipeline)
@@ -105,6 +115,10 @@ class RangeGate {
   Status set_le16(ByteSpan static_range_2mm, std::uint16_t margin_mm);
   Span<const std::uint16_t> table() const { return Span<const std::uint16_t>(static_, kRangeGateCells); }
   std::uint32_t static_cells() const { return static_cells_; }
+  // The unsteady table (step 5): kRangeGateCells bytes, 0 = steady; set() clears it.
+  Status set_unsteady(ByteSpan unsteady);
+  ByteSpan unsteady() const { return ByteSpan(unsteady_, kRangeGateCells); }
+  std::uint32_t unsteady_cells() const { return unsteady_cells_; }
 
   // True when p lies clearly in front of its cell's static surface, or its cell has none.
   // An invalid gate lets everything through.
@@ -116,13 +130,17 @@ class RangeGate {
   }
 
   // How far in front of its cell's static surface p lies is at least depth_mm (true too when the
-  // cell has no static range). The small-object rule (objects.h) takes only such points as
-  // evidence: what leaks through the gate from static clutter lies just in front of it.
+  // cell has no static range), and in front of the nearest return of an unsteady cell by as much
+  // (step 5). The small-object rule (objects.h) takes only such points as evidence: what leaks
+  // through the gate from static clutter lies just in front of it, and a ray that returned on
+  // some sweeps of the empty scene is no evidence when it returns again.
   bool deep(const Point& p, std::uint32_t depth_mm) const {
     if (!valid_) return true;
     const std::int32_t c = range_gate_cell(p);
-    if (c < 0 || static_[c] == 0) return true;
-    return std::uint64_t{p.distance_mm} + depth_mm <= std::uint64_t{static_[c]} * kRangeGateUnitMm;
+    if (c < 0) return true;
+    const std::uint64_t front = std::uint64_t{p.distance_mm} + depth_mm;
+    if (unsteady_[c] != 0 && front > std::uint64_t{unsteady_[c] - 1u} * kUnsteadyUnitMm) return false;
+    return static_[c] == 0 || front <= std::uint64_t{static_[c]} * kRangeGateUnitMm;
   }
   // Moves the points of points[0, n) that are deep (above) to the front, in no particular order;
   // returns how many there are.
@@ -141,8 +159,10 @@ class RangeGate {
   // the static range is within the margin of the sensor: every point is background).
   std::uint16_t static_[kRangeGateCells]{};
   std::uint32_t cut_[kRangeGateCells]{};
+  std::uint8_t unsteady_[kRangeGateCells]{};  // step 5: nearest return / kUnsteadyUnitMm + 1, 0 steady
   std::uint16_t margin_mm_ = 0;
   std::uint32_t static_cells_ = 0;
+  std::uint32_t unsteady_cells_ = 0;
   bool valid_ = false;
 };
 
@@ -162,6 +182,8 @@ struct RangeGateReport {
   std::uint32_t unsupported_cells = 0;  // cells some sweep saw (widened) that no support made static
   std::uint32_t filled_cells = 0;       // of those, cells the weak-cell fill made static
   std::uint32_t nearest_static_mm = 0;  // over static cells (0: none)
+  std::uint16_t counted_sweeps = 0;     // step 5: the sweeps the return counts are over (2N)
+  std::uint32_t unsteady_cells = 0;     // cells that returned in some of them, not all
 };
 
 class RangeGateLearner {
@@ -174,17 +196,29 @@ class RangeGateLearner {
   Status begin(const RangeGateParams& params, std::uint16_t sweeps);
   bool started() const { return target_ > 0; }
   bool complete() const { return started() && report_.sweeps >= target_; }
-  void abort() { target_ = 0; }
+  void abort() {
+    target_ = 0;
+    band_ = false;
+  }
 
   // The CR points of one fully seen sweep (`frame` its number).
   Status add_sweep(Span<const Point> points, std::uint32_t frame);
-  // Writes the learned gate into *out (kFailedPrecondition unless complete()).
+  // Writes the learned gate into *out (kFailedPrecondition unless complete()). The return
+  // counts (step 5) go on over the band model's sweeps: add_band_sweep() each, restart_band()
+  // when that phase restarts, finish_unsteady() when it completed.
   Status finish(RangeGate* out);
+  bool counting_band() const { return band_; }
+  void add_band_sweep(Span<const Point> points);
+  void restart_band();
+  // Sets out's unsteady table from the counts (kFailedPrecondition unless counting_band()).
+  Status finish_unsteady(RangeGate* out);
 
   const RangeGateReport& report() const { return report_; }
 
  private:
   void fill_weak_cells();
+  // One sweep's widened nearest return per cell (into *near) folded into counts and nearest.
+  void count_sweep(const std::uint16_t* near, std::uint16_t* count, std::uint16_t* nearest) const;
 
   RangeGateParams params_;
   std::uint16_t target_ = 0;
@@ -192,6 +226,11 @@ class RangeGateLearner {
   std::uint16_t nearest_[kMaxCalibrationFrames][kRangeGateCells]{};  // 2 mm units, 0 = none
   std::uint16_t table_[kRangeGateCells]{};
   std::uint16_t filled_[kRangeGateCells]{};
+  // Step 5, after finish() (the tables above are then free): table_ and filled_ hold the gate
+  // sweeps' counts and nearest returns, nearest_[0] is one band sweep's scratch, nearest_[1] and
+  // nearest_[2] the band sweeps' counts and nearest returns.
+  bool band_ = false;
+  std::uint16_t band_sweeps_ = 0;
 };
 
 }  // namespace lxg

@@ -8,16 +8,17 @@
 // settings (threshold, dilations, area) are not part of it: the tolerances are added to the
 // threshold in use (detect.h).
 //
-// Version 2 (version 1 had no range gate: header 92 bytes; refused as an unsupported version, so
-// recalibrate), little-endian, 104 + 3 x W x H + 2 x G bytes, G the range gate's cells (0 or
-// 16 x 1800, range_gate.h):
+// Version 3 (version 2 is the same without the unsteady table at the end and is still read, its
+// gate with every cell steady; version 1 had no range gate: header 92 bytes; refused as an
+// unsupported version, so recalibrate), little-endian, 104 + 3 x W x H + 3 x G bytes, G the
+// range gate's cells (0 or 16 x 1800, range_gate.h):
 //
 // | offset | size  | field                                                              |
 // |--------|-------|--------------------------------------------------------------------|
 // | 0      | 4     | magic "LXGB" (4C 58 47 42)                                         |
-// | 4      | 2     | version = 2                                                        |
+// | 4      | 2     | version = 3                                                        |
 // | 6      | 2     | header bytes = 100 (offset of the reference plane)                 |
-// | 8      | 4     | total length in bytes = 104 + 3 x W x H + 2 x G                    |
+// | 8      | 4     | total length in bytes = 104 + 3 x W x H + 3 x G                    |
 // | 12     | 2     | image.width W                                                      |
 // | 14     | 2     | image.height H                                                     |
 // | 16     | 1     | image.point_colour                                                 |
@@ -48,6 +49,7 @@
 // | ...    | W x H | tolerance_down                                                     |
 // | ...    | 2 x G | range gate: static range per cell (u16, 2 mm units, 0 = none),     |
 // |        |       | laser-major: cell = laser x 1800 + azimuth_cdeg / 20               |
+// | ...    | G     | range gate: unsteady table per cell (u8, range_gate.h step 5)      |
 // | end-4  | 4     | CRC-32 (crc32.h) of every byte before it                           |
 //
 // The gate belongs to the model: the band behind it was learned on points it had gated, so a
@@ -67,7 +69,7 @@
 namespace lxg {
 
 inline constexpr std::uint8_t kCalibrationFileMagic[4] = {'L', 'X', 'G', 'B'};
-inline constexpr std::uint16_t kCalibrationFileVersion = 2;
+inline constexpr std::uint16_t kCalibrationFileVersion = 3;
 inline constexpr std::size_t kCalibrationHeaderBytes = 100;
 
 // What the model is bound to (a model is refused for any other).
@@ -100,8 +102,10 @@ struct CalibrationFileInfo {
   std::uint32_t range_static_cells = 0;  // decode only
 };
 
-constexpr std::size_t calibration_file_bytes(std::uint16_t width, std::uint16_t height, bool range_gate = false) {
-  return kCalibrationHeaderBytes + 3u * width * height + (range_gate ? 2u * kRangeGateCells : 0u) + 4u;
+constexpr std::size_t calibration_file_bytes(std::uint16_t width, std::uint16_t height, bool range_gate = false,
+                                             std::uint16_t version = kCalibrationFileVersion) {
+  const std::size_t gate_bytes = version >= 3 ? 3u * kRangeGateCells : 2u * kRangeGateCells;
+  return kCalibrationHeaderBytes + 3u * width * height + (range_gate ? gate_bytes : 0u) + 4u;
 }
 
 // True when the bytes start with the calibration file's magic (to tell it from a PGM).
