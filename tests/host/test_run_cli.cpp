@@ -88,6 +88,26 @@ TEST_CASE("run: a capture with one lidar source and a config that sets none: it 
   // A capture from two sources is never guessed at: the strict filter reports what it dropped.
 }
 
+TEST_CASE("run: the defaults on vlp16-go's wide CR: rays that return on some sweeps only raise nothing") {
+  // Issue 18: the CR holds ~9400 returns a sweep, with dark walls at the edge of the sensor's
+  // reach that return on some shots only; before the return counts every monitored sweep (11,
+  // 12 and 13) reported small-object and cluster detections of 3 to 6 dark returns.
+  auto r = run(kLxguard + " run --pcap " + kData + "vlp16/vlp16-go/vlp16-go_recording_DERIVED.pcap --config " +
+               "tests/data/calib/vlp16-go-wide.json");
+  REQUIRE(r.status == 0);
+  int monitored = 0;
+  for (const json& f : lines(r.out)) {
+    if (f["state"] != "monitor") continue;
+    ++monitored;
+    INFO("frame " << f["frame"]);
+    CHECK(f["objects"].empty());
+    CHECK(f["alarm"] == false);
+    CHECK(f["background"]["mode"] == "learned");
+    CHECK(f["cr_points"] > 9000);
+  }
+  CHECK(monitored == 3);
+}
+
 TEST_CASE("run: bad input is named") {
   auto missing = run(kLxguard + " run --pcap /nonexistent/x.pcap");
   CHECK(missing.status == 2);
