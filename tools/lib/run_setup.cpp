@@ -48,19 +48,26 @@ std::optional<RunSetup> RunSetup::create(const std::string& config_path,
                                          const std::string& background_path, std::string* error,
                                          void (*override_config)(Config*),
                                          const ReplayedCapture* capture) {
-  RunSetup s;
+  Config config;
   bool sets_source_ip = false;
-  if (!config_path.empty() && !load_config_file(config_path, &s.config_, error, &sets_source_ip))
+  if (!config_path.empty() && !load_config_file(config_path, &config, error, &sets_source_ip))
     return std::nullopt;
-  if (override_config) override_config(&s.config_);
+  if (override_config) override_config(&config);
   if (capture && capture->raw_record_bytes == 0 && !sets_source_ip &&
-      !adopt_single_source(*capture, &s.config_, error))
+      !adopt_single_source(*capture, &config, error))
     return std::nullopt;
+  return create_from(config, config_path.empty() ? std::string("config") : config_path, background_path, error);
+}
+
+std::optional<RunSetup> RunSetup::create_from(const Config& config, const std::string& config_name,
+                                              const std::string& background_path, std::string* error) {
+  RunSetup s;
+  s.config_ = config;
   PipelineSettings settings;
   Status st = pipeline_settings(s.config_, &settings);
   if (st.is_ok()) st = g_pipeline.configure(settings);
   if (!st.is_ok()) {
-    *error = (config_path.empty() ? std::string("config") : config_path) + ": " + st.reason();
+    *error = config_name + ": " + st.reason();
     return std::nullopt;
   }
   s.pipeline_ = &g_pipeline;
