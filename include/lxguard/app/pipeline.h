@@ -225,19 +225,20 @@ class Pipeline {
   Span<const Point> last_points_;
   PointsObserver cr_observer_ = nullptr;
   void* cr_observer_context_ = nullptr;
-  // The phases never overlap: the range gate learns (calibration's phase 1, while
-  // gate_learner_.started()), then the band model (phase 2, while calibrator_.started()); the
-  // clusters' scratch (one front-end call) and the guarded update's frame (one call) are used in
-  // monitoring only, when neither is started (a calibrating frame's front end finds no clusters:
-  // nothing detects then). So the four share one storage (the largest of them, not their sum);
-  // each use checks that no other phase holds it (phase_buffers_free).
+  // The range gate's learning holds its buffers from the first gate sweep until the band model
+  // is learned (range_gate.h: its step 5 counts returns over the band sweeps too, while
+  // gate_learner_.started() or counting_band()); the clusters' scratch (one front-end call) and
+  // the guarded update's frame (one call) are used in monitoring only, when it holds nothing (a
+  // calibrating frame's front end finds no clusters: nothing detects then). So the three share
+  // one storage (the largest of them, not their sum); each use checks that the learning does not
+  // hold it (phase_buffers_free). The band calibration runs alongside the learner's step 5 and
+  // keeps buffers of its own.
   union PhaseBuffers {
     RangeGateLearnerBuffers gate;
-    CalibratorBuffers band;
     ClusterFinderBuffers clusters;
     std::uint8_t update_frame[kMaxImagePixels];  // the smoothed frame an update moves towards
   };
-  enum class Phase : std::uint8_t { kGate, kBand, kClusters, kUpdate };
+  enum class Phase : std::uint8_t { kGate, kClusters, kUpdate };
   Status phase_buffers_free(Phase phase) const;
   PhaseBuffers phase_{};
   ForegroundStage front_{phase_.clusters};
@@ -248,7 +249,8 @@ class Pipeline {
   bool background_given_ = false;
   BackgroundMode background_mode_ = BackgroundMode::kGolden;
   std::uint32_t calibrate_from_ = 0;  // first frame calibration may use
-  Calibrator calibrator_{phase_.band};
+  CalibratorBuffers band_buffers_{};
+  Calibrator calibrator_{band_buffers_};
   // Guarded update state (lidar-time sums, so hours wrap correctly: lidar_time.h).
   std::uint64_t quiet_us_ = 0;
   std::uint64_t since_update_us_ = 0;

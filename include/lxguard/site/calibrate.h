@@ -38,8 +38,8 @@
 // the largest component against the area limit).
 //
 // Memory: the N smoothed sweeps (kMaxCalibrationFrames images) and a few planes, static in
-// CalibratorBuffers (about 1.4 MB at the largest image, 230 KB at the firmware's), which the
-// Pipeline shares with the range gate's learning (OwnedCalibrator has its own). Cost: calibration-time only (a few dense passes per sweep); nothing per frame.
+// CalibratorBuffers (about 1.4 MB at the largest image, 230 KB at the firmware's), given to the
+// Calibrator (OwnedCalibrator has its own). Cost: calibration-time only (a few dense passes per sweep); nothing per frame.
 #pragma once
 
 #include <cstdint>
@@ -148,9 +148,8 @@ std::uint32_t background_update(Background* bg, ConstImageView frame_smoothed,
                                 const BitImage& foreground, std::uint8_t step);
 
 // The calibrator's images (the sweeps, smoothed, and the band's working envelopes), apart from
-// the calibrator so that the Pipeline can share them with the other phases of a calibration,
-// which never overlap (pipeline.h, PhaseBuffers). Everything in them is written before it is
-// read, by each calibration from begin() on.
+// the calibrator so that their owner can place them (pipeline.h). Everything in them is written
+// before it is read, by each calibration from begin() on.
 struct CalibratorBuffers {
   std::uint8_t sweeps[kMaxCalibrationFrames][kMaxImagePixels];  // smoothed
   std::uint8_t lo[kMaxImagePixels];
