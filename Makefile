@@ -30,9 +30,10 @@ VIEW_SRCS     := $(sort $(wildcard tools/view/*.cpp))
 UNIT_SRCS     := tests/main.cpp $(sort $(wildcard tests/test_*.cpp))
 HOSTTEST_SRCS := tests/main.cpp $(sort $(wildcard tests/host/test_*.cpp))
 # Board driver code that is portable enough to unit-test on the host against fakes (the Cadence
-# GEM driver behind a register-block pointer: tests/test_gem.cpp). Listed by name, not by
+# GEM driver behind a register-block pointer: tests/test_gem.cpp; the Atmel DMAC receive ring:
+# tests/test_hdmac_rx.cpp). Listed by name, not by
 # wildcard: the rest of boards/ is bare-metal only.
-BOARDTEST_SRCS := boards/common/gem.cpp
+BOARDTEST_SRCS := boards/common/gem.cpp boards/common/hdmac_rx.cpp
 
 # ---------------------------------------------------------------------------------------------
 # Flags
