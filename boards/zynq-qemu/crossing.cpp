@@ -5,8 +5,8 @@
 //                         powered; low afterwards
 //   lidar                 behind hal/eth.h: a synthetic VLP-16 (lxguard/ingest/synthetic.h)
 //                         that streams kSpinUpUs after power-on, one packet per 1327.104 us of the
-//                         node's clock, the person-sized target in rotations kTargetFrom..To of
-//                         its first session, and stops streaming (link up: a hung lidar, or a
+//                         node's clock, the person-sized target in rotations kTargetFrom..To after
+//                         the node first monitored in its first session, and stops streaming (link up: a hung lidar, or a
 //                         switch in between) from kStopUs to kResumeUs after first power-on. When
 //                         the node falls behind by more than a receive ring (64 frames), the
 //                         oldest are lost and counted as overruns, as a MAC's ring would.
@@ -36,9 +36,12 @@
 namespace {
 
 constexpr std::uint64_t kSpinUpUs = 300000;
-// Rotations of the first session: after the default (learned) calibration, which takes sweeps
-// 5..14 of the stream (background.frame 5, 2 x 5 sweeps), and before the lidar stops.
-constexpr std::uint32_t kTargetFrom = 16, kTargetTo = 20;
+// The target's rotations, counted from the one the stream was in when the node first reported
+// MONITOR (after the default learned calibration: sweeps 5..14 of the stream, background.frame 5,
+// 2 x 5 sweeps), and before the lidar stops. Relative, not fixed: a calibration that took longer
+// because sweeps were lost while the emulator fell behind must still learn an empty scene, and
+// the monitor must still see the target.
+constexpr std::uint32_t kTargetFrom = 1, kTargetTo = 5;
 constexpr std::uint64_t kStopUs = 2500000;
 constexpr std::uint64_t kResumeUs = 3500000;
 constexpr std::uint64_t kApproachDropUs = 4000000;
@@ -57,6 +60,8 @@ struct Crossing {
   bool eth_started = false;
   hal::EthStats stats{};
   std::uint64_t last_packet_us = 0;  // node time of the last packet handed out
+  bool monitor_seen = false;
+  std::uint32_t monitor_rotation = 0;  // of the first session, when the node first monitored
   // What the node did, for the report.
   bool saw_warmup = false, saw_calibrate = false, saw_monitor = false;
   bool lidar_on_in_standby = false;
@@ -143,7 +148,8 @@ Status synthetic_eth_receive(MutableByteSpan buf, std::size_t* len) {
   static const lxg::SyntheticLidar lidar;
   const auto p = static_cast<std::uint32_t>(g.next_packet++);
   const std::uint32_t rotation = p / lxg::kSyntheticPacketsPerTurn;
-  const bool target = g.sessions == 1 && rotation >= kTargetFrom && rotation < kTargetTo;
+  const bool target = g.sessions == 1 && g.monitor_seen && rotation >= g.monitor_rotation + kTargetFrom &&
+                      rotation < g.monitor_rotation + kTargetTo;
   lidar.write_frame(p, target, buf);
   *len = lxg::kSyntheticFrameBytes;
   ++g.stats.rx_frames;
@@ -168,6 +174,10 @@ NodeParams board_node_params() {
 
 bool board_node_run_over(const Node& node) {
   if (lidar_is_gem()) return replay_run_over(node);
+  if (node.mode() == NodeMode::kMonitor && !g.monitor_seen && g.sessions == 1) {
+    g.monitor_seen = true;
+    g.monitor_rotation = static_cast<std::uint32_t>(g.next_packet / lxg::kSyntheticPacketsPerTurn);
+  }
   if (uplink_run_seconds() != 0) return uplink_run_over(node);
   const std::uint64_t now = hal::clock_now_us();
   switch (node.mode()) {
