@@ -2,6 +2,8 @@
 
 #include <cstring>
 
+#include "boards/common/dma_barrier.h"
+
 #include "lxguard/base/limits.h"
 
 namespace lxg::gem {
@@ -14,16 +16,7 @@ constexpr std::uint32_t kMdioPolls = 200000;
 constexpr std::uint32_t kMdcMaxHz = 2500000;  // IEEE 802.3 22.2.2.13
 constexpr std::uint32_t kMdcDividers[8] = {8, 16, 32, 48, 64, 96, 128, 224};
 
-// Orders the CPU's accesses to descriptor memory against the MAC's (a DMA master) and against
-// the register writes that tell the MAC to look again. Normal non-cacheable memory is weakly
-// ordered (ARM ARM A3.8): without this the used bit could be seen before the length it guards.
-inline void dma_barrier() {
-#if defined(__arm__)
-  asm volatile("dsb" ::: "memory");
-#else
-  __atomic_thread_fence(__ATOMIC_SEQ_CST);
-#endif
-}
+using lxg::fw::dma_barrier;  // boards/common/dma_barrier.h
 
 // The MAC sees 32-bit bus addresses; on the boards memory is identity-mapped (mmu.cpp). On a
 // 64-bit host the fake MAC finds buffers by index, so the truncation is harmless there.

@@ -2,20 +2,12 @@
 
 #include <cstring>
 
+#include "boards/common/dma_barrier.h"
+
 namespace lxg::hdmac {
 namespace {
 
-// Orders the CPU's accesses to descriptors and ring against the DMAC's (another bus master) and
-// against the register writes that start it: Normal non-cacheable memory is weakly ordered
-// (ARM ARM A3.8), so a cleared DONE could otherwise reach memory before the reads of the data it
-// hands back, or a descriptor after the channel enable that fetches it.
-inline void dma_barrier() {
-#if defined(__arm__)
-  asm volatile("dsb" ::: "memory");
-#else
-  __atomic_thread_fence(__ATOMIC_SEQ_CST);
-#endif
-}
+using lxg::fw::dma_barrier;  // boards/common/dma_barrier.h
 
 std::uint32_t identity_bus(const void* p) {
   return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(p));
