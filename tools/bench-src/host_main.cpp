@@ -108,7 +108,9 @@ int cmd_run(int argc, char** argv) {
   d["source"] = a->get("source", a->get("capture"));
   d["capture"] = a->get("capture");
   d["config"] = json::parse(tools::config_to_json(config, -1));
-  d["frames"] = {{"monitor", st.monitor_frames}, {"decode", st.decode_frames}, {"pipeline", st.pipeline_frames}};
+  d["frames"] = {{"monitor", st.monitor_frames}, {"decode", st.decode_frames}, {"pipeline", st.pipeline_frames},
+                 {"default", st.default_frames}};
+  d["default_calibration"] = st.default_calibration_note.empty() ? "the default (" + std::to_string(work.default_settings().calibration.frames) + " + " + std::to_string(work.default_settings().calibration.frames) + " sweeps)" : st.default_calibration_note;
   d["packets"] = st.data_packets;
   d["ethernet_frames"] = st.ethernet_frames;
   d["per_frame_mean"] = {{"cr_points", st.cr_points},

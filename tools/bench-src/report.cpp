@@ -204,6 +204,7 @@ ojson build_report(const std::vector<ojson>& datasets, const Facts& facts) {
                       {"cpi", kAssumedCpi},
                       {"cpi_note", "assumed for a Cortex-A5 with I- and D-caches on; QEMU counts instructions, not cycles"}};
   b["targets"] = {{"arm_total_instructions_per_frame", kTargetTotalInstructions},
+                  {"arm_default_instructions_per_frame", kTargetDefaultInstructions},
                   {"arm_image_chain_instructions_per_frame", kTargetImageChainInstructions},
                   {"arm_ingest_instructions_per_packet", kTargetIngestInstructionsPerPacket},
                   {"host_speedup_vs_opencv_1t", kTargetSpeedupVsOpenCv},
@@ -272,6 +273,8 @@ ojson build_report(const std::vector<ojson>& datasets, const Facts& facts) {
     if (arm.value("available", false)) {
       check(&misses, arm["instructions_per_frame"]["total"].get<double>() <= kTargetTotalInstructions,
             name + ": ARM total instructions per frame");
+      check(&misses, arm["instructions_per_frame"]["default"].get<double>() <= kTargetDefaultInstructions,
+            name + ": ARM default-mode instructions per frame");
       check(&misses, arm["instructions_per_frame"]["image_chain"].get<double>() <= kTargetImageChainInstructions,
             name + ": ARM image chain instructions per frame");
       check(&misses, arm["instructions_per_packet"]["ingest"].get<double>() <= kTargetIngestInstructionsPerPacket,
@@ -329,6 +332,8 @@ std::string format_table(const ojson& b) {
   for (const std::string& a : absent) t.line(a);
 
   t.section("HOST: median ns per frame (per packet where said)");
+  t.row("DEFAULT mode, whole sweep", cells(ds, "/host/ns_per_frame/default", g), "learned + gate + filters + message");
+  t.row("golden mode (the paper's), whole sweep", cells(ds, "/host/ns_per_frame/total", g), "pipeline + message");
   t.row("decode per frame", cells(ds, "/host/ns_per_frame/decode", g));
   t.row("decode per packet (all packets)", cells(ds, "/host/ns_per_packet/decode", g));
   t.row("decode packets/s", cells(ds, "/host/packets_per_s/decode", kps));
@@ -374,6 +379,10 @@ std::string format_table(const ojson& b) {
   }
 
   t.section("ARM: exact instructions per frame (per packet where said), qemu-arm");
+  t.row("DEFAULT mode, whole sweep", cells(ds, "/arm/instructions_per_frame/default", g),
+        "<= 1,500,000: " + verdict(ds, "/arm/instructions_per_frame/default", kTargetDefaultInstructions, true));
+  t.row("golden mode (the paper's), whole sweep", cells(ds, "/arm/instructions_per_frame/total", g),
+        "pipeline + message (rows below: its stages)");
   t.row("decode per frame", cells(ds, "/arm/instructions_per_frame/decode", g));
   t.row("decode per packet (all packets)", cells(ds, "/arm/instructions_per_packet/decode", g));
   t.row("net per Ethernet frame", cells(ds, "/arm/instructions_per_packet/net", g));

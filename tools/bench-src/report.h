@@ -29,6 +29,8 @@ class Facts {
 inline constexpr double kClockMhz = 528.0;
 inline constexpr double kAssumedCpi = 1.5;  // a Cortex-A5 with its caches on
 inline constexpr double kTargetTotalInstructions = 3e6;
+// The default mode's whole sweep (learned, range gate, filters, chain, message): issue 18.
+inline constexpr double kTargetDefaultInstructions = 1.5e6;
 inline constexpr double kTargetImageChainInstructions = 2e6;
 inline constexpr double kTargetIngestInstructionsPerPacket = 12000;
 inline constexpr double kTargetSpeedupVsOpenCv = 2.0;

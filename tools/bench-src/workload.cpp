@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "lxguard/ingest/capture.h"
+#include "lxguard/site/calib_file.h"
 #include "lxguard/image/gaussian.h"
 #include "lxguard/image/imageops.h"
 #include "lxguard/scene/foreground.h"
@@ -33,6 +34,7 @@ constexpr StageInfo kStages[kStageCount] = {
     {Stage::kMessage, "message", "message: encode+HMAC", Per::kFrame},
     {Stage::kPipeline, "pipeline", "pipeline (net..alarm)", Per::kFrame},
     {Stage::kGate, "gate", "learned mode: gate+isolated+clusters", Per::kFrame},
+    {Stage::kDefault, "default", "DEFAULT mode: pipeline + message", Per::kFrame},
 };
 
 bool fail(std::string* error, const std::string& why) {
@@ -45,6 +47,15 @@ bool same_components(const ComponentList& a, const ComponentList& b) {
   for (std::size_t i = 0; i < a.size(); ++i)
     if (std::memcmp(&a[i], &b[i], sizeof(Component)) != 0) return false;
   return true;
+}
+
+// The config at the default background settings (learned, range gate, filters), with its own
+// background.frame: what kDefault runs.
+Config default_mode(const Config& c) {
+  Config d = c;
+  d.background = BackgroundConfig{};
+  d.background.frame = c.background.frame;
+  return d;
 }
 
 }  // namespace
@@ -86,6 +97,9 @@ struct Workload::Impl {
   RangeGate gate;
   ForegroundStage front;
   std::vector<Point> front_work = std::vector<Point>(kMaxFramePoints);  // its foreground points
+  // kDefault: the node as it runs at the defaults, after its calibration.
+  Pipeline default_pipeline;
+  Alert default_alert;
 };
 
 Workload::Workload() : impl_(std::make_unique<Impl>()) {}
@@ -97,6 +111,8 @@ bool Workload::load(const std::vector<std::uint8_t>& capture, const Config& conf
   config_ = config;
   const Status st = pipeline_settings(config, &settings_);
   if (!st) return fail(error, std::string("config: ") + st.reason());
+  const Status ds = pipeline_settings(default_mode(config), &default_settings_);
+  if (!ds) return fail(error, std::string("config, default mode: ") + ds.reason());
   CaptureReader reader;
   const Status opened = reader.open(ByteSpan(capture.data(), capture.size()));
   if (!opened) return fail(error, std::string("capture: ") + opened.reason());
@@ -124,6 +140,8 @@ bool Workload::prepare(std::size_t max_frames, std::string* error) {
   Impl& m = *impl_;
   frames_.clear();
   stats_ = CaptureStats{};
+  // Before any cut: the default mode calibrates over more sweeps than the golden frame needs.
+  if (!calibrate_default(error)) return false;
   if (!m.pipeline.configure(settings_)) return fail(error, "pipeline: configure failed");
   // Every CR point of each frame (the Pipeline filters a gated frame's in place).
   std::vector<Point> cr_now;
@@ -238,6 +256,64 @@ bool Workload::prepare(std::size_t max_frames, std::string* error) {
   run(Stage::kDecode);
   stats_.decode_frames = m.sweep.events()[SweepEvent::kFrames];
   stats_.pipeline_frames = static_cast<std::size_t>(run(Stage::kPipeline) >> 32);
+  stats_.default_frames = static_cast<std::size_t>(run(Stage::kDefault) >> 32);
+  return true;
+}
+
+// The default-mode Pipeline over the capture until its calibration completes (range gate, then
+// the band model), kept as a calibration file so that every kDefault pass starts calibrated, as
+// a commissioned node does. Fails, saying why, when the capture never completes one.
+bool Workload::calibrate_default(std::string* error) {
+  Pipeline& p = impl_->default_pipeline;
+  // A capture too short for the default calibration (nebula: 5 rotations) calibrates over the
+  // sweeps it has, half for the gate and half for the band model: a model's size, and so the
+  // cost of a monitored sweep, does not depend on how many sweeps learned it.
+  std::uint32_t sweeps = 0;
+  const FrameReport* done = nullptr;
+  for (int attempt = 0; attempt < 2 && !done; ++attempt) {
+    if (attempt == 1) {
+      const std::uint32_t after = sweeps > default_settings_.background_frame ? sweeps - default_settings_.background_frame : 0;
+      const std::uint16_t n = static_cast<std::uint16_t>(after / 2);
+      if (n < 1 || n >= default_settings_.calibration.frames) break;
+      default_settings_.calibration.frames = n;
+      if (default_settings_.range_gate.min_sweeps > n) default_settings_.range_gate.min_sweeps = static_cast<std::uint8_t>(n);
+      stats_.default_calibration_note = "calibrated over " + std::to_string(2 * n) + " sweeps (the capture's)";
+    }
+    if (!p.configure(default_settings_)) return fail(error, "default mode: configure failed");
+    sweeps = 0;
+    for (const auto& e : ethernet_) {
+      const FrameReport* r = p.on_ethernet_frame(ByteSpan(e.data(), e.size()));
+      if (!r) continue;
+      ++sweeps;
+      if (r->calibration) {
+        done = r;
+        break;
+      }
+    }
+  }
+  if (!done) return fail(error, "default mode: the capture ends before its calibration completes");
+  if (done->calibration->issue != CalibrationIssue::kNone || !p.has_background())
+    return fail(error, std::string("default mode: calibration refused: ") + done->fault_reason);
+  CalibrationFileInfo info;
+  info.geometry = calibration_geometry(default_mode(config_));
+  info.mode = BackgroundMode::kLearned;
+  info.sweeps = default_settings_.calibration.frames;
+  info.tolerance_x_px = default_settings_.calibration.tolerance_x_px;
+  info.tolerance_z_px = default_settings_.calibration.tolerance_z_px;
+  info.spread_gain_pct = default_settings_.calibration.spread_gain_pct;
+  info.threshold = default_settings_.detect.threshold;
+  const RangeGate& rg = p.range_gate();
+  if (rg.valid()) {
+    info.range_min_sweeps = default_settings_.range_gate.min_sweeps;
+    info.range_gate_sweeps = default_settings_.calibration.frames;  // (the band model's as many)
+  }
+  const Background& bg = p.background();
+  default_calibration_.assign(calibration_file_bytes(bg.width, bg.height, rg.valid()), 0);
+  const auto n = encode_calibration_file(bg, info, MutableByteSpan(default_calibration_.data(), default_calibration_.size()), &rg);
+  if (!n.is_ok()) return fail(error, std::string("default mode: calibration file: ") + n.status().reason());
+  default_calibration_.resize(*n);
+  if (!p.configure(default_settings_) || !p.load_calibration(ByteSpan(default_calibration_.data(), default_calibration_.size())))
+    return fail(error, "default mode: the Pipeline refused its own calibration file");
   return true;
 }
 
@@ -255,6 +331,8 @@ std::size_t Workload::frames(Stage s) const {
       return stats_.decode_frames;
     case Stage::kPipeline:
       return stats_.pipeline_frames;
+    case Stage::kDefault:
+      return stats_.default_frames;
     default:
       return stats_.monitor_frames;
   }
@@ -399,6 +477,25 @@ std::uint64_t Workload::run(Stage s) {
           ++reports;
           acc += r->objects.size();
         }
+      }
+      acc = (reports << 32) | (acc & 0xFFFFFFFFu);
+      break;
+    }
+    case Stage::kDefault: {
+      // Calibration given: every monitored sweep goes through ingest, the range gate, the
+      // isolated filter, the image chain, objects, tracker, alarm, and its alert is sent.
+      Pipeline& p = m.default_pipeline;
+      p.configure(default_settings_).ignore();
+      p.load_calibration(ByteSpan(default_calibration_.data(), default_calibration_.size())).ignore();
+      std::uint64_t reports = 0;
+      for (const auto& e : ethernet_) {
+        const FrameReport* r = p.on_ethernet_frame(ByteSpan(e.data(), e.size()));
+        if (!r || r->state != NodeState::kMonitor) continue;
+        ++reports;
+        fill_alert(*r, &m.default_alert);
+        m.node_time_us += 100000;
+        const auto n = m.sender.send(m.default_alert, m.node_time_us, MutableByteSpan(m.message, sizeof m.message));
+        if (n.is_ok()) acc += *n + m.message[*n - 1];
       }
       acc = (reports << 32) | (acc & 0xFFFFFFFFu);
       break;

@@ -52,6 +52,7 @@ enum class Stage : std::uint8_t {
   kMessage,              // fill_alert + AlertSender::send (encode + HMAC-SHA256)
   kPipeline,             // Pipeline::on_ethernet_frame over the capture, background given
   kGate,                 // learned mode's front: RangeGate::filter, drop_isolated, clusters, evidence
+  kDefault,              // the DEFAULT mode end to end: Pipeline (learned, range gate, filters) + message
   kCount
 };
 inline constexpr std::size_t kStageCount = static_cast<std::size_t>(Stage::kCount);
@@ -89,6 +90,8 @@ struct CaptureStats {
   std::size_t monitor_frames = 0;   // of which in state monitor (the per-frame stages' frames)
   std::size_t decode_frames = 0;    // frames completed by one Sweep pass (kDecode's divisor)
   std::size_t pipeline_frames = 0;  // reports of one kPipeline pass (background given)
+  std::size_t default_frames = 0;   // monitor reports of one kDefault pass (calibration given)
+  std::string default_calibration_note;  // set when the capture was too short for the default's
   double cr_points = 0;             // per monitor frame, mean
   double components = 0;            // per monitor frame, mean
   double objects = 0;               // per monitor frame, mean
@@ -121,6 +124,9 @@ class Workload {
   const CaptureStats& stats() const { return stats_; }
   const Config& config() const { return config_; }
   const PipelineSettings& settings() const { return settings_; }
+  // The default mode's settings (kDefault): the config with its background settings at the
+  // defaults (learned, range gate, isolated filter), background.frame kept.
+  const PipelineSettings& default_settings() const { return default_settings_; }
   const std::vector<FrameData>& frame_data() const { return frames_; }
   const Background& background() const;
 
@@ -129,6 +135,10 @@ class Workload {
   std::unique_ptr<Impl> impl_;
   Config config_;
   PipelineSettings settings_;
+  PipelineSettings default_settings_;
+  // kDefault's model: the default-mode Pipeline's own calibration on this capture, as a file.
+  std::vector<std::uint8_t> default_calibration_;
+  bool calibrate_default(std::string* error);
   std::vector<std::vector<std::uint8_t>> ethernet_;  // accepted frames, capture order
   std::vector<std::size_t> data_index_;               // which of them carry data payloads
   std::vector<std::size_t> payload_offset_;           // and where their payloads are
