@@ -702,3 +702,141 @@ TEST_CASE("sim: the CLI writes the three files, the same bytes twice, and refuse
     CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
   }
 }
+
+// --- real-sensor effects (tools/lib/sim/effects.h), each off unless a scenario sets it ---------
+
+TEST_CASE("sim effects: off by default; the scenarios that use them are listed and set them") {
+  const World w;
+  CHECK(w.effects.mixed.prob == 0);
+  CHECK_FALSE(w.effects.vibration.enabled);
+  CHECK(w.effects.clumps.per_s == 0);
+  std::string err;
+  auto mixed = build_world("mixed-pixels", 100, 30, 5, &err);
+  auto shaken = build_world("vibration", 100, 30, 5, &err);
+  auto dark = build_world("dark-targets", 100, 60, 5, &err);
+  auto clumps = build_world("snow-clumps", 100, 30, 5, &err);
+  auto plain = build_world("default", 100, 30, 5, &err);
+  REQUIRE((mixed && shaken && dark && clumps && plain));
+  CHECK(mixed->effects.mixed.prob > 0);
+  CHECK(shaken->effects.vibration.enabled);
+  CHECK(clumps->effects.clumps.per_s > 0);
+  CHECK(clumps->weather.kind == WeatherKind::kSnow);
+  CHECK(plain->effects.mixed.prob == 0);
+  CHECK_FALSE(plain->effects.vibration.enabled);
+  REQUIRE_FALSE(dark->targets.empty());
+  for (const Target& t : dark->targets) {
+    CHECK(t.look.refl_body <= 6);
+    CHECK(t.look.refl_legs <= 6);
+  }
+}
+
+TEST_CASE("sim effects: mixed pixels put returns between a post and the wall behind it") {
+  World w = bare_world();
+  w.site.prims.push_back(make_box_lohi({-30, 10, -20}, {30, 10.5, 20}, Material{50, 0, 0}));
+  w.site.prims.push_back(make_box_lohi({-0.3, 5, -20}, {0.3, 5.3, 20}, Material{50, 0, 0}));  // a post
+  SimOptions o = ideal_options(2);
+  auto between = [&](const World& world) {
+    int n = 0;
+    for (const auto& p : decode(parse_pcap(run(world, o).pcap)).points)
+      if (p.window >= 0 && p.y > 5600 && p.y < 9700) ++n;
+    return n;
+  };
+  CHECK(between(w) == 0);  // without the effect every return is on one surface or the other
+  w.effects.mixed.prob = 1.0;
+  const int mixed = between(w);
+  CHECK(mixed >= 2 * 16);  // both edges of the post, every laser, both sweeps: most of them
+  w.effects.mixed.prob = 0.3;
+  const int some = between(w);
+  CHECK(some > 0);
+  CHECK(some < mixed);
+}
+
+TEST_CASE("sim effects: vibration tilts each sweep a little, knocks by 0.1-0.3 deg, then rings down") {
+  Vibration v;
+  v.enabled = true;
+  v.knocks_per_min = 0;
+  v.drift_deg_per_min = 0;
+  const VibrationPath quiet(v, 7, 60, 600);
+  double sum2 = 0;
+  for (int s = 0; s < 600; ++s) {
+    double pitch, roll;
+    quiet.at(s * 0.1, s, &pitch, &roll);
+    CHECK(std::fabs(pitch) <= 3.6 * v.jitter_deg);
+    sum2 += pitch * pitch;
+  }
+  CHECK(std::sqrt(sum2 / 600) == Approx(v.jitter_deg).epsilon(0.2));
+  v.jitter_deg = 0;
+  v.knocks_per_min = 30;
+  const VibrationPath knocked(v, 7, 60, 600);
+  double peak = 0;
+  for (int i = 0; i < 60000; ++i) {
+    double pitch, roll;
+    knocked.at(i * 0.001, i / 100, &pitch, &roll);
+    peak = std::max(peak, std::hypot(pitch, roll));
+  }
+  CHECK(peak >= 0.1);
+  CHECK(peak <= 2 * v.knock_hi_deg);  // two knocks may overlap
+  v.knocks_per_min = 0;
+  v.drift_deg_per_min = 0.1;
+  const VibrationPath drifting(v, 7, 60, 600);
+  double p0, p1, r;
+  drifting.at(0, 0, &p0, &r);
+  drifting.at(60, 599, &p1, &r);
+  CHECK(p1 - p0 == Approx(0.1));
+  CHECK(v.max_tilt_deg(60) >= 0.1 + v.knock_hi_deg);
+
+  // In the capture: the ground seen by one laser moves from sweep to sweep (ideal sensor).
+  World w = bare_world();
+  w.site.ground.enabled = true;
+  w.site.ground.roughness_m = 0;
+  SimOptions o = ideal_options(6);
+  auto ground_z = [&](const World& world) {
+    std::map<int, std::pair<double, int>> per;
+    for (const auto& p : decode(parse_pcap(run(world, o).pcap)).points)
+      if (p.window >= 0 && p.laser == 0) {
+        per[p.window].first += p.range_mm;
+        per[p.window].second += 1;
+      }
+    double lo = 1e9, hi = -1e9;
+    for (const auto& [win, s] : per) {
+      lo = std::min(lo, s.first / s.second);
+      hi = std::max(hi, s.first / s.second);
+    }
+    return hi - lo;
+  };
+  CHECK(ground_z(w) < 1.0);
+  w.effects.vibration.enabled = true;
+  w.effects.vibration.jitter_deg = 0.1;
+  CHECK(ground_z(w) > 10.0);  // 0.1 deg at -15 deg over 7 m of ground: tens of mm of range
+}
+
+TEST_CASE("sim effects: snow clumps are small, short-lived, drifting and never labelled") {
+  SnowClumps c;
+  c.per_s = 50;
+  const ClumpField f(c, 3, 20);
+  REQUIRE(f.enabled());
+  std::size_t total = 0;
+  for (int i = 10; i < 190; ++i) {
+    std::vector<Prim> now;
+    f.alive(i * 0.1, &now);
+    total += now.size();
+    for (const Prim& p : now) {
+      CHECK(p.owner == kOwnerWeather);
+      CHECK(p.half.x >= c.size_lo_m / 2 - 1e-9);
+      CHECK(p.half.x <= c.size_hi_m / 2 + 1e-9);
+      CHECK(p.mat.pass_prob == c.pass_prob);
+    }
+  }
+  // About per_s x mean life alive at once.
+  CHECK(total / 180.0 == Approx(c.per_s * 0.5 * (c.life_lo_s + c.life_hi_s)).epsilon(0.35));
+  CHECK_FALSE(ClumpField(SnowClumps{}, 3, 20).enabled());
+
+  World w = bare_world();
+  w.effects.clumps.per_s = 200;
+  SimOptions o = ideal_options(5);
+  const Out r = run(w, o);
+  int in_cr_points = 0;
+  for (const auto& p : decode(parse_pcap(r.pcap)).points) in_cr_points += p.window >= 0 && in_cr(p);
+  CHECK(in_cr_points > 0);  // the clumps return
+  for (const auto& fr : r.frames()) CHECK(fr["targets"].empty());
+}

@@ -485,6 +485,37 @@ void sc_snow(Script& s) {
   s.w->weather = weather_preset(WeatherKind::kSnow);
 }
 
+// ---- real-sensor effects (effects.h): the scene and traffic of `typical`, one effect each ----
+
+void sc_mixed_pixels(Script& s) {
+  typical(s, 0.8);
+  s.w->effects.mixed.prob = 0.5;  // half the firings that straddle an edge return in between
+}
+
+void sc_vibration(Script& s) {
+  typical(s, 0.8);
+  s.w->effects.vibration.enabled = true;
+}
+
+// Targets in black clothes and dark paint (reflectivity 2..6): the return model loses them more
+// often, the more so the further and the more grazing.
+void sc_dark_targets(Script& s) {
+  typical(s, 0.8);
+  for (Target& t : s.w->targets) {
+    t.look.refl_body = s.rng.uniform(2, 6);
+    t.look.refl_legs = s.rng.uniform(2, 6);
+    t.look.refl_top = t.look.refl_body;
+    t.look.refl_head = s.rng.uniform(4, 10);
+  }
+}
+
+// Heavy snow: the snow preset's flakes plus drifting clumps, about 25 born a second in the CR's
+// box (a dozen alive at once), light traffic as `snow`.
+void sc_snow_clumps(Script& s) {
+  sc_snow(s);
+  s.w->effects.clumps.per_s = 25;
+}
+
 struct Entry {
   ScenarioInfo info;
   void (*build)(Script&);
@@ -508,6 +539,10 @@ const std::vector<Entry>& entries() {
       {{"stop-and-go", "every vehicle stops at the stop lines; queues; pedestrians pause"}, sc_stop_and_go, GroundCover::kDry},
       {{"night-rain", "lighter default traffic in rain on a wet (darker) crossing"}, sc_night_rain, GroundCover::kWet},
       {{"snow", "light traffic in falling snow on a snow-covered crossing"}, sc_snow, GroundCover::kSnow},
+      {{"mixed-pixels", "default traffic; half the beams straddling a depth edge return a range in between"}, sc_mixed_pixels, GroundCover::kDry},
+      {{"vibration", "default traffic; the mast shakes: jitter per sweep, knocks of 0.1-0.3 deg, a slow drift"}, sc_vibration, GroundCover::kDry},
+      {{"dark-targets", "default traffic, every target dark (reflectivity 2-6): fewer returns"}, sc_dark_targets, GroundCover::kDry},
+      {{"snow-clumps", "heavy snow: light traffic, falling snow and drifting clumps of flakes (0.1-0.25 m, 0.2-0.5 s)"}, sc_snow_clumps, GroundCover::kSnow},
   };
   return e;
 }

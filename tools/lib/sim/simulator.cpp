@@ -113,15 +113,21 @@ class Run {
         rot_(misaim_rotation(o.misaim_deg)),
         rotated_(!rot_.is_identity()),
         rot_t_(rot_.transposed()),
-        cull_margin_deg_(2 * std::fabs(o.misaim_deg) + 1.0),
+        tilt_deg_(world.effects.vibration.max_tilt_deg(capture_duration_us(o) * 1e-6)),
+        cull_margin_deg_(2 * (std::fabs(o.misaim_deg) + tilt_deg_) + 1.0),
         cr_m_(o.cr.metres()),
         weather_(o.weather ? weather_preset(*o.weather) : world.weather),
         key_salt_(mix64(o.seed ^ 0x6c78677561726421ULL)),
-        caster_(world.site, laser_bands(o.misaim_deg)),
+        caster_(world.site, laser_bands(std::fabs(o.misaim_deg) + tilt_deg_)),
         sensor_rng_(o.seed, Stream::kSensor),
         weather_rng_(o.seed, Stream::kWeather),
         book_(o.cr, o.min_points, &world.targets, rot_t_, labels_out),
-        az_(az_table()) {
+        az_(az_table()),
+        mixed_(world.effects.mixed),
+        effects_rng_(o.seed, static_cast<Stream>(7)),
+        vibration_(world.effects.vibration, o.seed, capture_duration_us(o) * 1e-6, o.frames + 1),
+        clumps_(world.effects.clumps, o.seed, capture_duration_us(o) * 1e-6),
+        rot_now_(rot_) {
     if (pcap_out) pcap_.emplace(pcap_out);
     for (int l = 0; l < 16; ++l) {
       cos_el_[l] = std::cos(kLaserElevationDeg[l] * kDegToRad);
@@ -133,6 +139,8 @@ class Run {
     cos_edge_ = std::cos(edge);
     sin_edge_ = std::sin(edge);
     next_gps_us_ = (std::uint64_t{o.start_us} + 999999) / 1000000 * 1000000;
+    cos_foot_ = std::cos(mixed_.footprint_deg * kDegToRad);
+    sin_foot_ = std::sin(mixed_.footprint_deg * kDegToRad);
   }
 
   SimStats run() {
@@ -152,6 +160,7 @@ class Run {
     const double t0 = static_cast<double>(p) * pkt_us_;
     const double t_mid_s = (t0 + 0.5 * pkt_us_) * 1e-6;
     caster_.set_time(t_mid_s);
+    if (vibration_.enabled()) shake(t0, t_mid_s);
     pose_targets(t0, t_mid_s);
 
     // Block azimuths as cdeg turned since the start (u), written mod 36000.
@@ -198,14 +207,45 @@ class Run {
       posed_targets_.push_back({i, first, posed_.size() - first});
       for (std::size_t k = first; k < posed_.size(); ++k) caster_.add_dynamic(posed_[k]);
     }
+    if (clumps_.enabled()) {
+      clump_prims_.clear();
+      clumps_.alive(t_mid_s, &clump_prims_);
+      for (const Prim& c : clump_prims_) caster_.add_dynamic(c);
+    }
+  }
+
+  // The mast's motion this packet (effects.h): the mis-aim plus the vibration's pitch and roll
+  // of the sweep the packet belongs to. (Labels keep the nominal pose: a few cm at 10 m.)
+  void shake(double t0, double t_mid_s) {
+    const int sweep = static_cast<int>(rate_ * t0 / 360.0);
+    double pitch = 0, roll = 0;
+    vibration_.at(t_mid_s, sweep, &pitch, &roll);
+    const double d = o_.misaim_deg;
+    rot_now_ = Mat3::rotation_deg(-d + pitch, d / 2 + roll, d / 4);
+  }
+
+  // Mixed pixel (effects.h): the beam's other edge, footprint_deg further along the rotation;
+  // when it meets a surface more than min_jump_m away from the main hit, the sensor reports,
+  // with probability `prob`, one range in between (a point on neither surface: owner static).
+  void mix_edge(double sin_a, double cos_a, double az_deg, int l, std::uint64_t key, const Hit& hit, Echo* e) {
+    Hit other;
+    double az_o = az_deg + mixed_.footprint_deg;
+    if (az_o >= 360.0) az_o -= 360.0;
+    if (!cast(sin_a * cos_foot_ + cos_a * sin_foot_, cos_a * cos_foot_ - sin_a * sin_foot_, az_o, l,
+              key ^ 0x4000000000000000ULL, &other))
+      return;
+    if (std::fabs(other.t - hit.t) <= mixed_.min_jump_m || !effects_rng_.chance(mixed_.prob)) return;
+    e->range_m += effects_rng_.uniform(0.15, 0.85) * (other.t - hit.t);
+    e->strength *= 0.5;
+    e->owner = kOwnerStatic;
   }
 
   // Casts a ray at sensor azimuth (sin_a, cos_a), az_deg in [0, 360), for laser l.
   bool cast(double sin_a, double cos_a, double az_deg, int l, std::uint64_t key, Hit* hit) const {
     Vec3 d{cos_el_[l] * sin_a, cos_el_[l] * cos_a, sin_el_[l]};
     double el = kLaserElevationDeg[l] * kDegToRad;
-    if (rotated_) {
-      d = rot_ * d;
+    if (rotated_ || vibration_.enabled()) {
+      d = rot_now_ * d;
       az_deg = azimuth_deg(d.x, d.y);
       el = std::asin(std::clamp(d.z, -1.0, 1.0));
     }
@@ -236,7 +276,10 @@ class Run {
       Hit hit;
       const bool found = cast(sa, ca, az_mod, l, key, &hit);
       Echo e;
-      if (found && make_echo(hit, o_.sensor, weather_, sensor_rng_, &e)) cand.add(e);
+      if (found && make_echo(hit, o_.sensor, weather_, sensor_rng_, &e)) {
+        if (mixed_.prob > 0) mix_edge(sa, ca, az_mod, l, key, hit, &e);
+        cand.add(e);
+      }
       if (weather_echo(weather_, found ? hit.t : 1e9, weather_rng_, &e)) {
         cand.add(e);
         ++st_.weather_returns;
@@ -366,6 +409,7 @@ class Run {
   const Mat3 rot_;
   const bool rotated_;
   const Mat3 rot_t_;
+  const double tilt_deg_;  // the vibration's largest tilt (0: none)
   const double cull_margin_deg_;
   const Aabb cr_m_;
   const Weather weather_;
@@ -380,6 +424,13 @@ class Run {
   std::uint64_t next_gps_us_;
   SimStats st_;
 
+  const MixedPixels mixed_;
+  Rng effects_rng_;  // the mixed pixels' draws (effects.cpp numbers the other effects' streams)
+  const VibrationPath vibration_;
+  const ClumpField clumps_;
+  Mat3 rot_now_;
+  double cos_foot_ = 1, sin_foot_ = 0;
+  std::vector<Prim> clump_prims_;
   std::vector<Prim> posed_;
   std::vector<Posed> posed_targets_;
   std::vector<std::pair<std::size_t, int>> hit_targets_;  // (posed slot, window) this packet

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "tools/lib/sim/effects.h"
 #include "tools/lib/sim/labels.h"
 #include "tools/lib/sim/scene.h"
 #include "tools/lib/sim/targets.h"
@@ -26,6 +27,7 @@ struct World {
   Site site;
   std::vector<Target> targets;
   Weather weather;
+  SensorEffects effects;  // real-sensor effects (effects.h), off unless a scenario sets them
 };
 
 struct SimOptions {
