@@ -240,8 +240,9 @@ Span<const Point> Pipeline::crop_to_cr(Span<const Point> points, FrameReport* r)
 // Learned mode's front end (foreground.h): the range gate, the isolated filter, the clusters.
 void Pipeline::run_front_end(Span<const Point> cr_points, FrameReport* r) {
   // In place: behind a gate the foreground overwrites the CR points in the frame buffer.
-  const Foreground& fg = front_.run(cr_points, Span<Point>(points_, kMaxFramePoints), &gate_,
-                                    foreground_params(settings_), settings_.map);
+  ForegroundParams params = foreground_params(settings_);
+  params.clusters = phase_buffers_free(Phase::kClusters).is_ok();  // not while calibrating
+  const Foreground& fg = front_.run(cr_points, Span<Point>(points_, kMaxFramePoints), &gate_, params, settings_.map);
   if (fg.gated) last_points_ = fg.points;
   r->range_gate = fg.gated;
   r->gated_points = fg.gated_points;
@@ -380,6 +381,15 @@ void Pipeline::calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport
   }
 }
 
+// Whether monitoring's scratch (`phase`) may use the phase buffers (pipeline.h): the range gate's
+// learning does not hold them. Never otherwise by construction (no cluster or update runs while
+// calibrating); a breach is refused, never two users writing one storage.
+Status Pipeline::phase_buffers_free(Phase phase) const {
+  if (phase != Phase::kGate && (gate_learner_.started() || gate_learner_.counting_band()))
+    return Status(StatusCode::kInternal, "phase buffers: the range gate's learning holds them");
+  return Status::ok();
+}
+
 // The guarded update of the reference (see pipeline.h), and the background fields of the report.
 // Any fault, detection, track or alarm restarts the quiet time: a stalled car is never absorbed.
 void Pipeline::guarded_update(ConstImageView raw, std::uint32_t t_us, FrameReport* r) {
@@ -393,8 +403,8 @@ void Pipeline::guarded_update(ConstImageView raw, std::uint32_t t_us, FrameRepor
   quiet_us_ = busy ? 0 : quiet_us_ + dt;
   const UpdateParams& u = settings_.update;
   if (u.enabled && !busy && quiet_us_ >= std::uint64_t{u.quiet_s} * 1000000u &&
-      since_update_us_ >= std::uint64_t{u.interval_s} * 1000000u) {
-    const ImageView smoothed{update_frame_, raw.width, raw.height, raw.width};
+      since_update_us_ >= std::uint64_t{u.interval_s} * 1000000u && phase_buffers_free(Phase::kUpdate).is_ok()) {
+    const ImageView smoothed{phase_.update_frame, raw.width, raw.height, raw.width};
     if (gaussian11(raw, smoothed, &scratch_.gaussian).is_ok()) {
       background_update(&background_, smoothed, scratch_.dilated, u.step);
       ++updates_;

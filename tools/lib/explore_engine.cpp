@@ -26,7 +26,7 @@ namespace {
 // Everything one worker thread needs (about 1.1 MB, most of it the labelling scratch).
 struct Worker {
   std::vector<Point> points;
-  ForegroundStage front;  // the Pipeline's front end: what w->raw was made of (front.result())
+  OwnedForegroundStage front;  // the Pipeline's front end: what w->raw was made of (front.result())
   std::vector<Point> front_work = std::vector<Point>(kMaxFramePoints);  // its foreground points
   std::uint8_t raw[kMaxImagePixels];
   std::uint8_t smoothed[kMaxImagePixels];
@@ -128,8 +128,8 @@ class GridPlan {
 
   // Runs the Pipeline's calibration for every schedule the grid needs.
   bool prepare(Worker* w, std::string* error) {
-    auto cal = std::make_unique<Calibrator>();
-    learner_ = std::make_unique<RangeGateLearner>();
+    auto cal = std::make_unique<OwnedCalibrator>();
+    learner_ = std::make_unique<OwnedRangeGateLearner>();
     auto bg = std::make_unique<Background>();
     schedule_index_.assign(g_.size(), 0);
     first_set_.assign(geometries(), PTRDIFF_MAX);
@@ -332,7 +332,7 @@ class GridPlan {
   bool per_setting_ = false;
   bool fused_ = false;
   std::vector<std::unique_ptr<Model>> models_;
-  std::unique_ptr<RangeGateLearner> learner_;
+  std::unique_ptr<OwnedRangeGateLearner> learner_;
   std::vector<std::unique_ptr<RangeGate>> gates_;
   std::vector<std::ptrdiff_t> gate_first_;  // per gate: its first sweep
   std::vector<std::ptrdiff_t> band_first_;  // per gate: the band's first sweep (gate_with_band)

@@ -4,7 +4,7 @@
 //   absdiff vs the smoothed background, threshold, dilate, ccl) -> objects -> tracker -> alarm
 //
 // The Pipeline owns every buffer it needs, sized by the build's capacities (limits.h: about
-// 2.5 MB at the firmware's, 15 MB at the host's; `make bench` lists every buffer): make it a
+// 2.2 MB at the firmware's, 14 MB at the host's; `make bench` lists every buffer): make it a
 // static object. One frame buffer: the sweep collects into it, the CR crop and the front end
 // filter it in place (last_points()). Nothing allocates, nothing throws, nothing touches
 // hardware; the node's state machine (app) and the host tools drive it.
@@ -225,15 +225,32 @@ class Pipeline {
   Span<const Point> last_points_;
   PointsObserver cr_observer_ = nullptr;
   void* cr_observer_context_ = nullptr;
-  ForegroundStage front_;
+  // The range gate's learning holds its buffers from the first gate sweep until the band model
+  // is learned (range_gate.h: its step 5 counts returns over the band sweeps too, while
+  // gate_learner_.started() or counting_band()); the clusters' scratch (one front-end call) and
+  // the guarded update's frame (one call) are used in monitoring only, when it holds nothing (a
+  // calibrating frame's front end finds no clusters: nothing detects then). So the three share
+  // one storage (the largest of them, not their sum); each use checks that the learning does not
+  // hold it (phase_buffers_free). The band calibration runs alongside the learner's step 5 and
+  // keeps buffers of its own.
+  union PhaseBuffers {
+    RangeGateLearnerBuffers gate;
+    ClusterFinderBuffers clusters;
+    std::uint8_t update_frame[kMaxImagePixels];  // the smoothed frame an update moves towards
+  };
+  enum class Phase : std::uint8_t { kGate, kClusters, kUpdate };
+  Status phase_buffers_free(Phase phase) const;
+  PhaseBuffers phase_{};
+  ForegroundStage front_{phase_.clusters};
   RangeGate gate_;
-  RangeGateLearner gate_learner_;
+  RangeGateLearner gate_learner_{phase_.gate};
   std::uint8_t raw_[kMaxImagePixels]{};
   Background background_;
   bool background_given_ = false;
   BackgroundMode background_mode_ = BackgroundMode::kGolden;
   std::uint32_t calibrate_from_ = 0;  // first frame calibration may use
-  Calibrator calibrator_;
+  CalibratorBuffers band_buffers_{};
+  Calibrator calibrator_{band_buffers_};
   // Guarded update state (lidar-time sums, so hours wrap correctly: lidar_time.h).
   std::uint64_t quiet_us_ = 0;
   std::uint64_t since_update_us_ = 0;
@@ -241,7 +258,6 @@ class Pipeline {
   bool have_prev_t_ = false;
   std::uint32_t updates_ = 0;
   std::uint32_t last_update_t_us_ = 0;
-  std::uint8_t update_frame_[kMaxImagePixels]{};  // the smoothed frame an update moves towards
   DetectScratch scratch_;
   ComponentList components_;
   ObjectList objects_;

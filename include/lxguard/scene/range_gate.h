@@ -48,7 +48,8 @@
 // gated sweeps that follow).
 //
 // Memory: RangeGate 199 KB (the table, its cut in mm and the unsteady byte); RangeGateLearner
-// 16 x 56 KB + 2 x 56 KB, static (step 5's counts reuse its tables). Cost per point: one table load and a compare; filter() measured 24 ARM instructions per
+// 16 x 56 KB + 2 x 56 KB (RangeGateLearnerBuffers, which the Pipeline shares with monitoring's
+// scratch), static (step 5's counts reuse its tables). Cost per point: one table load and a compare; filter() measured 24 ARM instructions per
 // point (Cortex-A7 model, 13 % foreground), about 60k per frame of 2500 CR points.
 #pragma once
 
@@ -186,9 +187,20 @@ struct RangeGateReport {
   std::uint32_t unsteady_cells = 0;     // cells that returned in some of them, not all
 };
 
+// The learner's per-sweep storage (16 x 56 KB + 2 x 56 KB at the host's capacities), apart from
+// the learner so that the Pipeline can share it with monitoring's scratch, which never runs while
+// the learner holds it (pipeline.h, PhaseBuffers). Everything in it is written before it is read, by
+// each learning from begin() on.
+struct RangeGateLearnerBuffers {
+  std::uint16_t nearest[kMaxCalibrationFrames][kRangeGateCells];  // 2 mm units, 0 = none
+  std::uint16_t table[kRangeGateCells];
+  std::uint16_t filled[kRangeGateCells];
+};
+
 class RangeGateLearner {
  public:
-  RangeGateLearner() = default;
+  // `buffers` is borrowed for the learner's life; only while started() does the learner use it.
+  explicit RangeGateLearner(RangeGateLearnerBuffers& buffers) : buffers_(buffers) {}
   RangeGateLearner(const RangeGateLearner&) = delete;
   RangeGateLearner& operator=(const RangeGateLearner&) = delete;
 
@@ -223,14 +235,24 @@ class RangeGateLearner {
   RangeGateParams params_;
   std::uint16_t target_ = 0;
   RangeGateReport report_;
-  std::uint16_t nearest_[kMaxCalibrationFrames][kRangeGateCells]{};  // 2 mm units, 0 = none
-  std::uint16_t table_[kRangeGateCells]{};
-  std::uint16_t filled_[kRangeGateCells]{};
+  RangeGateLearnerBuffers& buffers_;
+  std::uint16_t (&nearest_)[kMaxCalibrationFrames][kRangeGateCells] = buffers_.nearest;
+  std::uint16_t (&table_)[kRangeGateCells] = buffers_.table;
+  std::uint16_t (&filled_)[kRangeGateCells] = buffers_.filled;
   // Step 5, after finish() (the tables above are then free): table_ and filled_ hold the gate
   // sweeps' counts and nearest returns, nearest_[0] is one band sweep's scratch, nearest_[1] and
   // nearest_[2] the band sweeps' counts and nearest returns.
   bool band_ = false;
   std::uint16_t band_sweeps_ = 0;
+};
+
+// A learner with buffers of its own (tools and tests; the Pipeline shares them).
+struct RangeGateLearnerStorage {
+  RangeGateLearnerBuffers learner_buffers;
+};
+class OwnedRangeGateLearner : private RangeGateLearnerStorage, public RangeGateLearner {
+ public:
+  OwnedRangeGateLearner() : RangeGateLearner(learner_buffers) {}
 };
 
 }  // namespace lxg
