@@ -484,9 +484,10 @@ std::uint64_t Workload::run(Stage s) {
     case Stage::kDefault: {
       // Calibration given: every monitored sweep goes through ingest, the range gate, the
       // isolated filter, the image chain, objects, tracker, alarm, and its alert is sent.
+      // restart_stream(): a new stream on the calibrated node (model kept, tracks and alarm
+      // forgotten), so that loading the model (its CRC, the gate's tables) is setup, not sweep.
       Pipeline& p = m.default_pipeline;
-      p.configure(default_settings_).ignore();
-      p.load_calibration(ByteSpan(default_calibration_.data(), default_calibration_.size())).ignore();
+      p.restart_stream();
       std::uint64_t reports = 0;
       for (const auto& e : ethernet_) {
         const FrameReport* r = p.on_ethernet_frame(ByteSpan(e.data(), e.size()));
