@@ -29,12 +29,19 @@ DetectionFrame detection_frame(const FrameReport& r, const RasterMap& map) {
     tb.id = i < r.object_ids.size() ? r.object_ids[i] : 0;
     tb.box = pixel_box_to_mm(map, o.box_x, o.box_y, o.box_w, o.box_h);
     tb.settled = false;
+    ObjReported ob;
+    ob.track_id = tb.id;
+    ob.bbox_mm = o.bbox_mm;
+    ob.has_y = o.points > 0;
     for (const Track& t : r.tracks) {
       if (t.id != tb.id || tb.id == 0) continue;
       tb.velocity_x_mm_s = t.velocity_mm_s[0];
       tb.settled = t.frames_seen >= 5;
+      ob.velocity_mm_s = t.velocity_mm_s;
+      ob.settled = t.frames_seen >= kSettledFrames;
     }
     d.detections.push_back(tb);
+    d.objects.push_back(ob);
   }
   return d;
 }
@@ -66,6 +73,7 @@ Evaluation evaluate(const std::vector<LabelFrame>& labels, const std::vector<Det
   const std::vector<std::ptrdiff_t> lined_up = line_up_frames(labels, times);
   std::vector<bool> matched_frames(dets.size(), false);
   std::vector<FrameForTracking> track_frames;
+  std::vector<ObjFrame> object_frames;
   e.reported = dets.size();
   for (const auto& d : dets) e.calibrating += d.state == NodeState::kCalibrating;
   for (std::size_t li = 0; li < labels.size(); ++li) {
@@ -81,6 +89,10 @@ Evaluation evaluate(const std::vector<LabelFrame>& labels, const std::vector<Det
     e.faults += d.state == NodeState::kFault;
     FrameForTracking tf;
     tf.t_us = l.t_us;
+    ObjFrame of;
+    of.objects = d.objects;
+    for (const auto& t : l.targets) of.targets.push_back({t.id, t.cls, t.bbox_mm, t.velocity_mm_s});
+    object_frames.push_back(std::move(of));
     std::vector<BoxXZ> targets, boxes;
     for (const auto& t : l.targets) {
       const BoxXZ b = target_box(t);
@@ -104,6 +116,7 @@ Evaluation evaluate(const std::vector<LabelFrame>& labels, const std::vector<Det
   for (std::size_t i = 0; i < dets.size(); ++i)
     if (!matched_frames[i]) ++e.unlabelled;
   e.tracking = tracking_figures(track_frames);
+  e.objects = object_metrics(object_frames);
   return e;
 }
 
@@ -119,6 +132,63 @@ std::string num(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.6f", v);
   return b;
+}
+
+std::string ms(double mm_s) {
+  if (std::isnan(mm_s)) return "n/a";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", mm_s / 1000);
+  return b;
+}
+
+// The object metrics' lines of the table (object_metrics.h).
+std::string object_table(const ObjectMetrics& m) {
+  char b[1024];
+  std::snprintf(b, sizeof b,
+                "  objects (one to one per sweep): %llu target-sweeps, %llu objects reported, %llu matched, "
+                "FN %llu, FP %llu\n"
+                "    recall %-10s precision %-10s MOTA %-10s MOTP %.0f mm   IDF1 %s\n"
+                "    ID switches %llu, fragmentations %llu; speed error median %s m/s, p95 %s m/s (%zu samples)\n",
+                static_cast<unsigned long long>(m.gt), static_cast<unsigned long long>(m.dt),
+                static_cast<unsigned long long>(m.matched), static_cast<unsigned long long>(m.fn()),
+                static_cast<unsigned long long>(m.fp()), pct(m.recall()).c_str(), pct(m.precision()).c_str(),
+                pct(m.mota()).c_str(), std::isnan(m.motp_mm()) ? 0.0 : m.motp_mm(), pct(m.idf1()).c_str(),
+                static_cast<unsigned long long>(m.id_switches), static_cast<unsigned long long>(m.fragmentations),
+                ms(percentile(m.speed_error_mm_s, 0.5)).c_str(), ms(percentile(m.speed_error_mm_s, 0.95)).c_str(),
+                m.speed_error_mm_s.size());
+  std::string s = b;
+  if (m.classes.empty()) return s;
+  s += "    per class (matched/labelled, ID switches, speed p95 m/s):";
+  for (const auto& [cls, c] : m.classes) {
+    std::snprintf(b, sizeof b, " %s %llu/%llu %llu %s;", cls.c_str(), static_cast<unsigned long long>(c.matched),
+                  static_cast<unsigned long long>(c.gt), static_cast<unsigned long long>(c.id_switches),
+                  ms(percentile(c.speed_error_mm_s, 0.95)).c_str());
+    s += b;
+  }
+  s += "\n";
+  return s;
+}
+
+std::string object_json(const ObjectMetrics& m) {
+  std::string s = "{\"gt\":" + std::to_string(m.gt) + ",\"dt\":" + std::to_string(m.dt) +
+                  ",\"matched\":" + std::to_string(m.matched) + ",\"fn\":" + std::to_string(m.fn()) +
+                  ",\"fp\":" + std::to_string(m.fp()) + ",\"id_switches\":" + std::to_string(m.id_switches) +
+                  ",\"fragmentations\":" + std::to_string(m.fragmentations) + ",\"idtp\":" + std::to_string(m.idtp) +
+                  ",\"recall\":" + num(m.recall()) + ",\"precision\":" + num(m.precision()) +
+                  ",\"mota\":" + num(m.mota()) + ",\"motp_mm\":" + num(m.motp_mm()) + ",\"idf1\":" + num(m.idf1()) +
+                  ",\"speed_samples\":" + std::to_string(m.speed_error_mm_s.size()) +
+                  ",\"speed_median_mm_s\":" + num(percentile(m.speed_error_mm_s, 0.5)) +
+                  ",\"speed_p95_mm_s\":" + num(percentile(m.speed_error_mm_s, 0.95)) + ",\"speed_hist_50mm_s\":[";
+  for (std::size_t i = 0; i < m.speed_hist.size(); ++i) s += (i ? "," : "") + std::to_string(m.speed_hist[i]);
+  s += "],\"classes\":{";
+  bool first = true;
+  for (const auto& [cls, c] : m.classes) {
+    s += std::string(first ? "" : ",") + "\"" + cls + "\":{\"gt\":" + std::to_string(c.gt) +
+         ",\"matched\":" + std::to_string(c.matched) + ",\"id_switches\":" + std::to_string(c.id_switches) +
+         ",\"speed_p95_mm_s\":" + num(percentile(c.speed_error_mm_s, 0.95)) + "}";
+    first = false;
+  }
+  return s + "}}";
 }
 }  // namespace
 
@@ -145,6 +215,7 @@ std::string evaluation_table(const Evaluation& e, const std::string& title) {
                 static_cast<unsigned long long>(e.tracking.matched_target_frames), e.tracking.speed_mae_mm_s,
                 e.tracking.speed_max_error_mm_s, static_cast<unsigned long long>(e.tracking.speed_samples));
   std::string s = b;
+  s += object_table(e.objects);
   if (!e.classes.empty()) {
     s += "  per class (target-frames detected / labelled):";
     for (const auto& [cls, r] : e.classes) {
@@ -176,7 +247,7 @@ std::string evaluation_json(const Evaluation& e) {
     first = false;
     s += "\"" + cls + "\":{\"labelled\":" + std::to_string(r.labelled) + ",\"matched\":" + std::to_string(r.matched) + "}";
   }
-  s += "}}";
+  s += "},\"objects\":" + object_json(e.objects) + "}";
   return s;
 }
 

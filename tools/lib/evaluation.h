@@ -1,5 +1,5 @@
 // Scoring a pipeline run against simulator labels: the paper's Table 7 (counts and rates),
-// tracking figures, and per-class recall. Shared by `lxguard eval` and `lxguard explore`.
+// tracking figures, per-class recall, and the object-level metrics (object_metrics.h). Shared by `lxguard eval` and `lxguard explore`.
 //
 // Frames are lined up by lidar time t_us (the frame contract of tools/lib/sim/README.md).
 // Frames the node reported as "calibrating" are not scored (they are counted); fault frames are
@@ -16,6 +16,7 @@
 #include "lxguard/app/pipeline.h"
 #include "tools/lib/eval_metrics.h"
 #include "tools/lib/labels.h"
+#include "tools/lib/object_metrics.h"
 
 namespace lxg::tools {
 
@@ -24,6 +25,7 @@ struct DetectionFrame {
   std::uint32_t t_us = 0;
   NodeState state = NodeState::kCalibrating;
   std::vector<TrackedBox> detections;
+  std::vector<ObjReported> objects;  // the same objects in 3D, for the object metrics
 };
 
 BoxXZ pixel_box_to_mm(const RasterMap& map, std::uint16_t x, std::uint16_t y, std::uint16_t w,
@@ -34,6 +36,7 @@ struct Evaluation {
   Confusion confusion;
   TrackingFigures tracking;
   ClassRecallMap classes;
+  ObjectMetrics objects;          // one to one per sweep (object_metrics.h)
   std::uint64_t reported = 0;     // frames the pipeline reported
   std::uint64_t calibrating = 0;  // not scored
   std::uint64_t faults = 0;       // scored
