@@ -161,3 +161,33 @@ TEST_CASE("clusters: more deep points than it can hold are counted, not clustere
   CHECK(g_finder.clustered() == kMaxClusterPoints);
   CHECK(g_finder.skipped() == 10);
 }
+
+TEST_CASE("clusters: boxes that meet are handed over as one (one target was reported twice)") {
+  // The veloview capture (issue 17): one target near the sensor, split in 3D by a gap of two
+  // firings on its laser, made two clusters with the same one-pixel box: two objects measured
+  // from the same points, with the identical bbox, tracked as two.
+  ComponentList clusters;
+  REQUIRE(clusters.push_back(Component{78, 80, 1, 1, 0, 0}).is_ok());
+  REQUIRE(clusters.push_back(Component{90, 10, 2, 2, 0, 0}).is_ok());   // elsewhere: its own
+  REQUIRE(clusters.push_back(Component{78, 80, 1, 1, 0, 0}).is_ok());   // the same box again
+  REQUIRE(clusters.push_back(Component{78, 79, 3, 2, 0, 0}).is_ok());   // meets the first
+  REQUIRE(clusters.push_back(Component{80, 77, 10, 3, 0, 0}).is_ok());  // meets the union only
+  ComponentList comps;
+  CHECK(append_clusters(clusters, &comps) == 2);
+  REQUIRE(comps.size() == 2);
+  CHECK(comps[0].x == 78);
+  CHECK(comps[0].y == 77);
+  CHECK(comps[0].w == 12);
+  CHECK(comps[0].h == 4);
+  CHECK(comps[1].x == 90);
+  // A box that joins two appended ones folds them into the first.
+  ComponentList bridge;
+  REQUIRE(bridge.push_back(Component{10, 10, 2, 2, 0, 0}).is_ok());
+  REQUIRE(bridge.push_back(Component{20, 10, 2, 2, 0, 0}).is_ok());
+  REQUIRE(bridge.push_back(Component{11, 10, 10, 1, 0, 0}).is_ok());
+  ComponentList out;
+  CHECK(append_clusters(bridge, &out) == 1);
+  REQUIRE(out.size() == 1);
+  CHECK(out[0].x == 10);
+  CHECK(out[0].w == 12);
+}

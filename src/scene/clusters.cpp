@@ -22,6 +22,16 @@ bool meets(const Component& a, const Component& b) {
   return a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
 }
 
+// Grows a to the bounding box of a and b.
+void unite(Component* a, const Component& b) {
+  const std::uint16_t x1 = static_cast<std::uint16_t>(a->x + a->w > b.x + b.w ? a->x + a->w : b.x + b.w);
+  const std::uint16_t y1 = static_cast<std::uint16_t>(a->y + a->h > b.y + b.h ? a->y + a->h : b.y + b.h);
+  a->x = a->x < b.x ? a->x : b.x;
+  a->y = a->y < b.y ? a->y : b.y;
+  a->w = static_cast<std::uint16_t>(x1 - a->x);
+  a->h = static_cast<std::uint16_t>(y1 - a->y);
+}
+
 }  // namespace
 
 std::uint16_t ClusterFinder::root(std::uint16_t i) {
@@ -101,7 +111,30 @@ std::size_t append_clusters(const ComponentList& clusters, ComponentList* compon
     bool seen = false;
     for (std::size_t k = 0; k < image && !seen; ++k) seen = meets(c, (*components)[k]);
     if (seen) continue;  // the image chain has it: its component is judged instead
-    if (components->push_back(c).is_ok()) ++appended;
+    // Objects are measured from the points inside their pixel box (objects.h), so two clusters
+    // whose boxes meet (one target split in 3D by a gap in azimuth, or two targets one pixel
+    // apart) would be measured from the same points and reported twice with one box: they are
+    // one box, the first one's, grown; the union may meet later ones, which fold into it too.
+    std::size_t into = components->size();
+    for (std::size_t k = image; k < components->size() && into == components->size(); ++k)
+      if (meets(c, (*components)[k])) into = k;
+    if (into == components->size()) {
+      if (components->push_back(c).is_ok()) ++appended;
+      continue;
+    }
+    unite(&(*components)[into], c);
+    for (std::size_t k = image; k < components->size();) {
+      if (k == into || !meets((*components)[into], (*components)[k])) {
+        ++k;
+        continue;
+      }
+      unite(&(*components)[into], (*components)[k]);
+      for (std::size_t m = k + 1; m < components->size(); ++m) (*components)[m - 1] = (*components)[m];
+      components->pop_back();
+      --appended;
+      if (k < into) --into;  // (it moved down one)
+      k = image;             // the grown box may meet one already passed
+    }
   }
   components->add_dropped(clusters.dropped());
   return appended;

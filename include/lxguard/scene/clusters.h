@@ -76,8 +76,10 @@ class ClusterFinder {
 };
 
 // Appends to *components (the image chain's) the cluster boxes that meet none of them; returns
-// how many. A full list counts the rest in components->dropped(), as do the clusters that
-// boxes() could not hold.
+// how many. Cluster boxes that meet each other are appended as one box, their union (objects are
+// measured from the points inside their box: two such boxes would report one target twice with
+// the same measurement). A full list counts the rest in components->dropped(), as do the
+// clusters that boxes() could not hold.
 std::size_t append_clusters(const ComponentList& clusters, ComponentList* components);
 
 }  // namespace lxg
