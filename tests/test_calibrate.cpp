@@ -328,7 +328,8 @@ RunCount run_capture(const std::string& path, const Config& c) {
                                  double(o.centroid_mm[2]) * o.centroid_mm[2]);
       if (r->frame < 36)
         n.farthest_object_mm = std::max(n.farthest_object_mm, static_cast<std::uint32_t>(d));
-      else if (!(d <= 1200 || (d > 6800 && d < 7600)))
+      else if (!(d <= 1500 || (d > 6800 && d < 7600)))  // (segments.h: a part of the near surface
+                                                          // has its own centroid, up to 1.4 m out)
         ++n.off_drifting_wall;
     }
   };

@@ -55,6 +55,7 @@ Status Pipeline::configure(const PipelineSettings& s) {
   LXG_TRY(validate(s.update));
   LXG_TRY(validate(s.range_gate));
   LXG_TRY(validate(s.isolated));
+  LXG_TRY(validate(s.segments));
   LXG_TRY(validate(s.objects));
   if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned)
     LXG_TRY(validate_gate_sweeps(s.range_gate, s.calibration.frames));
@@ -283,6 +284,29 @@ void Pipeline::detect_objects(ConstImageView raw, FrameReport* r) {
   if (!obj.is_ok() && obj.code() != StatusCode::kResourceExhausted && r->fault == FaultCode::kNone) {
     r->fault = FaultCode::kInternal;
     r->fault_reason = obj.reason();
+  }
+  r->objects_dropped = objects_.dropped();
+  split_into_segments(r);
+}
+
+// Behind a gate, the objects the chain kept are replaced by the 3D segments under them
+// (segments.h); a frame the segmenter could not hold keeps the chain's objects and is a fault.
+void Pipeline::split_into_segments(FrameReport* r) {
+  const Foreground& fg = front_.result();
+  if (fg.segments == nullptr) return;
+  if (fg.segments_overflow) {
+    if (r->fault == FaultCode::kNone) {
+      r->fault = FaultCode::kOverload;
+      r->fault_reason = "segments: more foreground returns or segments than segments.h holds";
+    }
+    return;
+  }
+  chain_objects_ = objects_;
+  const Status st = front_.segmenter().make_objects(chain_objects_.span(), settings_.map, settings_.segments, &objects_);
+  objects_.add_dropped(chain_objects_.dropped());
+  if (!st.is_ok() && st.code() != StatusCode::kResourceExhausted && r->fault == FaultCode::kNone) {
+    r->fault = FaultCode::kInternal;
+    r->fault_reason = st.reason();
   }
   r->objects_dropped = objects_.dropped();
 }

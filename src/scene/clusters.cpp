@@ -2,10 +2,9 @@
 #include "lxguard/scene/clusters.h"
 
 namespace lxg {
-namespace {
 
 // The pixel box of an mm box (clamped to the map: every point of a CR lies in it).
-Component box_of(const RasterMap& m, std::int32_t x0, std::int32_t x1, std::int32_t z0, std::int32_t z1) {
+Component pixel_box_of(const RasterMap& m, std::int32_t x0, std::int32_t x1, std::int32_t z0, std::int32_t z1) {
   const auto clamp = [](std::int32_t v, std::int32_t lo, std::int32_t hi) { return v < lo ? lo : v > hi ? hi : v; };
   Pixel a{0, 0}, b{0, 0};  // (clamped into the map: map_point sets both)
   map_point(m, clamp(x0, m.x_min_mm, m.x_max_mm), clamp(z1, m.z_min_mm, m.z_max_mm), &a);  // top-left
@@ -18,9 +17,11 @@ Component box_of(const RasterMap& m, std::int32_t x0, std::int32_t x1, std::int3
   return c;  // pixels and area 0: under any min area
 }
 
-bool meets(const Component& a, const Component& b) {
+bool boxes_meet(const Component& a, const Component& b) {
   return a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
 }
+
+namespace {
 
 // Grows a to the bounding box of a and b.
 void unite(Component* a, const Component& b) {
@@ -100,7 +101,7 @@ void ClusterFinder::find(Span<const Point> points, const RangeGate& gate, const 
                       std::int64_t{y_max_[r]} - y_min_[r] >= params.rule.small_size_mm ||
                       std::int64_t{z_max_[r]} - z_min_[r] >= params.rule.small_size_mm;
     if (!wide) continue;
-    boxes_.push_back(box_of(map, x_min_[r], x_max_[r], z_min_[r], z_max_[r])).ignore();  // (counted)
+    boxes_.push_back(pixel_box_of(map, x_min_[r], x_max_[r], z_min_[r], z_max_[r])).ignore();  // (counted)
   }
 }
 
@@ -109,7 +110,7 @@ std::size_t append_clusters(const ComponentList& clusters, ComponentList* compon
   std::size_t appended = 0;
   for (const Component& c : clusters) {
     bool seen = false;
-    for (std::size_t k = 0; k < image && !seen; ++k) seen = meets(c, (*components)[k]);
+    for (std::size_t k = 0; k < image && !seen; ++k) seen = boxes_meet(c, (*components)[k]);
     if (seen) continue;  // the image chain has it: its component is judged instead
     // Objects are measured from the points inside their pixel box (objects.h), so two clusters
     // whose boxes meet (one target split in 3D by a gap in azimuth, or two targets one pixel
@@ -117,14 +118,14 @@ std::size_t append_clusters(const ComponentList& clusters, ComponentList* compon
     // one box, the first one's, grown; the union may meet later ones, which fold into it too.
     std::size_t into = components->size();
     for (std::size_t k = image; k < components->size() && into == components->size(); ++k)
-      if (meets(c, (*components)[k])) into = k;
+      if (boxes_meet(c, (*components)[k])) into = k;
     if (into == components->size()) {
       if (components->push_back(c).is_ok()) ++appended;
       continue;
     }
     unite(&(*components)[into], c);
     for (std::size_t k = image; k < components->size();) {
-      if (k == into || !meets((*components)[into], (*components)[k])) {
+      if (k == into || !boxes_meet((*components)[into], (*components)[k])) {
         ++k;
         continue;
       }

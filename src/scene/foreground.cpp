@@ -22,6 +22,11 @@ const Foreground& ForegroundStage::run(Span<const Point> cr_points, Span<Point> 
   r.gated_points = static_cast<std::uint32_t>(in.size() - n);
   r.isolated_points = static_cast<std::uint32_t>(n - kept);
   r.points = Span<const Point>(out, kept);
+  if (params.segments.enabled) {  // firing order: before the partition
+    segmenter_.run(r.points, params.segments);
+    r.segments = &segmenter_.segments();
+    r.segments_overflow = segmenter_.overflow();
+  }
   if (r.objects.small_size_mm > 0) {
     // The clusters need firing order (neighbours near in the array): before the partition.
     clusters_.find(r.points, *gate, ClusterParams{r.objects, params.isolated}, map);

@@ -143,7 +143,8 @@ TEST_CASE("calibrate cli: real captures, calibrated on their first 5 sweeps, rai
         CHECK(still.detected == 0);
         CHECK(still.alarmed == 0);
       }
-      for (double m : count(r.out, kDriftFrom).object_m) CHECK(((m < 1.2 && c.near_objects) || (c.drifts && gate && on_drifting_wall(m))));
+      // (segments.h: with the gate, a part of the near surface has its own centroid, up to 1.4 m out)
+      for (double m : count(r.out, kDriftFrom).object_m) CHECK(((m < 1.5 && c.near_objects) || (c.drifts && gate && on_drifting_wall(m))));
       CHECK(count(r.out).calibrating >= first - 1);
       // The model from the file monitors from frame 0, where the capture starts in the middle
       // of a sweep: the unseen part looks like vanished clutter, and that alarm is held while
@@ -158,7 +159,8 @@ TEST_CASE("calibrate cli: real captures, calibrated on their first 5 sweeps, rai
         CHECK(s.detected == 0);
         CHECK(count(r.out, 1 + 5 + 3 + 1, c.drifts && gate ? kDriftFrom - 1 : 1 << 30).alarmed == 0);
       }
-      for (double m : count(r.out, kDriftFrom).object_m) CHECK(((m < 1.2 && c.near_objects) || (c.drifts && gate && on_drifting_wall(m))));
+      // (segments.h: with the gate, a part of the near surface has its own centroid, up to 1.4 m out)
+      for (double m : count(r.out, kDriftFrom).object_m) CHECK(((m < 1.5 && c.near_objects) || (c.drifts && gate && on_drifting_wall(m))));
     }
     // The paper's method on the same CR: the golden frame 1 and threshold 9.
     const std::string config = kCalib + c.config;

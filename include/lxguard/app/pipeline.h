@@ -83,11 +83,12 @@ struct PipelineSettings {
   UpdateParams update;
   RangeGateParams range_gate;           // learned mode only
   IsolatedParams isolated;              // with the range gate only
+  SegmentParams segments;               // with the range gate only: the objects (segments.h)
   CalibrationGeometry geometry;         // what a calibration file must have been made for
 };
 
 // The front end's settings (foreground.h) from the pipeline's.
-inline ForegroundParams foreground_params(const PipelineSettings& s) { return ForegroundParams{s.isolated, s.objects}; }
+inline ForegroundParams foreground_params(const PipelineSettings& s) { return ForegroundParams{s.isolated, s.objects, s.segments}; }
 
 // Maps a validated Config onto the pipeline's settings (pose matrix, FoV window, CR box, ...).
 Status pipeline_settings(const Config& config, PipelineSettings* out);
@@ -201,6 +202,7 @@ class Pipeline {
   Status add_gate_sweep(Span<const Point> with_guard_band, std::uint32_t frame);
   void calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport* r);
   void detect_objects(ConstImageView raw, FrameReport* r);
+  void split_into_segments(FrameReport* r);
   void track_and_alarm(std::uint32_t t_us, FrameReport* r);
   void guarded_update(ConstImageView raw, std::uint32_t t_us, FrameReport* r);
   void finish_report(bool had_model, FrameReport* r);
@@ -245,6 +247,7 @@ class Pipeline {
   DetectScratch scratch_;
   ComponentList components_;
   ObjectList objects_;
+  ObjectList chain_objects_;  // the XZ chain's, when segments make objects_ (segments.h)
   Tracker tracker_;
   Alarm alarm_;
   std::uint32_t frames_ = 0;

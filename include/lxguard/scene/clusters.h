@@ -75,6 +75,12 @@ class ClusterFinder {
   std::uint32_t skipped_ = 0;
 };
 
+// The pixel box of an mm box [x0, x1] x [z0, z1] (clamped to the map: every CR point lies in it),
+// with pixels and area 0 (under any min area). segments.h boxes its segments the same way.
+Component pixel_box_of(const RasterMap& map, std::int32_t x0, std::int32_t x1, std::int32_t z0, std::int32_t z1);
+// Whether two pixel boxes share a pixel.
+bool boxes_meet(const Component& a, const Component& b);
+
 // Appends to *components (the image chain's) the cluster boxes that meet none of them; returns
 // how many. Cluster boxes that meet each other are appended as one box, their union (objects are
 // measured from the points inside their box: two such boxes would report one target twice with

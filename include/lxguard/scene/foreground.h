@@ -5,6 +5,7 @@
 //
 //   CR points -> range gate filter (range_gate.h: points in front of their ray's static surface)
 //             -> isolated filter (isolated.h: drop the returns nothing backs up)
+//             -> segments in firing order (segments.h: one per physical target)
 //             -> small-object rule on: clusters in firing order (clusters.h), then the deep
 //                points moved to the front as the rule's evidence (RangeGate::partition_deep)
 //
@@ -32,12 +33,14 @@
 #include "lxguard/scene/isolated.h"
 #include "lxguard/scene/objects.h"
 #include "lxguard/scene/range_gate.h"
+#include "lxguard/scene/segments.h"
 
 namespace lxg {
 
 struct ForegroundParams {
   IsolatedParams isolated;  // the filter (when enabled) and the clusters' neighbour relation
   ObjectParams objects;     // the small-object rule's fields (small_size_mm 0: off)
+  SegmentParams segments;   // the 3D segments (segments.h; enabled false: none)
 };
 
 // The object settings that apply to a frame: the small-object rule is off unless a range gate
@@ -52,6 +55,8 @@ struct Foreground {
   Span<const Point> evidence;  // the small-object rule's (a prefix of points), empty when it is off
   const ComponentList* clusters = nullptr;  // compact 3D targets (clusters.h); null: rule off
   ObjectParams objects;        // small_object_rule_behind(params.objects, gated)
+  const SegmentList* segments = nullptr;  // behind a gate with segments enabled, else null
+  bool segments_overflow = false;         // more returns or segments than segments.h holds
   bool gated = false;          // a range gate filtered this frame
   std::uint32_t gated_points = 0;    // CR points the gate called static
   std::uint32_t isolated_points = 0; // foreground points the isolated filter dropped
@@ -80,10 +85,12 @@ class ForegroundStage {
                         const ForegroundParams& params, const RasterMap& map);
   const Foreground& result() const { return result_; }
   const ClusterFinder& cluster_finder() const { return clusters_; }
+  Segmenter& segmenter() { return segmenter_; }
 
  private:
   std::uint8_t isolated_marks_[kMaxFramePoints];
   ClusterFinder clusters_;
+  Segmenter segmenter_;
   Foreground result_;
 };
 

@@ -1,0 +1,129 @@
+// segments: one object per physical target, separated in 3D (learned mode, behind the range
+// gate). The XZ chain decides that something is there; the objects measured, tracked and sent
+// are the foreground segments under its kept boxes.
+//
+// Why: the XZ projection has no depth and the paper's 13 dilations weld neighbours together: a
+// group of pedestrians, a pedestrian beside a car, two people whose paths cross become one
+// component, whose box and centroid jump as targets join and leave it, and the tracker's IDs and
+// speeds follow the jumps. In the sensor's own range image (16 lasers by azimuth) the targets
+// are apart: between two people side by side lie the rays the range gate removed (background),
+// and two targets in line along a ray are at different ranges.
+//
+// Segmentation (Bogoslavskyi and Stachniss, "Fast range image-based segmentation of sparse 3D
+// laser scans for online operation", IROS 2016): two returns A and B neighbouring in the range
+// image, with ranges d1 >= d2 and the angle psi between their beams, belong to one object when
+//     beta = atan2(d2 sin psi, d1 - d2 cos psi) > theta
+// (beta is the angle at the farther point between its beam and the line to the nearer one: a
+// surface seen at a steep angle has beta near 90 deg, a jump in depth between two objects one
+// near 0). Their default theta is 10 deg. Evaluated without trigonometry at run time as
+// d2 sin psi > tan theta (d1 - d2 cos psi), sin and cos by their Taylor series (psi <= 4 deg here)
+// in Q16. The VLP-16's lines are 2 deg apart, so between lasers the rule alone would allow a
+// jump of 20 % of the range (2 m at 10 m: a person 1 m in front of another would join it); a
+// cap on the range difference, max_jump_mm, bounds that.
+// Neighbours: the returns come in firing order (Sweep's: time, then laser), which is the range
+// image traversed column by column, so it is kept as one column: the last return of every laser.
+// A return is linked to the last return of its own laser when that lies at most max_gap_cdeg
+// back in azimuth (a few firings: dropouts and dark spots do not cut an object), and to the last
+// returns of the lasers just above and below it in elevation (isolated.h's elevation_rank)
+// within the same gap. A union-find over the returns gives the segments: time linear in the
+// points, 16 entries of state. (A full 360 deg window is not closed at its seam.)
+//
+// A segment of at least min_points returns is kept; its bbox, centroid and count are summed
+// while it is formed (the front end reorders the points afterwards, foreground.h).
+//
+// Objects (Segmenter::make_objects): for each object the XZ chain kept (objects.h), the kept
+// segments whose pixel box meets its box become objects, in segment order, each segment once
+// (the first box it meets takes it). Under one box, segments whose 3D boxes are at most
+// merge_gap_mm apart in x and in y (any z) are one object: the range image cuts one body where
+// rays pass between its parts (arms and legs at 3 m are 2 deg apart, more than any firing gap)
+// and a vehicle where its windows let the rays through, while two people walking side by side
+// leave a wider gap (bodies 0.45 m wide, walking 0.7 m or more apart). A kept box with no segment stays as it was (its points are
+// too few to form one, or it has none: objects.h's shadow case), so every detection of the
+// chain is still reported and the frame metrics cannot lose a frame. Segments under no kept box
+// are dropped: the chain said nothing is there.
+//
+// Capacity: at most kMaxSegmentPoints returns per frame are segmented and kMaxSegments segments
+// kept; beyond either the frame is counted (overflow()) and the caller reports a fault (kOverload)
+// and falls back to the chain's own objects. Memory: about 75 KB, static (32 KB of per-return union-find
+// at kMaxSegmentPoints 8192, 17 KB of segments, 25 KB of make_objects' scratch).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "lxguard/base/point.h"
+#include "lxguard/base/span.h"
+#include "lxguard/base/static_vector.h"
+#include "lxguard/base/status.h"
+#include "lxguard/image/component.h"
+#include "lxguard/image/raster_map.h"
+#include "lxguard/scene/objects.h"
+
+namespace lxg {
+
+inline constexpr std::size_t kMaxSegmentPoints = 8192;
+inline constexpr std::size_t kMaxSegments = 256;
+inline constexpr std::uint16_t kMaxSegmentGapCdeg = 200;
+// The VLP-16's lines are 2 deg apart (REFERENCE.md section 1): the angle between the beams of
+// two lasers next in elevation.
+inline constexpr std::uint32_t kLaserSpacingCdeg = 200;
+
+struct SegmentParams {
+  bool enabled = true;              // learned mode behind a gate only (the Pipeline asks)
+  std::uint16_t theta_cdeg = 1000;  // 1..8999: beta must exceed it (10 deg, the paper's)
+  std::uint16_t max_jump_mm = 400;  // 1..10000: the most the ranges of two linked returns differ
+  std::uint16_t max_gap_cdeg = 60;  // 1..kMaxSegmentGapCdeg: how far back along a laser
+  std::uint8_t min_points = 3;      // 1..255
+  std::uint16_t merge_gap_mm = 250; // 0..2000: segments under one kept box this close are one object
+};
+Status validate(const SegmentParams& params);
+
+struct Segment {
+  std::array<std::int32_t, 6> bbox_mm{};      // x_min, y_min, z_min, x_max, y_max, z_max
+  std::array<std::int32_t, 3> centroid_mm{};  // mean, rounded half away from 0
+  std::array<std::int64_t, 3> sum_mm{};       // of the coordinates (for merging)
+  std::uint32_t points = 0;
+};
+
+using SegmentList = StaticVector<Segment, kMaxSegments>;
+
+// The beta criterion above for two ranges (mm) and the angle between their beams (cdeg, at most
+// 400): true when they belong to one object.
+bool same_object(std::uint32_t range_a_mm, std::uint32_t range_b_mm, std::uint32_t psi_cdeg,
+                 const SegmentParams& params);
+
+class Segmenter {
+ public:
+  Segmenter() = default;
+  Segmenter(const Segmenter&) = delete;
+  Segmenter& operator=(const Segmenter&) = delete;
+
+  // Segments the frame's foreground points (firing order). segments() afterwards; overflow()
+  // true when the frame held more returns or segments than the capacities (segments() then
+  // holds what fitted and must not be used as the frame's objects).
+  void run(Span<const Point> points, const SegmentParams& params);
+  const SegmentList& segments() const { return segments_; }
+  // The objects of the frame from the last run's segments and the chain's kept objects (above),
+  // into *out (cleared first). kResourceExhausted when more than kMaxObjects were made
+  // (out->dropped() counts the rest); kInvalidArgument for an invalid map.
+  Status make_objects(Span<const Object> kept, const RasterMap& map, const SegmentParams& params, ObjectList* out);
+  bool overflow() const { return overflow_; }
+  std::uint32_t segmented_points() const { return points_; }
+
+ private:
+  std::uint16_t root(std::uint16_t i);
+
+  std::uint16_t parent_[kMaxSegmentPoints];
+  std::uint16_t slot_[kMaxSegmentPoints];  // per root: count while counting, then segment slot
+  SegmentList segments_;
+  // make_objects' scratch (static storage, not the stack).
+  bool taken_[kMaxSegments];
+  Component box_[kMaxSegments];
+  std::uint16_t mine_[kMaxSegments];
+  Segment merged_[kMaxSegments];
+  std::uint32_t points_ = 0;
+  bool overflow_ = false;
+};
+
+}  // namespace lxg

@@ -1,0 +1,247 @@
+// Segments: see include/lxguard/scene/segments.h for the contract.
+#include "lxguard/scene/segments.h"
+
+#include <limits>
+
+#include "lxguard/base/fixed.h"
+#include "lxguard/base/limits.h"
+#include "lxguard/ingest/geom.h"
+#include "lxguard/scene/clusters.h"
+#include "lxguard/scene/isolated.h"
+
+namespace lxg {
+namespace {
+
+static_assert(kMaxSegmentPoints <= 0xFFFF, "parent_ holds 16-bit indices (0xFFFF: none)");
+constexpr std::uint16_t kNone = 0xFFFF;
+
+// The ray of a point, in one place (the compact point may store them differently).
+inline std::uint8_t laser_of(const Point& p) { return p.laser; }
+inline std::uint16_t azimuth_of(const Point& p) { return p.azimuth_cdeg; }
+
+std::int64_t sin_q30(std::uint32_t cdeg) { return kSinQ30[cdeg]; }
+std::int64_t cos_q30(std::uint32_t cdeg) { return kSinQ30[cdeg + 9000]; }
+
+// The beam angle between lasers next in elevation, `daz` cdeg apart in azimuth:
+// sqrt(spacing^2 + daz^2), to within 1 cdeg for daz <= kMaxSegmentGapCdeg.
+std::uint32_t vertical_psi_cdeg(std::uint32_t daz) {
+  return kLaserSpacingCdeg + (daz * daz + kLaserSpacingCdeg) / (2 * kLaserSpacingCdeg);
+}
+static_assert(kLaserSpacingCdeg + (kMaxSegmentGapCdeg * kMaxSegmentGapCdeg + kLaserSpacingCdeg) / (2 * kLaserSpacingCdeg) <= 400,
+              "same_object takes psi up to 4 deg");
+
+}  // namespace
+
+Status validate(const SegmentParams& p) {
+  if (p.theta_cdeg == 0 || p.theta_cdeg > 8900)
+    return Status(StatusCode::kInvalidArgument, "segments.theta_cdeg: must be 1..8900");
+  if (p.max_jump_mm == 0 || p.max_jump_mm > 10000)
+    return Status(StatusCode::kInvalidArgument, "segments.max_jump_mm: must be 1..10000");
+  if (p.max_gap_cdeg == 0 || p.max_gap_cdeg > kMaxSegmentGapCdeg)
+    return Status(StatusCode::kInvalidArgument, "segments.max_gap_cdeg: must be 1..200");
+  if (p.min_points == 0) return Status(StatusCode::kInvalidArgument, "segments.min_points: must be 1..255");
+  if (p.merge_gap_mm > 2000) return Status(StatusCode::kInvalidArgument, "segments.merge_gap_mm: must be 0..2000");
+  return Status::ok();
+}
+
+bool same_object(std::uint32_t range_a_mm, std::uint32_t range_b_mm, std::uint32_t psi_cdeg, const SegmentParams& params) {
+  const std::uint32_t d1 = range_a_mm > range_b_mm ? range_a_mm : range_b_mm;
+  const std::uint32_t d2 = range_a_mm > range_b_mm ? range_b_mm : range_a_mm;
+  if (d1 - d2 > params.max_jump_mm) return false;
+  if (psi_cdeg > 400) psi_cdeg = 400;
+  // d2 sin(psi) cos(theta) > sin(theta) (d1 - d2 cos(psi)), both sides in Q14 mm x Q30:
+  // d <= 2^32 mm would not fit, but a VLP-16 range is < 2^18 mm (131 m in 2 mm units), so each
+  // term is < 2^18 x 2^30 = 2^48 before the shift and < 2^32 x 2^30 after it.
+  const std::int64_t along = (std::int64_t{d2} * sin_q30(psi_cdeg)) >> 16;
+  const std::int64_t across = ((std::int64_t{d1} << 30) - std::int64_t{d2} * cos_q30(psi_cdeg)) >> 16;
+  if (across <= 0) return true;  // beta >= 90 deg
+  return along * cos_q30(params.theta_cdeg) > across * sin_q30(params.theta_cdeg);
+}
+
+std::uint16_t Segmenter::root(std::uint16_t i) {
+  std::uint16_t r = i;
+  while (parent_[r] != r) r = parent_[r];
+  while (parent_[i] != r) {  // path compression
+    const std::uint16_t next = parent_[i];
+    parent_[i] = r;
+    i = next;
+  }
+  return r;
+}
+
+void Segmenter::run(Span<const Point> points, const SegmentParams& params) {
+  segments_.clear();
+  overflow_ = points.size() > kMaxSegmentPoints;
+  const std::size_t n = overflow_ ? kMaxSegmentPoints : points.size();
+  points_ = static_cast<std::uint32_t>(n);
+  // The range image's last column: per elevation rank, the last return seen on that laser.
+  std::uint16_t last[kLasers];
+  for (std::uint16_t& l : last) l = kNone;
+  auto link = [&](std::uint16_t a, std::uint16_t b) {
+    const std::uint16_t ra = root(a), rb = root(b);
+    if (ra != rb) parent_[ra > rb ? ra : rb] = ra < rb ? ra : rb;  // the root is the earliest return
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto k = static_cast<std::uint16_t>(i);
+    parent_[k] = k;
+    const Point& p = points[i];
+    if (laser_of(p) >= kLasers) continue;  // (no ray: a return of its own)
+    const std::uint8_t rank = elevation_rank(laser_of(p));
+    // Same laser, a few firings back; then the lasers just below and above.
+    const std::uint16_t q = last[rank];
+    if (q != kNone) {
+      const std::uint32_t daz = forward_cdeg(azimuth_of(points[q]), azimuth_of(p));
+      if (daz <= params.max_gap_cdeg && same_object(points[q].distance_mm, p.distance_mm, daz, params)) link(q, k);
+    }
+    for (int d = -1; d <= 1; d += 2) {
+      const int r = rank + d;
+      if (r < 0 || r >= static_cast<int>(kLasers)) continue;
+      const std::uint16_t v = last[r];
+      if (v == kNone) continue;
+      // Either order: the neighbour's return may be of this firing or of one before.
+      const std::uint32_t fwd = forward_cdeg(azimuth_of(points[v]), azimuth_of(p));
+      const std::uint32_t daz = fwd > 18000u ? 36000u - fwd : fwd;
+      if (daz <= params.max_gap_cdeg && same_object(points[v].distance_mm, p.distance_mm, vertical_psi_cdeg(daz), params))
+        link(v, k);
+    }
+    last[rank] = k;
+  }
+  // Count per root, then give the roots with enough returns a slot, in order of their first return.
+  for (std::size_t i = 0; i < n; ++i) slot_[i] = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint16_t r = root(static_cast<std::uint16_t>(i));
+    if (slot_[r] < 0xFFFF) ++slot_[r];
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (parent_[i] != i) continue;
+    if (slot_[i] < params.min_points) {
+      slot_[i] = kNone;
+      continue;
+    }
+    Segment s;
+    s.bbox_mm = {std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::max(),
+                 std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::min(),
+                 std::numeric_limits<std::int32_t>::min(), std::numeric_limits<std::int32_t>::min()};
+    if (!segments_.push_back(s).is_ok()) {
+      overflow_ = true;
+      slot_[i] = kNone;
+      continue;
+    }
+    slot_[i] = static_cast<std::uint16_t>(segments_.size() - 1);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint16_t sl = slot_[root(static_cast<std::uint16_t>(i))];
+    if (sl == kNone) continue;
+    Segment& s = segments_[sl];
+    const Point& p = points[i];
+    const std::int32_t v[3] = {p.x_mm, p.y_mm, p.z_mm};
+    for (int a = 0; a < 3; ++a) {
+      if (v[a] < s.bbox_mm[static_cast<std::size_t>(a)]) s.bbox_mm[static_cast<std::size_t>(a)] = v[a];
+      if (v[a] > s.bbox_mm[static_cast<std::size_t>(a + 3)]) s.bbox_mm[static_cast<std::size_t>(a + 3)] = v[a];
+      s.sum_mm[static_cast<std::size_t>(a)] += v[a];
+    }
+    ++s.points;
+  }
+  for (std::size_t k = 0; k < segments_.size(); ++k) {
+    Segment& s = segments_[k];
+    for (std::size_t a = 0; a < 3; ++a)
+      s.centroid_mm[a] = static_cast<std::int32_t>(div_round(s.sum_mm[a], std::int64_t{s.points}));
+  }
+}
+
+namespace {
+
+// The gap between two intervals (0 when they overlap).
+std::int64_t gap_mm(std::int32_t a0, std::int32_t a1, std::int32_t b0, std::int32_t b1) {
+  if (b0 > a1) return std::int64_t{b0} - a1;
+  if (a0 > b1) return std::int64_t{a0} - b1;
+  return 0;
+}
+
+bool close_in_plan(const Segment& a, const Segment& b, std::uint16_t merge_gap_mm) {
+  return gap_mm(a.bbox_mm[0], a.bbox_mm[3], b.bbox_mm[0], b.bbox_mm[3]) <= merge_gap_mm &&
+         gap_mm(a.bbox_mm[1], a.bbox_mm[4], b.bbox_mm[1], b.bbox_mm[4]) <= merge_gap_mm;
+}
+
+void absorb(Segment* into, const Segment& s) {
+  for (std::size_t a = 0; a < 3; ++a) {
+    if (s.bbox_mm[a] < into->bbox_mm[a]) into->bbox_mm[a] = s.bbox_mm[a];
+    if (s.bbox_mm[a + 3] > into->bbox_mm[a + 3]) into->bbox_mm[a + 3] = s.bbox_mm[a + 3];
+    into->sum_mm[a] += s.sum_mm[a];
+  }
+  into->points += s.points;
+}
+
+}  // namespace
+
+Status Segmenter::make_objects(Span<const Object> kept, const RasterMap& map, const SegmentParams& params,
+                               ObjectList* out) {
+  out->clear();
+  if (!map.valid()) return Status(StatusCode::kInvalidArgument, "segments: invalid raster map");
+  const SegmentList& segments = segments_;
+  bool* const taken = taken_;
+  Component* const box = box_;
+  std::uint16_t* const mine = mine_;   // the segments under this box, in segment order
+  Segment* const merged = merged_;
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    taken[k] = false;
+    const Segment& s = segments[k];
+    box[k] = pixel_box_of(map, s.bbox_mm[0], s.bbox_mm[3], s.bbox_mm[2], s.bbox_mm[5]);
+  }
+  Status st = Status::ok();
+  auto add = [&](const Object& o) {
+    if (!out->push_back(o).is_ok() && st.is_ok())
+      st = Status(StatusCode::kResourceExhausted, "segments: more objects than kMaxObjects");
+  };
+  for (const Object& ko : kept) {
+    const Component kb{ko.box_x, ko.box_y, ko.box_w, ko.box_h, 0, 0};
+    bool any = false;
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < segments.size(); ++k) {
+      if (!boxes_meet(box[k], kb)) continue;
+      any = true;  // (a segment an earlier box took still speaks for this one: not reported twice)
+      if (taken[k]) continue;
+      taken[k] = true;
+      mine[n++] = static_cast<std::uint16_t>(k);
+    }
+    if (!any) {
+      add(ko);  // too few returns for a segment, or none (the shadow case): as the chain saw it
+      continue;
+    }
+    // Merge the close ones: each segment joins the first object it is close to, and a segment
+    // that bridges two objects folds the later into the earlier (repeated until none changes).
+    std::size_t m = 0;
+    for (std::size_t i = 0; i < n; ++i) merged[m++] = segments[mine[i]];
+    for (bool again = true; again;) {
+      again = false;
+      for (std::size_t a = 0; a < m && !again; ++a)
+        for (std::size_t b = a + 1; b < m && !again; ++b) {
+          if (!close_in_plan(merged[a], merged[b], params.merge_gap_mm)) continue;
+          absorb(&merged[a], merged[b]);
+          for (std::size_t c = b + 1; c < m; ++c) merged[c - 1] = merged[c];
+          --m;
+          again = true;
+        }
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      const Segment& s = merged[i];
+      const Component pb = pixel_box_of(map, s.bbox_mm[0], s.bbox_mm[3], s.bbox_mm[2], s.bbox_mm[5]);
+      Object o;
+      o.box_x = pb.x;
+      o.box_y = pb.y;
+      o.box_w = pb.w;
+      o.box_h = pb.h;
+      o.component = ko.component;
+      o.points = s.points;
+      o.bbox_mm = s.bbox_mm;
+      for (std::size_t a = 0; a < 3; ++a) {
+        o.size_mm[a] = s.bbox_mm[a + 3] - s.bbox_mm[a];
+        o.centroid_mm[a] = static_cast<std::int32_t>(div_round(s.sum_mm[a], std::int64_t{s.points}));
+      }
+      add(o);
+    }
+  }
+  return st;
+}
+
+}  // namespace lxg

@@ -1,0 +1,166 @@
+// Segments (segments.h): the angle criterion, segmentation of the range image in firing order,
+// and the objects made from the segments under the XZ chain's kept boxes.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "lxguard/scene/isolated.h"
+#include "lxguard/scene/segments.h"
+#include "tests/support/ray_point.h"
+
+using namespace lxg;
+
+namespace {
+
+Segmenter g_seg;
+
+// A return of laser `laser` at azimuth `az` (cdeg) and `range`; coordinates laid out so that
+// 1 cdeg of azimuth is 1.4 mm in x (8 m out) and each elevation rank 280 mm in z.
+Point ret(std::uint8_t laser, std::uint16_t az, std::uint32_t range) {
+  Point p = lxgtest::ray_point(laser, az, range);
+  p.x_mm = static_cast<std::int32_t>(az) * 14 / 10;
+  p.y_mm = static_cast<std::int32_t>(range);
+  p.z_mm = elevation_rank(laser) * 280 - 2000;
+  return p;
+}
+
+// The laser id of an elevation rank (the inverse of elevation_rank).
+std::uint8_t laser_at_rank(int r) { return static_cast<std::uint8_t>(r < 8 ? 2 * r : 2 * (r - 8) + 1); }
+
+// A surface seen by the lasers of elevation ranks [lo, hi] between azimuths a0 and a1 every 20 cdeg, appended in
+// firing order to *frame, which must be sorted afterwards by firing (sort_firing).
+void surface(std::vector<Point>* frame, std::uint16_t a0, std::uint16_t a1, std::uint8_t lo, std::uint8_t hi,
+             std::uint32_t range) {
+  for (std::uint16_t a = a0; a <= a1; a = static_cast<std::uint16_t>(a + 20))
+    for (int r = lo; r <= hi; ++r) frame->push_back(ret(laser_at_rank(r), a, range));
+}
+void sort_firing(std::vector<Point>* f) {
+  std::stable_sort(f->begin(), f->end(), [](const Point& a, const Point& b) {
+    return a.azimuth_cdeg != b.azimuth_cdeg ? a.azimuth_cdeg < b.azimuth_cdeg : a.laser < b.laser;
+  });
+}
+
+Span<const Point> span(const std::vector<Point>& v) { return Span<const Point>(v.data(), v.size()); }
+
+}  // namespace
+
+TEST_CASE("segments: the angle beta between neighbouring returns (Bogoslavskyi and Stachniss)") {
+  const SegmentParams p;  // theta 10 deg, jump cap 400 mm
+  // Along one laser, 0.2 deg apart at 10 m: beta > 10 deg up to a step of ~198 mm.
+  CHECK(same_object(10000, 10000, 20, p));
+  CHECK(same_object(10000, 10150, 20, p));
+  CHECK_FALSE(same_object(10000, 10250, 20, p));
+  CHECK_FALSE(same_object(10250, 10000, 20, p));  // symmetric
+  // Between lasers 2 deg apart the angle alone allows ~2 m at 10 m; the cap keeps 400 mm.
+  CHECK(same_object(10000, 10390, 200, p));
+  CHECK_FALSE(same_object(10000, 10500, 200, p));
+  SegmentParams loose = p;
+  loose.max_jump_mm = 10000;
+  CHECK(same_object(10000, 11500, 200, loose));
+  CHECK_FALSE(same_object(10000, 12500, 200, loose));
+  // A smaller theta links steeper surfaces.
+  loose.theta_cdeg = 500;
+  CHECK(same_object(10000, 10350, 20, loose));
+  // Bad settings are named.
+  SegmentParams bad;
+  bad.theta_cdeg = 0;
+  CHECK(validate(bad).reason() == std::string("segments.theta_cdeg: must be 1..8900"));
+  bad = SegmentParams{};
+  bad.max_gap_cdeg = 500;
+  CHECK_FALSE(validate(bad).is_ok());
+  CHECK(validate(SegmentParams{}).is_ok());
+}
+
+TEST_CASE("segments: side by side apart in azimuth, in line apart in range, one body one segment") {
+  const SegmentParams p;
+  std::vector<Point> f;
+  surface(&f, 1000, 1100, 0, 15, 8000);  // a body at 8 m
+  surface(&f, 1300, 1400, 0, 15, 8000);  // another, 2 deg further (the rays between were gated)
+  surface(&f, 2000, 2100, 0, 9, 7000);   // in line: one at 7 m on the lower lasers ...
+  surface(&f, 2000, 2100, 10, 15, 7800); // ... the one behind it seen above its head, 0.8 m back
+  f.push_back(ret(3, 3000, 5000));       // a lone return: too few for a segment
+  sort_firing(&f);
+  g_seg.run(span(f), p);
+  CHECK_FALSE(g_seg.overflow());
+  REQUIRE(g_seg.segments().size() == 4);
+  const Segment& a = g_seg.segments()[0];
+  CHECK(a.points == 6 * 16);
+  CHECK(a.bbox_mm[0] == 1400);
+  CHECK(a.bbox_mm[3] == 1540);
+  CHECK(a.centroid_mm[1] == 8000);
+  CHECK(g_seg.segments()[1].bbox_mm[0] == 1820);
+  CHECK(g_seg.segments()[2].points == 6 * 10);
+  CHECK(g_seg.segments()[2].centroid_mm[1] == 7000);
+  CHECK(g_seg.segments()[3].points == 6 * 6);
+  CHECK(g_seg.segments()[3].centroid_mm[1] == 7800);
+  // A gap of one missing firing does not cut a body; a wider one does.
+  std::vector<Point> g;
+  surface(&g, 1000, 1100, 0, 15, 8000);
+  surface(&g, 1140, 1200, 0, 15, 8000);  // 1120 missing: 40 cdeg <= max_gap 60
+  surface(&g, 1300, 1400, 0, 15, 8000);  // 1220..1280 missing: 100 cdeg
+  sort_firing(&g);
+  g_seg.run(span(g), p);
+  CHECK(g_seg.segments().size() == 2);
+}
+
+TEST_CASE("segments: objects are the segments under the chain's kept boxes") {
+  const RasterMap map;  // the paper's CR and 160 x 160 image
+  const SegmentParams p;
+  std::vector<Point> f;
+  surface(&f, 1000, 1100, 0, 15, 8000);
+  surface(&f, 1300, 1400, 0, 15, 8000);
+  surface(&f, 1560, 1600, 0, 15, 8000);  // 1.6 deg on from the second one's edge: 224 mm in x
+  surface(&f, 5000, 5100, 0, 15, 8000);  // under no kept box
+  sort_firing(&f);
+  g_seg.run(span(f), p);
+  REQUIRE(g_seg.segments().size() == 4);
+  // One kept box over the first three (as 13 dilations would weld them), one over nothing.
+  Object welded;
+  welded.box_x = 0;
+  welded.box_y = 0;
+  welded.box_w = 100;
+  welded.box_h = 160;
+  welded.component = 3;
+  welded.points = 999;
+  Pixel px;
+  REQUIRE(map_point(map, 5000 * 14 / 10, 0, &px));
+  REQUIRE(px.col >= 100);  // the fourth segment lies outside it
+  Object shadow;
+  shadow.box_x = 150;
+  shadow.box_y = 0;
+  shadow.box_w = 5;
+  shadow.box_h = 5;
+  shadow.component = 4;
+  const Object kept[] = {welded, shadow};
+  ObjectList out;
+  REQUIRE(g_seg.make_objects(Span<const Object>(kept, 2), map, p, &out).is_ok());
+  // The first stands alone; the second and third are 224 mm apart, within merge_gap 250: one.
+  REQUIRE(out.size() == 3);
+  CHECK(out[0].points == 6 * 16);
+  CHECK(out[0].component == 3);
+  CHECK(out[0].bbox_mm[0] == 1400);
+  CHECK(out[1].points == 6 * 16 + 3 * 16);
+  CHECK(out[1].bbox_mm[0] == 1820);
+  CHECK(out[1].bbox_mm[3] == 2240);
+  CHECK(out[1].centroid_mm[1] == 8000);
+  // The box with no segment stays as the chain measured it.
+  CHECK(out[2].component == 4);
+  CHECK(out[2].box_x == 150);
+  // A smaller merge gap keeps them apart; a second box over the same segments reports none twice.
+  SegmentParams apart = p;
+  apart.merge_gap_mm = 100;
+  const Object twice[] = {welded, welded};
+  REQUIRE(g_seg.make_objects(Span<const Object>(twice, 2), map, apart, &out).is_ok());
+  CHECK(out.size() == 3);
+}
+
+TEST_CASE("segments: a frame beyond the capacity is counted, not segmented") {
+  std::vector<Point> f;
+  for (std::size_t i = 0; i < kMaxSegmentPoints + 5; ++i)
+    f.push_back(ret(static_cast<std::uint8_t>(i % 16), static_cast<std::uint16_t>(i / 16 * 20 % 36000), 6000));
+  g_seg.run(span(f), SegmentParams{});
+  CHECK(g_seg.overflow());
+  CHECK(g_seg.segmented_points() == kMaxSegmentPoints);
+}
