@@ -520,3 +520,47 @@ TEST_CASE("tracker: velocity from a real VLP-16's packet time stamps, also shift
     CHECK(t.tracks()[0].dwell_us == stamps.back() - stamps.front());
   }
 }
+
+TEST_CASE("tracker: the growing-memory start and the manoeuvre restart (schedule)") {
+  // A walker at 1.2 m/s along x with +-40 mm of centroid scatter (alternating), 10 Hz.
+  auto run = [](bool schedule, std::vector<std::int32_t>* vx) {
+    Tracker t;
+    TrackerParams p;
+    p.schedule = schedule;
+    REQUIRE(t.configure(p).is_ok());
+    for (int i = 0; i < 40; ++i) {
+      const std::int32_t x = i < 25 ? 120 * i : 120 * 24;  // stops at frame 25
+      const std::int32_t noise = (i % 2 ? 40 : -40);
+      step(t, {obj(x + noise, 8000, 0)}, static_cast<std::uint32_t>(i) * 100000u);
+      REQUIRE(t.tracks().size() == 1);
+      vx->push_back(t.tracks()[0].velocity_mm_s[0]);
+    }
+  };
+  std::vector<std::int32_t> two_point, scheduled;
+  run(false, &two_point);
+  run(true, &scheduled);
+  // The two-point start reads the scatter as speed (2000 mm/s at frame 1) and is still off
+  // at frame 3; the fit is within 0.2 m/s from frame 4 on.
+  CHECK(std::abs(two_point[3] - 1200) > 200);
+  for (int i = 4; i < 25; ++i) CHECK(std::abs(scheduled[static_cast<std::size_t>(i)] - 1200) <= 200);
+  // A car at 8 m/s stopping at once (a residual of 0.8 m per sweep): the restart brings the
+  // estimate down faster than the steady gains.
+  auto car = [](bool schedule) {
+    Tracker t;
+    TrackerParams p;
+    p.schedule = schedule;
+    REQUIRE(t.configure(p).is_ok());
+    std::int32_t sum_abs = 0;
+    for (int i = 0; i < 30; ++i) {
+      const std::int32_t x = i < 15 ? 800 * i : 800 * 14;
+      step(t, {obj(x, 8000, 0)}, static_cast<std::uint32_t>(i) * 100000u);
+      if (i >= 17 && i < 25) sum_abs += std::abs(t.tracks()[0].velocity_mm_s[0]);
+    }
+    return sum_abs;
+  };
+  CHECK(car(true) < car(false) / 2);
+  TrackerParams bad;
+  bad.manoeuvre_mm = 200000;
+  Tracker t;
+  CHECK(std::string(t.configure(bad).reason()).find("manoeuvre") != std::string::npos);
+}

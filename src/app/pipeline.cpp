@@ -314,6 +314,15 @@ void Pipeline::split_into_segments(FrameReport* r) {
 // The tracker takes the objects (a frame not fully seen only coasts its tracks), then the alarm.
 void Pipeline::track_and_alarm(std::uint32_t t_us, FrameReport* r) {
   const bool frame_ok = r->fault == FaultCode::kNone;
+  // Behind a gate the objects are the segments (segments.h), followed with the growing-memory
+  // start (tracker.h); golden mode keeps the paper's chain and its two-point start. (A model
+  // from a file may bring a gate whatever the config's mode: asked per frame.)
+  const bool schedule = front_.result().gated;
+  if (tracker_.params().schedule != schedule) {
+    TrackerParams tp = tracker_.params();
+    tp.schedule = schedule;
+    tracker_.configure(tp).ignore();  // (validated in configure())
+  }
   const Status tracked = tracker_.update(objects_.span(), t_us, frame_ok);
   if (!tracked.is_ok() && frame_ok) {
     r->fault = FaultCode::kInternal;

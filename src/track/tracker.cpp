@@ -126,6 +126,8 @@ Status validate(const TrackerParams& p) {
     return Status(StatusCode::kInvalidArgument, "tracker.alpha_q15: must be 1..32768");
   if (p.beta_q15 <= 0 || p.beta_q15 > kOneQ15)
     return Status(StatusCode::kInvalidArgument, "tracker.beta_q15: must be 1..32768");
+  if (p.manoeuvre_mm > kMaxMatchRadiusMm)
+    return Status(StatusCode::kInvalidArgument, "tracker.manoeuvre_mm: must be 0..100000");
   if (p.max_gap_us == 0 || !lidar_time_valid(p.max_gap_us))
     return Status(StatusCode::kInvalidArgument, "tracker.max_gap_us: must be 1 us..1 h");
   return Status::ok();
@@ -166,10 +168,23 @@ void Tracker::observe(Axis& a, std::int32_t z_mm, std::uint32_t t_us) const {
   } else {
     const std::int64_t pred = predict_q8(a, t_us);
     const std::int64_t residual = z_q8 - pred;
-    a.pos_q8 = pred + round_shift_symmetric(residual * params_.alpha_q15, kQ15);
-    const std::int64_t dv = round_shift_symmetric(residual * params_.beta_q15, kQ15);
+    std::int64_t alpha = params_.alpha_q15, beta = params_.beta_q15;
+    if (params_.schedule) {
+      const std::int64_t limit = std::int64_t{params_.manoeuvre_mm} << kQ8;
+      if (params_.manoeuvre_mm > 0 && (residual > limit || residual < -limit) && a.k > 3) a.k = 2;
+      if (a.k < 255) ++a.k;
+      const std::int64_t k = a.k;
+      const std::int64_t alpha_k = div_round(std::int64_t{kOneQ15} * 2 * (2 * k - 1), k * (k + 1));
+      const std::int64_t beta_k = div_round(std::int64_t{kOneQ15} * 6, k * (k + 1));
+      if (alpha_k > alpha) alpha = alpha_k;
+      if (beta_k > beta) beta = beta_k;
+    }
+    a.pos_q8 = pred + round_shift_symmetric(residual * alpha, kQ15);
+    const std::int64_t dv = round_shift_symmetric(residual * beta, kQ15);
     a.vel_q8 = clamp_vel(a.vel_q8 + div_round(dv * kUsPerS, dt));
   }
+  if (a.observations == 1) a.k = 1;
+  if (a.observations == 2 && a.k < 2) a.k = 2;
   a.t_us = t_us;
 }
 

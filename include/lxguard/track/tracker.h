@@ -16,6 +16,18 @@
 // axis restarts from the new position (velocity 0, next observation re-estimates it).
 // A coasting (unmatched) track is predicted at the frame time and matched from there.
 //
+// With params.schedule, the gains follow the least-squares line fit over the observations so
+// far, alpha_k = 2(2k - 1) / (k(k + 1)) and beta_k = 6 / (k(k + 1)) for the k-th observation,
+// until they fall to the steady-state alpha and beta (k = 6 for the defaults): a young track's
+// velocity is the fit through all its positions, not the difference of its first two (at 10 Hz
+// and 5 cm of centroid scatter, that alone is +-0.7 m/s). The noise model behind the defaults:
+// the steady-state gains of a constant-velocity Kalman filter (Kalata's tracking index
+// lambda = sigma_a dt^2 / sigma_m) for sigma_m = 45 mm of centroid scatter and a white
+// acceleration of sigma_a = 1 m/s^2 at dt = 0.1 s: lambda 0.22, alpha 0.48, beta 0.15, i.e. the
+// defaults 1/2 and 1/6. A target that stops or starts (a pedestrian pausing, a car at a stop
+// line) leaves that model: a residual above manoeuvre_mm on an axis restarts its schedule at
+// k = 3, so the velocity follows within a few sweeps instead of decaying over ten.
+//
 // Lifetime. A track unmatched in a frame coasts (missed + 1) and is dropped once missed >
 // max_disappeared. A frame that was not fully seen (frame_ok false) matches and creates tracks
 // as usual but never counts as a miss: absence in a partial frame is no evidence. An object
@@ -58,6 +70,10 @@ struct TrackerParams {
   std::int32_t alpha_q15 = 16384;
   std::int32_t beta_q15 = 5461;
   std::uint32_t max_gap_us = 2'000'000;  // longer intervals restart the velocity (1..1 h)
+  // The growing-memory start and the manoeuvre restart (below); off: the two-point start, as
+  // the paper's chain (golden mode) has it. The Pipeline turns it on behind a range gate.
+  bool schedule = false;
+  std::uint32_t manoeuvre_mm = 250;  // a residual this large restarts the schedule (0: never)
 };
 
 // Names the first invalid field in its reason ("tracker.gate_mm: ...").
@@ -109,6 +125,7 @@ class Tracker {
     std::int64_t vel_q8 = 0;       // Q8 mm/s
     std::uint32_t t_us = 0;        // time of the last observation of this axis
     std::uint8_t observations = 0; // 0, 1, 2 (saturating)
+    std::uint8_t k = 0;            // observations in the gain schedule (saturating at 255)
   };
   struct State {
     Axis axis[3];

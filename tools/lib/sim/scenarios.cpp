@@ -485,6 +485,115 @@ void sc_snow(Script& s) {
   s.w->weather = weather_preset(WeatherKind::kSnow);
 }
 
+// --- scenarios that stress one object per target (issue 17) ---------------------------------
+
+// A group of n walking together 0.5..1 m apart (centre to centre), side by side and one behind
+// the other, along a sidewalk; with `split`, one of them stops before the track for a while and
+// follows later (the group splits, then the one left behind walks alone).
+void spaced_group(Script& s, double t, bool near_side, bool north, int n, bool split) {
+  Rng& r = s.rng;
+  const double x = near_side ? 1.2 : 9.8, speed = r.uniform(1.0, 1.4);
+  const double gap = r.uniform(0.5, 1.0);
+  const double y0 = north ? kWalkStartY : kWalkEndY, y1 = north ? kWalkEndY : kWalkStartY;
+  const int stopper = split ? r.range(0, n - 1) : -1;
+  for (int i = 0; i < n; ++i) {
+    // Two abreast (gap apart across), rows gap apart along the way.
+    const double dx = (n == 1 ? 0.0 : (i % 2 ? 0.5 : -0.5) * gap), lag = (i / 2) * gap / speed;
+    PathBuilder pb(t + lag, x + dx, y0, north ? kNorth : kSouth);
+    if (i == stopper) {
+      const double y_pause = north ? r.uniform(5.3, 6.0) : r.uniform(11.0, 11.8);
+      pb.go_to(x + dx, y_pause, speed).wait(r.uniform(2.0, 4.0));
+    }
+    pb.go_to(x + dx, y1, speed);
+    s.add(TargetClass::kPedestrian, person_look(r), pb.build());
+  }
+}
+
+void sc_groups(Script& s) {
+  for (bool near_side : {true, false})
+    for (bool north : {true, false})
+      s.arrivals(24, 8, [&](double t) { spaced_group(s, t, near_side, north, s.rng.range(2, 4), s.rng.chance(0.5)); });
+  far_street(s, 15);
+}
+
+// A car passes close beside a pedestrian: the pedestrian walks along the road's edge, 0.3 to
+// 0.6 m from the side of the cars of the near lane, while they pass both ways.
+void sc_car_beside_pedestrian(Script& s) {
+  Rng& r = s.rng;
+  Lane down(&s, kLaneDown);
+  double t = s.t0 + 2.0;  // (a walker from the far side is in the CR 4 s after it starts)
+  while (t < s.end) {
+    const Look car = vehicle_look(r, TargetClass::kCar);
+    const double side = kLaneDownX - 0.5 * car.width;  // the car's near side, x
+    const double x = side - r.uniform(0.3, 0.6) - 0.2;   // the pedestrian's centre
+    const bool north = r.chance(0.5);
+    const double speed = r.uniform(1.0, 1.4);
+    PathBuilder pb(t, x, north ? kWalkStartY : kWalkEndY, north ? kNorth : kSouth);
+    pb.go_to(x, north ? kWalkEndY : kWalkStartY, speed);
+    s.add(TargetClass::kPedestrian, person_look(r), pb.build());
+    // The car reaches the CR while the pedestrian is in it (it enters the lane 60 m out).
+    const double v = r.uniform(5, 9);
+    down.drive(t + r.uniform(6, 12) - 50.0 / v, TargetClass::kCar, car, v, -1, 0);
+    t = pb.time() - r.uniform(8, 12);
+  }
+  far_street(s, 15);
+}
+
+// Two targets cross paths: walkers along the track pass each other 0.4 to 0.8 m apart, and
+// walkers on the crossing's sidewalk meet one going along the track.
+void sc_crossing_paths(Script& s) {
+  Rng& r = s.rng;
+  double t = s.t0;
+  while (t < s.end) {
+    const double y = kTrackY + r.uniform(-0.3, 0.3), sep = r.uniform(0.4, 0.8);
+    const double va = r.uniform(1.0, 1.5), vb = r.uniform(1.0, 1.5);
+    const double meet_x = r.uniform(-8, 6);
+    // Both reach meet_x at the same time t_meet.
+    const double t_meet = t + 20.0;  // (neither is in the CR before t0)
+    PathBuilder a(t_meet - (meet_x + 24.0) / va, -24.0, y, kEast);
+    a.go_to(24.0, y, va);
+    PathBuilder b(t_meet - (24.0 - meet_x) / vb, 24.0, y + sep, kWest);
+    b.go_to(-24.0, y + sep, vb);
+    s.add(TargetClass::kPedestrian, person_look(r), a.build());
+    s.add(TargetClass::kPedestrian, person_look(r), b.build());
+    // One crossing the track on the sidewalk as a track walker passes it.
+    const double xs = r.chance(0.5) ? 1.2 : 9.8, vs = r.uniform(1.0, 1.4), vt = r.uniform(1.0, 1.4);
+    const double t_cross = t_meet + r.uniform(6, 10);
+    PathBuilder c(t_cross - (kTrackY - kWalkStartY) / vs, xs, kWalkStartY, kNorth);
+    c.go_to(xs, kWalkEndY, vs);
+    PathBuilder d(t_cross - (xs + 24.0) / vt, -24.0, kTrackY + 0.5, kEast);
+    d.go_to(24.0, kTrackY + 0.5, vt);
+    s.add(TargetClass::kPedestrian, person_look(r), c.build());
+    s.add(TargetClass::kPedestrian, person_look(r), d.build());
+    t = t_cross + r.uniform(4, 8);
+  }
+  far_street(s, 15);
+}
+
+// A person walks in line behind a post: out along the sensor's ray through the near signal
+// post (0.7, 6.5) and back, so that the post stands in front of them in the XZ image (and in
+// range, metres nearer); another walks across behind it (a short occlusion).
+void sc_behind_post(Script& s) {
+  Rng& r = s.rng;
+  const double px = 0.7, py = 6.5, d = std::hypot(px, py), ux = px / d, uy = py / d;
+  double t = s.t0;
+  while (t < s.end) {
+    const double speed = r.uniform(0.9, 1.3), r0 = r.uniform(7.2, 7.8), r1 = r.uniform(12.5, 13.5);
+    const double re = 14.3;  // just beyond the CR, in front of the wall
+    PathBuilder pb(t, ux * re - 4.0, uy * re, kEast);  // along the wall, then towards the post
+    pb.go_to(ux * re, uy * re, speed).go_to(ux * r0, uy * r0, speed).wait(r.uniform(0.5, 2.0));
+    pb.go_to(ux * r1, uy * r1, speed).go_to(ux * re, uy * re, speed).go_to(ux * re + 4.0, uy * re, speed);
+    s.add(TargetClass::kPedestrian, person_look(r), pb.build());
+    const double y = r.uniform(7.5, 9.5), v = r.uniform(1.0, 1.4);
+    const bool east = r.chance(0.5);
+    PathBuilder c(t + r.uniform(4, 10), east ? -14.0 : 14.0, y, east ? kEast : kWest);
+    c.go_to(east ? 14.0 : -14.0, y, v);
+    s.add(TargetClass::kPedestrian, person_look(r), c.build());
+    t = pb.time() - r.uniform(4, 8);
+  }
+  far_street(s, 15);
+}
+
 struct Entry {
   ScenarioInfo info;
   void (*build)(Script&);
@@ -508,6 +617,10 @@ const std::vector<Entry>& entries() {
       {{"stop-and-go", "every vehicle stops at the stop lines; queues; pedestrians pause"}, sc_stop_and_go, GroundCover::kDry},
       {{"night-rain", "lighter default traffic in rain on a wet (darker) crossing"}, sc_night_rain, GroundCover::kWet},
       {{"snow", "light traffic in falling snow on a snow-covered crossing"}, sc_snow, GroundCover::kSnow},
+      {{"groups", "groups of 2 to 4 pedestrians 0.5 to 1 m apart; some split before the track"}, sc_groups, GroundCover::kDry},
+      {{"car-beside-ped", "cars pass 0.3 to 0.6 m beside a pedestrian walking along the road's edge"}, sc_car_beside_pedestrian, GroundCover::kDry},
+      {{"crossing-paths", "two targets cross paths: walkers along the track pass each other, meet a sidewalk walker"}, sc_crossing_paths, GroundCover::kDry},
+      {{"behind-post", "a person walks in line behind a signal post and back; another walks across behind it"}, sc_behind_post, GroundCover::kDry},
   };
   return e;
 }
