@@ -14,6 +14,9 @@ namespace {
 
 static_assert(kMaxSegmentPoints <= 0xFFFF, "parent_ holds 16-bit indices (0xFFFF: none)");
 constexpr std::uint16_t kNone = 0xFFFF;
+// slot_ values from kResidual up name a residual group (kResidual + its index in residuals_).
+constexpr std::uint16_t kResidual = 0x8000;
+static_assert(kMaxSegments <= kResidual && kMaxSegments < kNone - kResidual, "segment and residual slots apart");
 
 // The ray of a point, in one place (the compact point may store them differently).
 inline std::uint8_t laser_of(const Point& p) { return p.laser; }
@@ -41,6 +44,8 @@ Status validate(const SegmentParams& p) {
     return Status(StatusCode::kInvalidArgument, "segments.max_gap_cdeg: must be 1..200");
   if (p.min_points == 0) return Status(StatusCode::kInvalidArgument, "segments.min_points: must be 1..255");
   if (p.merge_gap_mm > 2000) return Status(StatusCode::kInvalidArgument, "segments.merge_gap_mm: must be 0..2000");
+  if (p.residual_join_mm > 5000)
+    return Status(StatusCode::kInvalidArgument, "segments.residual_join_mm: must be 0..5000");
   return Status::ok();
 }
 
@@ -71,6 +76,8 @@ std::uint16_t Segmenter::root(std::uint16_t i) {
 
 void Segmenter::run(Span<const Point> points, const SegmentParams& params) {
   segments_.clear();
+  residuals_.clear();
+  residual_overflow_ = false;
   overflow_ = points.size() > kMaxSegmentPoints;
   const std::size_t n = overflow_ ? kMaxSegmentPoints : points.size();
   points_ = static_cast<std::uint32_t>(n);
@@ -112,16 +119,23 @@ void Segmenter::run(Span<const Point> points, const SegmentParams& params) {
     const std::uint16_t r = root(static_cast<std::uint16_t>(i));
     if (slot_[r] < 0xFFFF) ++slot_[r];
   }
+  // Groups under min_points go to residuals_ (slots kResidual + index), so that make_objects can
+  // still account for every return under a kept box.
   for (std::size_t i = 0; i < n; ++i) {
     if (parent_[i] != i) continue;
-    if (slot_[i] < params.min_points) {
-      slot_[i] = kNone;
-      continue;
-    }
     Segment s;
     s.bbox_mm = {std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::max(),
                  std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::min(),
                  std::numeric_limits<std::int32_t>::min(), std::numeric_limits<std::int32_t>::min()};
+    if (slot_[i] < params.min_points) {
+      if (!residuals_.push_back(s).is_ok()) {
+        residual_overflow_ = true;
+        slot_[i] = kNone;
+        continue;
+      }
+      slot_[i] = static_cast<std::uint16_t>(kResidual + residuals_.size() - 1);
+      continue;
+    }
     if (!segments_.push_back(s).is_ok()) {
       overflow_ = true;
       slot_[i] = kNone;
@@ -132,7 +146,7 @@ void Segmenter::run(Span<const Point> points, const SegmentParams& params) {
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint16_t sl = slot_[root(static_cast<std::uint16_t>(i))];
     if (sl == kNone) continue;
-    Segment& s = segments_[sl];
+    Segment& s = sl >= kResidual ? residuals_[sl - kResidual] : segments_[sl];
     const Point& p = points[i];
     const std::int32_t v[3] = {p.x_mm, p.y_mm, p.z_mm};
     for (int a = 0; a < 3; ++a) {
@@ -142,11 +156,12 @@ void Segmenter::run(Span<const Point> points, const SegmentParams& params) {
     }
     ++s.points;
   }
-  for (std::size_t k = 0; k < segments_.size(); ++k) {
-    Segment& s = segments_[k];
-    for (std::size_t a = 0; a < 3; ++a)
-      s.centroid_mm[a] = static_cast<std::int32_t>(div_round(s.sum_mm[a], std::int64_t{s.points}));
-  }
+  for (SegmentList* list : {&segments_, &residuals_})
+    for (std::size_t k = 0; k < list->size(); ++k) {
+      Segment& s = (*list)[k];
+      for (std::size_t a = 0; a < 3; ++a)
+        s.centroid_mm[a] = static_cast<std::int32_t>(div_round(s.sum_mm[a], std::int64_t{s.points}));
+    }
 }
 
 namespace {
@@ -161,6 +176,13 @@ std::int64_t gap_mm(std::int32_t a0, std::int32_t a1, std::int32_t b0, std::int3
 bool close_in_plan(const Segment& a, const Segment& b, std::uint16_t merge_gap_mm) {
   return gap_mm(a.bbox_mm[0], a.bbox_mm[3], b.bbox_mm[0], b.bbox_mm[3]) <= merge_gap_mm &&
          gap_mm(a.bbox_mm[1], a.bbox_mm[4], b.bbox_mm[1], b.bbox_mm[4]) <= merge_gap_mm;
+}
+
+// The plan distance between two boxes, as the larger of the gaps in x and in y.
+std::int64_t plan_gap_mm(const Segment& a, const Segment& b) {
+  const std::int64_t gx = gap_mm(a.bbox_mm[0], a.bbox_mm[3], b.bbox_mm[0], b.bbox_mm[3]);
+  const std::int64_t gy = gap_mm(a.bbox_mm[1], a.bbox_mm[4], b.bbox_mm[1], b.bbox_mm[4]);
+  return gx > gy ? gx : gy;
 }
 
 void absorb(Segment* into, const Segment& s) {
@@ -187,6 +209,22 @@ Status Segmenter::make_objects(Span<const Object> kept, const RasterMap& map, co
     taken[k] = false;
     const Segment& s = segments[k];
     box[k] = pixel_box_of(map, s.bbox_mm[0], s.bbox_mm[3], s.bbox_mm[2], s.bbox_mm[5]);
+  }
+  // Residual groups the list could not hold: their returns cannot be accounted for, so the
+  // frame keeps the chain's own objects (every return under a kept box is then reported).
+  if (residual_overflow_) {
+    for (const Object& ko : kept)
+      if (!out->push_back(ko).is_ok())
+        return Status(StatusCode::kResourceExhausted, "segments: more objects than kMaxObjects");
+    return Status::ok();
+  }
+  const SegmentList& residuals = residuals_;
+  bool* const residual_taken = residual_taken_;
+  Component* const residual_box = residual_box_;
+  for (std::size_t k = 0; k < residuals.size(); ++k) {
+    residual_taken[k] = false;
+    const Segment& s = residuals[k];
+    residual_box[k] = pixel_box_of(map, s.bbox_mm[0], s.bbox_mm[3], s.bbox_mm[2], s.bbox_mm[5]);
   }
   Status st = Status::ok();
   auto add = [&](const Object& o) {
@@ -222,6 +260,43 @@ Status Segmenter::make_objects(Span<const Object> kept, const RasterMap& map, co
           --m;
           again = true;
         }
+    }
+    // The residual returns under this box (groups under min_points): each joins the nearest
+    // object of this box within residual_join_mm in plan, the others together form one object
+    // more. Why: the chain kept this box because of all its returns, and the frame metric
+    // (REFERENCE.md section 5) asks every target to be covered by some reported box; a target
+    // with one or two returns (far, dark, half hidden) beside a well-seen one would otherwise
+    // vanish from the report although the chain saw it. Near a segment the few returns are most
+    // likely a part of it the range image cut off (an arm, a wheel arch), so they widen it; far
+    // from every segment they are something else, and as the chain says something is there,
+    // it is reported rather than dropped.
+    Segment rest;
+    bool have_rest = false;
+    for (std::size_t k = 0; k < residuals.size(); ++k) {
+      if (residual_taken[k] || !boxes_meet(residual_box[k], kb)) continue;
+      residual_taken[k] = true;
+      const Segment& g = residuals[k];
+      std::size_t best = m;
+      std::int64_t best_gap = std::int64_t{params.residual_join_mm} + 1;
+      for (std::size_t i = 0; i < m; ++i) {
+        const std::int64_t gp = plan_gap_mm(merged[i], g);
+        if (gp < best_gap) {
+          best_gap = gp;
+          best = i;
+        }
+      }
+      if (best < m) {
+        absorb(&merged[best], g);
+      } else if (have_rest) {
+        absorb(&rest, g);
+      } else {
+        rest = g;
+        have_rest = true;
+      }
+    }
+    if (have_rest) {
+      if (m < kMaxSegments) merged[m++] = rest;
+      else absorb(&merged[m - 1], rest);  // (the scratch is full: kept rather than lost)
     }
     for (std::size_t i = 0; i < m; ++i) {
       const Segment& s = merged[i];

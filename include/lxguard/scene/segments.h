@@ -37,15 +37,19 @@
 // merge_gap_mm apart in x and in y (any z) are one object: the range image cuts one body where
 // rays pass between its parts (arms and legs at 3 m are 2 deg apart, more than any firing gap)
 // and a vehicle where its windows let the rays through, while two people walking side by side
-// leave a wider gap (bodies 0.45 m wide, walking 0.7 m or more apart). A kept box with no segment stays as it was (its points are
+// leave a wider gap (bodies 0.45 m wide, walking 0.7 m or more apart). The residual returns under
+// a box (groups under min_points) join its nearest object within residual_join_mm in plan, the rest
+// of them form one object more: every return under a kept box ends in a reported object, so a
+// target too thinly seen for a segment still covers its frame (make_objects says why). A kept box with no segment stays as it was (its points are
 // too few to form one, or it has none: objects.h's shadow case), so every detection of the
 // chain is still reported and the frame metrics cannot lose a frame. Segments under no kept box
 // are dropped: the chain said nothing is there.
 //
 // Capacity: at most kMaxSegmentPoints returns per frame are segmented and kMaxSegments segments
 // kept; beyond either the frame is counted (overflow()) and the caller reports a fault (kOverload)
-// and falls back to the chain's own objects. Memory: about 75 KB, static (32 KB of per-return union-find
-// at kMaxSegmentPoints 8192, 17 KB of segments, 25 KB of make_objects' scratch).
+// and falls back to the chain's own objects. Memory: about 97 KB, static (32 KB of per-return union-find
+// at kMaxSegmentPoints 8192, 17 KB of segments, 17 KB of residual groups, 31 KB of
+// make_objects' scratch). Residual groups beyond kMaxSegments: the frame keeps the chain's objects.
 #pragma once
 
 #include <array>
@@ -76,6 +80,7 @@ struct SegmentParams {
   std::uint16_t max_gap_cdeg = 60;  // 1..kMaxSegmentGapCdeg: how far back along a laser
   std::uint8_t min_points = 3;      // 1..255
   std::uint16_t merge_gap_mm = 250; // 0..2000: segments under one kept box this close are one object
+  std::uint16_t residual_join_mm = 600;  // 0..5000: residual returns this close join a segment
 };
 Status validate(const SegmentParams& params);
 
@@ -120,6 +125,10 @@ class Segmenter {
   // make_objects' scratch (static storage, not the stack).
   bool taken_[kMaxSegments];
   Component box_[kMaxSegments];
+  SegmentList residuals_;  // the groups under min_points (make_objects' residual returns)
+  bool residual_taken_[kMaxSegments];
+  Component residual_box_[kMaxSegments];
+  bool residual_overflow_ = false;
   std::uint16_t mine_[kMaxSegments];
   Segment merged_[kMaxSegments];
   std::uint32_t points_ = 0;
