@@ -156,20 +156,24 @@ TEST_CASE("segments: objects are the segments under the chain's kept boxes") {
   CHECK(out.size() == 3);
 }
 
-TEST_CASE("segments: residual returns under a kept box join the nearest segment or form one object") {
+TEST_CASE("segments: residual returns under a kept box join its nearest object") {
   const RasterMap map;
-  const SegmentParams p;  // min_points 3, residual_join_mm 600
+  const SegmentParams p;  // min_points 3
   std::vector<Point> f;
   surface(&f, 1000, 1100, 0, 15, 8000);  // a segment, x 1400..1540
-  surface(&f, 1300, 1300, 0, 1, 8000);   // 2 returns 280 mm beside it: join it
-  surface(&f, 2000, 2000, 0, 1, 8000);   // 2 returns 1.26 m on: an object of their own ...
-  surface(&f, 2100, 2100, 5, 5, 8000);   // ... with this single return (no link: 1 deg back)
+  surface(&f, 1300, 1300, 0, 1, 8000);   // 2 returns 280 mm beside it
+  surface(&f, 2000, 2000, 0, 1, 8000);   // 2 returns 1.26 m on
+  surface(&f, 2100, 2100, 5, 5, 8000);   // a single return (no link: 1 deg back)
   sort_firing(&f);
   g_seg.run(span(f), p);
   REQUIRE(g_seg.segments().size() == 1);
-  Pixel px;
-  REQUIRE(map_point(map, 2100 * 14 / 10, 0, &px));
-  REQUIRE(px.col < 100);  // all of them under the kept box
+  Pixel lo{}, hi{}, near{}, far{};
+  REQUIRE(map_point(map, 1400, 0, &lo));
+  REQUIRE(map_point(map, 1540, 0, &hi));
+  REQUIRE(map_point(map, 1820, 0, &near));
+  REQUIRE(map_point(map, 2940, 0, &far));
+  REQUIRE(near.col > hi.col);
+  REQUIRE(far.col < 100);  // all of them under the wide box
   Object box;
   box.box_x = 0;
   box.box_y = 0;
@@ -178,21 +182,25 @@ TEST_CASE("segments: residual returns under a kept box join the nearest segment 
   box.component = 2;
   ObjectList out;
   REQUIRE(g_seg.make_objects(Span<const Object>(&box, 1), map, p, &out).is_ok());
-  REQUIRE(out.size() == 2);
-  CHECK(out[0].points == 6 * 16 + 2);
-  CHECK(out[0].bbox_mm[3] == 1820);
-  CHECK(out[1].points == 3);
-  CHECK(out[1].bbox_mm[0] == 2800);
-  CHECK(out[1].bbox_mm[3] == 2940);
-  CHECK(out[1].component == 2);
-  // No joining at all: the near pair joins the far returns' object instead.
-  SegmentParams never = p;
-  never.residual_join_mm = 0;
-  REQUIRE(g_seg.make_objects(Span<const Object>(&box, 1), map, never, &out).is_ok());
+  REQUIRE(out.size() == 1);  // no object of clutter, no return lost
+  CHECK(out[0].points == 6 * 16 + 5);
+  CHECK(out[0].bbox_mm[0] == 1400);
+  CHECK(out[0].bbox_mm[3] == 2940);
+  CHECK(out[0].component == 2);
+  // A box whose segment an earlier box took: its residual returns together are its object.
+  Object narrow = box;
+  narrow.box_x = static_cast<std::uint16_t>(lo.col);
+  narrow.box_w = static_cast<std::uint16_t>(hi.col - lo.col + 1);
+  narrow.component = 1;
+  const Object both[] = {narrow, box};
+  REQUIRE(g_seg.make_objects(Span<const Object>(both, 2), map, p, &out).is_ok());
   REQUIRE(out.size() == 2);
   CHECK(out[0].points == 6 * 16);
+  CHECK(out[0].component == 1);
   CHECK(out[1].points == 5);
   CHECK(out[1].bbox_mm[0] == 1820);
+  CHECK(out[1].bbox_mm[3] == 2940);
+  CHECK(out[1].component == 2);
   // More residual groups than the list holds: the chain's own objects, unchanged.
   f.clear();
   for (std::uint16_t i = 0; i < kMaxSegments + 10; ++i) f.push_back(ret(0, static_cast<std::uint16_t>(i * 100), 8000));

@@ -44,8 +44,6 @@ Status validate(const SegmentParams& p) {
     return Status(StatusCode::kInvalidArgument, "segments.max_gap_cdeg: must be 1..200");
   if (p.min_points == 0) return Status(StatusCode::kInvalidArgument, "segments.min_points: must be 1..255");
   if (p.merge_gap_mm > 2000) return Status(StatusCode::kInvalidArgument, "segments.merge_gap_mm: must be 0..2000");
-  if (p.residual_join_mm > 5000)
-    return Status(StatusCode::kInvalidArgument, "segments.residual_join_mm: must be 0..5000");
   return Status::ok();
 }
 
@@ -261,31 +259,27 @@ Status Segmenter::make_objects(Span<const Object> kept, const RasterMap& map, co
           again = true;
         }
     }
-    // The residual returns under this box (groups under min_points): each joins the nearest
-    // object of this box within residual_join_mm in plan, the others together form one object
-    // more. Why: the chain kept this box because of all its returns, and the frame metric
-    // (REFERENCE.md section 5) asks every target to be covered by some reported box; a target
-    // with one or two returns (far, dark, half hidden) beside a well-seen one would otherwise
-    // vanish from the report although the chain saw it. Near a segment the few returns are most
-    // likely a part of it the range image cut off (an arm, a wheel arch), so they widen it; far
-    // from every segment they are something else, and as the chain says something is there,
-    // it is reported rather than dropped.
+    // The residual returns under this box (groups under min_points) each join the nearest object
+    // of this box in plan. Why: the chain kept this box because of all its returns, and the frame
+    // metric (REFERENCE.md section 5) asks every target to be covered by some reported box; a
+    // target with one or two returns (far, dark, half hidden) beside a well-seen one would
+    // otherwise vanish from the report although the chain saw it. Joining, not an object of
+    // their own: near a segment the few returns are most likely a part of it the range image cut
+    // off (an arm, a wheel arch); far from it they are as often clutter the gate let through
+    // (the edge of a post: measured, such objects of their own made 160 of 21,600 held-out
+    // frames false positives), and a box widened by a return or two still matches its target
+    // (3D overlap) with a centroid that hardly moves. When the box's segments were all taken by
+    // an earlier box, the residual returns together are its object.
     Segment rest;
     bool have_rest = false;
     for (std::size_t k = 0; k < residuals.size(); ++k) {
       if (residual_taken[k] || !boxes_meet(residual_box[k], kb)) continue;
       residual_taken[k] = true;
       const Segment& g = residuals[k];
-      std::size_t best = m;
-      std::int64_t best_gap = std::int64_t{params.residual_join_mm} + 1;
-      for (std::size_t i = 0; i < m; ++i) {
-        const std::int64_t gp = plan_gap_mm(merged[i], g);
-        if (gp < best_gap) {
-          best_gap = gp;
-          best = i;
-        }
-      }
-      if (best < m) {
+      std::size_t best = 0;
+      for (std::size_t i = 1; i < m; ++i)
+        if (plan_gap_mm(merged[i], g) < plan_gap_mm(merged[best], g)) best = i;
+      if (m > 0) {
         absorb(&merged[best], g);
       } else if (have_rest) {
         absorb(&rest, g);
@@ -294,10 +288,7 @@ Status Segmenter::make_objects(Span<const Object> kept, const RasterMap& map, co
         have_rest = true;
       }
     }
-    if (have_rest) {
-      if (m < kMaxSegments) merged[m++] = rest;
-      else absorb(&merged[m - 1], rest);  // (the scratch is full: kept rather than lost)
-    }
+    if (have_rest) merged[m++] = rest;  // (m was 0)
     for (std::size_t i = 0; i < m; ++i) {
       const Segment& s = merged[i];
       const Component pb = pixel_box_of(map, s.bbox_mm[0], s.bbox_mm[3], s.bbox_mm[2], s.bbox_mm[5]);

@@ -38,9 +38,9 @@
 // rays pass between its parts (arms and legs at 3 m are 2 deg apart, more than any firing gap)
 // and a vehicle where its windows let the rays through, while two people walking side by side
 // leave a wider gap (bodies 0.45 m wide, walking 0.7 m or more apart). The residual returns under
-// a box (groups under min_points) join its nearest object within residual_join_mm in plan, the rest
-// of them form one object more: every return under a kept box ends in a reported object, so a
-// target too thinly seen for a segment still covers its frame (make_objects says why). A kept box with no segment stays as it was (its points are
+// a box (groups under min_points) join its nearest object in plan: every return under a kept box
+// ends in a reported object, so a target too thinly seen for a segment still covers its frame,
+// and no object is made of clutter (make_objects says why). A kept box with no segment stays as it was (its points are
 // too few to form one, or it has none: objects.h's shadow case), so every detection of the
 // chain is still reported and the frame metrics cannot lose a frame. Segments under no kept box
 // are dropped: the chain said nothing is there.
@@ -80,7 +80,6 @@ struct SegmentParams {
   std::uint16_t max_gap_cdeg = 60;  // 1..kMaxSegmentGapCdeg: how far back along a laser
   std::uint8_t min_points = 3;      // 1..255
   std::uint16_t merge_gap_mm = 250; // 0..2000: segments under one kept box this close are one object
-  std::uint16_t residual_join_mm = 600;  // 0..5000: residual returns this close join a segment
 };
 Status validate(const SegmentParams& params);
 
