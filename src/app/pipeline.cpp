@@ -55,6 +55,7 @@ Status Pipeline::configure(const PipelineSettings& s) {
   LXG_TRY(validate(s.update));
   LXG_TRY(validate(s.range_gate));
   LXG_TRY(validate(s.isolated));
+  LXG_TRY(validate(s.segments));
   LXG_TRY(validate(s.objects));
   if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned)
     LXG_TRY(validate_gate_sweeps(s.range_gate, s.calibration.frames));
@@ -288,11 +289,43 @@ void Pipeline::detect_objects(ConstImageView raw, FrameReport* r) {
     r->fault_reason = obj.reason();
   }
   r->objects_dropped = objects_.dropped();
+  split_into_segments(r);
+}
+
+// Behind a gate, the objects the chain kept are replaced by the 3D segments under them
+// (segments.h); a frame the segmenter could not hold keeps the chain's objects and is a fault.
+void Pipeline::split_into_segments(FrameReport* r) {
+  const Foreground& fg = front_.result();
+  if (fg.segments == nullptr) return;
+  if (fg.segments_overflow) {
+    if (r->fault == FaultCode::kNone) {
+      r->fault = FaultCode::kOverload;
+      r->fault_reason = "segments: more foreground returns or segments than segments.h holds";
+    }
+    return;
+  }
+  chain_objects_ = objects_;
+  const Status st = front_.segmenter().make_objects(chain_objects_.span(), settings_.map, settings_.segments, &objects_);
+  objects_.add_dropped(chain_objects_.dropped());
+  if (!st.is_ok() && st.code() != StatusCode::kResourceExhausted && r->fault == FaultCode::kNone) {
+    r->fault = FaultCode::kInternal;
+    r->fault_reason = st.reason();
+  }
+  r->objects_dropped = objects_.dropped();
 }
 
 // The tracker takes the objects (a frame not fully seen only coasts its tracks), then the alarm.
 void Pipeline::track_and_alarm(std::uint32_t t_us, FrameReport* r) {
   const bool frame_ok = r->fault == FaultCode::kNone;
+  // Behind a gate the objects are the segments (segments.h), followed with the growing-memory
+  // start (tracker.h); golden mode keeps the paper's chain and its two-point start. (A model
+  // from a file may bring a gate whatever the config's mode: asked per frame.)
+  const bool schedule = front_.result().gated;
+  if (tracker_.params().schedule != schedule) {
+    TrackerParams tp = tracker_.params();
+    tp.schedule = schedule;
+    tracker_.configure(tp).ignore();  // (validated in configure())
+  }
   const Status tracked = tracker_.update(objects_.span(), t_us, frame_ok);
   if (!tracked.is_ok() && frame_ok) {
     r->fault = FaultCode::kInternal;
