@@ -1,5 +1,8 @@
 // Clusters: see include/lxguard/scene/clusters.h for the contract.
+
 #include "lxguard/scene/clusters.h"
+
+#include "lxguard/base/union_find.h"
 
 namespace lxg {
 
@@ -35,16 +38,7 @@ void unite(Component* a, const Component& b) {
 
 }  // namespace
 
-std::uint16_t ClusterFinder::root(std::uint16_t i) {
-  std::uint16_t r = i;
-  while (parent_[r] != r) r = parent_[r];
-  while (parent_[i] != r) {  // path compression
-    const std::uint16_t next = parent_[i];
-    parent_[i] = r;
-    i = next;
-  }
-  return r;
-}
+std::uint16_t ClusterFinder::root(std::uint16_t i) { return union_find_root(parent_, i); }
 
 void ClusterFinder::find(Span<const Point> points, const RangeGate& gate, const ClusterParams& params,
                          const RasterMap& map) {

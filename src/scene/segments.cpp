@@ -1,5 +1,8 @@
 // Segments: see include/lxguard/scene/segments.h for the contract.
+
 #include "lxguard/scene/segments.h"
+
+#include "lxguard/base/union_find.h"
 
 #include <limits>
 
@@ -61,16 +64,7 @@ bool same_object(std::uint32_t range_a_mm, std::uint32_t range_b_mm, std::uint32
   return along * cos_q30(params.theta_cdeg) > across * sin_q30(params.theta_cdeg);
 }
 
-std::uint16_t Segmenter::root(std::uint16_t i) {
-  std::uint16_t r = i;
-  while (parent_[r] != r) r = parent_[r];
-  while (parent_[i] != r) {  // path compression
-    const std::uint16_t next = parent_[i];
-    parent_[i] = r;
-    i = next;
-  }
-  return r;
-}
+std::uint16_t Segmenter::root(std::uint16_t i) { return union_find_root(parent_, i); }
 
 void Segmenter::run(Span<const Point> points, const SegmentParams& params) {
   segments_.clear();
