@@ -286,8 +286,10 @@ async function main() {
   await waitFor(page, () => window.lxg && window.lxg.ready, null, 'the live page');
   await sendPayloads(pcap, udpPort, 4);
   await waitFor(page, () => window.lxg.frame >= 10 && window.lxg.cloud.frame === window.lxg.frame, null, 'live frames');
-  const lf = await page.evaluate(() => window.lxg.frame);
+  // One read of the shown report: the stream goes on while the test looks, so the frame it is
+  // compared at is the report's own, not one read a moment earlier.
   const liveReport = await page.evaluate(() => window.lxg.status.report);
+  const lf = liveReport ? liveReport.frame : -1;
   check('live UDP: the page shows the sweeps as they arrive, no timeline', lf >= 10 &&
         await page.$eval('#timeline', (t) => t.disabled), lf);
   const liveSame = liveReport && JSON.stringify(liveReport) === JSON.stringify(liveBase[lf]);
