@@ -78,6 +78,7 @@ Status Pipeline::set_background_raw(ConstImageView raw) {
   LXG_TRY(background_from_raw(raw, &background_, &scratch_.gaussian));
   gate_.clear();
   model_adopted(BackgroundMode::kGolden, true);
+  fit_sweep_crop();
   return Status::ok();
 }
 
@@ -87,6 +88,7 @@ Status Pipeline::set_background_smoothed(ConstImageView smoothed) {
   LXG_TRY(background_from_smoothed(smoothed, &background_));
   gate_.clear();
   model_adopted(BackgroundMode::kGolden, true);
+  fit_sweep_crop();
   return Status::ok();
 }
 
@@ -95,6 +97,7 @@ Status Pipeline::load_calibration(ByteSpan file, CalibrationFileInfo* info) {
   CalibrationFileInfo got;
   LXG_TRY(decode_calibration_file(file, settings_.geometry, &background_, &got, &gate_));
   model_adopted(got.mode, true);
+  fit_sweep_crop();
   if (info) *info = got;
   return Status::ok();
 }
@@ -109,6 +112,7 @@ void Pipeline::forget_model(std::uint32_t calibrate_from) {
   tracker_.reset();
   alarm_.reset();
   model_adopted(settings_.calibration.mode, false);
+  fit_sweep_crop();
 }
 
 void Pipeline::restart_stream() {
@@ -155,7 +159,7 @@ const FrameReport* Pipeline::on_datagram(PayloadKind kind, ByteSpan payload) {
     return nullptr;
   }
   const FeedResult r = sweep_.feed(payload);
-  return r.frame ? process(*r.frame) : nullptr;
+  return r.frame ? process(*r.frame, true) : nullptr;
 }
 
 const FrameReport* Pipeline::on_received_datagram(std::uint32_t source_ip,
@@ -170,16 +174,16 @@ const FrameReport* Pipeline::on_received_datagram(std::uint32_t source_ip,
 const FrameReport* Pipeline::flush() {
   if (!configured_) return nullptr;
   const Frame* f = sweep_.flush();
-  return f ? process(*f) : nullptr;
+  return f ? process(*f, true) : nullptr;
 }
 
 const FrameReport* Pipeline::on_frame(const Frame& frame) {
-  return configured_ ? process(frame) : nullptr;
+  return configured_ ? process(frame, false) : nullptr;
 }
 
 // One frame, step by step: crop, front end (range gate), faults, raster, then either a step of
 // the calibration (no model yet) or detection, objects, tracking, alarm and the guarded update.
-const FrameReport* Pipeline::process(const Frame& frame) {
+const FrameReport* Pipeline::process(const Frame& frame, bool from_sweep) {
   FrameReport& r = report_;
   r = FrameReport{};
   r.frame = frames_++;
@@ -187,6 +191,9 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   r.sweep = frame.stats;
   classify_faults(frame.stats, &r);
   const bool had_model = background_.valid();
+  // A frame partly decoded with the CR's crop before the model was dropped lacks guard-band
+  // points (fit_sweep_crop): calibration starts with the next one.
+  if (!had_model && from_sweep && frame.stats.crop_changed && calibrate_from_ <= r.frame) calibrate_from_ = r.frame + 1;
   const bool calibrating = !had_model && !background_given_ && r.frame >= calibrate_from_;
   // The range gate learns from the guard band's points too, which the crop drops in place: its
   // sweep is added first (its result is acted on in calibrate_step, after the front end).
@@ -194,7 +201,7 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   if (calibrating && r.fault == FaultCode::kNone && gate_phase()) gate_sweep = add_gate_sweep(frame.points, r.frame);
   else if (calibrating && r.fault == FaultCode::kNone && gate_learner_.counting_band())
     gate_learner_.add_band_sweep(frame.points);  // how often each ray returns (range_gate.h step 5)
-  last_points_ = crop_to_cr(frame.points, &r);
+  last_points_ = crop_to_cr(frame, from_sweep, &r);
   if (cr_observer_ != nullptr) cr_observer_(cr_observer_context_, last_points_);
   run_front_end(last_points_, &r);
   const ImageView raw = rasterise();
@@ -206,16 +213,25 @@ const FrameReport* Pipeline::process(const Frame& frame) {
     guarded_update(raw, frame.stats.t_us, &r);
   }
   finish_report(had_model, &r);
+  fit_sweep_crop();
   return &r;
 }
+
+// With a model the guard band is of no use (only calibration learns from it: range_gate.h), so
+// the sweep crops to the CR itself: the guard band's returns are never made into points, and
+// crop_to_cr has nothing to do. Without one (calibrating) it crops with the guard band.
+void Pipeline::fit_sweep_crop() { sweep_.set_crop(background_.valid() ? settings_.cr : settings_.sweep.crop); }
 
 // The sweep crops to the CR grown by the range gate's guard band when the gate is on (what the
 // gate learns from); everything else sees the CR's own points only. The sweep's frame is in our
 // buffer (released at the next feed), so it is filtered there in place: one frame buffer, no
 // copy. A frame from on_frame() is filtered into that buffer; beyond its capacity the frame is
 // an overload fault and the rest is not looked at (never an overflow).
-Span<const Point> Pipeline::crop_to_cr(Span<const Point> points, FrameReport* r) {
-  if (settings_.sweep.crop == settings_.cr) return points;
+Span<const Point> Pipeline::crop_to_cr(const Frame& frame, bool from_sweep, FrameReport* r) {
+  const Span<const Point> points = frame.points;
+  const bool cropped = from_sweep ? sweep_.config().crop == settings_.cr && !frame.stats.crop_changed
+                                  : settings_.sweep.crop == settings_.cr;
+  if (cropped) return points;
   const CropBox& b = settings_.cr;
   std::size_t n = 0;
   std::size_t overflow = 0;

@@ -448,6 +448,16 @@ void Sweep::decode_known(const DataPacket& p) {
   process_packet(p);
 }
 
+void Sweep::set_crop(const CropBox& crop) {
+  if (crop == config_.crop) return;
+  config_.crop = crop;
+  if (geometry_model_ != Model::kUnknown) {  // else decode_known derives them with the geometry
+    window_ = make_distance_window(geometry_, config_.crop, config_.pose);
+    fill_laser_terms(geometry_, window_, config_.crop, terms_);
+  }
+  if (state_ == FrameState::kCollecting) cur_.crop_changed = true;
+}
+
 FeedResult Sweep::feed(ByteSpan payload) {
   begin_call();
   FeedResult res;

@@ -200,8 +200,10 @@ class Pipeline {
 
  private:
   // Pipeline::process in its steps, in order (each documented where it is defined).
-  const FrameReport* process(const Frame& frame);
-  Span<const Point> crop_to_cr(Span<const Point> points, FrameReport* r);
+  // from_sweep: the frame is the sweep's (else on_frame's, cropped as the configured sweep would).
+  const FrameReport* process(const Frame& frame, bool from_sweep);
+  Span<const Point> crop_to_cr(const Frame& frame, bool from_sweep, FrameReport* r);
+  void fit_sweep_crop();
   void run_front_end(Span<const Point> cr_points, FrameReport* r);
   void classify_faults(const FrameStats& stats, FrameReport* r) const;
   ImageView rasterise();

@@ -64,6 +64,7 @@ struct FrameStats {
   Model model = Model::kUnknown;
   ReturnMode mode = ReturnMode::kStrongest;
   bool ended_by_discontinuity = false;  // closed by a jump, product change or flush()
+  bool crop_changed = false;  // set_crop() was called while this frame was being collected
 };
 
 struct Frame {
@@ -115,6 +116,10 @@ class Sweep {
   Status configure(const SweepConfig& config, Span<Point> buffer);
   // Forgets the stream (model, rotation, open frame); keeps configuration and counters.
   void reset();
+  // Changes the crop for the blocks decoded from now on (the pipeline narrows it to the CR once
+  // the range gate has learned, widens it again to recalibrate). The frame being collected keeps
+  // the points it has: its FrameStats::crop_changed says that they are of two crops.
+  void set_crop(const CropBox& crop);
 
   // One UDP payload from the data port.
   FeedResult feed(ByteSpan payload);
