@@ -130,6 +130,20 @@ void Sweep::account_coverage(std::int32_t lo, std::int32_t hi, std::int32_t step
   }
 }
 
+// The one place a decoded return becomes a Point (every decode path stores through it).
+static __attribute__((always_inline)) inline void store_point(Point* pt, std::int32_t x, std::int32_t y, std::int32_t z,
+                                                       std::uint32_t raw, std::uint32_t az, std::uint32_t laser,
+                                                       std::uint8_t refl, ReturnKind kind) {
+  pt->x_mm = x;
+  pt->y_mm = y;
+  pt->z_mm = z;
+  pt->distance_mm = 2u * raw;
+  pt->azimuth_cdeg = static_cast<std::uint16_t>(az);
+  pt->laser = static_cast<std::uint8_t>(laser);
+  pt->reflectivity = refl;
+  pt->return_kind = kind;
+}
+
 // Decodes one block (pair) into the current frame. kFilter: keep only returns whose window
 // offset d_lo + delta is in [lo_limit, hi_limit) (blocks on a window edge). kPose: apply the pose.
 // The window skips, before any arithmetic, the distances that cannot reach the crop box.
@@ -160,15 +174,7 @@ static inline void decode_block(const DataPacket& p, std::size_t b, std::int32_t
       ++dropped;
       return;
     }
-    Point& pt = base[n++];
-    pt.x_mm = x;
-    pt.y_mm = y;
-    pt.z_mm = z;
-    pt.distance_mm = 2u * r.raw_distance;
-    pt.azimuth_cdeg = r.azimuth_cdeg;
-    pt.laser = r.laser;
-    pt.reflectivity = r.reflectivity;
-    pt.return_kind = r.kind;
+    store_point(&base[n++], x, y, z, r.raw_distance, r.azimuth_cdeg, r.laser, r.reflectivity, r.kind);
   });
   st->points += static_cast<std::uint32_t>(n - *count);
   st->returns += returns;
@@ -226,9 +232,12 @@ static void fill_laser_terms(const LaserGeometry& g, const DistanceWindow& windo
 // window, no azimuth or clock wrap inside it), where nearly every return of a dense scene goes:
 // the same returns, points and order (test_sweep compares them with geom's formulas), but one
 // per-laser record with the z test folded into the window, the block step's azimuth offsets from
-// a table, x and y tested as soon as they are known (a point carries no time of its own). Through
-// the generic lambda GCC spills most of the per-return state (about 100 instructions per return
-// on the Cortex-A5 build; this path takes about half).
+// a table, x and y tested as soon as they are known (a point carries no time of its own). The
+// channels go as the two firing sequences of 16 lasers, so the laser's record is a pointer that
+// steps with the channel; a channel (dual: both of its records) outside the window costs its
+// loads and two compares, nothing more: most of the returns of a scene larger than the CR end
+// there. Through the generic lambda GCC spills most of the per-return state (about 100
+// instructions per return on the Cortex-A5 build).
 template <bool kDual>
 static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTerms* terms,
                                const std::uint8_t* delta, const CropBox& crop, Point* base,
@@ -243,47 +252,45 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
   Point* o = first;  // the caller made room for every return of the block
   // Returns = kept + cut by x or y: counted on the rejecting side, which is rare in a dense scene.
   std::uint32_t cut = 0;
-  const auto emit = [&](std::uint32_t raw, std::size_t ch, std::uint8_t refl, ReturnKind kind)
-                        __attribute__((always_inline)) {
-    const LaserTerms& l = terms[ch & 15];
+  const auto emit = [&](std::uint32_t raw, const LaserTerms& l, std::uint32_t laser, std::uint32_t az,
+                        std::uint8_t refl, ReturnKind kind) __attribute__((always_inline)) {
     const std::int32_t rxy = rxy_q8_split(raw, l.cos2_hi, l.cos2_lo);
-    const std::uint32_t az = az_block + delta[ch];  // < 36000: the caller checked the block
     const std::int32_t x = x_mm_of(rxy, az);
-    const std::int32_t y = y_mm_of(rxy, az);
-    if (static_cast<std::uint32_t>(x) - x_lo > x_span || static_cast<std::uint32_t>(y) - y_lo > y_span) {
+    if (static_cast<std::uint32_t>(x) - x_lo > x_span) {
       ++cut;
       return;
     }
-    o->x_mm = x;
-    o->y_mm = y;
-    o->z_mm = z_mm_of(raw, l.sin2_q24, l.z_bias_q24);  // inside: the window holds only those
-    o->distance_mm = 2u * raw;
-    o->azimuth_cdeg = static_cast<std::uint16_t>(az);
-    o->laser = static_cast<std::uint8_t>(ch & 15);
-    o->reflectivity = refl;
-    o->return_kind = kind;
-    ++o;
-  };
-  const auto in_window = [&](std::uint32_t raw, std::size_t ch) __attribute__((always_inline)) {
-    const LaserTerms& l = terms[ch & 15];
-    return raw - l.window_lo <= l.window_span;  // unsigned: below the window wraps high
-  };
-  if constexpr (!kDual) {
-    const ReturnKind kind = p.mode == ReturnMode::kLast ? ReturnKind::kLast : ReturnKind::kStrongest;
-    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += kRecordBytes) {
-      const std::uint32_t raw = load_le16(rec);
-      if (in_window(raw, ch)) emit(raw, ch, rec[2], kind);
+    const std::int32_t y = y_mm_of(rxy, az);
+    if (static_cast<std::uint32_t>(y) - y_lo > y_span) {
+      ++cut;
+      return;
     }
-  } else {
-    // As for_block_returns_mode<true>: the even block holds the last return, the odd one the
-    // strongest (or the second strongest); identical records are one return.
-    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += kRecordBytes) {
-      const std::uint32_t raw = load_le16(rec), raw2 = load_le16(rec + kBlockBytes);  // next block
-      const std::uint8_t refl = rec[2], refl2 = rec[kBlockBytes + 2];
-      const bool same = raw == raw2 && refl == refl2;
-      if (in_window(raw, ch)) emit(raw, ch, refl, same ? ReturnKind::kLastAndStrongest : ReturnKind::kLast);
-      if (!same && in_window(raw2, ch))
-        emit(raw2, ch, refl2, (raw == 0 || refl2 > refl) ? ReturnKind::kStrongest : ReturnKind::kSecond);
+    // z is inside: the window holds only those distances.
+    store_point(o++, x, y, z_mm_of(raw, l.sin2_q24, l.z_bias_q24), raw, az, laser, refl, kind);
+  };
+  const ReturnKind single_kind = p.mode == ReturnMode::kLast ? ReturnKind::kLast : ReturnKind::kStrongest;
+  for (std::size_t seq = 0; seq < kChannelsPerBlock; seq += kLasers) {
+    const LaserTerms* l = terms;
+    const std::uint8_t* d = delta + seq;
+    for (std::uint32_t laser = 0; laser < kLasers; ++laser, ++l, rec += kRecordBytes) {
+      const std::uint32_t raw = load_le16(rec);
+      const std::uint32_t lo = l->window_lo, span = l->window_span;
+      const bool in = raw - lo <= span;  // unsigned: below the window wraps high
+      if constexpr (!kDual) {
+        if (in) emit(raw, *l, laser, az_block + d[laser], rec[2], single_kind);  // < 36000: the caller checked the block
+      } else {
+        // As for_block_returns_mode<true>: the even block holds the last return, the odd one the
+        // strongest (or the second strongest); identical records are one return.
+        const std::uint32_t raw2 = load_le16(rec + kBlockBytes);  // the same channel, next block
+        const bool in2 = raw2 - lo <= span;
+        if (!in && !in2) continue;
+        const std::uint8_t refl = rec[2], refl2 = rec[kBlockBytes + 2];
+        const bool same = raw == raw2 && refl == refl2;
+        const std::uint32_t az = az_block + d[laser];
+        if (in) emit(raw, *l, laser, az, refl, same ? ReturnKind::kLastAndStrongest : ReturnKind::kLast);
+        if (!same && in2)
+          emit(raw2, *l, laser, az, refl2, (raw == 0 || refl2 > refl) ? ReturnKind::kStrongest : ReturnKind::kSecond);
+      }
     }
   }
   const auto kept = static_cast<std::uint32_t>(o - first);
