@@ -16,6 +16,16 @@ std::uint16_t rpm_of(std::uint64_t daz_cdeg, std::uint64_t dt_us) {
   return static_cast<std::uint16_t>(rpm > 65535 ? 65535 : rpm);
 }
 
+// Packets missing in a gap of `gap` where one packet takes `per_packet` (0: unknown):
+// round(gap / per_packet) - 1, at least 0. Nearly every gap is one packet, which needs no division
+// (none in hardware on the Cortex-A5).
+std::uint32_t missing_packets(std::uint32_t gap, std::uint32_t per_packet) {
+  if (per_packet == 0) return 0;
+  const std::uint32_t rounded = gap + per_packet / 2;
+  if (rounded < 2 * per_packet) return 0;
+  return rounded / per_packet - 1;
+}
+
 }  // namespace
 
 Status Sweep::configure(const SweepConfig& config, Span<Point> buffer) {
@@ -232,12 +242,11 @@ static void fill_laser_terms(const LaserGeometry& g, const DistanceWindow& windo
 // window, no azimuth or clock wrap inside it), where nearly every return of a dense scene goes:
 // the same returns, points and order (test_sweep compares them with geom's formulas), but one
 // per-laser record with the z test folded into the window, the block step's azimuth offsets from
-// a table, x and y tested as soon as they are known (a point carries no time of its own). The
-// channels go as the two firing sequences of 16 lasers, so the laser's record is a pointer that
-// steps with the channel; a channel (dual: both of its records) outside the window costs its
-// loads and two compares, nothing more: most of the returns of a scene larger than the CR end
-// there. Through the generic lambda GCC spills most of the per-return state (about 100
-// instructions per return on the Cortex-A5 build).
+// a table, x and y tested as soon as they are known (a point carries no time of its own). A
+// channel (dual: both of its records) outside the window costs its loads and compares, nothing
+// more: most of the returns of a scene larger than the CR end there. Through the generic lambda
+// GCC spills most of the per-return state (about 100 instructions per return on the Cortex-A5
+// build).
 template <bool kDual>
 static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTerms* terms,
                                const std::uint8_t* delta, const CropBox& crop, Point* base,
@@ -268,28 +277,41 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
     // z is inside: the window holds only those distances.
     store_point(o++, x, y, z_mm_of(raw, l.sin2_q24, l.z_bias_q24), raw, az, laser, refl, kind);
   };
-  const ReturnKind single_kind = p.mode == ReturnMode::kLast ? ReturnKind::kLast : ReturnKind::kStrongest;
-  for (std::size_t seq = 0; seq < kChannelsPerBlock; seq += kLasers) {
-    const LaserTerms* l = terms;
-    const std::uint8_t* d = delta + seq;
-    for (std::uint32_t laser = 0; laser < kLasers; ++laser, ++l, rec += kRecordBytes) {
-      const std::uint32_t raw = load_le16(rec);
-      const std::uint32_t lo = l->window_lo, span = l->window_span;
-      const bool in = raw - lo <= span;  // unsigned: below the window wraps high
-      if constexpr (!kDual) {
-        if (in) emit(raw, *l, laser, az_block + d[laser], rec[2], single_kind);  // < 36000: the caller checked the block
-      } else {
-        // As for_block_returns_mode<true>: the even block holds the last return, the odd one the
-        // strongest (or the second strongest); identical records are one return.
-        const std::uint32_t raw2 = load_le16(rec + kBlockBytes);  // the same channel, next block
-        const bool in2 = raw2 - lo <= span;
+  // Channel ch = seq + laser (two firing sequences of 16 lasers): the laser's record is a pointer
+  // that steps with the channel.
+  if constexpr (!kDual) {
+    const ReturnKind kind = p.mode == ReturnMode::kLast ? ReturnKind::kLast : ReturnKind::kStrongest;
+    for (std::size_t seq = 0; seq < kChannelsPerBlock; seq += kLasers) {
+      const LaserTerms* l = terms;
+      const std::uint8_t* d = delta + seq;
+      // Unrolled: a channel outside the window is then 6 instructions (loads, one compare).
+#pragma GCC unroll 16
+      for (std::uint32_t laser = 0; laser < kLasers; ++laser, ++l, rec += kRecordBytes) {
+        const std::uint32_t raw = load_le16(rec);
+        if (raw - l->window_lo <= l->window_span)  // unsigned: below the window wraps high
+          emit(raw, *l, laser, az_block + d[laser], rec[2], kind);  // < 36000: the caller checked the block
+      }
+    }
+  } else {
+    // As for_block_returns_mode<true>: the even block holds the last return, the odd one the
+    // strongest (or the second strongest); identical records are one return. (Not unrolled: with
+    // three emits per channel that costs more in spills than it saves.)
+    for (std::size_t seq = 0; seq < kChannelsPerBlock; seq += kLasers) {
+      const LaserTerms* l = terms;
+      const std::uint8_t* d = delta + seq;
+      for (std::uint32_t laser = 0; laser < kLasers; ++laser, ++l, rec += kRecordBytes) {
+        const std::uint32_t raw = load_le16(rec), raw2 = load_le16(rec + kBlockBytes);  // next block
+        const std::uint32_t lo = l->window_lo, span = l->window_span;
+        const bool in = raw - lo <= span, in2 = raw2 - lo <= span;
         if (!in && !in2) continue;
         const std::uint8_t refl = rec[2], refl2 = rec[kBlockBytes + 2];
-        const bool same = raw == raw2 && refl == refl2;
         const std::uint32_t az = az_block + d[laser];
-        if (in) emit(raw, *l, laser, az, refl, same ? ReturnKind::kLastAndStrongest : ReturnKind::kLast);
-        if (!same && in2)
-          emit(raw2, *l, laser, az, refl2, (raw == 0 || refl2 > refl) ? ReturnKind::kStrongest : ReturnKind::kSecond);
+        if (raw == raw2 && refl == refl2) {  // one return (then in == in2): the common case, on its own path
+          emit(raw, *l, laser, az, refl, ReturnKind::kLastAndStrongest);
+          continue;
+        }
+        if (in) emit(raw, *l, laser, az, refl, ReturnKind::kLast);
+        if (in2) emit(raw2, *l, laser, az, refl2, (raw == 0 || refl2 > refl) ? ReturnKind::kStrongest : ReturnKind::kSecond);
       }
     }
   }
@@ -329,14 +351,13 @@ __attribute__((always_inline)) inline Sweep::Continuity Sweep::follow_stream(con
     c.dt = 0;
     c.daz = 0;
   }
-  const std::uint64_t period_ns = p.period_ns();
-  std::int64_t lost_t = c.dt ? static_cast<std::int64_t>((c.dt * 1000 + period_ns / 2) / period_ns) - 1 : 0;
-  const std::uint64_t daz_lost = static_cast<std::uint64_t>(a);  // the azimuth gap, even across a clock jump
-  std::int64_t lost_a = prev_span_cdeg_ ? static_cast<std::int64_t>((daz_lost + prev_span_cdeg_ / 2) / prev_span_cdeg_) - 1 : 0;
-  std::int64_t lost = lost_t > lost_a ? lost_t : lost_a;
-  if (lost < 0) lost = 0;
+  // c.dt <= 1 s here, so the gap in ns fits 32 bits; the azimuth gap (even across a clock jump)
+  // is below a turn.
+  const std::uint32_t lost_t = missing_packets(static_cast<std::uint32_t>(c.dt) * 1000u, p.period_ns());
+  const std::uint32_t lost_a = missing_packets(static_cast<std::uint32_t>(a), prev_span_cdeg_);
+  std::uint32_t lost = lost_t > lost_a ? lost_t : lost_a;
   if (lost > 0xFFFFFF) lost = 0xFFFFFF;
-  packet_lost_ = static_cast<std::uint32_t>(lost);
+  packet_lost_ = lost;
   events_.add(SweepEvent::kLostPackets, packet_lost_);
   stream_daz_cdeg_ += c.daz;
   stream_dt_us_ += c.dt;
