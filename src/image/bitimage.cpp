@@ -17,8 +17,8 @@ Status bit_image_reset(BitImage* img, std::uint16_t width, std::uint16_t height)
     return Status(StatusCode::kOutOfRange, "bitimage: size outside 1x1 .. the compile-time max");
   img->width = width;
   img->height = height;
-  const std::size_t nwords = bit_words_per_row(width);
-  for (std::size_t y = 0; y < height; ++y) std::memset(img->words[y], 0, nwords * 4);
+  // The rows are contiguous: one call (the padding words past the row's width are cleared too).
+  std::memset(img->words[0], 0, height * sizeof img->words[0]);
   return Status::ok();
 }
 

@@ -86,7 +86,8 @@ Status detect_components(ConstImageView frame_raw, Background* bg, const DetectP
     const std::size_t nwords = bit_words_per_row(scratch->binary.width);
     for (std::size_t y = 0; y < scratch->binary.height; ++y)
       for (std::size_t w = 0; w < nwords; ++w)
-        st.binary_pixels += static_cast<std::uint32_t>(__builtin_popcount(scratch->binary.words[y][w]));
+        if (const std::uint32_t bits = scratch->binary.words[y][w]; bits != 0)  // most are (no popcount instruction)
+          st.binary_pixels += static_cast<std::uint32_t>(__builtin_popcount(bits));
     *stats = st;
   }
   return result;

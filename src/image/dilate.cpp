@@ -106,10 +106,13 @@ Status dilate_bits(const BitImage& src, BitImage* dst, unsigned n, BitDilateScra
   const std::size_t nwords = bit_words_per_row(static_cast<std::size_t>(width));
   BitImage& rows = scratch->rows;
   LXG_TRY(bit_image_reset(&rows, src.width, src.height));
+  int y0 = height, y1 = -1;  // the rows with any bit
   for (int y = 0; y < height; ++y) {
     std::uint32_t* out = rows.row(static_cast<std::size_t>(y));
     for_each_bit_run(src.row(static_cast<std::size_t>(y)), static_cast<std::size_t>(width),
                      [&](std::size_t x0, std::size_t x1) {
+                       if (y0 > y) y0 = y;
+                       y1 = y;
                        const std::size_t a = x0 > static_cast<std::size_t>(rx) ? x0 - static_cast<std::size_t>(rx) : 0;
                        const std::size_t b = x1 + static_cast<std::size_t>(rx) < static_cast<std::size_t>(width)
                                                  ? x1 + static_cast<std::size_t>(rx)
@@ -117,10 +120,16 @@ Status dilate_bits(const BitImage& src, BitImage* dst, unsigned n, BitDilateScra
                        bit_row_set_range(out, a, b);
                      });
   }
-  dst->width = src.width;
-  dst->height = src.height;
-  column_pass<std::uint32_t>(&rows.words[0][0], kBitWordsPerRow, &dst->words[0][0],
-                             kBitWordsPerRow, nwords, height, ry, scratch->run,
+  // Only rows within ry of a set row can be set (a foreground image is mostly empty): the column
+  // pass runs over that band alone, whose outside rows are zero like the padding it assumes;
+  // within the band a radius past its height changes nothing. The rest is cleared.
+  LXG_TRY(bit_image_reset(dst, src.width, src.height));
+  if (y1 < 0) return Status::ok();
+  const int a = y0 > ry ? y0 - ry : 0;
+  const int b = y1 + ry < height ? y1 + ry : height - 1;
+  const int band = b - a + 1;
+  column_pass<std::uint32_t>(&rows.words[a][0], kBitWordsPerRow, &dst->words[a][0],
+                             kBitWordsPerRow, nwords, band, ry < band ? ry : band - 1, scratch->run,
                              [nwords](std::uint32_t* acc, const std::uint32_t* r) {
                                for (std::size_t w = 0; w < nwords; ++w) acc[w] |= r[w];
                              });

@@ -13,7 +13,8 @@ Status raster_points(Span<const Point> points, const RasterMap& map, std::uint8_
   if (!map.valid()) return Status(StatusCode::kInvalidArgument, "raster: invalid raster map");
   if (dst.width != map.width || dst.height != map.height)
     return Status(StatusCode::kInvalidArgument, "raster: image size differs from the map's");
-  for (std::size_t y = 0; y < dst.height; ++y) std::memset(dst.row(y), 0, dst.width);
+  if (dst.stride == dst.width) std::memset(dst.data, 0, dst.width * std::size_t{dst.height});  // one call
+  else for (std::size_t y = 0; y < dst.height; ++y) std::memset(dst.row(y), 0, dst.width);
   RasterStats s;
   const PixelMapper mapper(map);  // map_point's exact pixels without its 64-bit divisions
   const std::uint32_t inner_w = dst.width - 2u, inner_h = dst.height - 2u;  // wrap when < 2

@@ -125,7 +125,8 @@ void Sweep::advance_rotation() {
 
 // Window azimuth seen, [lo, hi) in window offsets. Gaps up to one block step (+2 cdeg) are the
 // sensor's azimuth jitter between packets, not missing data; a lost packet leaves 12 steps.
-void Sweep::account_coverage(std::int32_t lo, std::int32_t hi, std::int32_t step) {
+// (Inlined into its one caller: called per block.)
+__attribute__((always_inline)) inline void Sweep::account_coverage(std::int32_t lo, std::int32_t hi, std::int32_t step) {
   if (lo < 0) lo = 0;
   if (hi > width_cdeg_) hi = width_cdeg_;
   if (hi <= lo) return;
@@ -261,15 +262,18 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
   Point* o = first;  // the caller made room for every return of the block
   // Returns = kept + cut by x or y: counted on the rejecting side, which is rare in a dense scene.
   std::uint32_t cut = 0;
+  // x_mm_of and y_mm_of with a base of their own for the cosines (one load each, no offset).
+  const std::int32_t* const sin_q30 = kSinQ30;
+  const std::int32_t* const cos_q30 = kSinQ30 + 9000;
   const auto emit = [&](std::uint32_t raw, const LaserTerms& l, std::uint32_t laser, std::uint32_t az,
                         std::uint8_t refl, ReturnKind kind) __attribute__((always_inline)) {
     const std::int32_t rxy = rxy_q8_split(raw, l.cos2_hi, l.cos2_lo);
-    const std::int32_t x = x_mm_of(rxy, az);
+    const std::int32_t x = round_shift_38(static_cast<std::int64_t>(rxy) * sin_q30[az]);
     if (static_cast<std::uint32_t>(x) - x_lo > x_span) {
       ++cut;
       return;
     }
-    const std::int32_t y = y_mm_of(rxy, az);
+    const std::int32_t y = round_shift_38(static_cast<std::int64_t>(rxy) * cos_q30[az]);
     if (static_cast<std::uint32_t>(y) - y_lo > y_span) {
       ++cut;
       return;
@@ -284,7 +288,7 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
     for (std::size_t seq = 0; seq < kChannelsPerBlock; seq += kLasers) {
       const LaserTerms* l = terms;
       const std::uint8_t* d = delta + seq;
-      // Unrolled: a channel outside the window is then 6 instructions (loads, one compare).
+      // Unrolled: a channel outside the window is then its load and compare.
 #pragma GCC unroll 16
       for (std::uint32_t laser = 0; laser < kLasers; ++laser, ++l, rec += kRecordBytes) {
         const std::uint32_t raw = load_le16(rec);
@@ -294,11 +298,12 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
     }
   } else {
     // As for_block_returns_mode<true>: the even block holds the last return, the odd one the
-    // strongest (or the second strongest); identical records are one return. (Not unrolled: with
-    // three emits per channel that costs more in spills than it saves.)
+    // strongest (or the second strongest); identical records are one return. Unrolled too: a
+    // channel outside the window is then its two loads and compares.
     for (std::size_t seq = 0; seq < kChannelsPerBlock; seq += kLasers) {
       const LaserTerms* l = terms;
       const std::uint8_t* d = delta + seq;
+#pragma GCC unroll 16
       for (std::uint32_t laser = 0; laser < kLasers; ++laser, ++l, rec += kRecordBytes) {
         const std::uint32_t raw = load_le16(rec), raw2 = load_le16(rec + kBlockBytes);  // next block
         const std::uint32_t lo = l->window_lo, span = l->window_span;
@@ -399,25 +404,9 @@ void Sweep::decode_in_window(const DataPacket& p, std::size_t b, std::int32_t lo
     decode_block_plain<false>(p, b, terms_, delta, config_.crop, base, count, &cur_);
 }
 
-void Sweep::process_packet(const DataPacket& p) {
-  ++counters_.data_packets;
-  last_mode_ = p.mode;
-  packet_lost_ = 0;
-  const Continuity c = follow_stream(p);
-  std::int32_t d0 = c.d0;
-  packet_continued_ = c.continued;
-  if (!c.continued) {
-    d0 = static_cast<std::int32_t>(config_.fov.offset_cdeg(p.azimuth_cdeg[0]));
-    state_ = FrameState::kIdle;
-  }
-  if (state_ == FrameState::kCollecting && c.continued) {
-    cur_.lost_packets += packet_lost_;
-    packet_lost_ = 0;
-    frame_daz_cdeg_ += c.daz;
-    frame_dt_us_ += c.dt;
-  }
-  packet_counted_ = false;
-
+// The packet's blocks in order: rotation advances, frames opened and closed, coverage, decode.
+// Returns the window offset of the last block (d0: the first block's).
+std::int32_t Sweep::walk_blocks(const DataPacket& p, std::int32_t d0) {
   const std::size_t stride = p.dual() ? 2 : 1;
   const std::int32_t az0 = p.azimuth_cdeg[0];
   const std::int32_t width = width_cdeg_;
@@ -456,6 +445,40 @@ void Sweep::process_packet(const DataPacket& p) {
       if (state_ == FrameState::kCollecting && hi >= width) complete_frame(false);  // left the window
     }
   }
+  return lo;
+}
+
+void Sweep::process_packet(const DataPacket& p) {
+  ++counters_.data_packets;
+  last_mode_ = p.mode;
+  packet_lost_ = 0;
+  const Continuity c = follow_stream(p);
+  std::int32_t d0 = c.d0;
+  packet_continued_ = c.continued;
+  if (!c.continued) {
+    d0 = static_cast<std::int32_t>(config_.fov.offset_cdeg(p.azimuth_cdeg[0]));
+    state_ = FrameState::kIdle;
+  }
+  if (state_ == FrameState::kCollecting && c.continued) {
+    cur_.lost_packets += packet_lost_;
+    packet_lost_ = 0;
+    frame_daz_cdeg_ += c.daz;
+    frame_dt_us_ += c.dt;
+  }
+  packet_counted_ = false;
+
+  const std::size_t stride = p.dual() ? 2 : 1;
+  const std::int32_t az0 = p.azimuth_cdeg[0];
+  // A packet wholly between the window's end and the next rotation (most packets of a narrow
+  // window), with no frame open, changes nothing but the stream state: walk_blocks would find no
+  // block to decode, no frame to close and no rotation to advance.
+  const std::size_t last = kBlocksPerPacket - stride;
+  std::int32_t off_last = static_cast<std::int32_t>(p.azimuth_cdeg[last]) - az0;
+  if (off_last < 0) off_last += kTurn;
+  const std::int32_t lo_last = d0 + off_last;
+  const bool passes_by = state_ != FrameState::kCollecting && d0 >= width_cdeg_ && lo_last < kTurn &&
+                         lo_last + p.step_cdeg[last] <= kTurn;
+  const std::int32_t lo = passes_by ? lo_last : walk_blocks(p, d0);
   have_prev_ = true;
   prev_last_d_ = lo;
   prev_last_az_ = p.azimuth_cdeg[kBlocksPerPacket - 1];

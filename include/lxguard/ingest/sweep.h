@@ -149,6 +149,7 @@ class Sweep {
     std::uint64_t dt = 0;
   };
   void process_packet(const DataPacket& p);
+  std::int32_t walk_blocks(const DataPacket& p, std::int32_t d0);
   Continuity follow_stream(const DataPacket& p);
   void decode_in_window(const DataPacket& p, std::size_t b, std::int32_t lo, std::int32_t hi);
   void advance_rotation();
