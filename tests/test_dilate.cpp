@@ -115,3 +115,23 @@ TEST_CASE("dilate: golden OpenCV outputs (n = 0..20), 8-bit and binary forms") {
   }
   CHECK(binary_cases >= 20);
 }
+
+TEST_CASE("dilate_bits: sparse images (a band of set rows, or none) equal the naive max, whatever the output held") {
+  // dilate_bits runs its column pass over the rows within n of a set row only and clears the
+  // rest: the output of a dense image just before must not survive in those rows.
+  std::mt19937 rng(5);
+  for (int it = 0; it < 300; ++it) {
+    const int w = 1 + static_cast<int>(rng() % 160), h = 1 + static_cast<int>(rng() % 160);
+    const unsigned n = rng() % 21;
+    TestImage s(w, h);
+    if (it % 7 != 0) {  // else empty
+      const int y0 = static_cast<int>(rng() % static_cast<unsigned>(h));
+      const int rows = 1 + static_cast<int>(rng() % 4);
+      for (int y = y0; y < y0 + rows && y < h; ++y)
+        for (int k = 0; k < 3; ++k) s.at(static_cast<int>(rng() % static_cast<unsigned>(w)), y) = 255;
+    }
+    INFO(w << "x" << h << " n " << n << " it " << it);
+    dil_bits(TestImage(w, h, 255), n);  // leaves a full output behind
+    CHECK(count_diff(dil_bits(s, n), nonzero_to_255(lxg::testing::naive_dilate(s, static_cast<int>(n)))) == 0);
+  }
+}
