@@ -222,8 +222,9 @@ const FrameReport* Pipeline::process(const Frame& frame, bool from_sweep) {
 // crop_to_cr has nothing to do. Without one (calibrating) it crops with the guard band.
 void Pipeline::fit_sweep_crop() { sweep_.set_crop(background_.valid() ? settings_.cr : settings_.sweep.crop); }
 
-// The sweep crops to the CR grown by the range gate's guard band when the gate is on (what the
-// gate learns from); everything else sees the CR's own points only. The sweep's frame is in our
+// While calibrating with the gate on, the sweep crops to the CR grown by the range gate's guard
+// band (what the gate learns from); everything else sees the CR's own points only. With a model
+// the sweep crops to the CR (fit_sweep_crop) and a frame wholly decoded so needs nothing here. The sweep's frame is in our
 // buffer (released at the next feed), so it is filtered there in place: one frame buffer, no
 // copy. A frame from on_frame() is filtered into that buffer; beyond its capacity the frame is
 // an overload fault and the rest is not looked at (never an overflow).

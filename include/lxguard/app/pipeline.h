@@ -229,8 +229,9 @@ class Pipeline {
   bool configured_ = false;
   NetCounters net_counters_;
   Sweep sweep_;
-  // The one frame buffer: the sweep's frame (crop with the guard band), filtered in place to the
-  // CR's points (crop_to_cr).
+  // The one frame buffer: the sweep's frame (while calibrating with the range gate: the crop with
+  // its guard band, filtered in place to the CR's points by crop_to_cr; with a model the sweep
+  // crops to the CR itself: fit_sweep_crop).
   Point points_[kMaxFramePoints];
   Span<const Point> last_points_;
   PointsObserver cr_observer_ = nullptr;
