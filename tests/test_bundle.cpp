@@ -31,7 +31,7 @@ Bytes image() {
 struct Made {
   Bytes key = Bytes(40, 0x11);
   Bytes next_key = Bytes(32, 0x44);
-  Bytes config = Bytes(164, 0x22);
+  Bytes config = Bytes(172, 0x22);
   Bytes calibration = Bytes(1000, 0x33);
   Bytes bundle;
 };
@@ -92,11 +92,11 @@ TEST_CASE("bundle: layout as the header's table says, and it checks out for its 
   CHECK(std::memcmp(b.data(), "LXGS", 4) == 0);
   CHECK(lxg::load_le16(b.data() + 4) == 2);
   CHECK(lxg::load_le16(b.data() + 6) == 256);
-  CHECK(lxg::load_le32(b.data() + 8) == 256 + 40 + 164 + 1000);
+  CHECK(lxg::load_le32(b.data() + 8) == 256 + 40 + 172 + 1000);
   CHECK(lxg::load_le32(b.data() + 12) == 42);
   CHECK(lxg::load_le16(b.data() + 16) == 40);
   CHECK(lxg::load_le16(b.data() + 18) == 7);
-  CHECK(lxg::load_le32(b.data() + 20) == 164);
+  CHECK(lxg::load_le32(b.data() + 20) == 172);
   CHECK(lxg::load_le32(b.data() + 24) == 1000);
   CHECK(std::string(reinterpret_cast<const char*>(b.data() + 28)) == "sama5d3");
   const auto digest = lxg::sha256(ByteSpan(b150.data(), b150.size()));
@@ -112,7 +112,7 @@ TEST_CASE("bundle: layout as the header's table says, and it checks out for its 
   CHECK(lxg::load_le32(b.data() + 252) == lxg::crc32(ByteSpan(b.data(), 252)));
   CHECK(b[256] == 0x11);
   CHECK(b[256 + 40] == 0x22);
-  CHECK(b[256 + 40 + 164] == 0x33);
+  CHECK(b[256 + 40 + 172] == 0x33);
 
   BundleParts parts;
   const BundleCheck c = check(b, b150, "sama5d3", &parts);
@@ -121,7 +121,7 @@ TEST_CASE("bundle: layout as the header's table says, and it checks out for its 
   CHECK(parts.node_id == 42);
   CHECK(std::string(parts.board) == "sama5d3");
   CHECK(parts.key.size() == 40);
-  CHECK(parts.config_blob.size() == 164);
+  CHECK(parts.config_blob.size() == 172);
   CHECK(parts.calibration.size() == 1000);
   CHECK(parts.config_blob.data() == b.data() + 296);
   CHECK(parts.key_id == 7);
@@ -240,7 +240,7 @@ TEST_CASE("bundle: a next key for a rotation, with its own id") {
   CHECK(parts.next_key_id == 8);
   REQUIRE(parts.next_key.size() == 32);
   CHECK(parts.next_key[0] == 0x44);
-  CHECK(parts.config_blob.size() == 164);
+  CHECK(parts.config_blob.size() == 172);
   CHECK(parts.config_blob[0] == 0x22);
 }
 
@@ -284,7 +284,7 @@ TEST_CASE("bundle: the Wi-Fi settings' rules, each refusal naming the field") {
 }
 
 TEST_CASE("bundle: the encoder refuses what no node could use") {
-  const Bytes key(32, 1), cfg(164, 2);
+  const Bytes key(32, 1), cfg(172, 2);
   BundleParts p;
   p.node_id = 1;
   std::strcpy(p.board, "host");

@@ -32,6 +32,11 @@ Config unusual() {
   c.cr.z = {-3000, -100};
   c.image = {200, 150, 40};
   c.detect = {11, 8, 900, lxg::AreaMeasure::kBox, 275, 7, 1200};
+  c.detect.persist_points = 9;
+  c.detect.persist_sweeps[0] = 2;
+  c.detect.persist_sweeps[1] = 5;
+  c.detect.persist_radius_mm = 650;
+  c.detect.persist_edge_mm = 1300;
   c.background.frame = 23;
   c.background.mode = lxg::BackgroundMode::kLearned;
   c.background.calibration_frames = 7;
@@ -72,7 +77,7 @@ std::string decode_reason(const std::vector<std::uint8_t>& b, Config* out = null
 }
 
 void fix_crc(std::vector<std::uint8_t>& b) {
-  lxg::store_le32(b.data() + 160, lxg::crc32(lxg::ByteSpan(b.data(), 160)));
+  lxg::store_le32(b.data() + 168, lxg::crc32(lxg::ByteSpan(b.data(), 168)));
 }
 
 }  // namespace
@@ -120,6 +125,12 @@ TEST_CASE("config: defaults are the paper's values, in learned mode, and valid")
   CHECK(c.detect.small_points == 3);
   CHECK(c.detect.small_depth_mm == 500);
   CHECK(lxg::object_params(c).small_size_mm == 60);
+  CHECK(c.detect.persist_points == 6);
+  CHECK(c.detect.persist_sweeps[0] == 3);
+  CHECK(c.detect.persist_sweeps[1] == 4);
+  CHECK(c.detect.persist_radius_mm == 800);
+  CHECK(c.detect.persist_edge_mm == 1000);
+  CHECK(lxg::persistence_params(c).enabled());
   CHECK(c.background.isolated);
   CHECK(c.node.id == 1);
   CHECK(std::string(c.node.key_file) == "node.key");
@@ -139,6 +150,11 @@ TEST_CASE("config: every impossible setting is refused with its field's name") {
       {[](Config& c) { c.detect.small_size_mm = 5001; }, "detect.small_size_mm: must be 0..5000"},
       {[](Config& c) { c.detect.small_points = 0; }, "detect.small_points: must be 1..255"},
       {[](Config& c) { c.detect.small_depth_mm = 5001; }, "detect.small_depth_mm: must be 0..5000"},
+      {[](Config& c) { c.detect.persist_sweeps[1] = 0; }, "detect.persist_sweeps: N (the second) must be 1..8"},
+      {[](Config& c) { c.detect.persist_sweeps[1] = 9; }, "detect.persist_sweeps: N (the second) must be 1..8"},
+      {[](Config& c) { c.detect.persist_sweeps[0] = 0; }, "detect.persist_sweeps: M (the first) must be 1..N"},
+      {[](Config& c) { c.detect.persist_sweeps[0] = 5; }, "detect.persist_sweeps: M (the first) must be 1..N"},
+      {[](Config& c) { c.detect.persist_radius_mm = 0; }, "detect.persist_radius_mm: must be 1..65535"},
       {[](Config& c) { c.lidar.position_port = 0; }, "lidar.position_port: must be 1..65535"},
       {[](Config& c) { c.lidar.position_port = c.lidar.data_port; },
        "lidar.position_port: must differ from lidar.data_port"},
@@ -262,9 +278,9 @@ TEST_CASE("config blob: layout at the documented offsets") {
   const Config c = unusual();
   const auto b = blob_of(c);
   CHECK(std::memcmp(b.data(), "LXGC", 4) == 0);
-  CHECK(lxg::load_le16(b.data() + 4) == 5);
+  CHECK(lxg::load_le16(b.data() + 4) == 6);
   CHECK(lxg::load_le16(b.data() + 6) == 0);
-  CHECK(lxg::load_le32(b.data() + 8) == 164);
+  CHECK(lxg::load_le32(b.data() + 8) == 172);
   CHECK(lxg::load_le32(b.data() + 12) == lxg::ipv4(10, 0, 0, 7));
   CHECK(lxg::load_le16(b.data() + 16) == 2370);
   CHECK(lxg::load_le16(b.data() + 18) == 8310);
@@ -314,7 +330,13 @@ TEST_CASE("config blob: layout at the documented offsets") {
   CHECK(lxg::load_le16(b.data() + 154) == 700);
   CHECK(lxg::load_le16(b.data() + 156) == 420);
   CHECK(lxg::load_le16(b.data() + 158) == 1200);
-  CHECK(lxg::load_le32(b.data() + 160) == lxg::crc32(lxg::ByteSpan(b.data(), 160)));
+  CHECK(b[160] == 9);
+  CHECK(b[161] == 2);
+  CHECK(b[162] == 5);
+  CHECK(b[163] == 0);
+  CHECK(lxg::load_le16(b.data() + 164) == 650);
+  CHECK(lxg::load_le16(b.data() + 166) == 1300);
+  CHECK(lxg::load_le32(b.data() + 168) == lxg::crc32(lxg::ByteSpan(b.data(), 168)));
 }
 
 TEST_CASE("config blob: round trips default and unusual configs") {
@@ -411,6 +433,9 @@ TEST_CASE("config blob: every corruption is refused and named") {
       {155, 0x10, "background.isolated_gap_cdeg: must be 1..1000"},
       {157, 0x30, "background.isolated_range_mm: must be 0..10000"},
       {159, 0x20, "detect.small_depth_mm: must be 0..5000"},
+      {161, 6, "detect.persist_sweeps: M (the first) must be 1..N"},
+      {162, 9, "detect.persist_sweeps: N (the second) must be 1..8"},
+      {163, 1, "config blob: reserved bytes not zero"},
       {72, 0, "image.width: must be 1..256"},  // with byte 73 also cleared below: width 0
   };
   for (const Edit& e : edits) {

@@ -41,6 +41,7 @@ Status pipeline_settings(const Config& c, PipelineSettings* out) {
   s.update = update_params(c);
   s.range_gate = range_gate_params(c);
   s.isolated = isolated_params(c);
+  s.persistence = persistence_params(c);
   s.geometry = calibration_geometry(c);
   *out = s;
   return Status::ok();
@@ -63,6 +64,7 @@ Status Pipeline::configure(const PipelineSettings& s) {
   tracker_ = Tracker{};  // a new configuration is a new life: track IDs from 1 again
   LXG_TRY(tracker_.configure(s.tracker));
   LXG_TRY(alarm_.configure(s.alarm));
+  LXG_TRY(persistence_.configure(s.persistence, persistence_cr(s)));
   settings_ = s;
   net_counters_ = NetCounters{};
   frames_ = 0;
@@ -108,6 +110,7 @@ void Pipeline::forget_model(std::uint32_t calibrate_from) {
   calibrate_from_ = calibrate_from;
   tracker_.reset();
   alarm_.reset();
+  persistence_.reset();
   model_adopted(settings_.calibration.mode, false);
 }
 
@@ -115,6 +118,7 @@ void Pipeline::restart_stream() {
   sweep_.reset();
   tracker_.reset();
   alarm_.reset();
+  persistence_.reset();
   quiet_us_ = 0;
   have_prev_t_ = false;
   if (!background_.valid() && !background_given_) {
@@ -290,6 +294,21 @@ void Pipeline::detect_objects(ConstImageView raw, FrameReport* r) {
   }
   r->objects_dropped = objects_.dropped();
   split_into_segments(r);
+  hold_weak_objects(r);
+}
+
+// Behind a gate, weak objects wait until they persist (persistence.h): those held leave the
+// frame's objects (they raise nothing, and the segments split only what alarms) and are counted.
+void Pipeline::hold_weak_objects(FrameReport* r) {
+  if (!front_.result().gated || !persistence_.params().enabled()) return;
+  bool alarm_now[kMaxObjects];
+  r->held_objects = static_cast<std::uint32_t>(
+      persistence_.step(objects_.span(), r->fault == FaultCode::kNone, alarm_now));
+  if (r->held_objects == 0) return;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < objects_.size(); ++i)
+    if (alarm_now[i]) objects_[n++] = objects_[i];
+  while (objects_.size() > n) objects_.pop_back();
 }
 
 // Behind a gate, the objects the chain kept are replaced by the 3D segments under them
@@ -426,7 +445,7 @@ Status Pipeline::phase_buffers_free(Phase phase) const {
 // The guarded update of the reference (see pipeline.h), and the background fields of the report.
 // Any fault, detection, track or alarm restarts the quiet time: a stalled car is never absorbed.
 void Pipeline::guarded_update(ConstImageView raw, std::uint32_t t_us, FrameReport* r) {
-  const bool busy = r->fault != FaultCode::kNone || !objects_.empty() || objects_.dropped() > 0 ||
+  const bool busy = r->fault != FaultCode::kNone || !objects_.empty() || objects_.dropped() > 0 || r->held_objects > 0 ||
                     !tracker_.tracks().empty() || r->alarm || r->alarm_status.state != AlarmState::kClear;
   const std::uint32_t dt = have_prev_t_ && lidar_time_valid(prev_t_us_) && lidar_time_valid(t_us)
                                ? lidar_elapsed_us(prev_t_us_, t_us) : 0;

@@ -117,6 +117,8 @@ void write_frame_report_json(const FrameReport& r, JsonWriter* w) {
     w->u64(r.gated_points);
     w->key("isolated_points");
     w->u64(r.isolated_points);
+    w->key("held_objects");
+    w->u64(r.held_objects);
   }
   w->key("lost_packets");
   w->u64(r.sweep.lost_packets);

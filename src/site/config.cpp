@@ -69,6 +69,12 @@ void blob_fields(Io& io, C& c) {
   io.u16(c.background.isolated_gap_cdeg);
   io.u16(c.background.isolated_range_mm);
   io.u16(c.detect.small_depth_mm);
+  io.u8(c.detect.persist_points);
+  io.u8(c.detect.persist_sweeps[0]);
+  io.u8(c.detect.persist_sweeps[1]);
+  io.reserved8();
+  io.u16(c.detect.persist_radius_mm);
+  io.u16(c.detect.persist_edge_mm);
 }
 
 struct BlobWriter : FieldWriter {
@@ -138,6 +144,7 @@ Status validate(const Config& c) {
   LXG_TRY(validate(range_gate_params(c)));
   LXG_TRY(validate(isolated_params(c)));
   LXG_TRY(validate(object_params(c)));  // judged as written, whether or not a range gate makes it act
+  LXG_TRY(validate(persistence_params(c)));  // so is this
   if (range_gate_active(c)) LXG_TRY(validate_gate_sweeps(range_gate_params(c), c.background.calibration_frames));
   if (c.tracker.max_disappeared > kMaxDisappearedFrames)
     return bad("tracker.max_disappeared: must be 0..1000");

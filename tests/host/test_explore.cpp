@@ -80,7 +80,8 @@ ExploreInput load(const Capture& cap, const Config& base) {
 }
 
 // Every setting of `grid` scored by explore, then by the eval path one by one.
-void check_grid_against_eval(const Capture& cap, const Config& base, const ExploreGrid& grid, unsigned threads, std::size_t min_distinct = 0) {
+void check_grid_against_eval(const Capture& cap, const Config& base, const ExploreGrid& grid, unsigned threads, std::size_t min_distinct = 0,
+                             bool some_fp = true) {
   std::string error;
   REQUIRE(validate_grid(grid, base, &error));
   const ExploreInput in = load(cap, base);
@@ -107,7 +108,7 @@ void check_grid_against_eval(const Capture& cap, const Config& base, const Explo
   CHECK(distinct >= (min_distinct ? min_distinct : grid.size() / 4));
   CHECK(with_tp > 0);
   CHECK(with_tn > 0);
-  CHECK(with_fp > 0);
+  if (some_fp) CHECK(with_fp > 0);
   CHECK(with_fn > 0);
 }
 
@@ -192,7 +193,25 @@ TEST_CASE("explore: the range gate's two calibration phases score as eval does")
   g[Param::kMinArea] = {20, 1100};
   g[Param::kWidth] = {150, 160};
   // Behind the gate far fewer settings differ in outcome (it removes what they disagreed on).
-  check_grid_against_eval(busy60(), base, g, 2, 6);
+  // First without the persistence rule (persistence.h), whose false alarms this grid needs.
+  Config no_persist = base;
+  no_persist.detect.persist_points = 0;
+  check_grid_against_eval(busy60(), no_persist, g, 2, 6);
+  // With it (the default) explore's sequential pass holds what the Pipeline holds: every setting
+  // still scores as eval does, and the rule acts (it takes false alarms away).
+  check_grid_against_eval(busy60(), base, g, 2, 5, false);
+  {
+    std::vector<Confusion> with, without;
+    std::string error;
+    REQUIRE(evaluate_grid(load(busy60(), base), g, 2, nullptr, &with, &error));
+    REQUIRE(evaluate_grid(load(busy60(), no_persist), g, 2, nullptr, &without, &error));
+    std::uint64_t fp_with = 0, fp_without = 0;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      fp_with += with[i].fp();
+      fp_without += without[i].fp();
+    }
+    CHECK(fp_with < fp_without);
+  }
   // Gate on and off differ.
   Config off = base;
   off.background.range_gate = false;

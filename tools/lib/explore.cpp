@@ -172,7 +172,7 @@ bool load_explore_input(const std::string& pcap, const std::vector<LabelFrame>& 
     for (std::size_t i = 0; i < f.points.size(); ++i) {
       const Point& p = f.points[i];
       const bool inside = in.settings.cr.contains(p.x_mm, p.y_mm, p.z_mm);
-      ef.points[i] = {p.x_mm, p.z_mm, p.distance_mm, p.azimuth_cdeg, p.laser, inside};
+      ef.points[i] = {p.x_mm, p.z_mm, p.y_mm, p.distance_mm, p.azimuth_cdeg, p.laser, inside};
       cr += inside ? 1u : 0u;
     }
     ef.stats.points = cr;  // (the Pipeline reports the CR's own points)

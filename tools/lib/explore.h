@@ -95,6 +95,8 @@ bool validate_grid(const ExploreGrid& grid, const Config& base, std::string* err
 struct ExplorePointXZ {
   std::int32_t x_mm = 0;
   std::int32_t z_mm = 0;
+  std::int32_t y_mm = 0;           // the depth: the small-object rule's span, the objects' boxes
+                                   // (persistence.h measures from the CR's y sides)
   std::uint32_t distance_mm = 0;   // the ray, for the range gate (range_gate.h)
   std::uint16_t azimuth_cdeg = 0;
   std::uint8_t laser = 0;

@@ -15,6 +15,7 @@
 #include "lxguard/image/imageops.h"
 #include "lxguard/scene/isolated.h"
 #include "lxguard/scene/objects.h"
+#include "lxguard/scene/persistence.h"
 #include "lxguard/scene/range_gate.h"
 #include "lxguard/image/raster.h"
 #include "tools/lib/evaluation.h"
@@ -22,6 +23,17 @@
 
 namespace lxg::tools {
 namespace {
+
+// One setting's objects of one frame behind a gate, kept for the sequential pass of the
+// persistence rule (persistence.h: whether an object alarms depends on the sweeps before it, so
+// those settings are scored in frame order after the parallel pass, as the Pipeline does).
+struct Deferred {
+  std::size_t setting = 0;
+  std::size_t frame = 0;
+  bool frame_ok = true;
+  std::vector<Object> objects;  // the Pipeline's: the 3D segments under the kept boxes
+  std::vector<BoxXZ> boxes;     // their boxes in the projection plane, as eval scores them
+};
 
 // Everything one worker thread needs (about 1.1 MB, most of it the labelling scratch).
 struct Worker {
@@ -36,6 +48,8 @@ struct Worker {
   std::vector<BoxXZ> component_boxes;
   std::vector<BoxXZ> detections;
   ObjectList objects;
+  ObjectList segment_objects;
+  std::vector<Deferred> deferred;
   std::vector<Confusion> scores;
   std::vector<char> empty_now;  // per schedule: frame k is scored with no detections
 };
@@ -55,6 +69,7 @@ void load_points(const ExploreInput& in, std::size_t frame, std::vector<Point>* 
     if (!guard && !f.points[i].in_cr) continue;
     Point& p = (*out)[n++];
     p.x_mm = f.points[i].x_mm;
+    p.y_mm = f.points[i].y_mm;
     p.z_mm = f.points[i].z_mm;
     p.distance_mm = f.points[i].distance_mm;
     p.azimuth_cdeg = f.points[i].azimuth_cdeg;
@@ -343,6 +358,58 @@ class GridPlan {
   std::vector<std::ptrdiff_t> first_set_;             // per geometry
 };
 
+// Behind a gate with the persistence rule: the Pipeline's objects of this frame (measured, then
+// the 3D segments under them, segments.h), kept for the sequential pass.
+Status defer_objects(const ExploreInput& in, std::size_t setting, std::size_t k, bool frame_ok, const RasterMap& m,
+                     const ObjectParams& op, Worker* w) {
+  const Foreground& fg = w->front.result();
+  const Status os = measure_objects(w->components.span(), fg.points, m, op, &w->objects, fg.evidence);
+  if (!os.is_ok() && os.code() != StatusCode::kResourceExhausted) return os;
+  Span<const Object> objects = w->objects.span();
+  if (fg.segments != nullptr && !fg.segments_overflow) {
+    const Status ss = w->front.segmenter().make_objects(w->objects.span(), m, in.settings.segments, &w->segment_objects);
+    if (!ss.is_ok() && ss.code() != StatusCode::kResourceExhausted) return ss;
+    objects = w->segment_objects.span();
+  }
+  Deferred d;
+  d.setting = setting;
+  d.frame = k;
+  d.frame_ok = frame_ok;
+  d.objects.assign(objects.begin(), objects.end());
+  for (const Object& o : objects) d.boxes.push_back(pixel_box_to_mm(m, o.box_x, o.box_y, o.box_w, o.box_h));
+  w->deferred.push_back(std::move(d));
+  return Status::ok();
+}
+
+// The sequential pass: each deferred setting's frames in order through its own persistence rule,
+// then scored as score_mask scores the others.
+Status score_deferred(const ExploreInput& in, const std::vector<std::unique_ptr<Worker>>& workers,
+                      std::vector<Confusion>* out) {
+  std::vector<const Deferred*> all;
+  for (const auto& w : workers)
+    for (const Deferred& d : w->deferred) all.push_back(&d);
+  std::sort(all.begin(), all.end(), [](const Deferred* a, const Deferred* b) {
+    return a->setting != b->setting ? a->setting < b->setting : a->frame < b->frame;
+  });
+  Persistence rule;
+  std::size_t setting = SIZE_MAX;
+  std::vector<BoxXZ> detections;
+  bool alarm_now[kMaxObjects];
+  for (const Deferred* d : all) {
+    if (d->setting != setting) {
+      LXG_TRY(rule.configure(in.settings.persistence, persistence_cr(in.settings)));
+      setting = d->setting;
+    }
+    rule.step(Span<const Object>(d->objects.data(), d->objects.size()), d->frame_ok, alarm_now);
+    detections.clear();
+    for (std::size_t i = 0; i < d->objects.size(); ++i)
+      if (alarm_now[i]) detections.push_back(d->boxes[i]);
+    for (const auto& targets : in.frames[d->frame].label_targets)
+      (*out)[d->setting].add(classify_frame(targets, detections));
+  }
+  return Status::ok();
+}
+
 // Dilations, labelling and the min-area filter of one mask (w->detect.binary), for the
 // settings of the current (geometry, background, threshold) that detect with model `m`.
 Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, const RasterMap& m, int model,
@@ -359,6 +426,7 @@ Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, c
   const Foreground& fg = w->front.result();
   ObjectParams op = fg.objects;
   const bool small = op.small_size_mm > 0;
+  const bool persist = fg.gated && in.settings.persistence.enabled();
   for (ni = 0; ni < g[Param::kDilations].size(); ++ni) {
     bool any = false;
     for (ai = 0; ai < g[Param::kMinArea].size() && !any; ++ai) any = detects();
@@ -368,7 +436,11 @@ Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, c
     // Pipeline does.
     const Status cs = find_external_components(w->detect.dilated, &w->detect.ccl, &w->components);
     if (!cs.is_ok() && cs.code() != StatusCode::kResourceExhausted) return cs;
+    const std::uint32_t dropped_before = w->components.dropped();
     append_clusters(fg, &w->components);
+    // The Pipeline's "fully seen" for the persistence rule: no fault of the sweep, the labelling,
+    // the clusters or the segmenter.
+    const bool frame_ok = f.fully_seen && cs.is_ok() && w->components.dropped() == dropped_before && !fg.segments_overflow;
     w->component_boxes.clear();
     for (const Component& c : w->components) w->component_boxes.push_back(pixel_box_to_mm(m, c.x, c.y, c.w, c.h));
     for (ai = 0; ai < g[Param::kMinArea].size(); ++ai) {
@@ -377,6 +449,10 @@ Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, c
       // The Pipeline's objects: the first kMaxObjects kept components, in ccl order; with the
       // small-object rule, measure_objects itself (it needs the points).
       w->detections.clear();
+      if (persist) {
+        LXG_TRY(defer_objects(in, g.index_of(*ax), k, frame_ok, m, op, w));
+        continue;
+      }
       if (small) {
         const Status os = measure_objects(w->components.span(), fg.points, m, op, &w->objects, fg.evidence);
         if (!os.is_ok() && os.code() != StatusCode::kResourceExhausted) return os;
@@ -395,7 +471,8 @@ Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, c
 // Scores every setting of the grid on frame k into w->scores.
 Status score_frame(const ExploreInput& in, const GridPlan& plan, std::size_t k, Worker* w) {
   const ExploreFrame& f = in.frames[k];
-  if (f.label_targets.empty()) return Status::ok();
+  // (Unlabelled frames still feed the persistence rule's memory.)
+  if (f.label_targets.empty() && !in.settings.persistence.enabled()) return Status::ok();
   const ExploreGrid& g = plan.grid();
   const std::vector<std::uint32_t>& empties = plan.empty_at(k);
   for (std::uint32_t s : empties) w->empty_now[s] = 1;
@@ -531,6 +608,11 @@ bool evaluate_grid(const ExploreInput& in, const ExploreGrid& grid, unsigned thr
       c.fp_nonempty += s.fp_nonempty;
       c.fn += s.fn;
     }
+  const Status st = score_deferred(in, workers, out);
+  if (!st.is_ok()) {
+    *error = std::string("persistence: ") + st.reason();
+    return false;
+  }
   return true;
 }
 

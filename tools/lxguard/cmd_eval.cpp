@@ -5,6 +5,7 @@
 
 #include "tools/lib/args.h"
 #include "tools/lib/evaluation.h"
+#include "tools/lib/latency.h"
 #include "tools/lib/pcap_reader.h"
 #include "tools/lib/run_setup.h"
 #include "tools/lxguard/commands.h"
@@ -62,10 +63,15 @@ int cmd_eval(int argc, char** argv) {
     return 1;
   }
   const tools::Evaluation e = tools::evaluate(labels, dets);
-  if (args->has("json"))
-    std::printf("%s\n", tools::evaluation_json(e).c_str());
-  else
+  const tools::LatencyMap latency = tools::first_detection_latency(labels, dets);
+  if (args->has("json")) {
+    std::string j = tools::evaluation_json(e);
+    j.pop_back();  // (its closing brace: the latency joins the object)
+    std::printf("%s,\"first_detection\":%s}\n", j.c_str(), tools::latency_json(latency).c_str());
+  } else {
     std::fputs(tools::evaluation_table(e, "lxguard eval: " + args->get("pcap")).c_str(), stdout);
+    std::fputs(tools::latency_table(latency).c_str(), stdout);
+  }
   return 0;
 }
 

@@ -58,6 +58,7 @@
 #include "lxguard/ingest/net.h"
 #include "lxguard/scene/objects.h"
 #include "lxguard/scene/foreground.h"
+#include "lxguard/scene/persistence.h"
 #include "lxguard/scene/range_gate.h"
 #include "lxguard/image/raster.h"
 #include "lxguard/image/raster_map.h"
@@ -84,6 +85,7 @@ struct PipelineSettings {
   RangeGateParams range_gate;           // learned mode only
   IsolatedParams isolated;              // with the range gate only
   SegmentParams segments;               // with the range gate only: the objects (segments.h)
+  PersistenceParams persistence;        // with the range gate only (persistence.h)
   CalibrationGeometry geometry;         // what a calibration file must have been made for
 };
 
@@ -94,6 +96,11 @@ inline ForegroundParams foreground_params(const PipelineSettings& s) {
   p.objects = s.objects;
   p.segments = s.segments;
   return p;
+}
+
+// The CR's sides the persistence rule's entering exception measures from.
+inline PlanBox persistence_cr(const PipelineSettings& s) {
+  return PlanBox{s.cr.x_min_mm, s.cr.x_max_mm, s.cr.y_min_mm, s.cr.y_max_mm};
 }
 
 // Maps a validated Config onto the pipeline's settings (pose matrix, FoV window, CR box, ...).
@@ -110,6 +117,7 @@ struct FrameReport {
   FrameStats sweep;
   std::uint32_t components = 0;           // external components found (before the area limit)
   std::uint32_t objects_dropped = 0;      // kept components beyond kMaxObjects
+  std::uint32_t held_objects = 0;         // weak objects not (yet) persistent: not in objects (persistence.h)
   Span<const Object> objects;             // kept objects, in ccl order
   Span<const std::uint32_t> object_ids;   // track id per object (0: untracked)
   Span<const Track> tracks;               // every live track, coasting ones included
@@ -208,6 +216,7 @@ class Pipeline {
   Status add_gate_sweep(Span<const Point> with_guard_band, std::uint32_t frame);
   void calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport* r);
   void detect_objects(ConstImageView raw, FrameReport* r);
+  void hold_weak_objects(FrameReport* r);
   void split_into_segments(FrameReport* r);
   void track_and_alarm(std::uint32_t t_us, FrameReport* r);
   void guarded_update(ConstImageView raw, std::uint32_t t_us, FrameReport* r);
@@ -270,6 +279,7 @@ class Pipeline {
   ComponentList components_;
   ObjectList objects_;
   ObjectList chain_objects_;  // the XZ chain's, when segments make objects_ (segments.h)
+  Persistence persistence_;   // behind a gate: weak objects wait until they persist
   Tracker tracker_;
   Alarm alarm_;
   std::uint32_t frames_ = 0;

@@ -12,18 +12,19 @@
 // Units are in the member names. Angles in 0.01 deg (the JSON's rotation_deg is converted to
 // centidegrees, rounded half away from zero).
 //
-// Firmware blob, version 5 (little-endian, 164 bytes, layout defined once in config.cpp;
+// Firmware blob, version 6 (little-endian, 172 bytes, layout defined once in config.cpp;
 // version 2 appended the background model's fields of calibrate.h, offsets 128..147, version 3
 // the range gate's, 148..151, version 4 the isolated-return filter's (isolated.h), 152..159,
-// version 5 the small-object rule's (objects.h) in the reserved bytes 85..87 and 158..159; an
-// older blob is refused as an unsupported version):
+// version 5 the small-object rule's (objects.h) in the reserved bytes 85..87 and 158..159,
+// version 6 the persistence rule's (persistence.h), 160..167; an older blob is refused as an
+// unsupported version):
 //
 // | offset | size | field                                                 |
 // |--------|------|-------------------------------------------------------|
 // | 0      | 4    | magic "LXGC" (4C 58 47 43)                            |
-// | 4      | 2    | version = 5                                           |
+// | 4      | 2    | version = 6                                           |
 // | 6      | 2    | reserved, 0                                           |
-// | 8      | 4    | total length in bytes = 164                           |
+// | 8      | 4    | total length in bytes = 172                           |
 // | 12     | 4    | lidar.source_ip (a.b.c.d as a << 24 | b << 16 ...)    |
 // | 16     | 2    | lidar.data_port                                       |
 // | 18     | 2    | lidar.position_port                                   |
@@ -72,7 +73,13 @@
 // | 154    | 2    | background.isolated_gap_cdeg                          |
 // | 156    | 2    | background.isolated_range_mm                          |
 // | 158    | 2    | detect.small_depth_mm                                 |
-// | 160    | 4    | CRC-32 (crc32.h) of bytes 0..159                      |
+// | 160    | 1    | detect.persist_points                                 |
+// | 161    | 1    | detect.persist_sweeps M                               |
+// | 162    | 1    | detect.persist_sweeps N                               |
+// | 163    | 1    | reserved, 0                                           |
+// | 164    | 2    | detect.persist_radius_mm                              |
+// | 166    | 2    | detect.persist_edge_mm                                |
+// | 168    | 4    | CRC-32 (crc32.h) of bytes 0..167                      |
 //
 // node.key_file is a host path and is not in the blob: the node's key is provisioned into the
 // board's key storage separately, never next to settings that are copied around freely.
@@ -86,6 +93,7 @@
 #include "lxguard/site/calibrate.h"
 #include "lxguard/scene/isolated.h"
 #include "lxguard/scene/objects.h"
+#include "lxguard/scene/persistence.h"
 #include "lxguard/scene/range_gate.h"
 #include "lxguard/base/span.h"
 #include "lxguard/base/status.h"
@@ -166,6 +174,14 @@ struct DetectConfig {
   std::uint16_t small_size_mm = ObjectParams{}.small_size_mm;
   std::uint8_t small_points = ObjectParams{}.small_points;
   std::uint16_t small_depth_mm = ObjectParams{}.small_depth_mm;
+  // Persistence of weak evidence (persistence.h), behind the range gate only: an object of fewer
+  // than persist_points returns alarms once seen in persist_sweeps [M, N] (M of the last N
+  // sweeps) within persist_radius_mm, at once when it comes within persist_edge_mm of the CR's
+  // x or y side. persist_points 0 turns it off.
+  std::uint8_t persist_points = PersistenceParams{}.weak_points;
+  std::uint8_t persist_sweeps[2] = {PersistenceParams{}.sweeps_m, PersistenceParams{}.sweeps_n};
+  std::uint16_t persist_radius_mm = PersistenceParams{}.radius_mm;
+  std::uint16_t persist_edge_mm = PersistenceParams{}.edge_mm;
   bool operator==(const DetectConfig&) const = default;
 };
 
@@ -269,6 +285,16 @@ inline ObjectParams object_params(const Config& c) {
   p.small_depth_mm = c.detect.small_depth_mm;
   return p;
 }
+// As written: the rule acts only behind a range gate (the Pipeline and explore apply it there).
+inline PersistenceParams persistence_params(const Config& c) {
+  PersistenceParams p;
+  p.weak_points = c.detect.persist_points;
+  p.sweeps_m = c.detect.persist_sweeps[0];
+  p.sweeps_n = c.detect.persist_sweeps[1];
+  p.radius_mm = c.detect.persist_radius_mm;
+  p.edge_mm = c.detect.persist_edge_mm;
+  return p;
+}
 inline TrackerParams tracker_params(const Config& c) {
   TrackerParams p;
   p.max_disappeared = c.tracker.max_disappeared;
@@ -323,8 +349,8 @@ inline AlarmParams alarm_params(const Config& c) {
 Status set_key_file(Config* c, const char* path, std::size_t length);
 
 inline constexpr std::uint8_t kConfigBlobMagic[4] = {'L', 'X', 'G', 'C'};
-inline constexpr std::uint16_t kConfigBlobVersion = 5;
-inline constexpr std::size_t kConfigBlobBytes = 164;
+inline constexpr std::uint16_t kConfigBlobVersion = 6;
+inline constexpr std::size_t kConfigBlobBytes = 172;
 
 // The pose, FoV and CR fields (24 + 4 + 24 bytes) in the order the config blob stores them,
 // and the calibration file too (calib_file.h): `c` is anything with pose, fov and cr members,
