@@ -49,6 +49,19 @@ TEST_CASE("config cli: --check prints the effective config or one line naming th
   const auto u = run(kLxguard + " config --check " + d.write("u.json", R"({"tracker": {"gate": 5}})"));
   CHECK(u.status == 2);
   CHECK(u.out.find("tracker.gate: unknown field\n") != std::string::npos);
+  // The persistence rule's fields (persistence.h): read, printed back, refused by name.
+  const auto p = run(kLxguard + " config --check " +
+                     d.write("p.json", R"({"detect": {"persist_points": 9, "persist_sweeps": [2, 5], "persist_edge_mm": 0}})"));
+  REQUIRE(p.status == 0);
+  CHECK(p.out.find("\"persist_points\": 9,") != std::string::npos);
+  CHECK(p.out.find("\"persist_edge_mm\": 0}") != std::string::npos);
+  CHECK(p.out.find("\"persist_radius_mm\": 800") != std::string::npos);
+  const auto pm = run(kLxguard + " config --check " + d.write("pm.json", R"({"detect": {"persist_sweeps": [5, 4]}})"));
+  CHECK(pm.status == 2);
+  CHECK(pm.out.find("detect.persist_sweeps: M (the first) must be 1..N\n") != std::string::npos);
+  const auto pn = run(kLxguard + " config --check " + d.write("pn.json", R"({"detect": {"persist_sweeps": [3]}})"));
+  CHECK(pn.status == 2);
+  CHECK(pn.out.find("detect.persist_sweeps") != std::string::npos);
   const auto missing = run(kLxguard + " config --check " + d.path() + "/none.json");
   CHECK(missing.status == 2);
   CHECK(missing.out.find("none.json: cannot read") != std::string::npos);
