@@ -125,7 +125,7 @@ TEST_CASE("config: defaults are the paper's values, in learned mode, and valid")
   CHECK(c.detect.small_points == 3);
   CHECK(c.detect.small_depth_mm == 500);
   CHECK(lxg::object_params(c).small_size_mm == 60);
-  CHECK(c.detect.persist_points == 6);
+  CHECK(c.detect.persist_points == 4);
   CHECK(c.detect.persist_sweeps[0] == 3);
   CHECK(c.detect.persist_sweeps[1] == 4);
   CHECK(c.detect.persist_radius_mm == 800);

@@ -51,7 +51,7 @@ TEST_CASE("persistence: a weak static object alarms at its third sweep of three 
 
 TEST_CASE("persistence: 3 of 4 forgives one missed sweep; clutter that comes and goes never alarms") {
   Persistence r = rule();
-  const Object weak = obj(4, 2000, 6000);
+  const Object weak = obj(3, 2000, 6000);
   CHECK(sweep(r, {weak}) == std::vector<bool>{false});
   CHECK(sweep(r, {}).empty());
   CHECK(sweep(r, {weak}) == std::vector<bool>{false});
@@ -78,7 +78,7 @@ TEST_CASE("persistence: evidence that moves farther than radius_mm a sweep does 
 
 TEST_CASE("persistence: strong, entering and pointless objects alarm at once") {
   Persistence r = rule();
-  CHECK(sweep(r, {obj(6, 0, 8000)}) == std::vector<bool>{true});     // weak_points 6: not weak
+  CHECK(sweep(r, {obj(4, 0, 8000)}) == std::vector<bool>{true});     // weak_points 4: not weak
   CHECK(sweep(r, {obj(3, 9500, 8000)}) == std::vector<bool>{true});  // 0.4 m from the CR's x side
   CHECK(sweep(r, {obj(3, 0, 3500)}) == std::vector<bool>{true});     // near its y side
   Object shadow = obj(0, -5000, 9000);                                // a kept box without points

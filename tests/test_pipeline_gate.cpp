@@ -364,10 +364,9 @@ TEST_CASE("pipeline gate: a 0.3 m object and a sparse target: found by the small
   CHECK(frames_found(thin, 0, 40).found == 0);
   const Found t = frames_found(thin, 60, 40);
   CHECK(t.seen >= 10);  // (the firings miss it altogether in some sweeps)
-  // A handful of returns is weak evidence: the persistence rule (persistence.h) lets it alarm
-  // from its third sweep seen (3 of 4), and from then on in every sweep it is seen.
-  CHECK(t.found >= t.seen - 2);
-  CHECK(t.found < t.seen);
+  // (Its objects hold 4 returns or more: strong enough for the persistence rule, persistence.h,
+  // to let them alarm at once.)
+  CHECK(t.found == t.seen);
 }
 
 TEST_CASE("pipeline gate: a frame with more CR points than the frame buffer holds is an overload fault") {

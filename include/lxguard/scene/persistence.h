@@ -47,7 +47,7 @@ inline constexpr std::size_t kMaxPersistCandidates = 2 * kMaxObjects;
 inline constexpr std::uint8_t kMaxPersistSweeps = 8;  // the sweeps of a candidate's history byte
 
 struct PersistenceParams {
-  std::uint8_t weak_points = 6;   // an object of fewer CR returns is weak; 0 turns the rule off
+  std::uint8_t weak_points = 4;   // an object of fewer CR returns is weak; 0 turns the rule off
   std::uint8_t sweeps_m = 3;      // seen in at least M ...
   std::uint8_t sweeps_n = 4;      // ... of the last N sweeps (1 <= M <= N <= 8)
   std::uint16_t radius_mm = 800;  // where it must be seen again (centroid distance, 3D)
