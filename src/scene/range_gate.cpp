@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "lxguard/base/byte_io.h"
+#include "lxguard/ingest/geom.h"
 
 namespace lxg {
 
@@ -54,10 +55,66 @@ Status RangeGate::set_with(std::size_t cells_given, std::uint16_t margin_mm, Get
     const std::uint32_t s_mm = std::uint32_t{s} * kRangeGateUnitMm;
     cut_[i] = s_mm > margin_mm ? s_mm - margin_mm : 0;
   }
+  apply_tilt_tolerance();
   margin_mm_ = margin_mm;
   static_cells_ = cells;
   valid_ = true;
   return Status::ok();
+}
+
+namespace {
+// The lasers next to each laser in elevation (below, above; -1 at the fan's ends) and the gap to
+// them in cdeg, from the VLP-16's table (a Puck Hi-Res's gaps are 2/3 of these, so its
+// tolerance comes out 2/3 of the intended one: on the safe side for detection).
+struct ElevationNeighbours {
+  std::int8_t below[kLasers];
+  std::int8_t above[kLasers];
+  std::int16_t gap_below_cdeg[kLasers];
+  std::int16_t gap_above_cdeg[kLasers];
+};
+ElevationNeighbours elevation_neighbours() {
+  ElevationNeighbours n{};
+  const std::int16_t* e = kVlp16Geometry.elevation_cdeg;
+  for (std::size_t l = 0; l < kLasers; ++l) {
+    n.below[l] = n.above[l] = -1;
+    for (std::size_t k = 0; k < kLasers; ++k) {
+      if (e[k] < e[l] && (n.below[l] < 0 || e[k] > e[static_cast<std::size_t>(n.below[l])])) n.below[l] = static_cast<std::int8_t>(k);
+      if (e[k] > e[l] && (n.above[l] < 0 || e[k] < e[static_cast<std::size_t>(n.above[l])])) n.above[l] = static_cast<std::int8_t>(k);
+    }
+    if (n.below[l] >= 0) n.gap_below_cdeg[l] = static_cast<std::int16_t>(e[l] - e[static_cast<std::size_t>(n.below[l])]);
+    if (n.above[l] >= 0) n.gap_above_cdeg[l] = static_cast<std::int16_t>(e[static_cast<std::size_t>(n.above[l])] - e[l]);
+  }
+  return n;
+}
+}  // namespace
+
+void RangeGate::apply_tilt_tolerance() {
+  if (kRangeGateTiltCdeg == 0) return;
+  const ElevationNeighbours n = elevation_neighbours();
+  for (std::size_t l = 0; l < kLasers; ++l) {
+    for (std::size_t b = 0; b < kRangeGateBins; ++b) {
+      const std::size_t c = l * kRangeGateBins + b;
+      if (static_[c] == 0 || cut_[c] == 0) continue;
+      // A tilt of kRangeGateTiltCdeg turns the ray a fraction tilt / gap of the way to its
+      // neighbour in elevation; on a smooth receding surface (ground, ballast) its range moves
+      // about that fraction of the way to the neighbour's, and where the laser's trace runs along
+      // an edge (a rail's foot over the ballast behind it) the edge's crossing slides along the
+      // trace. Only a nearer neighbour matters: a farther range is background anyway.
+      std::uint32_t tol = 0;
+      const std::int8_t nb[2] = {n.below[l], n.above[l]};
+      const std::int16_t gap[2] = {n.gap_below_cdeg[l], n.gap_above_cdeg[l]};
+      for (int i = 0; i < 2; ++i) {
+        if (nb[i] < 0 || gap[i] <= 0) continue;
+        const std::uint16_t r = static_[static_cast<std::size_t>(nb[i]) * kRangeGateBins + b];
+        if (r == 0 || r >= static_[c]) continue;
+        const std::uint32_t nearer_mm = (std::uint32_t{static_[c]} - r) * kRangeGateUnitMm;
+        const std::uint32_t t = nearer_mm * kRangeGateTiltCdeg / static_cast<std::uint32_t>(gap[i]);
+        if (t > tol) tol = t;
+      }
+      if (tol > kRangeGateMaxTiltToleranceMm) tol = kRangeGateMaxTiltToleranceMm;
+      cut_[c] = cut_[c] > tol ? cut_[c] - tol : 0;
+    }
+  }
 }
 
 Status RangeGate::set(Span<const std::uint16_t> table, std::uint16_t margin_mm) {

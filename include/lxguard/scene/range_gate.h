@@ -76,6 +76,14 @@ inline constexpr std::int32_t kRangeGateGuardMm = 500;
 inline constexpr std::size_t kRangeGateFillBins = 2;
 // The unsteady table's unit (step 5): 0.5 m steps, up to 127 m in a byte.
 inline constexpr std::uint32_t kUnsteadyUnitMm = 512;
+// The mast's tilt the gate tolerates (knocks of 0.1..0.3 deg, trucks, a slow drift; the
+// vibration scenario): a ray tilted by it turns tilt / gap of the way to its neighbour in
+// elevation (2 deg on a VLP-16). On far grazing ground, or where a laser's trace runs along an
+// edge (a rail's foot over the ballast behind it), that moves its range by more than the margin,
+// for as long as the tilt lasts. Each cut is lowered by that range change (at most
+// kRangeGateMaxTiltToleranceMm), computed from the table when the gate is set (no state added).
+inline constexpr std::uint32_t kRangeGateTiltCdeg = 30;
+inline constexpr std::uint32_t kRangeGateMaxTiltToleranceMm = 1000;
 
 struct RangeGateParams {
   bool enabled = true;             // acts in learned mode only (the Pipeline)
@@ -152,6 +160,8 @@ class RangeGate {
   std::size_t filter(Span<const Point> in, Point* out) const;
 
  private:
+  // Lowers each cut by the range change a small tilt of the sensor gives (kRangeGateTiltCdeg).
+  void apply_tilt_tolerance();
   template <typename Get>
   Status set_with(std::size_t cells, std::uint16_t margin_mm, Get get);
 
