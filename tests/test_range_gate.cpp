@@ -428,3 +428,42 @@ TEST_CASE("range gate: a ray that returned on only some calibration sweeps is no
   // Without the band phase there is nothing to finish.
   CHECK(g_learner.finish_unsteady(&g_gate).code() == StatusCode::kFailedPrecondition);
 }
+
+TEST_CASE("range gate: a small tilt of the mast: the cut gives way by the range change toward the nearer neighbour in elevation") {
+  // Laser 4 (-11 deg) on the ballast behind a rail's foot at 8.55 m; laser 2 (-13 deg) below it
+  // on the ballast's side at 7.3 m. A tilt of kRangeGateTiltCdeg turns laser 4 that fraction of
+  // the 2 deg toward laser 2: its cut comes nearer by (8550 - 7300) * tilt / 200.
+  std::vector<std::uint16_t> table(kRangeGateCells, 0);
+  const std::size_t bin = 27000 / kRangeGateBinCdeg;
+  auto at = [&](std::size_t laser, std::size_t b) -> std::uint16_t& { return table[laser * kRangeGateBins + b]; };
+  at(4, bin) = 8550 / kRangeGateUnitMm;
+  at(2, bin) = 7300 / kRangeGateUnitMm;
+  at(6, bin) = 9600 / kRangeGateUnitMm;  // above: farther (no effect)
+  // Another bin: laser 4 with no nearer neighbour keeps the plain margin.
+  at(4, bin + 10) = 8550 / kRangeGateUnitMm;
+  at(2, bin + 10) = 9000 / kRangeGateUnitMm;
+  // A far, grazing ray whose lower neighbour is 12 m nearer: the tolerance stops at its cap.
+  at(4, bin + 20) = 30000 / kRangeGateUnitMm;
+  at(2, bin + 20) = 18000 / kRangeGateUnitMm;
+  // Laser 14 (-1 deg) and laser 1 (+1 deg) are neighbours across the horizon.
+  at(1, bin) = 20000 / kRangeGateUnitMm;
+  at(14, bin) = 16000 / kRangeGateUnitMm;
+  REQUIRE(g_gate.set(Span<const std::uint16_t>(table.data(), table.size()), 200).is_ok());
+  const std::uint16_t az = 27000;
+  const std::uint32_t tol = (8550 - 7300) * kRangeGateTiltCdeg / 200;
+  CHECK(tol > 100);
+  CHECK(fg(4, az, 8550 - 200 - tol - 1));
+  CHECK_FALSE(fg(4, az, 8550 - 200 - tol));
+  CHECK(fg(4, az + 200, 8349));  // no nearer neighbour: static - margin
+  CHECK_FALSE(fg(4, az + 200, 8350));
+  CHECK(fg(4, az + 400, 30000 - 200 - kRangeGateMaxTiltToleranceMm - 1));
+  CHECK_FALSE(fg(4, az + 400, 30000 - 200 - kRangeGateMaxTiltToleranceMm));
+  const std::uint32_t tol_horizon = (20000 - 16000) * kRangeGateTiltCdeg / 200;
+  CHECK(fg(1, az, 20000 - 200 - tol_horizon - 1));
+  CHECK_FALSE(fg(1, az, 20000 - 200 - tol_horizon));
+  CHECK(fg(14, az, 15799));  // its neighbour above is farther
+  // A 0.3 m object standing on that ballast is metres in front of it, well inside the cut.
+  CHECK(fg(4, az, 7000));
+  // The table and the deep-evidence test are the static ranges themselves, unchanged.
+  CHECK(static_mm(4, az) == 8550);
+}
