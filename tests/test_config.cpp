@@ -51,7 +51,8 @@ Config unusual() {
   c.background.isolated_range_mm = 420;
   c.background.isolated_range_pct = 9;
   c.background.range_min_sweeps = 3;
-  c.tracker = {7, 2500, 20000, 9000, 1500000};
+  c.tracker = {7, 2500, 20000, 9000, 1500000, 310, 120, 90, 2100};
+  c.segments = {900, 450, 40, 300, 4, 150};
   c.alarm.hold_off_frames = 10;
   c.node.id = 0xDEADBEEFu;
   c.uplink = {lxg::ipv4(172, 16, 1, 2), 5600, 100};
@@ -72,7 +73,7 @@ std::string decode_reason(const std::vector<std::uint8_t>& b, Config* out = null
 }
 
 void fix_crc(std::vector<std::uint8_t>& b) {
-  lxg::store_le32(b.data() + 160, lxg::crc32(lxg::ByteSpan(b.data(), 160)));
+  lxg::store_le32(b.data() + 180, lxg::crc32(lxg::ByteSpan(b.data(), 180)));
 }
 
 }  // namespace
@@ -262,9 +263,9 @@ TEST_CASE("config blob: layout at the documented offsets") {
   const Config c = unusual();
   const auto b = blob_of(c);
   CHECK(std::memcmp(b.data(), "LXGC", 4) == 0);
-  CHECK(lxg::load_le16(b.data() + 4) == 5);
+  CHECK(lxg::load_le16(b.data() + 4) == 6);
   CHECK(lxg::load_le16(b.data() + 6) == 0);
-  CHECK(lxg::load_le32(b.data() + 8) == 164);
+  CHECK(lxg::load_le32(b.data() + 8) == 184);
   CHECK(lxg::load_le32(b.data() + 12) == lxg::ipv4(10, 0, 0, 7));
   CHECK(lxg::load_le16(b.data() + 16) == 2370);
   CHECK(lxg::load_le16(b.data() + 18) == 8310);
@@ -314,7 +315,18 @@ TEST_CASE("config blob: layout at the documented offsets") {
   CHECK(lxg::load_le16(b.data() + 154) == 700);
   CHECK(lxg::load_le16(b.data() + 156) == 420);
   CHECK(lxg::load_le16(b.data() + 158) == 1200);
-  CHECK(lxg::load_le32(b.data() + 160) == lxg::crc32(lxg::ByteSpan(b.data(), 160)));
+  CHECK(lxg::load_le16(b.data() + 160) == 310);  // tracker.manoeuvre_mm
+  CHECK(lxg::load_le16(b.data() + 162) == 120);
+  CHECK(lxg::load_le16(b.data() + 164) == 90);
+  CHECK(lxg::load_le16(b.data() + 166) == 2100);
+  CHECK(lxg::load_le16(b.data() + 168) == 900);  // segments.theta_cdeg
+  CHECK(lxg::load_le16(b.data() + 170) == 450);
+  CHECK(lxg::load_le16(b.data() + 172) == 40);
+  CHECK(lxg::load_le16(b.data() + 174) == 300);
+  CHECK(b[176] == 4);
+  CHECK(b[177] == 0);
+  CHECK(lxg::load_le16(b.data() + 178) == 150);
+  CHECK(lxg::load_le32(b.data() + 180) == lxg::crc32(lxg::ByteSpan(b.data(), 180)));
 }
 
 TEST_CASE("config blob: round trips default and unusual configs") {
@@ -411,6 +423,15 @@ TEST_CASE("config blob: every corruption is refused and named") {
       {155, 0x10, "background.isolated_gap_cdeg: must be 1..1000"},
       {157, 0x30, "background.isolated_range_mm: must be 0..10000"},
       {159, 0x20, "detect.small_depth_mm: must be 0..5000"},
+      {161, 0x30, "tracker.manoeuvre_mm: must be 0..10000"},
+      {163, 0x30, "tracker.size_change_mm: must be 0..10000"},
+      {165, 0x30, "tracker.fragment_slack_mm: must be 0..10000"},
+      {167, 0x30, "tracker.size_gate_mm: must be 0..10000"},
+      {169, 0x30, "segments.theta_cdeg: must be 1..8900"},
+      {172, 0xFF, "segments.max_gap_cdeg: must be 1..200"},
+      {176, 0, "segments.min_points: must be 1..255"},
+      {177, 1, "config blob: reserved bytes not zero"},
+      {178, 0xFF, "segments.occluded_gap_cdeg: must be 0..200"},
       {72, 0, "image.width: must be 1..256"},  // with byte 73 also cleared below: width 0
   };
   for (const Edit& e : edits) {

@@ -221,3 +221,43 @@ TEST_CASE("segments: a frame beyond the capacity is counted, not segmented") {
   CHECK(g_seg.overflow());
   CHECK(g_seg.segmented_points() == kMaxSegmentPoints);
 }
+
+TEST_CASE("segments: a static occluder's shadow is bridged, background between two bodies is not") {
+  // Two parts of one body at 8 m, 1.2 deg apart in azimuth (more than max_gap_cdeg): the rays
+  // between them hit a post at 6 m, a static surface the gate removed.
+  std::vector<Point> f;
+  surface(&f, 1000, 1100, 0, 15, 8000);
+  surface(&f, 1220, 1320, 0, 15, 8000);
+  sort_firing(&f);
+  std::vector<std::uint16_t> table(kRangeGateCells, 0);
+  for (std::size_t laser = 0; laser < kLasers; ++laser)
+    for (std::uint32_t az = 1120; az < 1220; az += kRangeGateBinCdeg)
+      table[laser * kRangeGateBins + az / kRangeGateBinCdeg] = range_gate_units(6000);
+  RangeGate post;
+  REQUIRE(post.set(Span<const std::uint16_t>(table.data(), table.size()), 300).is_ok());
+  const SegmentParams p;
+  g_seg.run(span(f), p, &post);
+  CHECK(g_seg.segments().size() == 1);
+  // The same gap with the wall at 20 m behind: two bodies side by side.
+  for (std::size_t laser = 0; laser < kLasers; ++laser)
+    for (std::uint32_t az = 1120; az < 1220; az += kRangeGateBinCdeg)
+      table[laser * kRangeGateBins + az / kRangeGateBinCdeg] = range_gate_units(20000);
+  RangeGate wall;
+  REQUIRE(wall.set(Span<const std::uint16_t>(table.data(), table.size()), 300).is_ok());
+  g_seg.run(span(f), p, &wall);
+  CHECK(g_seg.segments().size() == 2);
+  // No gate, or the rule off: not bridged either.
+  g_seg.run(span(f), p);
+  CHECK(g_seg.segments().size() == 2);
+  SegmentParams off = p;
+  off.occluded_gap_cdeg = 0;
+  g_seg.run(span(f), off, &post);
+  CHECK(g_seg.segments().size() == 2);
+  // A shadow wider than occluded_gap_cdeg stays a cut.
+  SegmentParams narrow = p;
+  narrow.occluded_gap_cdeg = 100;
+  g_seg.run(span(f), narrow, &post);
+  CHECK(g_seg.segments().size() == 2);
+  off.occluded_gap_cdeg = 201;
+  CHECK(validate(off).reason() == std::string("segments.occluded_gap_cdeg: must be 0..200"));
+}

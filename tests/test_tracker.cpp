@@ -564,3 +564,97 @@ TEST_CASE("tracker: the growing-memory start and the manoeuvre restart (schedule
   Tracker t;
   CHECK(std::string(t.configure(bad).reason()).find("manoeuvre") != std::string::npos);
 }
+
+namespace {
+Object box_obj(std::array<std::int32_t, 6> b, std::uint32_t points) {
+  Object o;
+  o.bbox_mm = b;
+  for (std::size_t a = 0; a < 3; ++a) {
+    o.size_mm[a] = b[a + 3] - b[a];
+    o.centroid_mm[a] = (b[a] + b[a + 3]) / 2;
+  }
+  o.points = points;
+  return o;
+}
+}  // namespace
+
+TEST_CASE("tracker: a vehicle cut at the CR's edge keeps its speed from the free edge (schedule)") {
+  // A car 4.4 m long at 8 m/s along +x enters a CR whose edge is x = 0: until it is all in,
+  // the box is [0, front] and its centroid moves at half the speed.
+  auto run = [](std::uint32_t size_change_mm) {
+    Tracker t;
+    TrackerParams p;
+    p.schedule = true;
+    p.size_change_mm = size_change_mm;
+    REQUIRE(t.configure(p).is_ok());
+    std::vector<std::int32_t> vx;
+    for (int i = 0; i < 14; ++i) {
+      const std::int32_t front = 400 + 800 * i;
+      const std::int32_t back = front - 4400 < 0 ? 0 : front - 4400;
+      step(t, {box_obj({back, 8000, -1700, front, 9800, -300}, 200)}, static_cast<std::uint32_t>(i) * kFrameUs);
+      REQUIRE(t.tracks().size() == 1);
+      vx.push_back(t.tracks()[0].velocity_mm_s[0]);
+    }
+    return vx;
+  };
+  const std::vector<std::int32_t> edge = run(150), centroid = run(0);
+  for (std::size_t i = 1; i < edge.size(); ++i) CHECK(std::abs(edge[i] - 8000) <= 500);
+  CHECK(std::abs(centroid[3] - 8000) > 2000);  // the centroid alone reads half the speed
+  TrackerParams bad;
+  bad.size_change_mm = 200000;
+  Tracker t;
+  CHECK(std::string(t.configure(bad).reason()) == "tracker.size_change_mm: must be 0..100000");
+}
+
+TEST_CASE("tracker: a fragment inside a confirmed track's box joins its object; a similar body does not") {
+  // A person walking +x at 1 m/s, seen whole for 4 frames, then cut by a post into a large and
+  // a small part (both inside the box the track predicts).
+  auto person = [](int i) -> std::array<std::int32_t, 6> {
+    const std::int32_t x = 100 * i;
+    return {x, 8000, -1700, x + 500, 8400, 0};
+  };
+  auto run = [&](std::uint32_t slack_mm, std::uint32_t small_points, ObjectList* last) {
+    Tracker t;
+    TrackerParams p;
+    p.schedule = true;
+    p.fragment_slack_mm = slack_mm;
+    REQUIRE(t.configure(p).is_ok());
+    for (int i = 0; i < 8; ++i) {
+      ObjectList list;
+      const auto b = person(i);
+      if (i < 4) {
+        list.push_back(box_obj(b, 100)).ignore();
+      } else {
+        list.push_back(box_obj({b[0], b[1], b[2], b[0] + 300, b[4], b[5]}, 60)).ignore();
+        list.push_back(box_obj({b[0] + 380, b[1], b[2], b[3], b[4], b[5]}, small_points)).ignore();
+      }
+      REQUIRE(t.update(&list, static_cast<std::uint32_t>(i) * kFrameUs).is_ok());
+      REQUIRE(t.object_ids().size() == list.size());
+      *last = list;
+    }
+    return t.tracks().size();
+  };
+  ObjectList last;
+  CHECK(run(150, 30, &last) == 1);  // the fragment joined: one object, one track
+  REQUIRE(last.size() == 1);
+  CHECK(last[0].points == 90);
+  CHECK(last[0].bbox_mm[0] == 700);
+  CHECK(last[0].bbox_mm[3] == 1200);
+  CHECK(last[0].size_mm[0] == 500);
+  CHECK(last[0].centroid_mm[0] == (850 * 60 + 1140 * 30 + 45) / 90);  // point-weighted, rounded
+  CHECK(run(0, 30, &last) == 2);    // the rule off: the fragment is a track of its own
+  CHECK(last.size() == 2);
+  CHECK(run(150, 60, &last) == 2);  // two parts of equal weight: a group splitting, kept apart
+  // The const-span update never merges.
+  Tracker t;
+  TrackerParams p;
+  p.schedule = true;
+  REQUIRE(t.configure(p).is_ok());
+  for (int i = 0; i < 6; ++i) {
+    const auto b = person(i);
+    std::vector<Object> v = {box_obj(b, 100)};
+    if (i >= 4) v.push_back(box_obj({b[0] + 380, b[1], b[2], b[3], b[4], b[5]}, 30));
+    step(t, v, static_cast<std::uint32_t>(i) * kFrameUs);
+  }
+  CHECK(t.object_ids().size() == 2);
+}

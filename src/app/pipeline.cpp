@@ -35,6 +35,7 @@ Status pipeline_settings(const Config& c, PipelineSettings* out) {
   s.detect.dilate_iterations = c.detect.dilate_iterations;
   s.objects = object_params(c);
   s.tracker = tracker_params(c);
+  s.segments = segment_params(c);
   s.alarm = alarm_params(c);
   s.background_frame = c.background.frame;
   s.calibration = calibration_params(c);
@@ -326,7 +327,7 @@ void Pipeline::track_and_alarm(std::uint32_t t_us, FrameReport* r) {
     tp.schedule = schedule;
     tracker_.configure(tp).ignore();  // (validated in configure())
   }
-  const Status tracked = tracker_.update(objects_.span(), t_us, frame_ok);
+  const Status tracked = tracker_.update(&objects_, t_us, frame_ok);
   if (!tracked.is_ok() && frame_ok) {
     r->fault = FaultCode::kInternal;
     r->fault_reason = tracked.reason();

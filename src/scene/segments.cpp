@@ -36,6 +36,20 @@ std::uint32_t vertical_psi_cdeg(std::uint32_t daz) {
 static_assert(kLaserSpacingCdeg + (kMaxSegmentGapCdeg * kMaxSegmentGapCdeg + kLaserSpacingCdeg) / (2 * kLaserSpacingCdeg) <= 400,
               "same_object takes psi up to 4 deg");
 
+// A static surface must stand this much nearer than both returns to cast the shadow between
+// them (the static range is a per-cell minimum over calibration sweeps, itself scattered).
+constexpr std::uint32_t kShadowMarginMm = 500;
+
+// Whether a static surface nearer than `range_mm` (by the margin) stands in some range-gate cell of `laser`
+// strictly between azimuth `from` and `from + daz` (a static occluder's shadow: segments.h).
+bool shadow_between(const RangeGate& gate, std::uint8_t laser, std::uint32_t from, std::uint32_t daz, std::uint32_t range_mm) {
+  for (std::uint32_t step = kRangeGateBinCdeg; step < daz; step += kRangeGateBinCdeg) {
+    const std::uint32_t s = gate.static_mm(laser, (from + step) % 36000);
+    if (s != 0 && s + kShadowMarginMm < range_mm) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 Status validate(const SegmentParams& p) {
@@ -47,6 +61,8 @@ Status validate(const SegmentParams& p) {
     return Status(StatusCode::kInvalidArgument, "segments.max_gap_cdeg: must be 1..200");
   if (p.min_points == 0) return Status(StatusCode::kInvalidArgument, "segments.min_points: must be 1..255");
   if (p.merge_gap_mm > 2000) return Status(StatusCode::kInvalidArgument, "segments.merge_gap_mm: must be 0..2000");
+  if (p.occluded_gap_cdeg > kMaxSegmentGapCdeg)
+    return Status(StatusCode::kInvalidArgument, "segments.occluded_gap_cdeg: must be 0..200");
   return Status::ok();
 }
 
@@ -66,7 +82,7 @@ bool same_object(std::uint32_t range_a_mm, std::uint32_t range_b_mm, std::uint32
 
 std::uint16_t Segmenter::root(std::uint16_t i) { return union_find_root(parent_, i); }
 
-void Segmenter::run(Span<const Point> points, const SegmentParams& params) {
+void Segmenter::run(Span<const Point> points, const SegmentParams& params, const RangeGate* gate) {
   segments_.clear();
   residuals_.clear();
   residual_overflow_ = false;
@@ -90,7 +106,11 @@ void Segmenter::run(Span<const Point> points, const SegmentParams& params) {
     const std::uint16_t q = last[rank];
     if (q != kNone) {
       const std::uint32_t daz = forward_cdeg(azimuth_of(points[q]), azimuth_of(p));
-      if (daz <= params.max_gap_cdeg && same_object(points[q].distance_mm, p.distance_mm, daz, params)) link(q, k);
+      const bool near = daz <= params.max_gap_cdeg ||
+                        (gate != nullptr && daz <= params.occluded_gap_cdeg &&
+                         shadow_between(*gate, laser_of(p), azimuth_of(points[q]), daz,
+                                        points[q].distance_mm < p.distance_mm ? points[q].distance_mm : p.distance_mm));
+      if (near && same_object(points[q].distance_mm, p.distance_mm, daz, params)) link(q, k);
     }
     for (int d = -1; d <= 1; d += 2) {
       const int r = rank + d;

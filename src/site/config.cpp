@@ -23,6 +23,9 @@ Status check_range(const RangeMm& r, const char* not_ordered, const char* too_fa
 // The one description of the blob layout (config.h table), used for writing and for reading:
 // `Io` is a writer taking values or a reader filling references. Reserved fields go through
 // `reserved` so the reader can insist on zeros.
+// The tracker's learned-mode distances (tracker.h) in the blob's 16-bit fields.
+constexpr std::uint16_t kMaxTrackerRuleMm = 10000;
+
 template <typename Io, typename C>
 void blob_fields(Io& io, C& c) {
   io.u32(c.lidar.source_ip);
@@ -69,6 +72,17 @@ void blob_fields(Io& io, C& c) {
   io.u16(c.background.isolated_gap_cdeg);
   io.u16(c.background.isolated_range_mm);
   io.u16(c.detect.small_depth_mm);
+  io.u16(c.tracker.manoeuvre_mm);
+  io.u16(c.tracker.size_change_mm);
+  io.u16(c.tracker.fragment_slack_mm);
+  io.u16(c.tracker.size_gate_mm);
+  io.u16(c.segments.theta_cdeg);
+  io.u16(c.segments.max_jump_mm);
+  io.u16(c.segments.max_gap_cdeg);
+  io.u16(c.segments.merge_gap_mm);
+  io.u8(c.segments.min_points);
+  io.reserved8();
+  io.u16(c.segments.occluded_gap_cdeg);
 }
 
 struct BlobWriter : FieldWriter {
@@ -141,7 +155,12 @@ Status validate(const Config& c) {
   if (range_gate_active(c)) LXG_TRY(validate_gate_sweeps(range_gate_params(c), c.background.calibration_frames));
   if (c.tracker.max_disappeared > kMaxDisappearedFrames)
     return bad("tracker.max_disappeared: must be 0..1000");
+  if (c.tracker.manoeuvre_mm > kMaxTrackerRuleMm) return bad("tracker.manoeuvre_mm: must be 0..10000");
+  if (c.tracker.size_change_mm > kMaxTrackerRuleMm) return bad("tracker.size_change_mm: must be 0..10000");
+  if (c.tracker.fragment_slack_mm > kMaxTrackerRuleMm) return bad("tracker.fragment_slack_mm: must be 0..10000");
+  if (c.tracker.size_gate_mm > kMaxTrackerRuleMm) return bad("tracker.size_gate_mm: must be 0..10000");
   LXG_TRY(validate(tracker_params(c)));  // gate, gains, gap: the tracker's own rules
+  LXG_TRY(validate(segment_params(c)));   // the segmenter's, named "segments.*"
   if (c.alarm.hold_off_frames > kMaxHoldOffFrames) return bad("alarm.hold_off_frames: must be 0..1000");
 
   if (c.node.id == 0) return bad("node.id: must be 1..4294967295");

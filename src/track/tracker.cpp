@@ -117,6 +117,41 @@ void hungarian(std::size_t n, const Cost& cost, std::int32_t* col_of_row) {
   for (std::size_t j = 1; j <= n; ++j) col_of_row[row_of_col[j] - 1] = static_cast<std::int32_t>(j - 1);
 }
 
+// A track must have been seen this often before it may claim fragments (tracker.h).
+constexpr std::uint32_t kFragmentHostFrames = 3;
+
+// Merges a fragment into its host object: union of the boxes (mm and pixels), point-weighted
+// centroid, summed points.
+void absorb_object(Object* into, const Object& o) {
+  const std::int64_t n = std::int64_t{into->points} + o.points;
+  for (std::size_t a = 0; a < 3; ++a) {
+    into->centroid_mm[a] = static_cast<std::int32_t>(
+        div_round(std::int64_t{into->centroid_mm[a]} * into->points + std::int64_t{o.centroid_mm[a]} * o.points, n));
+    if (o.bbox_mm[a] < into->bbox_mm[a]) into->bbox_mm[a] = o.bbox_mm[a];
+    if (o.bbox_mm[a + 3] > into->bbox_mm[a + 3]) into->bbox_mm[a + 3] = o.bbox_mm[a + 3];
+    into->size_mm[a] = into->bbox_mm[a + 3] - into->bbox_mm[a];
+  }
+  const std::uint32_t x0 = o.box_x < into->box_x ? o.box_x : into->box_x;
+  const std::uint32_t y0 = o.box_y < into->box_y ? o.box_y : into->box_y;
+  const std::uint32_t x1a = std::uint32_t{into->box_x} + into->box_w, x1b = std::uint32_t{o.box_x} + o.box_w;
+  const std::uint32_t y1a = std::uint32_t{into->box_y} + into->box_h, y1b = std::uint32_t{o.box_y} + o.box_h;
+  into->box_x = static_cast<std::uint16_t>(x0);
+  into->box_y = static_cast<std::uint16_t>(y0);
+  into->box_w = static_cast<std::uint16_t>((x1a > x1b ? x1a : x1b) - x0);
+  into->box_h = static_cast<std::uint16_t>((y1a > y1b ? y1a : y1b) - y0);
+  into->points = static_cast<std::uint32_t>(n);
+}
+
+// Keeps the box of a matched object for the next observation (y only from an object with points).
+void remember_box_of(std::array<std::int32_t, 6>* box, bool* known, const Object& o) {
+  for (std::size_t a = 0; a < 3; ++a) {
+    if (a == 1 && o.points == 0) continue;
+    (*box)[a] = o.bbox_mm[a];
+    (*box)[a + 3] = o.bbox_mm[a + 3];
+  }
+  *known = true;
+}
+
 }  // namespace
 
 Status validate(const TrackerParams& p) {
@@ -128,6 +163,12 @@ Status validate(const TrackerParams& p) {
     return Status(StatusCode::kInvalidArgument, "tracker.beta_q15: must be 1..32768");
   if (p.manoeuvre_mm > kMaxMatchRadiusMm)
     return Status(StatusCode::kInvalidArgument, "tracker.manoeuvre_mm: must be 0..100000");
+  if (p.size_change_mm > kMaxMatchRadiusMm)
+    return Status(StatusCode::kInvalidArgument, "tracker.size_change_mm: must be 0..100000");
+  if (p.size_gate_mm > kMaxMatchRadiusMm)
+    return Status(StatusCode::kInvalidArgument, "tracker.size_gate_mm: must be 0..100000");
+  if (p.fragment_slack_mm > kMaxMatchRadiusMm)
+    return Status(StatusCode::kInvalidArgument, "tracker.fragment_slack_mm: must be 0..100000");
   if (p.max_gap_us == 0 || !lidar_time_valid(p.max_gap_us))
     return Status(StatusCode::kInvalidArgument, "tracker.max_gap_us: must be 1 us..1 h");
   return Status::ok();
@@ -153,22 +194,47 @@ std::int64_t Tracker::predict_q8(const Axis& a, std::uint32_t t_us) const {
   return a.pos_q8 + div_round(a.vel_q8 * dt, kUsPerS);
 }
 
-void Tracker::observe(Axis& a, std::int32_t z_mm, std::uint32_t t_us) const {
-  const std::int64_t z_q8 = std::int64_t{z_mm} * (1 << kQ8);
+void Tracker::observe(Axis& a, const AxisObs& obs, std::uint32_t t_us) const {
+  const std::int64_t z_q8 = std::int64_t{obs.z_mm} * (1 << kQ8);
   const std::uint32_t dt = a.observations == 0 ? 0 : lidar_elapsed_us(a.t_us, t_us);
+  // A cut object (tracker.h): the extent changed by more than size_change_mm.
+  const bool have_prev = obs.prev_lo_mm <= obs.prev_hi_mm;
+  const std::int64_t size_change = have_prev ? (std::int64_t{obs.hi_mm} - obs.lo_mm) - (std::int64_t{obs.prev_hi_mm} - obs.prev_lo_mm) : 0;
+  const bool cut = params_.schedule && params_.size_change_mm > 0 && have_prev &&
+                   (size_change > params_.size_change_mm || size_change < -std::int64_t{params_.size_change_mm});
   if (a.observations == 0 || dt == 0 || dt > params_.max_gap_us) {
     // First sight, or an interval that cannot give a velocity: restart from here.
     a.pos_q8 = z_q8;
     a.vel_q8 = 0;
     a.observations = 1;
   } else if (a.observations == 1) {
-    a.vel_q8 = clamp_vel(div_round((z_q8 - a.pos_q8) * kUsPerS, dt));
+    std::int64_t d_q8 = z_q8 - a.pos_q8;
+    if (cut) {
+      // No velocity yet: the edge that moved farther (the cut one stands still).
+      const std::int64_t d_lo = std::int64_t{obs.lo_mm} - obs.prev_lo_mm, d_hi = std::int64_t{obs.hi_mm} - obs.prev_hi_mm;
+      d_q8 = ((d_lo < 0 ? -d_lo : d_lo) > (d_hi < 0 ? -d_hi : d_hi) ? d_lo : d_hi) * (1 << kQ8);
+    }
+    a.vel_q8 = clamp_vel(div_round(d_q8 * kUsPerS, dt));
     a.pos_q8 = z_q8;
     a.observations = 2;
   } else {
     const std::int64_t pred = predict_q8(a, t_us);
-    const std::int64_t residual = z_q8 - pred;
+    std::int64_t residual = z_q8 - pred;
     std::int64_t alpha = params_.alpha_q15, beta = params_.beta_q15;
+    if (cut) {
+      // The edge whose displacement fits the prediction (or the one that moved farther while
+      // the velocity is young); its displacement residual corrects the velocity.
+      const std::int64_t step_q8 = pred - a.pos_q8;
+      const std::int64_t r_lo = (std::int64_t{obs.lo_mm} - obs.prev_lo_mm) * (1 << kQ8) - step_q8;
+      const std::int64_t r_hi = (std::int64_t{obs.hi_mm} - obs.prev_hi_mm) * (1 << kQ8) - step_q8;
+      const std::int64_t abs_lo = r_lo < 0 ? -r_lo : r_lo, abs_hi = r_hi < 0 ? -r_hi : r_hi;
+      if (a.k >= 3) {
+        residual = abs_lo <= abs_hi ? r_lo : r_hi;
+      } else {
+        const std::int64_t d_lo = r_lo + step_q8, d_hi = r_hi + step_q8;
+        residual = ((d_lo < 0 ? -d_lo : d_lo) > (d_hi < 0 ? -d_hi : d_hi) ? d_lo : d_hi) - step_q8;
+      }
+    }
     if (params_.schedule) {
       const std::int64_t limit = std::int64_t{params_.manoeuvre_mm} << kQ8;
       if (params_.manoeuvre_mm > 0 && (residual > limit || residual < -limit) && a.k > 3) a.k = 2;
@@ -179,7 +245,7 @@ void Tracker::observe(Axis& a, std::int32_t z_mm, std::uint32_t t_us) const {
       if (alpha_k > alpha) alpha = alpha_k;
       if (beta_k > beta) beta = beta_k;
     }
-    a.pos_q8 = pred + round_shift_symmetric(residual * alpha, kQ15);
+    a.pos_q8 = cut ? z_q8 : pred + round_shift_symmetric(residual * alpha, kQ15);
     const std::int64_t dv = round_shift_symmetric(residual * beta, kQ15);
     a.vel_q8 = clamp_vel(a.vel_q8 + div_round(dv * kUsPerS, dt));
   }
@@ -215,6 +281,14 @@ void Tracker::publish(std::size_t k, std::uint32_t t_us) {
 }
 
 Status Tracker::update(Span<const Object> objects, std::uint32_t t_us, bool frame_ok) {
+  return update_impl(objects, nullptr, t_us, frame_ok);
+}
+
+Status Tracker::update(ObjectList* objects, std::uint32_t t_us, bool frame_ok) {
+  return update_impl(objects->span(), objects, t_us, frame_ok);
+}
+
+Status Tracker::update_impl(Span<const Object> objects, ObjectList* editable, std::uint32_t t_us, bool frame_ok) {
   if (!lidar_time_valid(t_us))
     return Status(StatusCode::kInvalidArgument, "tracker: time stamp past the hour");
 
@@ -223,15 +297,13 @@ Status Tracker::update(Span<const Object> objects, std::uint32_t t_us, bool fram
   have_last_t_ = true;
   for (Track& tr : tracks_) tr.dwell_us += frame_dt;
 
-  const std::size_t n_objects = objects.size() < kMaxObjects ? objects.size() : kMaxObjects;
-  object_count_ = n_objects;
-  untracked_ = static_cast<std::uint32_t>(objects.size() - n_objects);
-  for (std::size_t j = 0; j < n_objects; ++j) object_ids_[j] = 0;
+  std::size_t n_objects = objects.size() < kMaxObjects ? objects.size() : kMaxObjects;
 
   // Cost of every (track, object) pair from the track's prediction at this frame's time.
   const std::size_t n_tracks = tracks_.size();
   const std::int64_t radius = params_.match_radius_mm;
   const std::int32_t unmatched = unmatched_cost(params_.match_radius_mm);
+  const std::int64_t size_gate = params_.schedule ? params_.size_gate_mm : 0;
   for (std::size_t i = 0; i < n_tracks; ++i) {
     std::int64_t pred[3];
     for (std::size_t a = 0; a < 3; ++a)
@@ -248,13 +320,32 @@ Status Tracker::update(Span<const Object> objects, std::uint32_t t_us, bool fram
         d2 += d * d;
       }
       in_radius = in_radius && d2 <= radius * radius;
+      // The extents must fit too (tracker.h): a pedestrian's track does not take a car.
+      std::int64_t size_diff = 0;
+      if (in_radius && size_gate > 0 && state_[i].box_known) {
+        for (std::size_t a = 0; a < 3; ++a) {
+          if (a == 1 && !use_y) continue;
+          const std::int64_t d = std::int64_t{o.bbox_mm[a + 3] - o.bbox_mm[a]} - (state_[i].bbox_mm[a + 3] - state_[i].bbox_mm[a]);
+          size_diff += d < 0 ? -d : d;
+        }
+        if (size_diff > size_gate) in_radius = false;
+      }
       // A distance exactly at the radius still matches; only beyond it is refused.
-      cost_[i][j] = in_radius ? static_cast<std::int32_t>(isqrt_round(static_cast<std::uint64_t>(d2)))
-                            : unmatched;
+      // (Capped at the radius, so that unmatched_cost still outweighs every in-radius set.)
+      std::int64_t c = static_cast<std::int64_t>(isqrt_round(static_cast<std::uint64_t>(d2))) + size_diff / 2;
+      if (c > radius) c = radius;
+      cost_[i][j] = in_radius ? static_cast<std::int32_t>(c) : unmatched;
     }
   }
   assign(n_tracks, n_objects);
-
+  if (editable != nullptr && params_.schedule && params_.fragment_slack_mm > 0) {
+    merge_fragments(editable, n_tracks, t_us);
+    objects = editable->span();
+    n_objects = objects.size() < kMaxObjects ? objects.size() : kMaxObjects;
+  }
+  object_count_ = n_objects;
+  untracked_ = static_cast<std::uint32_t>(objects.size() - n_objects);
+  for (std::size_t j = 0; j < n_objects; ++j) object_ids_[j] = 0;
   bool object_taken[kMaxObjects] = {};
   for (std::size_t i = 0; i < n_tracks; ++i) {
     Track& tr = tracks_[i];
@@ -265,10 +356,15 @@ Status Tracker::update(Span<const Object> objects, std::uint32_t t_us, bool fram
       continue;
     }
     const Object& o = objects[static_cast<std::size_t>(j)];
+    State& st = state_[i];
     for (std::size_t a = 0; a < 3; ++a) {
       if (a == 1 && o.points == 0) continue;  // no y without points
-      observe(state_[i].axis[a], o.centroid_mm[a], t_us);
+      const bool prev = st.box_known && (a != 1 || tr.y_known);
+      const AxisObs obs{o.centroid_mm[a], o.bbox_mm[a], o.bbox_mm[a + 3], prev ? st.bbox_mm[a] : 1,
+                        prev ? st.bbox_mm[a + 3] : 0};
+      observe(st.axis[a], obs, t_us);
     }
+    remember_box_of(&st.bbox_mm, &st.box_known, o);
     tr.y_known = tr.y_known || o.points > 0;
     tr.object = j;
     tr.missed = 0;
@@ -306,8 +402,9 @@ Status Tracker::update(Span<const Object> objects, std::uint32_t t_us, bool fram
     State st;
     for (std::size_t a = 0; a < 3; ++a) {
       if (a == 1 && o.points == 0) continue;
-      observe(st.axis[a], o.centroid_mm[a], t_us);
+      observe(st.axis[a], AxisObs{o.centroid_mm[a], o.bbox_mm[a], o.bbox_mm[a + 3], 1, 0}, t_us);
     }
+    remember_box_of(&st.bbox_mm, &st.box_known, o);
     state_[tracks_.size()] = st;
     tracks_.push_back(tr).ignore();  // not full: checked above
     object_ids_[j] = tr.id;
@@ -318,4 +415,48 @@ Status Tracker::update(Span<const Object> objects, std::uint32_t t_us, bool fram
   return Status::ok();
 }
 
+
+void Tracker::merge_fragments(ObjectList* objects, std::size_t n_tracks, std::uint32_t t_us) {
+  const std::size_t n = objects->size();
+  bool claimed[kMaxObjects] = {};
+  for (std::size_t i = 0; i < n_tracks; ++i)
+    if (match_of_track_[i] >= 0) claimed[match_of_track_[i]] = true;
+  bool gone[kMaxObjects] = {};
+  bool any = false;
+  const std::int64_t slack = params_.fragment_slack_mm;
+  for (std::size_t j = 0; j < n; ++j) {
+    const Object& frag = (*objects)[j];
+    if (claimed[j] || frag.points == 0) continue;
+    for (std::size_t i = 0; i < n_tracks; ++i) {
+      const std::int32_t m = match_of_track_[i];
+      if (m < 0 || tracks_[i].frames_seen < kFragmentHostFrames || !state_[i].box_known || !tracks_[i].y_known) continue;
+      Object& host = (*objects)[static_cast<std::size_t>(m)];
+      if (host.points <= frag.points) continue;
+      // The track's last box where it is predicted now, grown by the slack: host and fragment inside.
+      bool inside = true;
+      for (std::size_t a = 0; a < 3 && inside; ++a) {
+        const Axis& ax = state_[i].axis[a];
+        const std::int64_t shift = round_shift_symmetric(predict_q8(ax, t_us) - ax.pos_q8, kQ8);
+        const std::int64_t lo = state_[i].bbox_mm[a] + shift - slack, hi = state_[i].bbox_mm[a + 3] + shift + slack;
+        inside = frag.bbox_mm[a] >= lo && frag.bbox_mm[a + 3] <= hi && host.bbox_mm[a] >= lo && host.bbox_mm[a + 3] <= hi;
+      }
+      if (!inside) continue;
+      absorb_object(&host, frag);
+      gone[j] = true;
+      any = true;
+      break;
+    }
+  }
+  if (!any) return;
+  // Compact the list, keeping the order; the assignment follows the objects' new indices.
+  std::int32_t new_index[kMaxObjects];
+  std::size_t kept = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    new_index[j] = gone[j] ? -1 : static_cast<std::int32_t>(kept);
+    if (!gone[j]) (*objects)[kept++] = (*objects)[j];
+  }
+  while (objects->size() > kept) objects->pop_back();
+  for (std::size_t i = 0; i < n_tracks; ++i)
+    if (match_of_track_[i] >= 0) match_of_track_[i] = new_index[match_of_track_[i]];
+}
 }  // namespace lxg

@@ -102,7 +102,7 @@ void read_rotation(const json& j, Config* c) {
 }
 
 void read_config(const json& root, Config* c) {
-  walk(root, "", {"lidar", "pose", "fov_cdeg", "cr_mm", "image", "detect", "background", "tracker",
+  walk(root, "", {"lidar", "pose", "fov_cdeg", "cr_mm", "image", "detect", "background", "tracker", "segments",
                   "alarm", "node", "uplink"},
        [&](const std::string& section, const json& v) {
     const std::string& p = section;
@@ -176,13 +176,28 @@ void read_config(const json& root, Config* c) {
         if (k == "isolated_range_pct") read_int(f, path, &b.isolated_range_pct);
       });
     } else if (section == "tracker") {
-      walk(v, p, {"max_disappeared", "gate_mm", "alpha_q15", "beta_q15", "max_gap_us"},
+      walk(v, p, {"max_disappeared", "gate_mm", "alpha_q15", "beta_q15", "max_gap_us", "manoeuvre_mm",
+                  "size_change_mm", "fragment_slack_mm", "size_gate_mm"},
            [&](const std::string& k, const json& f) {
+        if (k == "manoeuvre_mm") read_int(f, join(p, k), &c->tracker.manoeuvre_mm);
+        if (k == "size_change_mm") read_int(f, join(p, k), &c->tracker.size_change_mm);
+        if (k == "fragment_slack_mm") read_int(f, join(p, k), &c->tracker.fragment_slack_mm);
+        if (k == "size_gate_mm") read_int(f, join(p, k), &c->tracker.size_gate_mm);
         if (k == "max_disappeared") read_int(f, join(p, k), &c->tracker.max_disappeared);
         if (k == "gate_mm") read_int(f, join(p, k), &c->tracker.gate_mm);
         if (k == "alpha_q15") read_int(f, join(p, k), &c->tracker.alpha_q15);
         if (k == "beta_q15") read_int(f, join(p, k), &c->tracker.beta_q15);
         if (k == "max_gap_us") read_int(f, join(p, k), &c->tracker.max_gap_us);
+      });
+    } else if (section == "segments") {
+      walk(v, p, {"theta_cdeg", "max_jump_mm", "max_gap_cdeg", "merge_gap_mm", "min_points", "occluded_gap_cdeg"},
+           [&](const std::string& k, const json& f) {
+        if (k == "theta_cdeg") read_int(f, join(p, k), &c->segments.theta_cdeg);
+        if (k == "max_jump_mm") read_int(f, join(p, k), &c->segments.max_jump_mm);
+        if (k == "max_gap_cdeg") read_int(f, join(p, k), &c->segments.max_gap_cdeg);
+        if (k == "merge_gap_mm") read_int(f, join(p, k), &c->segments.merge_gap_mm);
+        if (k == "min_points") read_int(f, join(p, k), &c->segments.min_points);
+        if (k == "occluded_gap_cdeg") read_int(f, join(p, k), &c->segments.occluded_gap_cdeg);
       });
     } else if (section == "alarm") {
       walk(v, p, {"hold_off_frames"}, [&](const std::string& k, const json& f) {
@@ -389,7 +404,17 @@ std::string config_to_json(const Config& c, int indent) {
                    {"gate_mm", c.tracker.gate_mm},
                    {"alpha_q15", c.tracker.alpha_q15},
                    {"beta_q15", c.tracker.beta_q15},
-                   {"max_gap_us", c.tracker.max_gap_us}}},
+                   {"max_gap_us", c.tracker.max_gap_us},
+                   {"manoeuvre_mm", c.tracker.manoeuvre_mm},
+                   {"size_change_mm", c.tracker.size_change_mm},
+                   {"fragment_slack_mm", c.tracker.fragment_slack_mm},
+                   {"size_gate_mm", c.tracker.size_gate_mm}}},
+      {"segments", {{"theta_cdeg", c.segments.theta_cdeg},
+                    {"max_jump_mm", c.segments.max_jump_mm},
+                    {"max_gap_cdeg", c.segments.max_gap_cdeg},
+                    {"merge_gap_mm", c.segments.merge_gap_mm},
+                    {"min_points", c.segments.min_points},
+                    {"occluded_gap_cdeg", c.segments.occluded_gap_cdeg}}},
       {"alarm", {{"hold_off_frames", c.alarm.hold_off_frames}}},
       {"node", {{"id", c.node.id}, {"key_file", std::string(c.node.key_file)}}},
       {"uplink", {{"dest_ip", format_ipv4(c.uplink.dest_ip)},

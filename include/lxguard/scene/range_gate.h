@@ -143,6 +143,13 @@ class RangeGate {
     if (unsteady_[c] != 0 && front > std::uint64_t{unsteady_[c] - 1u} * kUnsteadyUnitMm) return false;
     return static_[c] == 0 || front <= std::uint64_t{static_[c]} * kRangeGateUnitMm;
   }
+  // The static surface's range in mm of a laser's cell at an azimuth (cdeg), 0 where the cell has
+  // none or the gate is invalid. (The segmenter asks whether a gap is a static occluder's shadow.)
+  std::uint32_t static_mm(std::uint8_t laser, std::uint32_t azimuth_cdeg) const {
+    if (!valid_ || laser >= kLasers || azimuth_cdeg >= 36000) return 0;
+    return std::uint32_t{static_[laser * kRangeGateBins + azimuth_cdeg / kRangeGateBinCdeg]} * kRangeGateUnitMm;
+  }
+
   // Moves the points of points[0, n) that are deep (above) to the front, in no particular order;
   // returns how many there are.
   std::size_t partition_deep(Point* points, std::size_t n, std::uint32_t depth_mm) const;

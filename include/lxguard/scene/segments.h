@@ -25,7 +25,12 @@
 // A return is linked to the last return of its own laser when that lies at most max_gap_cdeg
 // back in azimuth (a few firings: dropouts and dark spots do not cut an object), and to the last
 // returns of the lasers just above and below it in elevation (isolated.h's elevation_rank)
-// within the same gap. A union-find over the returns gives the segments: time linear in the
+// within the same gap. Across a wider gap along the laser, up to occluded_gap_cdeg, the two
+// returns are linked when the gap is the shadow of something static in front of them: some
+// range-gate cell of that laser between them holds a static surface nearer than both returns
+// (a person walking behind a post is cut in two by the post's shadow, which the gate has
+// removed; two people side by side have the background, not something nearer, between them).
+// Without a gate (run()'s gate null) that rule is off. A union-find over the returns gives the segments: time linear in the
 // points, 16 entries of state. (A full 360 deg window is not closed at its seam.)
 //
 // A segment of at least min_points returns is kept; its bbox, centroid and count are summed
@@ -60,6 +65,7 @@
 #include "lxguard/base/span.h"
 #include "lxguard/base/static_vector.h"
 #include "lxguard/base/status.h"
+#include "lxguard/scene/range_gate.h"
 #include "lxguard/image/component.h"
 #include "lxguard/image/raster_map.h"
 #include "lxguard/scene/objects.h"
@@ -80,6 +86,7 @@ struct SegmentParams {
   std::uint16_t max_gap_cdeg = 60;  // 1..kMaxSegmentGapCdeg: how far back along a laser
   std::uint8_t min_points = 3;      // 1..255
   std::uint16_t merge_gap_mm = 250; // 0..2000: segments under one kept box this close are one object
+  std::uint16_t occluded_gap_cdeg = 200;  // 0..kMaxSegmentGapCdeg: a static occluder's shadow bridged (0: off)
 };
 Status validate(const SegmentParams& params);
 
@@ -106,7 +113,7 @@ class Segmenter {
   // Segments the frame's foreground points (firing order). segments() afterwards; overflow()
   // true when the frame held more returns or segments than the capacities (segments() then
   // holds what fitted and must not be used as the frame's objects).
-  void run(Span<const Point> points, const SegmentParams& params);
+  void run(Span<const Point> points, const SegmentParams& params, const RangeGate* gate = nullptr);
   const SegmentList& segments() const { return segments_; }
   // The objects of the frame from the last run's segments and the chain's kept objects (above),
   // into *out (cleared first). kResourceExhausted when more than kMaxObjects were made

@@ -12,18 +12,19 @@
 // Units are in the member names. Angles in 0.01 deg (the JSON's rotation_deg is converted to
 // centidegrees, rounded half away from zero).
 //
-// Firmware blob, version 5 (little-endian, 164 bytes, layout defined once in config.cpp;
+// Firmware blob, version 6 (little-endian, 184 bytes, layout defined once in config.cpp;
 // version 2 appended the background model's fields of calibrate.h, offsets 128..147, version 3
 // the range gate's, 148..151, version 4 the isolated-return filter's (isolated.h), 152..159,
-// version 5 the small-object rule's (objects.h) in the reserved bytes 85..87 and 158..159; an
-// older blob is refused as an unsupported version):
+// version 5 the small-object rule's (objects.h) in the reserved bytes 85..87 and 158..159,
+// version 6 the tracker's learned-mode fields (tracker.h) and the segmenter's (segments.h),
+// 160..179; an older blob is refused as an unsupported version):
 //
 // | offset | size | field                                                 |
 // |--------|------|-------------------------------------------------------|
 // | 0      | 4    | magic "LXGC" (4C 58 47 43)                            |
-// | 4      | 2    | version = 5                                           |
+// | 4      | 2    | version = 6                                           |
 // | 6      | 2    | reserved, 0                                           |
-// | 8      | 4    | total length in bytes = 164                           |
+// | 8      | 4    | total length in bytes = 184                           |
 // | 12     | 4    | lidar.source_ip (a.b.c.d as a << 24 | b << 16 ...)    |
 // | 16     | 2    | lidar.data_port                                       |
 // | 18     | 2    | lidar.position_port                                   |
@@ -72,7 +73,18 @@
 // | 154    | 2    | background.isolated_gap_cdeg                          |
 // | 156    | 2    | background.isolated_range_mm                          |
 // | 158    | 2    | detect.small_depth_mm                                 |
-// | 160    | 4    | CRC-32 (crc32.h) of bytes 0..159                      |
+// | 160    | 2    | tracker.manoeuvre_mm                                  |
+// | 162    | 2    | tracker.size_change_mm                                |
+// | 164    | 2    | tracker.fragment_slack_mm                             |
+// | 166    | 2    | tracker.size_gate_mm                                  |
+// | 168    | 2    | segments.theta_cdeg                                   |
+// | 170    | 2    | segments.max_jump_mm                                  |
+// | 172    | 2    | segments.max_gap_cdeg                                 |
+// | 174    | 2    | segments.merge_gap_mm                                 |
+// | 176    | 1    | segments.min_points                                   |
+// | 177    | 1    | reserved, 0                                           |
+// | 178    | 2    | segments.occluded_gap_cdeg                            |
+// | 180    | 4    | CRC-32 (crc32.h) of bytes 0..179                      |
 //
 // node.key_file is a host path and is not in the blob: the node's key is provisioned into the
 // board's key storage separately, never next to settings that are copied around freely.
@@ -87,6 +99,7 @@
 #include "lxguard/scene/isolated.h"
 #include "lxguard/scene/objects.h"
 #include "lxguard/scene/range_gate.h"
+#include "lxguard/scene/segments.h"
 #include "lxguard/base/span.h"
 #include "lxguard/base/status.h"
 #include "lxguard/track/tracker.h"
@@ -210,7 +223,24 @@ struct TrackerConfig {
   std::int32_t alpha_q15 = TrackerParams{}.alpha_q15;
   std::int32_t beta_q15 = TrackerParams{}.beta_q15;
   std::uint32_t max_gap_us = TrackerParams{}.max_gap_us;
+  // Learned mode only (behind the schedule, tracker.h); each 0..10000, 0 turns the rule off.
+  std::uint16_t manoeuvre_mm = TrackerParams{}.manoeuvre_mm;
+  std::uint16_t size_change_mm = TrackerParams{}.size_change_mm;
+  std::uint16_t fragment_slack_mm = TrackerParams{}.fragment_slack_mm;
+  std::uint16_t size_gate_mm = TrackerParams{}.size_gate_mm;
   bool operator==(const TrackerConfig&) const = default;
+};
+
+// segments.h's SegmentParams (segment_params()); defaults are the segmenter's. (Whether it runs
+// is not a setting: learned mode behind a range gate, the Pipeline asks.)
+struct SegmentsConfig {
+  std::uint16_t theta_cdeg = SegmentParams{}.theta_cdeg;
+  std::uint16_t max_jump_mm = SegmentParams{}.max_jump_mm;
+  std::uint16_t max_gap_cdeg = SegmentParams{}.max_gap_cdeg;
+  std::uint16_t merge_gap_mm = SegmentParams{}.merge_gap_mm;
+  std::uint8_t min_points = SegmentParams{}.min_points;
+  std::uint16_t occluded_gap_cdeg = SegmentParams{}.occluded_gap_cdeg;
+  bool operator==(const SegmentsConfig&) const = default;
 };
 
 // alarm.h's AlarmParams (alarm_params()).
@@ -243,6 +273,7 @@ struct Config {
   DetectConfig detect;
   BackgroundConfig background;
   TrackerConfig tracker;
+  SegmentsConfig segments;
   AlarmConfig alarm;
   NodeConfig node;
   UplinkConfig uplink;
@@ -276,6 +307,20 @@ inline TrackerParams tracker_params(const Config& c) {
   p.alpha_q15 = c.tracker.alpha_q15;
   p.beta_q15 = c.tracker.beta_q15;
   p.max_gap_us = c.tracker.max_gap_us;
+  p.manoeuvre_mm = c.tracker.manoeuvre_mm;
+  p.size_change_mm = c.tracker.size_change_mm;
+  p.fragment_slack_mm = c.tracker.fragment_slack_mm;
+  p.size_gate_mm = c.tracker.size_gate_mm;
+  return p;
+}
+inline SegmentParams segment_params(const Config& c) {
+  SegmentParams p;
+  p.theta_cdeg = c.segments.theta_cdeg;
+  p.max_jump_mm = c.segments.max_jump_mm;
+  p.max_gap_cdeg = c.segments.max_gap_cdeg;
+  p.merge_gap_mm = c.segments.merge_gap_mm;
+  p.min_points = c.segments.min_points;
+  p.occluded_gap_cdeg = c.segments.occluded_gap_cdeg;
   return p;
 }
 inline CalibrationParams calibration_params(const Config& c) {
@@ -323,8 +368,8 @@ inline AlarmParams alarm_params(const Config& c) {
 Status set_key_file(Config* c, const char* path, std::size_t length);
 
 inline constexpr std::uint8_t kConfigBlobMagic[4] = {'L', 'X', 'G', 'C'};
-inline constexpr std::uint16_t kConfigBlobVersion = 5;
-inline constexpr std::size_t kConfigBlobBytes = 164;
+inline constexpr std::uint16_t kConfigBlobVersion = 6;
+inline constexpr std::size_t kConfigBlobBytes = 184;
 
 // The pose, FoV and CR fields (24 + 4 + 24 bytes) in the order the config blob stores them,
 // and the calibration file too (calib_file.h): `c` is anything with pose, fov and cr members,

@@ -45,6 +45,27 @@
 // coasting track may be the stalled car behind an occluder). The object itself is still in the
 // frame's detections, and the alarm counts it.
 //
+// Cut-invariant velocity (params.schedule and size_change_mm > 0). An object entering or leaving
+// the CR is cut at its edge, so its centroid moves at a fraction of its speed (half, for a car
+// entering whose far end is still outside) while the free edge moves with it. When an axis's box
+// extent changed by more than size_change_mm since the track's last observation, the position
+// takes the centroid (alpha 1: it is what is seen) and the velocity is corrected (beta of the
+// schedule) by the displacement of one box edge instead of the centroid's: the edge whose
+// displacement is nearer the predicted one once the track has a velocity (k >= 3), else the
+// edge that moved farther (the cut edge stands still). Tracks remember their last box for this
+// (24 bytes each).
+//
+// Fragments (update(ObjectList*), params.schedule and fragment_slack_mm > 0). The segmenter
+// sometimes cuts one target in two: the side of a car apart from its body, a person either side
+// of a post. The piece would start a new track (a false object and, when the pieces trade
+// places, an ID switch). After the assignment, an object left unclaimed that has points, has
+// fewer points than the object a confirmed track (seen in >= 3 frames) matched, and lies with
+// it inside that track's last box moved by its predicted displacement and grown by
+// fragment_slack_mm on every side, is merged into the matched object (union box, point-weighted
+// centroid) and removed from the list; a group seen as one box that splits into two people of
+// similar size is not merged (the smaller half must be the smaller in points too, and the pair
+// must fit the old box).
+//
 // Order. tracks() is in ascending ID (creation) order; new tracks are made in object order.
 #pragma once
 
@@ -74,6 +95,19 @@ struct TrackerParams {
   // the paper's chain (golden mode) has it. The Pipeline turns it on behind a range gate.
   bool schedule = false;
   std::uint32_t manoeuvre_mm = 250;  // a residual this large restarts the schedule (0: never)
+  // Behind the schedule only (learned mode; golden mode keeps the paper's tracker):
+  // A box extent on an axis that changes by more than this between two observations (the
+  // object is being cut by the CR's edge or an occluder) takes its velocity from the box edge
+  // that moved as the track predicts, not from the centroid (below). 0: never.
+  std::uint32_t size_change_mm = 150;
+  // An object that no track claimed and lies inside a confirmed track's predicted box grown by
+  // this much, together with the track's own object, is a fragment of it and is merged into
+  // that object (update(ObjectList*) only). 0: never.
+  std::uint32_t fragment_slack_mm = 150;
+  // A track and an object whose box extents differ by more than this in sum over the axes
+  // (x, y, z; x, z without points) do not match; below it, half the difference adds to the cost.
+  // 0: extents ignored.
+  std::uint32_t size_gate_mm = 0;
 };
 
 // Names the first invalid field in its reason ("tracker.gate_mm: ...").
@@ -105,6 +139,9 @@ class Tracker {
   // lidar time of the frame (microseconds past the hour) and whether it was fully seen.
   // kInvalidArgument for a time stamp >= 1 h: the tracker is left as it was.
   Status update(Span<const Object> objects, std::uint32_t t_us, bool frame_ok = true);
+  // The same, merging fragments of tracked objects in the list first (above); the list then
+  // holds the merged objects, and object_ids() is parallel to it.
+  Status update(ObjectList* objects, std::uint32_t t_us, bool frame_ok = true);
 
   Span<const Track> tracks() const { return tracks_.span(); }
   // Track ID of each object of the last update, 0 for an untracked object.
@@ -129,10 +166,19 @@ class Tracker {
   };
   struct State {
     Axis axis[3];
+    std::array<std::int32_t, 6> bbox_mm{};  // the last matched object's box (objects.h order)
+    bool box_known = false;
+  };
+  // One axis's view of an observed object: centroid, box edges, and the track's last edges
+  // (lo > hi when there is no previous box on this axis).
+  struct AxisObs {
+    std::int32_t z_mm, lo_mm, hi_mm, prev_lo_mm, prev_hi_mm;
   };
 
+  Status update_impl(Span<const Object> objects, ObjectList* editable, std::uint32_t t_us, bool frame_ok);
   std::int64_t predict_q8(const Axis& a, std::uint32_t t_us) const;
-  void observe(Axis& a, std::int32_t z_mm, std::uint32_t t_us) const;
+  void observe(Axis& a, const AxisObs& obs, std::uint32_t t_us) const;
+  void merge_fragments(ObjectList* objects, std::size_t n_tracks, std::uint32_t t_us);
   void assign(std::size_t tracks, std::size_t objects);
   void publish(std::size_t k, std::uint32_t t_us);
 
