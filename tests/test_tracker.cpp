@@ -613,7 +613,7 @@ TEST_CASE("tracker: a fragment inside a confirmed track's box joins its object; 
     const std::int32_t x = 100 * i;
     return {x, 8000, -1700, x + 500, 8400, 0};
   };
-  auto run = [&](std::uint32_t slack_mm, std::uint32_t small_points, ObjectList* last) {
+  auto run = [&](std::uint32_t slack_mm, std::uint32_t small_points, ObjectList* last, bool whole = false) {
     Tracker t;
     TrackerParams p;
     p.schedule = true;
@@ -625,7 +625,7 @@ TEST_CASE("tracker: a fragment inside a confirmed track's box joins its object; 
       if (i < 4) {
         list.push_back(box_obj(b, 100)).ignore();
       } else {
-        list.push_back(box_obj({b[0], b[1], b[2], b[0] + 300, b[4], b[5]}, 60)).ignore();
+        list.push_back(box_obj({b[0], b[1], b[2], whole ? b[3] : b[0] + 300, b[4], b[5]}, whole ? 100 : 60)).ignore();
         list.push_back(box_obj({b[0] + 380, b[1], b[2], b[3], b[4], b[5]}, small_points)).ignore();
       }
       REQUIRE(t.update(&list, static_cast<std::uint32_t>(i) * kFrameUs).is_ok());
@@ -645,6 +645,9 @@ TEST_CASE("tracker: a fragment inside a confirmed track's box joins its object; 
   CHECK(run(0, 30, &last) == 2);    // the rule off: the fragment is a track of its own
   CHECK(last.size() == 2);
   CHECK(run(150, 60, &last) == 2);  // two parts of equal weight: a group splitting, kept apart
+  // A small object inside the box of a host seen whole completes nothing: kept apart.
+  CHECK(run(150, 30, &last, true) == 2);
+  CHECK(last.size() == 2);
   // The const-span update never merges.
   Tracker t;
   TrackerParams p;

@@ -40,14 +40,17 @@ static_assert(kLaserSpacingCdeg + (kMaxSegmentGapCdeg * kMaxSegmentGapCdeg + kLa
 // them (the static range is a per-cell minimum over calibration sweeps, itself scattered).
 constexpr std::uint32_t kShadowMarginMm = 500;
 
-// Whether a static surface nearer than `range_mm` (by the margin) stands in some range-gate cell of `laser`
-// strictly between azimuth `from` and `from + daz` (a static occluder's shadow: segments.h).
+// Whether a static surface nearer than `range_mm` (by the margin) stands in every range-gate cell
+// of `laser` strictly between azimuth `from` and `from + daz` (a static occluder's shadow:
+// segments.h); a gap with any cell open to the background is a real gap.
 bool shadow_between(const RangeGate& gate, std::uint8_t laser, std::uint32_t from, std::uint32_t daz, std::uint32_t range_mm) {
+  bool any = false;
   for (std::uint32_t step = kRangeGateBinCdeg; step < daz; step += kRangeGateBinCdeg) {
     const std::uint32_t s = gate.static_mm(laser, (from + step) % 36000);
-    if (s != 0 && s + kShadowMarginMm < range_mm) return true;
+    if (s == 0 || s + kShadowMarginMm >= range_mm) return false;
+    any = true;
   }
-  return false;
+  return any;
 }
 
 }  // namespace

@@ -441,6 +441,18 @@ void Tracker::merge_fragments(ObjectList* objects, std::size_t n_tracks, std::ui
         inside = frag.bbox_mm[a] >= lo && frag.bbox_mm[a + 3] <= hi && host.bbox_mm[a] >= lo && host.bbox_mm[a + 3] <= hi;
       }
       if (!inside) continue;
+      // And it must complete the host: the pair's extents nearer the track's than the host's alone
+      // by more than the slack (a small object beside a whole car is not part of it).
+      std::int64_t miss_host = 0, miss_pair = 0;
+      for (std::size_t a = 0; a < 3; ++a) {
+        const std::int64_t track = std::int64_t{state_[i].bbox_mm[a + 3]} - state_[i].bbox_mm[a];
+        const std::int64_t lo = frag.bbox_mm[a] < host.bbox_mm[a] ? frag.bbox_mm[a] : host.bbox_mm[a];
+        const std::int64_t hi = frag.bbox_mm[a + 3] > host.bbox_mm[a + 3] ? frag.bbox_mm[a + 3] : host.bbox_mm[a + 3];
+        const std::int64_t dh = track - (std::int64_t{host.bbox_mm[a + 3]} - host.bbox_mm[a]), dp = track - (hi - lo);
+        miss_host += dh < 0 ? -dh : dh;
+        miss_pair += dp < 0 ? -dp : dp;
+      }
+      if (miss_pair + slack >= miss_host) continue;
       absorb_object(&host, frag);
       gone[j] = true;
       any = true;

@@ -26,7 +26,7 @@
 // back in azimuth (a few firings: dropouts and dark spots do not cut an object), and to the last
 // returns of the lasers just above and below it in elevation (isolated.h's elevation_rank)
 // within the same gap. Across a wider gap along the laser, up to occluded_gap_cdeg, the two
-// returns are linked when the gap is the shadow of something static in front of them: some
+// returns are linked when the gap is the shadow of something static in front of them: every
 // range-gate cell of that laser between them holds a static surface nearer than both returns
 // (a person walking behind a post is cut in two by the post's shadow, which the gate has
 // removed; two people side by side have the background, not something nearer, between them).

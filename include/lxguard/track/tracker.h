@@ -61,7 +61,10 @@
 // places, an ID switch). After the assignment, an object left unclaimed that has points, has
 // fewer points than the object a confirmed track (seen in >= 3 frames) matched, and lies with
 // it inside that track's last box moved by its predicted displacement and grown by
-// fragment_slack_mm on every side, is merged into the matched object (union box, point-weighted
+// fragment_slack_mm on every side, and completes it (the pair's extents, summed over the axes,
+// differ from the track's box by more than fragment_slack_mm less than the matched object's
+// alone: a small object on the ground beside a whole car is no part of it), is merged into the
+// matched object (union box, point-weighted
 // centroid) and removed from the list; a group seen as one box that splits into two people of
 // similar size is not merged (the smaller half must be the smaller in points too, and the pair
 // must fit the old box).
