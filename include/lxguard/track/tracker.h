@@ -105,8 +105,10 @@ struct TrackerParams {
   std::uint32_t size_change_mm = 150;
   // An object that no track claimed and lies inside a confirmed track's predicted box grown by
   // this much, together with the track's own object, is a fragment of it and is merged into
-  // that object (update(ObjectList*) only). 0: never.
-  std::uint32_t fragment_slack_mm = 150;
+  // that object (update(ObjectList*) only). 0: never, the default: on the held-out scenarios it
+  // takes ID switches from 1347 to 1225 but object recall from 0.924 to 0.917 (a bag set down
+  // beside its owner, a group that walked as one box, are merged back), and recall comes first.
+  std::uint32_t fragment_slack_mm = 0;
   // A track and an object whose box extents differ by more than this in sum over the axes
   // (x, y, z; x, z without points) do not match; below it, half the difference adds to the cost.
   // 0: extents ignored.
