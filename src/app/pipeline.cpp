@@ -42,6 +42,7 @@ Status pipeline_settings(const Config& c, PipelineSettings* out) {
   s.update = update_params(c);
   s.range_gate = range_gate_params(c);
   s.isolated = isolated_params(c);
+  s.persistence = persistence_params(c);
   s.geometry = calibration_geometry(c);
   *out = s;
   return Status::ok();
@@ -64,6 +65,7 @@ Status Pipeline::configure(const PipelineSettings& s) {
   tracker_ = Tracker{};  // a new configuration is a new life: track IDs from 1 again
   LXG_TRY(tracker_.configure(s.tracker));
   LXG_TRY(alarm_.configure(s.alarm));
+  LXG_TRY(persistence_.configure(s.persistence, persistence_cr(s)));
   settings_ = s;
   net_counters_ = NetCounters{};
   frames_ = 0;
@@ -79,6 +81,7 @@ Status Pipeline::set_background_raw(ConstImageView raw) {
   LXG_TRY(background_from_raw(raw, &background_, &scratch_.gaussian));
   gate_.clear();
   model_adopted(BackgroundMode::kGolden, true);
+  fit_sweep_crop();
   return Status::ok();
 }
 
@@ -88,6 +91,7 @@ Status Pipeline::set_background_smoothed(ConstImageView smoothed) {
   LXG_TRY(background_from_smoothed(smoothed, &background_));
   gate_.clear();
   model_adopted(BackgroundMode::kGolden, true);
+  fit_sweep_crop();
   return Status::ok();
 }
 
@@ -96,6 +100,7 @@ Status Pipeline::load_calibration(ByteSpan file, CalibrationFileInfo* info) {
   CalibrationFileInfo got;
   LXG_TRY(decode_calibration_file(file, settings_.geometry, &background_, &got, &gate_));
   model_adopted(got.mode, true);
+  fit_sweep_crop();
   if (info) *info = got;
   return Status::ok();
 }
@@ -109,13 +114,16 @@ void Pipeline::forget_model(std::uint32_t calibrate_from) {
   calibrate_from_ = calibrate_from;
   tracker_.reset();
   alarm_.reset();
+  persistence_.reset();
   model_adopted(settings_.calibration.mode, false);
+  fit_sweep_crop();
 }
 
 void Pipeline::restart_stream() {
   sweep_.reset();
   tracker_.reset();
   alarm_.reset();
+  persistence_.reset();
   quiet_us_ = 0;
   have_prev_t_ = false;
   if (!background_.valid() && !background_given_) {
@@ -156,7 +164,7 @@ const FrameReport* Pipeline::on_datagram(PayloadKind kind, ByteSpan payload) {
     return nullptr;
   }
   const FeedResult r = sweep_.feed(payload);
-  return r.frame ? process(*r.frame) : nullptr;
+  return r.frame ? process(*r.frame, true) : nullptr;
 }
 
 const FrameReport* Pipeline::on_received_datagram(std::uint32_t source_ip,
@@ -171,16 +179,16 @@ const FrameReport* Pipeline::on_received_datagram(std::uint32_t source_ip,
 const FrameReport* Pipeline::flush() {
   if (!configured_) return nullptr;
   const Frame* f = sweep_.flush();
-  return f ? process(*f) : nullptr;
+  return f ? process(*f, true) : nullptr;
 }
 
 const FrameReport* Pipeline::on_frame(const Frame& frame) {
-  return configured_ ? process(frame) : nullptr;
+  return configured_ ? process(frame, false) : nullptr;
 }
 
 // One frame, step by step: crop, front end (range gate), faults, raster, then either a step of
 // the calibration (no model yet) or detection, objects, tracking, alarm and the guarded update.
-const FrameReport* Pipeline::process(const Frame& frame) {
+const FrameReport* Pipeline::process(const Frame& frame, bool from_sweep) {
   FrameReport& r = report_;
   r = FrameReport{};
   r.frame = frames_++;
@@ -188,6 +196,9 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   r.sweep = frame.stats;
   classify_faults(frame.stats, &r);
   const bool had_model = background_.valid();
+  // A frame partly decoded with the CR's crop before the model was dropped lacks guard-band
+  // points (fit_sweep_crop): calibration starts with the next one.
+  if (!had_model && from_sweep && frame.stats.crop_changed && calibrate_from_ <= r.frame) calibrate_from_ = r.frame + 1;
   const bool calibrating = !had_model && !background_given_ && r.frame >= calibrate_from_;
   // The range gate learns from the guard band's points too, which the crop drops in place: its
   // sweep is added first (its result is acted on in calibrate_step, after the front end).
@@ -195,7 +206,7 @@ const FrameReport* Pipeline::process(const Frame& frame) {
   if (calibrating && r.fault == FaultCode::kNone && gate_phase()) gate_sweep = add_gate_sweep(frame.points, r.frame);
   else if (calibrating && r.fault == FaultCode::kNone && gate_learner_.counting_band())
     gate_learner_.add_band_sweep(frame.points);  // how often each ray returns (range_gate.h step 5)
-  last_points_ = crop_to_cr(frame.points, &r);
+  last_points_ = crop_to_cr(frame, from_sweep, &r);
   if (cr_observer_ != nullptr) cr_observer_(cr_observer_context_, last_points_);
   run_front_end(last_points_, &r);
   const ImageView raw = rasterise();
@@ -207,16 +218,26 @@ const FrameReport* Pipeline::process(const Frame& frame) {
     guarded_update(raw, frame.stats.t_us, &r);
   }
   finish_report(had_model, &r);
+  fit_sweep_crop();
   return &r;
 }
 
-// The sweep crops to the CR grown by the range gate's guard band when the gate is on (what the
-// gate learns from); everything else sees the CR's own points only. The sweep's frame is in our
+// With a model the guard band is of no use (only calibration learns from it: range_gate.h), so
+// the sweep crops to the CR itself: the guard band's returns are never made into points, and
+// crop_to_cr has nothing to do. Without one (calibrating) it crops with the guard band.
+void Pipeline::fit_sweep_crop() { sweep_.set_crop(background_.valid() ? settings_.cr : settings_.sweep.crop); }
+
+// While calibrating with the gate on, the sweep crops to the CR grown by the range gate's guard
+// band (what the gate learns from); everything else sees the CR's own points only. With a model
+// the sweep crops to the CR (fit_sweep_crop) and a frame wholly decoded so needs nothing here. The sweep's frame is in our
 // buffer (released at the next feed), so it is filtered there in place: one frame buffer, no
 // copy. A frame from on_frame() is filtered into that buffer; beyond its capacity the frame is
 // an overload fault and the rest is not looked at (never an overflow).
-Span<const Point> Pipeline::crop_to_cr(Span<const Point> points, FrameReport* r) {
-  if (settings_.sweep.crop == settings_.cr) return points;
+Span<const Point> Pipeline::crop_to_cr(const Frame& frame, bool from_sweep, FrameReport* r) {
+  const Span<const Point> points = frame.points;
+  const bool cropped = from_sweep ? sweep_.config().crop == settings_.cr && !frame.stats.crop_changed
+                                  : settings_.sweep.crop == settings_.cr;
+  if (cropped) return points;
   const CropBox& b = settings_.cr;
   std::size_t n = 0;
   std::size_t overflow = 0;
@@ -291,6 +312,21 @@ void Pipeline::detect_objects(ConstImageView raw, FrameReport* r) {
   }
   r->objects_dropped = objects_.dropped();
   split_into_segments(r);
+  hold_weak_objects(r);
+}
+
+// Behind a gate, weak objects wait until they persist (persistence.h): those held leave the
+// frame's objects (they raise nothing, and the segments split only what alarms) and are counted.
+void Pipeline::hold_weak_objects(FrameReport* r) {
+  if (!front_.result().gated || !persistence_.params().enabled()) return;
+  bool alarm_now[kMaxObjects];
+  r->held_objects = static_cast<std::uint32_t>(
+      persistence_.step(objects_.span(), r->fault == FaultCode::kNone, alarm_now));
+  if (r->held_objects == 0) return;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < objects_.size(); ++i)
+    if (alarm_now[i]) objects_[n++] = objects_[i];
+  while (objects_.size() > n) objects_.pop_back();
 }
 
 // Behind a gate, the objects the chain kept are replaced by the 3D segments under them
@@ -427,7 +463,7 @@ Status Pipeline::phase_buffers_free(Phase phase) const {
 // The guarded update of the reference (see pipeline.h), and the background fields of the report.
 // Any fault, detection, track or alarm restarts the quiet time: a stalled car is never absorbed.
 void Pipeline::guarded_update(ConstImageView raw, std::uint32_t t_us, FrameReport* r) {
-  const bool busy = r->fault != FaultCode::kNone || !objects_.empty() || objects_.dropped() > 0 ||
+  const bool busy = r->fault != FaultCode::kNone || !objects_.empty() || objects_.dropped() > 0 || r->held_objects > 0 ||
                     !tracker_.tracks().empty() || r->alarm || r->alarm_status.state != AlarmState::kClear;
   const std::uint32_t dt = have_prev_t_ && lidar_time_valid(prev_t_us_) && lidar_time_valid(t_us)
                                ? lidar_elapsed_us(prev_t_us_, t_us) : 0;

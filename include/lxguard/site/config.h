@@ -12,19 +12,20 @@
 // Units are in the member names. Angles in 0.01 deg (the JSON's rotation_deg is converted to
 // centidegrees, rounded half away from zero).
 //
-// Firmware blob, version 6 (little-endian, 184 bytes, layout defined once in config.cpp;
+// Firmware blob, version 7 (little-endian, 192 bytes, layout defined once in config.cpp;
 // version 2 appended the background model's fields of calibrate.h, offsets 128..147, version 3
 // the range gate's, 148..151, version 4 the isolated-return filter's (isolated.h), 152..159,
 // version 5 the small-object rule's (objects.h) in the reserved bytes 85..87 and 158..159,
-// version 6 the tracker's learned-mode fields (tracker.h) and the segmenter's (segments.h),
-// 160..179; an older blob is refused as an unsupported version):
+// version 6 the persistence rule's (persistence.h), 160..167, version 7 the tracker's
+// learned-mode fields (tracker.h) and the segmenter's (segments.h), 168..187; an older blob is
+// refused as an unsupported version):
 //
 // | offset | size | field                                                 |
 // |--------|------|-------------------------------------------------------|
 // | 0      | 4    | magic "LXGC" (4C 58 47 43)                            |
-// | 4      | 2    | version = 6                                           |
+// | 4      | 2    | version = 7                                           |
 // | 6      | 2    | reserved, 0                                           |
-// | 8      | 4    | total length in bytes = 184                           |
+// | 8      | 4    | total length in bytes = 192                           |
 // | 12     | 4    | lidar.source_ip (a.b.c.d as a << 24 | b << 16 ...)    |
 // | 16     | 2    | lidar.data_port                                       |
 // | 18     | 2    | lidar.position_port                                   |
@@ -73,18 +74,24 @@
 // | 154    | 2    | background.isolated_gap_cdeg                          |
 // | 156    | 2    | background.isolated_range_mm                          |
 // | 158    | 2    | detect.small_depth_mm                                 |
-// | 160    | 2    | tracker.manoeuvre_mm                                  |
-// | 162    | 2    | tracker.size_change_mm                                |
-// | 164    | 2    | tracker.fragment_slack_mm                             |
-// | 166    | 2    | tracker.size_gate_mm                                  |
-// | 168    | 2    | segments.theta_cdeg                                   |
-// | 170    | 2    | segments.max_jump_mm                                  |
-// | 172    | 2    | segments.max_gap_cdeg                                 |
-// | 174    | 2    | segments.merge_gap_mm                                 |
-// | 176    | 1    | segments.min_points                                   |
-// | 177    | 1    | reserved, 0                                           |
-// | 178    | 2    | segments.occluded_gap_cdeg                            |
-// | 180    | 4    | CRC-32 (crc32.h) of bytes 0..179                      |
+// | 160    | 1    | detect.persist_points                                 |
+// | 161    | 1    | detect.persist_sweeps M                               |
+// | 162    | 1    | detect.persist_sweeps N                               |
+// | 163    | 1    | reserved, 0                                           |
+// | 164    | 2    | detect.persist_radius_mm                              |
+// | 166    | 2    | detect.persist_edge_mm                                |
+// | 168    | 2    | tracker.manoeuvre_mm                                  |
+// | 170    | 2    | tracker.size_change_mm                                |
+// | 172    | 2    | tracker.fragment_slack_mm                             |
+// | 174    | 2    | tracker.size_gate_mm                                  |
+// | 176    | 2    | segments.theta_cdeg                                   |
+// | 178    | 2    | segments.max_jump_mm                                  |
+// | 180    | 2    | segments.max_gap_cdeg                                 |
+// | 182    | 2    | segments.merge_gap_mm                                 |
+// | 184    | 1    | segments.min_points                                   |
+// | 185    | 1    | reserved, 0                                           |
+// | 186    | 2    | segments.occluded_gap_cdeg                            |
+// | 188    | 4    | CRC-32 (crc32.h) of bytes 0..187                      |
 //
 // node.key_file is a host path and is not in the blob: the node's key is provisioned into the
 // board's key storage separately, never next to settings that are copied around freely.
@@ -98,6 +105,7 @@
 #include "lxguard/site/calibrate.h"
 #include "lxguard/scene/isolated.h"
 #include "lxguard/scene/objects.h"
+#include "lxguard/scene/persistence.h"
 #include "lxguard/scene/range_gate.h"
 #include "lxguard/scene/segments.h"
 #include "lxguard/base/span.h"
@@ -179,6 +187,14 @@ struct DetectConfig {
   std::uint16_t small_size_mm = ObjectParams{}.small_size_mm;
   std::uint8_t small_points = ObjectParams{}.small_points;
   std::uint16_t small_depth_mm = ObjectParams{}.small_depth_mm;
+  // Persistence of weak evidence (persistence.h), behind the range gate only: an object of fewer
+  // than persist_points returns alarms once seen in persist_sweeps [M, N] (M of the last N
+  // sweeps) within persist_radius_mm, at once when it comes within persist_edge_mm of the CR's
+  // x or y side. persist_points 0 turns it off.
+  std::uint8_t persist_points = PersistenceParams{}.weak_points;
+  std::uint8_t persist_sweeps[2] = {PersistenceParams{}.sweeps_m, PersistenceParams{}.sweeps_n};
+  std::uint16_t persist_radius_mm = PersistenceParams{}.radius_mm;
+  std::uint16_t persist_edge_mm = PersistenceParams{}.edge_mm;
   bool operator==(const DetectConfig&) const = default;
 };
 
@@ -300,6 +316,16 @@ inline ObjectParams object_params(const Config& c) {
   p.small_depth_mm = c.detect.small_depth_mm;
   return p;
 }
+// As written: the rule acts only behind a range gate (the Pipeline and explore apply it there).
+inline PersistenceParams persistence_params(const Config& c) {
+  PersistenceParams p;
+  p.weak_points = c.detect.persist_points;
+  p.sweeps_m = c.detect.persist_sweeps[0];
+  p.sweeps_n = c.detect.persist_sweeps[1];
+  p.radius_mm = c.detect.persist_radius_mm;
+  p.edge_mm = c.detect.persist_edge_mm;
+  return p;
+}
 inline TrackerParams tracker_params(const Config& c) {
   TrackerParams p;
   p.max_disappeared = c.tracker.max_disappeared;
@@ -368,8 +394,8 @@ inline AlarmParams alarm_params(const Config& c) {
 Status set_key_file(Config* c, const char* path, std::size_t length);
 
 inline constexpr std::uint8_t kConfigBlobMagic[4] = {'L', 'X', 'G', 'C'};
-inline constexpr std::uint16_t kConfigBlobVersion = 6;
-inline constexpr std::size_t kConfigBlobBytes = 184;
+inline constexpr std::uint16_t kConfigBlobVersion = 7;
+inline constexpr std::size_t kConfigBlobBytes = 192;
 
 // The pose, FoV and CR fields (24 + 4 + 24 bytes) in the order the config blob stores them,
 // and the calibration file too (calib_file.h): `c` is anything with pose, fov and cr members,
