@@ -114,6 +114,15 @@ void check_target_frame(const Pipeline& pipeline, const FrameReport& r, std::uin
 }  // namespace
 
 void pipeline_self_checks(SelfCheck& checks, Pipeline& pipeline) {
+  if constexpr (!LXG_WIDE_POINTS) {
+    // The firmware's points hold 16-bit coordinates (point.h): a CR they cannot hold is refused
+    // by name, never cropped into wrapped coordinates.
+    Config beyond;
+    beyond.cr.x.max_mm = 40000;
+    const Status st = validate(beyond);
+    checks.expect(!st.is_ok() && std::strncmp(st.reason(), "cr_mm.x:", 8) == 0,
+                  "config: a CR beyond the 16-bit points is refused, naming cr_mm.x");
+  }
   PipelineSettings settings;
   Config config;            // the paper's defaults, 160 x 160
   config.background.frame = 0;

@@ -22,6 +22,10 @@ Status Sweep::configure(const SweepConfig& config, Span<Point> buffer) {
   if (!config.fov.valid()) return Status(StatusCode::kInvalidArgument, "sweep: fov_cdeg values must be 0..35999");
   if (!config.crop.valid()) return Status(StatusCode::kInvalidArgument, "sweep: cr_mm has a min above its max");
   if (buffer.empty()) return Status(StatusCode::kInvalidArgument, "sweep: empty frame buffer");
+  if (!LXG_WIDE_POINTS && !config.crop.within(kMaxPointCoordMm))
+    return Status(StatusCode::kInvalidArgument,
+                  "sweep: cr_mm (with the range gate's guard band) beyond the points' +-" LXG_STRINGIFY(
+                      LXG_POINT_COORD_LIMIT_MM) " mm (16-bit coordinates; LXG_WIDE_POINTS=1 for more)");
   config_ = config;
   width_cdeg_ = static_cast<std::int32_t>(config.fov.width_cdeg());
   buffer_ = buffer;
@@ -161,9 +165,9 @@ static inline void decode_block(const DataPacket& p, std::size_t b, std::int32_t
       return;
     }
     Point& pt = base[n++];
-    pt.x_mm = x;
-    pt.y_mm = y;
-    pt.z_mm = z;
+    pt.x_mm = static_cast<PointCoord>(x);  // inside the crop, which fits PointCoord (configure)
+    pt.y_mm = static_cast<PointCoord>(y);
+    pt.z_mm = static_cast<PointCoord>(z);
     pt.distance_mm = 2u * r.raw_distance;
     pt.azimuth_cdeg = r.azimuth_cdeg;
     pt.laser = r.laser;
@@ -254,9 +258,9 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
       ++cut;
       return;
     }
-    o->x_mm = x;
-    o->y_mm = y;
-    o->z_mm = z_mm_of(raw, l.sin2_q24, l.z_bias_q24);  // inside: the window holds only those
+    o->x_mm = static_cast<PointCoord>(x);
+    o->y_mm = static_cast<PointCoord>(y);
+    o->z_mm = static_cast<PointCoord>(z_mm_of(raw, l.sin2_q24, l.z_bias_q24));  // inside: the window holds only those
     o->distance_mm = 2u * raw;
     o->azimuth_cdeg = static_cast<std::uint16_t>(az);
     o->laser = static_cast<std::uint8_t>(ch & 15);

@@ -14,8 +14,19 @@ Status bad(const char* reason) { return Status(StatusCode::kInvalidArgument, rea
 
 bool within(std::int32_t v, std::int32_t limit) { return v >= -limit && v <= limit; }
 
+// The CR's reach: the VLP-16's on the host; in a build with 16-bit points (point.h) the crop box,
+// the CR grown by the range gate's guard band, must fit their coordinates.
+#if LXG_WIDE_POINTS
+constexpr std::int32_t kMaxCrMm = kMaxCoordinateMm;
+#define LXG_CR_LIMIT "+-100000 mm"
+#else
+constexpr std::int32_t kMaxCrMm = kMaxPointCoordMm - kRangeGateGuardMm;
+static_assert(kMaxCrMm == 32267, "the message below");
+#define LXG_CR_LIMIT "+-32267 mm in this build (16-bit points, the range gate's guard band; LXG_WIDE_POINTS=1 for more)"
+#endif
+
 Status check_range(const RangeMm& r, const char* not_ordered, const char* too_far) {
-  if (!within(r.min_mm, kMaxCoordinateMm) || !within(r.max_mm, kMaxCoordinateMm)) return bad(too_far);
+  if (!within(r.min_mm, kMaxCrMm) || !within(r.max_mm, kMaxCrMm)) return bad(too_far);
   if (r.min_mm >= r.max_mm) return bad(not_ordered);
   return Status::ok();
 }
@@ -109,9 +120,9 @@ Status validate(const Config& c) {
   if (c.fov.start_cdeg == c.fov.end_cdeg)
     return bad("fov_cdeg: start and end must differ ([0, 36000] is the full circle)");
 
-  LXG_TRY(check_range(c.cr.x, "cr_mm.x: min must be below max", "cr_mm.x: must be within +-100000 mm"));
-  LXG_TRY(check_range(c.cr.y, "cr_mm.y: min must be below max", "cr_mm.y: must be within +-100000 mm"));
-  LXG_TRY(check_range(c.cr.z, "cr_mm.z: min must be below max", "cr_mm.z: must be within +-100000 mm"));
+  LXG_TRY(check_range(c.cr.x, "cr_mm.x: min must be below max", "cr_mm.x: must be within " LXG_CR_LIMIT));
+  LXG_TRY(check_range(c.cr.y, "cr_mm.y: min must be below max", "cr_mm.y: must be within " LXG_CR_LIMIT));
+  LXG_TRY(check_range(c.cr.z, "cr_mm.z: min must be below max", "cr_mm.z: must be within " LXG_CR_LIMIT));
 
   if (c.image.width == 0 || c.image.width > kMaxImageWidth) return bad("image.width: must be 1.." LXG_STRINGIFY(LXG_MAX_IMAGE_WIDTH));
   if (c.image.height == 0 || c.image.height > kMaxImageHeight) return bad("image.height: must be 1.." LXG_STRINGIFY(LXG_MAX_IMAGE_HEIGHT));

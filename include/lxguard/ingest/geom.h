@@ -69,6 +69,11 @@ struct CropBox {
     return CropBox{INT32_MIN, INT32_MAX, INT32_MIN, INT32_MAX, INT32_MIN, INT32_MAX};
   }
   constexpr bool valid() const { return x_min_mm <= x_max_mm && y_min_mm <= y_max_mm && z_min_mm <= z_max_mm; }
+  // Every coordinate of the box within +-limit_mm (what the points can hold: point.h).
+  constexpr bool within(std::int32_t limit_mm) const {
+    return x_min_mm >= -limit_mm && x_max_mm <= limit_mm && y_min_mm >= -limit_mm && y_max_mm <= limit_mm &&
+           z_min_mm >= -limit_mm && z_max_mm <= limit_mm;
+  }
   bool operator==(const CropBox&) const = default;
   // Unsigned range trick: one subtract and one compare per axis.
   constexpr bool contains(std::int32_t x, std::int32_t y, std::int32_t z) const {
