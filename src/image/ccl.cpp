@@ -5,7 +5,7 @@ namespace {
 
 using S = CclScratch;
 
-std::uint32_t find_root(std::uint32_t* label, std::uint32_t x) {
+std::uint32_t find_root(S::Label* label, std::uint32_t x) {
   while (label[x] != x) {
     label[x] = label[label[x]];  // path halving; parents only ever point to smaller indices
     x = label[x];
@@ -14,11 +14,11 @@ std::uint32_t find_root(std::uint32_t* label, std::uint32_t x) {
 }
 
 // Links the larger root under the smaller, so a root is always its set's first run.
-void unite(std::uint32_t* label, std::uint32_t a, std::uint32_t b) {
+void unite(S::Label* label, std::uint32_t a, std::uint32_t b) {
   a = find_root(label, a);
   b = find_root(label, b);
-  if (a < b) label[b] = a;
-  else if (b < a) label[a] = b;
+  if (a < b) label[b] = static_cast<S::Label>(a);
+  else if (b < a) label[a] = static_cast<S::Label>(b);
 }
 
 // The run of [begin, end) (one row, sorted, covering the row) that contains column x.
@@ -46,7 +46,7 @@ void label_row(const BitImage& img, std::size_t y, S& s, std::uint32_t* nruns) {
     s.x0[n] = static_cast<S::Column>(x);
     s.x1[n] = static_cast<S::Column>(end - 1);
     s.fg[n] = fg;
-    s.label[n] = n;
+    s.label[n] = static_cast<S::Label>(n);
     ++n;
     x = end;
   }
@@ -129,7 +129,7 @@ Status find_external_components(const BitImage& image, CclScratch* scratch, Comp
       continue;
     }
     const std::uint32_t id = ncomp++;
-    s.label[r] = id;
+    s.label[r] = static_cast<S::Label>(id);
     if (r == 0) {
       s.info[id] = S::kNone;
       continue;

@@ -47,11 +47,15 @@ struct CclStats {
   std::uint32_t overflow = 0;    // external components not reported for lack of room
 };
 
-// Working memory, sized for the worst image (every run one pixel): about 9 bytes per pixel of
-// the compile-time maximum (600 KB at 256 x 256). Keep one, statically; nothing persists.
+// Working memory, sized for the worst image (every run one pixel): about 9 bytes per pixel of the
+// compile-time maximum (600 KB at 256 x 256; 7 with 16-bit labels, 180 KB at 160 x 160). Keep
+// one, statically; nothing persists.
 struct CclScratch {
   static constexpr std::size_t kMaxRuns = kMaxImagePixels + 1;  // index 0 is "outside"
   using Column = std::conditional_t<(kMaxImageWidth <= 256), std::uint8_t, std::uint16_t>;
+  // A run index (every run's parent, then its component number: both < kMaxRuns): 16 bits up to
+  // 255 x 256 pixels (the firmware's 160 x 160 among them), else 32.
+  using Label = std::conditional_t<(kMaxRuns <= 65536), std::uint16_t, std::uint32_t>;
   static constexpr std::uint16_t kOwn = 0x8000;      // info: the component is this slot's own
   static constexpr std::uint16_t kNone = 0x7FFF;     // info: no external component (outside)
   static constexpr std::uint16_t kOverflow = 0x7FFE; // info: external but not reported
@@ -65,7 +69,7 @@ struct CclScratch {
   Column x0[kMaxRuns];  // first and last column of each run
   Column x1[kMaxRuns];
   std::uint8_t fg[kMaxRuns];
-  std::uint32_t label[kMaxRuns];  // union-find parent, then the dense component number
+  Label label[kMaxRuns];          // union-find parent, then the dense component number
   std::uint16_t info[kMaxRuns];   // per component: slot of its external component (| kOwn)
   std::uint32_t row_start[kMaxImageHeight + 1];
   Component slots[kMaxComponents];
