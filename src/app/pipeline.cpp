@@ -414,12 +414,15 @@ void Pipeline::calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport
   }
 }
 
-// Whether monitoring's scratch (`phase`) may use the phase buffers (pipeline.h): the range gate's
-// learning does not hold them. Never otherwise by construction (no cluster or update runs while
-// calibrating); a breach is refused, never two users writing one storage.
+// Whether monitoring's scratch (`phase`) may use the phase buffers (pipeline.h): neither the
+// range gate's learning nor the band calibration holds them. Never otherwise by construction (no
+// cluster or update runs while calibrating); a breach is refused, never two users writing one
+// storage.
 Status Pipeline::phase_buffers_free(Phase phase) const {
   if (phase != Phase::kGate && (gate_learner_.started() || gate_learner_.counting_band()))
     return Status(StatusCode::kInternal, "phase buffers: the range gate's learning holds them");
+  if (phase != Phase::kGate && calibrator_.started())
+    return Status(StatusCode::kInternal, "phase buffers: the band calibration holds them");
   return Status::ok();
 }
 

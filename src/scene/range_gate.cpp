@@ -257,6 +257,7 @@ void RangeGateLearner::count_sweep(const std::uint16_t* near, std::uint16_t* cou
 }
 
 void RangeGateLearner::restart_band() {
+  // The band counts use nearest_[0..2] (and table_, filled_): kRangeGateBandPhaseBytes, no more.
   static_assert(kMaxCalibrationFrames >= 3, "the band counts use nearest_[0..2]");
   if (!band_) return;
   band_sweeps_ = 0;

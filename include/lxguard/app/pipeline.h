@@ -235,14 +235,21 @@ class Pipeline {
   void* cr_observer_context_ = nullptr;
   // The range gate's learning holds its buffers from the first gate sweep until the band model
   // is learned (range_gate.h: its step 5 counts returns over the band sweeps too, while
-  // gate_learner_.started() or counting_band()); the clusters' scratch (one front-end call) and
-  // the guarded update's frame (one call) are used in monitoring only, when it holds nothing (a
-  // calibrating frame's front end finds no clusters: nothing detects then). So the three share
-  // one storage (the largest of them, not their sum); each use checks that the learning does not
-  // hold it (phase_buffers_free). The band calibration runs alongside the learner's step 5 and
-  // keeps buffers of its own.
+  // gate_learner_.started() or counting_band()), the band calibration its own from its first
+  // sweep until it ends (calibrator_.started()); the clusters' scratch (one front-end call) and
+  // the guarded update's frame (one call) are used in monitoring only, when neither holds
+  // anything (a calibrating frame's front end finds no clusters: nothing detects then). So they
+  // share one storage (the largest of them, not their sum); each monitoring use checks that no
+  // calibration holds it (phase_buffers_free). The band calibration runs alongside the learner's
+  // step 5, which uses only the learner's first kRangeGateBandPhaseBytes: its buffers lie behind
+  // those, over the gate sweeps' own (nearest[3..]), which the learner is done with by then.
+  struct CalibrationBuffers {
+    std::uint8_t gate_band_phase[kRangeGateBandPhaseBytes];  // the learner's step 5 (gate.table...)
+    CalibratorBuffers band;
+  };
   union PhaseBuffers {
     RangeGateLearnerBuffers gate;
+    CalibrationBuffers calibration;
     ClusterFinderBuffers clusters;
     std::uint8_t update_frame[kMaxImagePixels];  // the smoothed frame an update moves towards
   };
@@ -257,8 +264,7 @@ class Pipeline {
   bool background_given_ = false;
   BackgroundMode background_mode_ = BackgroundMode::kGolden;
   std::uint32_t calibrate_from_ = 0;  // first frame calibration may use
-  CalibratorBuffers band_buffers_{};
-  Calibrator calibrator_{band_buffers_};
+  Calibrator calibrator_{phase_.calibration.band};
   // Guarded update state (lidar-time sums, so hours wrap correctly: lidar_time.h).
   std::uint64_t quiet_us_ = 0;
   std::uint64_t since_update_us_ = 0;

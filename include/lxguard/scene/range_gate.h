@@ -190,12 +190,19 @@ struct RangeGateReport {
 // The learner's per-sweep storage (16 x 56 KB + 2 x 56 KB at the host's capacities), apart from
 // the learner so that the Pipeline can share it with monitoring's scratch, which never runs while
 // the learner holds it (pipeline.h, PhaseBuffers). Everything in it is written before it is read, by
-// each learning from begin() on.
+// each learning from begin() on. While the learner counts the band model's sweeps (step 5) it
+// uses only the first kRangeGateBandPhaseBytes (table, filled, nearest[0..2]): the band
+// calibration's buffers lie behind them then (pipeline.h).
 struct RangeGateLearnerBuffers {
-  std::uint16_t nearest[kMaxCalibrationFrames][kRangeGateCells];  // 2 mm units, 0 = none
   std::uint16_t table[kRangeGateCells];
   std::uint16_t filled[kRangeGateCells];
+  std::uint16_t nearest[kMaxCalibrationFrames][kRangeGateCells];  // 2 mm units, 0 = none
 };
+inline constexpr std::size_t kRangeGateBandPhaseBytes = 5 * kRangeGateCells * sizeof(std::uint16_t);
+static_assert(kMaxCalibrationFrames >= 3 && offsetof(RangeGateLearnerBuffers, nearest) +
+                                                  3 * sizeof(RangeGateLearnerBuffers::nearest[0]) ==
+                                              kRangeGateBandPhaseBytes,
+              "step 5 uses table, filled and nearest[0..2], the buffers' first bytes");
 
 class RangeGateLearner {
  public:
