@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <map>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "lxguard/scene/range_gate.h"
@@ -427,4 +428,50 @@ TEST_CASE("range gate: a ray that returned on only some calibration sweeps is no
   CHECK_FALSE(g_gate.deep(ray(3, 16080, 7600), depth));  // still 1 of 7
   // Without the band phase there is nothing to finish.
   CHECK(g_learner.finish_unsteady(&g_gate).code() == StatusCode::kFailedPrecondition);
+}
+
+// The firmware's tables cover a window of the turn (range_gate.h, RangeGateWindow): its
+// arithmetic at the firmware's capacity, 1000 bins, checked here in every build.
+TEST_CASE("range gate window: the FoV's bins with three empty ones each side, wrapping at 0/360 deg") {
+  using W = RangeGateWindowOf<1000>;
+  W w;
+  REQUIRE(W::for_fov(27000, 18000, &w).is_ok());  // the paper's [270, 90) deg
+  CHECK(w.first_bin == 1350 - 3);
+  CHECK(w.cell(ray(0, 27000, 1)) == 3);                 // the FoV's first bin
+  CHECK(w.cell(ray(0, 26940, 1)) == 0);                 // the window's first, 3 bins before
+  CHECK(w.cell(ray(0, 26939, 1)) == -1);                // before the window
+  CHECK(w.cell(ray(0, 35999, 1)) == 452);               // across 0/360 deg
+  CHECK(w.cell(ray(0, 0, 1)) == 453);
+  CHECK(w.cell(ray(2, 8999, 1)) == 2 * 1000 + 902);     // the FoV's last bin (449)
+  CHECK(w.cell(ray(2, 9040, 1)) == 2 * 1000 + 905);     // its third empty bin after
+  CHECK(w.cell(ray(15, 8999 + 20 * 97, 1)) == 15 * 1000 + 999);  // the window's last
+  CHECK(w.cell(ray(15, 8999 + 20 * 98, 1)) == -1);
+  CHECK(w.cell(ray(16, 27000, 1)) == -1);
+  CHECK(w.cell(ray(0, 36000, 1)) == -1);
+  // cell_of_turn is cell() for the turn's cells: each window cell once, the rest outside.
+  std::size_t inside = 0;
+  for (std::size_t t = 0; t < kRangeGateTurnCells; ++t) {
+    const Point p = ray(static_cast<std::uint8_t>(t / 1800), static_cast<std::uint16_t>(t % 1800 * 20), 1);
+    REQUIRE(w.cell_of_turn(t) == w.cell(p));
+    inside += w.cell(p) >= 0 ? 1 : 0;
+  }
+  CHECK(inside == 16 * 1000);
+}
+
+TEST_CASE("range gate window: a FoV wider than the tables is refused naming fov_cdeg") {
+  using W = RangeGateWindowOf<1000>;
+  W w;
+  CHECK(W::for_fov(100, 19860, &w).is_ok());  // (1000 - 7) bins of 0.2 deg, at any alignment
+  CHECK(w.fits());
+  CHECK(w.cell(ray(0, 100 + 19859, 1)) >= 0);
+  const Status st = W::for_fov(100, 19861, &w);
+  REQUIRE(!st.is_ok());
+  CHECK(std::string(st.reason()).rfind("fov_cdeg:", 0) == 0);
+  CHECK(!w.fits());
+  CHECK(w.cell(ray(0, 100, 1)) == -1);  // no window: no cells
+  // The whole turn's tables take any FoV, from bin 0 (the calibration file's layout).
+  RangeGateWindowOf<1800> turn;
+  REQUIRE(RangeGateWindowOf<1800>::for_fov(27000, 36000, &turn).is_ok());
+  CHECK(turn.first_bin == 0);
+  CHECK(turn.cell(ray(1, 0, 1)) == 1800);
 }

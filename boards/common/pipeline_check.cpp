@@ -123,6 +123,16 @@ void pipeline_self_checks(SelfCheck& checks, Pipeline& pipeline) {
     checks.expect(!st.is_ok() && std::strncmp(st.reason(), "cr_mm.x:", 8) == 0,
                   "config: a CR beyond the 16-bit points is refused, naming cr_mm.x");
   }
+  if constexpr (kRangeGateBins < kRangeGateTurnBins) {
+    // The range gate's tables hold the FoV's window (range_gate.h): a wider FoV with the gate on
+    // (the default learned mode) is refused by name.
+    Config wide;
+    wide.fov.start_cdeg = 0;
+    wide.fov.end_cdeg = 30000;
+    const Status st = validate(wide);
+    checks.expect(!st.is_ok() && std::strncmp(st.reason(), "fov_cdeg:", 9) == 0,
+                  "config: a FoV wider than the range gate's tables is refused, naming fov_cdeg");
+  }
   PipelineSettings settings;
   Config config;            // the paper's defaults, 160 x 160
   config.background.frame = 0;

@@ -59,7 +59,14 @@ Status Pipeline::configure(const PipelineSettings& s) {
   LXG_TRY(validate(s.objects));
   if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned)
     LXG_TRY(validate_gate_sweeps(s.range_gate, s.calibration.frames));
+  // The range gate's tables cover the FoV's window (range_gate.h): a FoV wider than they hold
+  // takes no gate (refused here when one is wanted, and in a calibration file).
+  RangeGateWindow window;
+  const Status window_fits = RangeGateWindow::for_fov(s.sweep.fov.start_cdeg, s.sweep.fov.width_cdeg(), &window);
+  if (!window_fits.is_ok() && s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned)
+    return window_fits;
   LXG_TRY(sweep_.configure(s.sweep, Span<Point>(points_, kMaxFramePoints)));
+  gate_.set_window(window);
   tracker_ = Tracker{};  // a new configuration is a new life: track IDs from 1 again
   LXG_TRY(tracker_.configure(s.tracker));
   LXG_TRY(alarm_.configure(s.alarm));
@@ -356,7 +363,7 @@ void Pipeline::finish_report(bool had_model, FrameReport* r) {
 // is calibrate_step's to act on.
 Status Pipeline::add_gate_sweep(Span<const Point> with_guard_band, std::uint32_t frame) {
   Status st = Status::ok();
-  if (!gate_learner_.started()) st = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames);
+  if (!gate_learner_.started()) st = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames, gate_.window());
   if (st.is_ok()) st = gate_learner_.add_sweep(with_guard_band, frame);
   return st;
 }

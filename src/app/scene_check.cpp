@@ -9,14 +9,14 @@ SceneMatch by_range(const RangeGate& gate, Span<const Point> cr_points) {
   const Span<const std::uint16_t> table = gate.table();
   const std::uint32_t margin = gate.margin_mm();
   for (const Point& pt : cr_points) {
-    const std::int32_t cell = range_gate_cell(pt);
+    const std::int32_t cell = gate.window().cell(pt);
     if (cell < 0) continue;
     const std::size_t ring = static_cast<std::size_t>(cell) / kRangeGateBins * kRangeGateBins;
     const std::size_t bin = static_cast<std::size_t>(cell) - ring;
     bool has_static = false;
     bool near_static = false;
     for (std::size_t k = 0; k < 3; ++k) {
-      const std::size_t b = (bin + kRangeGateBins - 1 + k) % kRangeGateBins;  // wraps at 0/360 deg
+      const std::size_t b = (bin + kRangeGateBins - 1 + k) % kRangeGateBins;  // wraps at 0/360 deg (or the window's ends)
       const std::uint32_t s_mm = std::uint32_t{table[ring + b]} * kRangeGateUnitMm;
       if (s_mm == 0) continue;
       has_static = true;

@@ -25,7 +25,7 @@ void RangeGate::clear() {
 Status RangeGate::set_unsteady(ByteSpan unsteady) {
   if (!valid_) return Status(StatusCode::kFailedPrecondition, "range gate: no gate to add return counts to");
   if (unsteady.size() != kRangeGateCells)
-    return Status(StatusCode::kInvalidArgument, "range gate: unsteady table is not 16 lasers x 1800 bins");
+    return Status(StatusCode::kInvalidArgument, "range gate: unsteady table is not the gate's size");
   std::uint32_t n = 0;
   for (std::size_t i = 0; i < kRangeGateCells; ++i) {
     unsteady_[i] = unsteady[i];
@@ -35,11 +35,31 @@ Status RangeGate::set_unsteady(ByteSpan unsteady) {
   return Status::ok();
 }
 
+Status RangeGate::set_turn_unsteady(ByteSpan unsteady) {
+  if (!valid_) return Status(StatusCode::kFailedPrecondition, "range gate: no gate to add return counts to");
+  if (unsteady.size() != kRangeGateTurnCells)
+    return Status(StatusCode::kInvalidArgument, "range gate: unsteady table is not 16 lasers x 1800 bins");
+  std::memset(unsteady_, 0, sizeof unsteady_);
+  std::uint32_t n = 0;
+  for (std::size_t t = 0; t < kRangeGateTurnCells; ++t) {
+    if (unsteady[t] == 0) continue;
+    const std::int32_t c = window_.cell_of_turn(t);
+    if (c < 0) {
+      clear();
+      return Status(StatusCode::kInvalidArgument, "range gate: unsteady cells outside the field of view's window (fov_cdeg)");
+    }
+    unsteady_[c] = unsteady[t];
+    ++n;
+  }
+  unsteady_cells_ = n;
+  return Status::ok();
+}
+
 template <typename Get>
 Status RangeGate::set_with(std::size_t cells_given, std::uint16_t margin_mm, Get get) {
   clear();
   if (cells_given != kRangeGateCells)
-    return Status(StatusCode::kInvalidArgument, "range gate: table size is not 16 lasers x 1800 bins");
+    return Status(StatusCode::kInvalidArgument, "range gate: table size is not the gate's (16 lasers x kRangeGateBins)");
   if (margin_mm > kMaxRangeMarginMm)
     return Status(StatusCode::kInvalidArgument, "background.range_margin_mm: must be 0..5000");
   std::uint32_t cells = 0;
@@ -60,13 +80,33 @@ Status RangeGate::set_with(std::size_t cells_given, std::uint16_t margin_mm, Get
   return Status::ok();
 }
 
-Status RangeGate::set(Span<const std::uint16_t> table, std::uint16_t margin_mm) {
+Status RangeGate::set(Span<const std::uint16_t> table, std::uint16_t margin_mm, const RangeGateWindow& window) {
+  window_ = window;
   return set_with(table.size(), margin_mm, [&](std::size_t i) { return table[i]; });
 }
 
-Status RangeGate::set_le16(ByteSpan bytes, std::uint16_t margin_mm) {
-  if (bytes.size() % 2 != 0) return Status(StatusCode::kInvalidArgument, "range gate: odd table length");
-  return set_with(bytes.size() / 2, margin_mm, [&](std::size_t i) { return load_le16(bytes.data() + 2 * i); });
+Status RangeGate::set_turn_le16(ByteSpan bytes, std::uint16_t margin_mm, const RangeGateWindow& window) {
+  window_ = window;
+  if (!window.fits()) {
+    clear();
+    return RangeGateWindow::too_wide();
+  }
+  if (bytes.size() != 2 * kRangeGateTurnCells)
+    return Status(StatusCode::kInvalidArgument, "range gate: table size is not 16 lasers x 1800 bins");
+  // A file made for this FoV has static ranges within its window only (fov_cdeg is part of its
+  // geometry); each window cell then reads its turn cell.
+  std::uint32_t outside = 0;
+  for (std::size_t t = 0; t < kRangeGateTurnCells; ++t)
+    if (window.cell_of_turn(t) < 0 && load_le16(bytes.data() + 2 * t) != 0) ++outside;
+  if (outside != 0) {
+    clear();
+    return Status(StatusCode::kInvalidArgument, "range gate: static cells outside the field of view's window (fov_cdeg)");
+  }
+  return set_with(kRangeGateCells, margin_mm, [&](std::size_t i) {
+    const std::size_t laser = i / kRangeGateBins, b = i % kRangeGateBins;
+    const std::size_t t = laser * kRangeGateTurnBins + (window.first_bin + b) % kRangeGateTurnBins;
+    return load_le16(bytes.data() + 2 * t);
+  });
 }
 
 std::size_t RangeGate::filter(Span<const Point> in, Point* out) const {
@@ -102,10 +142,12 @@ Status validate_gate_sweeps(const RangeGateParams& params, std::uint32_t calibra
   return Status::ok();
 }
 
-Status RangeGateLearner::begin(const RangeGateParams& params, std::uint16_t sweeps) {
+Status RangeGateLearner::begin(const RangeGateParams& params, std::uint16_t sweeps, const RangeGateWindow& window) {
   target_ = 0;
   band_ = false;
+  window_ = window;
   LXG_TRY(validate(params));
+  if (!window.fits()) return RangeGateWindow::too_wide();
   if (sweeps == 0 || sweeps > kMaxCalibrationFrames)
     return Status(StatusCode::kInvalidArgument, "background.calibration_frames: must be 1.." LXG_STRINGIFY(LXG_MAX_CALIBRATION_FRAMES));
   LXG_TRY(validate_gate_sweeps(params, sweeps));
@@ -128,7 +170,7 @@ Status RangeGateLearner::add_sweep(Span<const Point> points, std::uint32_t frame
   s.frame = frame;
   s.points = static_cast<std::uint32_t>(points.size());
   for (const Point& p : points) {
-    const std::int32_t c = range_gate_cell(p);
+    const std::int32_t c = window_.cell(p);
     if (c < 0) continue;
     std::uint16_t u = range_gate_units(p.distance_mm);
     if (u == 0) u = 1;  // (0 means "none"; a return at 0..1 mm is still a return)
@@ -232,7 +274,7 @@ Status RangeGateLearner::finish(RangeGate* out) {
   }
   fill_weak_cells();
   report_.nearest_static_mm = std::uint32_t{nearest_static} * kRangeGateUnitMm;
-  LXG_TRY(out->set(Span<const std::uint16_t>(table_, kRangeGateCells), params_.margin_mm));
+  LXG_TRY(out->set(Span<const std::uint16_t>(table_, kRangeGateCells), params_.margin_mm, window_));
   // Step 5 over the gate's sweeps; the band model's sweeps follow (add_band_sweep).
   std::memset(table_, 0, sizeof table_);
   std::memset(filled_, 0, sizeof filled_);
@@ -270,7 +312,7 @@ void RangeGateLearner::add_band_sweep(Span<const Point> points) {
   std::uint16_t* near = nearest_[0];
   std::memset(near, 0, sizeof nearest_[0]);
   for (const Point& p : points) {
-    const std::int32_t c = range_gate_cell(p);
+    const std::int32_t c = window_.cell(p);
     if (c < 0) continue;
     std::uint16_t u = range_gate_units(p.distance_mm);
     if (u == 0) u = 1;

@@ -89,7 +89,7 @@ Result<std::size_t> encode_calibration_file(const Background& bg, const Calibrat
     info.range_min_sweeps = 0;
     info.range_gate_sweeps = 0;
   }
-  std::uint16_t gate_cells = has_gate ? static_cast<std::uint16_t>(kRangeGateCells) : 0;
+  std::uint16_t gate_cells = has_gate ? static_cast<std::uint16_t>(kRangeGateTurnCells) : 0;
   const std::size_t plane = static_cast<std::size_t>(bg.width) * bg.height;
   const std::size_t total = calibration_file_bytes(bg.width, bg.height, has_gate);
   if (out.size() < total) return Status(StatusCode::kResourceExhausted, "calibration file: output buffer too small");
@@ -106,9 +106,16 @@ Result<std::size_t> encode_calibration_file(const Background& bg, const Calibrat
   io.w.bytes(bg.smoothed, plane);
   io.w.bytes(bg.tolerance_up, plane);
   io.w.bytes(bg.tolerance_down, plane);
-  if (has_gate) {
-    for (std::uint16_t v : gate->table()) io.w.u16(v);
-    io.w.bytes(gate->unsteady().data(), kRangeGateCells);
+  if (has_gate) {  // the whole turn, whatever window the gate's tables cover (range_gate.h)
+    const RangeGateWindow& w = gate->window();
+    for (std::size_t t = 0; t < kRangeGateTurnCells; ++t) {
+      const std::int32_t c = w.cell_of_turn(t);
+      io.w.u16(c < 0 ? std::uint16_t{0} : gate->table()[static_cast<std::size_t>(c)]);
+    }
+    for (std::size_t t = 0; t < kRangeGateTurnCells; ++t) {
+      const std::int32_t c = w.cell_of_turn(t);
+      io.w.u8(c < 0 ? std::uint8_t{0} : gate->unsteady()[static_cast<std::size_t>(c)]);
+    }
   }
   io.w.u32(crc32(ByteSpan(out.data(), total - 4)));
   if (!io.w.ok()) return Status(StatusCode::kInternal, "calibration file: layout mismatch");
@@ -145,7 +152,7 @@ Status decode_calibration_file(ByteSpan file, const CalibrationGeometry& expecte
   if (g.image.width == 0 || g.image.width > kMaxImageWidth || g.image.height == 0 ||
       g.image.height > kMaxImageHeight)
     return malformed("calibration file: image size outside 1..256 x 1..256");
-  if (gate_cells != 0 && gate_cells != kRangeGateCells)
+  if (gate_cells != 0 && gate_cells != kRangeGateTurnCells)
     return malformed("calibration file: range gate is not 16 lasers x 1800 bins");
   const bool has_gate = gate_cells != 0;
   if (length != calibration_file_bytes(g.image.width, g.image.height, has_gate, version))
@@ -182,8 +189,10 @@ Status decode_calibration_file(ByteSpan file, const CalibrationGeometry& expecte
   if (gate) {
     gate->clear();
     if (has_gate) {
-      LXG_TRY(gate->set_le16(ByteSpan(p + 3 * plane, 2 * kRangeGateCells), info.range_margin_mm));
-      if (version >= 3) LXG_TRY(gate->set_unsteady(ByteSpan(p + 3 * plane + 2 * kRangeGateCells, kRangeGateCells)));
+      // Into the window the reader's gate has (the Pipeline's: its FoV's).
+      LXG_TRY(gate->set_turn_le16(ByteSpan(p + 3 * plane, 2 * kRangeGateTurnCells), info.range_margin_mm, gate->window()));
+      if (version >= 3)
+        LXG_TRY(gate->set_turn_unsteady(ByteSpan(p + 3 * plane + 2 * kRangeGateTurnCells, kRangeGateTurnCells)));
       info.range_static_cells = gate->static_cells();
     }
   }

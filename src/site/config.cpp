@@ -149,7 +149,13 @@ Status validate(const Config& c) {
   LXG_TRY(validate(range_gate_params(c)));
   LXG_TRY(validate(isolated_params(c)));
   LXG_TRY(validate(object_params(c)));  // judged as written, whether or not a range gate makes it act
-  if (range_gate_active(c)) LXG_TRY(validate_gate_sweeps(range_gate_params(c), c.background.calibration_frames));
+  if (range_gate_active(c)) {
+    LXG_TRY(validate_gate_sweeps(range_gate_params(c), c.background.calibration_frames));
+    // The gate's tables hold the FoV's window of a build's capacity (range_gate.h).
+    const std::uint32_t start = c.fov.start_cdeg, end = c.fov.end_cdeg % 36000u;
+    RangeGateWindow window;
+    LXG_TRY(RangeGateWindow::for_fov(start, end == start ? 36000u : (end + 36000u - start) % 36000u, &window));
+  }
   if (c.tracker.max_disappeared > kMaxDisappearedFrames)
     return bad("tracker.max_disappeared: must be 0..1000");
   LXG_TRY(validate(tracker_params(c)));  // gate, gains, gap: the tracker's own rules

@@ -11,7 +11,9 @@
 // Table: one cell per laser (16) and azimuth bin of kRangeGateBinCdeg (0.2 deg, 1800 bins: the
 // VLP-16 fires every ~0.2 deg at 600 rpm, 0.1 at 300, 0.4 at 1200), each holding the static
 // range in the sensor's own unit, 2 mm (uint16, up to 131 m; 0 = no static range). Ranges are
-// the lidar's own distances (before the pose), so the table does not depend on the pose.
+// the lidar's own distances (before the pose), so the table does not depend on the pose. The
+// firmware keeps the bins of the field of view's window only (kRangeGateBins, RangeGateWindow);
+// a calibration file holds the whole turn.
 //
 // Learning, from the CR points of N sweeps (RangeGateLearner):
 //   1. per sweep and cell, the nearest return;
@@ -47,8 +49,9 @@
 // learned background: calibrate on an empty scene (the band model's self-checks still run on the
 // gated sweeps that follow).
 //
-// Memory: RangeGate 199 KB (the table, its cut in mm and the unsteady byte); RangeGateLearner
-// 16 x 56 KB + 2 x 56 KB (RangeGateLearnerBuffers, which the Pipeline shares with monitoring's
+// Memory: 7 bytes per cell in RangeGate (the table, its cut in mm and the unsteady byte: 199 KB
+// over the turn, 112 KB over the firmware's window of 1000 bins); RangeGateLearner 2 bytes per
+// cell per sweep plus 4 (RangeGateLearnerBuffers, which the Pipeline shares with monitoring's
 // scratch), static (step 5's counts reuse its tables). Cost per point: one table load and a compare; filter() measured 24 ARM instructions per
 // point (Cortex-A7 model, 13 % foreground), about 60k per frame of 2500 CR points.
 #pragma once
@@ -64,8 +67,31 @@
 namespace lxg {
 
 inline constexpr std::uint32_t kRangeGateBinCdeg = 20;
-inline constexpr std::size_t kRangeGateBins = 36000 / kRangeGateBinCdeg;      // 1800
-inline constexpr std::size_t kRangeGateCells = kLasers * kRangeGateBins;      // 28800
+inline constexpr std::size_t kRangeGateTurnBins = 36000 / kRangeGateBinCdeg;  // 1800
+inline constexpr std::size_t kRangeGateTurnCells = kLasers * kRangeGateTurnBins;  // 28800: the calibration file's
+// The tables' bins per laser, a build-time capacity (limits.h's rule): the host's cover the whole
+// turn; the firmware's an azimuth window (RangeGateWindow) of the configured field of view and
+// kRangeGateWindowPad bins on each side, 1000 bins: the paper's 180 deg take 906, and any FoV up
+// to kRangeGateMaxFovCdeg (198.6 deg) fits; a gate over a wider FoV is refused naming fov_cdeg
+// (a board that needs one sets LXG_RANGE_GATE_BINS=1800 in its board.mk).
+#ifndef LXG_RANGE_GATE_BINS
+#if defined(LXG_FIRMWARE)
+#define LXG_RANGE_GATE_BINS 1000
+#else
+#define LXG_RANGE_GATE_BINS 1800
+#endif
+#endif
+inline constexpr std::size_t kRangeGateBins = LXG_RANGE_GATE_BINS;
+inline constexpr std::size_t kRangeGateCells = kLasers * kRangeGateBins;  // 16000 (firmware), 28800 (host)
+// Empty bins on each side of the FoV's in a window: the widening (step 2) reaches one bin past the
+// FoV, the fill (step 4) two more, and both wrap at the window's ends as they do at 0/360 deg, so
+// that they meet only empty bins there, as over the whole turn: the same gate bit for bit.
+inline constexpr std::size_t kRangeGateWindowPad = 3;
+inline constexpr std::uint32_t kRangeGateMaxFovCdeg =
+    kRangeGateBins >= kRangeGateTurnBins ? 36000u
+                                         : static_cast<std::uint32_t>(kRangeGateBins - 2 * kRangeGateWindowPad - 1) * kRangeGateBinCdeg;
+static_assert(kRangeGateBins > 2 * kRangeGateWindowPad + 1 && kRangeGateBins <= kRangeGateTurnBins,
+              "LXG_RANGE_GATE_BINS: 8..1800");
 inline constexpr std::uint32_t kRangeGateUnitMm = 2;                           // the VLP-16's unit
 inline constexpr std::uint16_t kMaxRangeMarginMm = 5000;
 // The gate learns from the returns of a box kRangeGateGuardMm larger than the CR on every side:
@@ -85,11 +111,60 @@ struct RangeGateParams {
 // Names the field as the config spells it ("background.range_margin_mm: ...").
 Status validate(const RangeGateParams& params);
 
-// The cell of a point, or -1 when it has none (laser outside 0..15, azimuth outside 0..35999).
-inline std::int32_t range_gate_cell(const Point& p) {
-  if (p.laser >= kLasers || p.azimuth_cdeg >= 36000) return -1;
-  return static_cast<std::int32_t>(p.laser * kRangeGateBins + p.azimuth_cdeg / kRangeGateBinCdeg);
-}
+// Where the tables' bins lie on the turn: bin b of a laser's row is the turn's bin first_bin + b
+// (modulo the turn). A table of the whole turn has first_bin 0. kBins is the tables' capacity
+// (a parameter so that the tests check a window's arithmetic in every build).
+template <std::size_t kBins>
+struct RangeGateWindowOf {
+  static constexpr std::uint16_t kNone = 0xFFFF;  // no window: the FoV is wider than the tables
+  std::uint16_t first_bin = 0;
+
+  bool fits() const { return first_bin != kNone; }
+  static Status too_wide() {
+    return Status(StatusCode::kInvalidArgument,
+                  "fov_cdeg: wider than the range gate's tables hold in this build (LXG_RANGE_GATE_BINS)");
+  }
+  // The window of a field of view [start, start + width): its first bin kRangeGateWindowPad
+  // before the FoV's. too_wide() (naming fov_cdeg, *out without a window) when the FoV is wider
+  // than the tables.
+  static Status for_fov(std::uint32_t start_cdeg, std::uint32_t width_cdeg, RangeGateWindowOf* out) {
+    if constexpr (kBins >= kRangeGateTurnBins) {
+      *out = RangeGateWindowOf{};
+      return Status::ok();
+    } else {
+      constexpr std::uint32_t kMaxCdeg = static_cast<std::uint32_t>(kBins - 2 * kRangeGateWindowPad - 1) * kRangeGateBinCdeg;
+      if (width_cdeg > kMaxCdeg || start_cdeg >= 36000) {
+        out->first_bin = kNone;
+        return too_wide();
+      }
+      const std::uint32_t b = start_cdeg / kRangeGateBinCdeg;
+      out->first_bin = static_cast<std::uint16_t>((b + kRangeGateTurnBins - kRangeGateWindowPad) % kRangeGateTurnBins);
+      return Status::ok();
+    }
+  }
+  // The table index of a point, or -1 when it has none (laser outside 0..15, azimuth outside
+  // 0..35999 or outside the window).
+  std::int32_t cell(const Point& p) const {
+    if (p.laser >= kLasers || p.azimuth_cdeg >= 36000) return -1;
+    std::uint32_t b = p.azimuth_cdeg / kRangeGateBinCdeg;
+    if constexpr (kBins < kRangeGateTurnBins) {
+      b = b >= first_bin ? b - first_bin : b + kRangeGateTurnBins - first_bin;
+      if (b >= kBins) return -1;
+    }
+    return static_cast<std::int32_t>(p.laser * kBins + b);
+  }
+  // The table index of a cell of the whole turn (laser * 1800 + bin), or -1 outside the window.
+  std::int32_t cell_of_turn(std::size_t turn_cell) const {
+    const std::size_t laser = turn_cell / kRangeGateTurnBins, tb = turn_cell % kRangeGateTurnBins;
+    const std::size_t b = (tb + kRangeGateTurnBins - first_bin) % kRangeGateTurnBins;
+    return b < kBins ? static_cast<std::int32_t>(laser * kBins + b) : -1;
+  }
+  bool operator==(const RangeGateWindowOf&) const = default;
+};
+using RangeGateWindow = RangeGateWindowOf<kRangeGateBins>;
+
+// The cell of a point in `window` (the whole turn's by default), or -1 when it has none.
+inline std::int32_t range_gate_cell(const Point& p, const RangeGateWindow& window = {}) { return window.cell(p); }
 // A distance in the table's unit (rounded down, saturating).
 inline std::uint16_t range_gate_units(std::uint32_t distance_mm) {
   const std::uint32_t u = distance_mm / kRangeGateUnitMm;
@@ -106,18 +181,28 @@ class RangeGate {
   RangeGate(const RangeGate&) = delete;
   RangeGate& operator=(const RangeGate&) = delete;
 
-  void clear();
+  void clear();  // (keeps the window)
   bool valid() const { return valid_; }
   std::uint16_t margin_mm() const { return margin_mm_; }
+  const RangeGateWindow& window() const { return window_; }
+  // Clears the gate and sets the window the next set_turn_le16() reads into (a calibration file).
+  void set_window(const RangeGateWindow& window) {
+    clear();
+    window_ = window;
+  }
 
-  // Sets the gate from a table (kRangeGateCells values, 2 mm units, 0 = none) and its margin.
-  Status set(Span<const std::uint16_t> static_range_2mm, std::uint16_t margin_mm);
-  // The same table as little-endian bytes (2 x kRangeGateCells), as a calibration file holds it.
-  Status set_le16(ByteSpan static_range_2mm, std::uint16_t margin_mm);
+  // Sets the gate from a table (kRangeGateCells values in `window`, 2 mm units, 0 = none) and
+  // its margin.
+  Status set(Span<const std::uint16_t> static_range_2mm, std::uint16_t margin_mm, const RangeGateWindow& window = {});
+  // The whole turn's table as little-endian bytes (2 x kRangeGateTurnCells), as a calibration
+  // file holds it, into `window`: refused when a cell outside it has a static range.
+  Status set_turn_le16(ByteSpan static_range_2mm, std::uint16_t margin_mm, const RangeGateWindow& window);
   Span<const std::uint16_t> table() const { return Span<const std::uint16_t>(static_, kRangeGateCells); }
   std::uint32_t static_cells() const { return static_cells_; }
-  // The unsteady table (step 5): kRangeGateCells bytes, 0 = steady; set() clears it.
+  // The unsteady table (step 5): kRangeGateCells bytes in window(), 0 = steady; set() clears it.
   Status set_unsteady(ByteSpan unsteady);
+  // The same over the whole turn (kRangeGateTurnCells bytes, a calibration file's).
+  Status set_turn_unsteady(ByteSpan unsteady);
   ByteSpan unsteady() const { return ByteSpan(unsteady_, kRangeGateCells); }
   std::uint32_t unsteady_cells() const { return unsteady_cells_; }
 
@@ -125,7 +210,7 @@ class RangeGate {
   // An invalid gate lets everything through.
   bool foreground(const Point& p) const {
     if (!valid_) return true;
-    const std::int32_t c = range_gate_cell(p);
+    const std::int32_t c = window_.cell(p);
     if (c < 0) return true;
     return p.distance_mm < cut_[c];
   }
@@ -137,7 +222,7 @@ class RangeGate {
   // some sweeps of the empty scene is no evidence when it returns again.
   bool deep(const Point& p, std::uint32_t depth_mm) const {
     if (!valid_) return true;
-    const std::int32_t c = range_gate_cell(p);
+    const std::int32_t c = window_.cell(p);
     if (c < 0) return true;
     const std::uint64_t front = std::uint64_t{p.distance_mm} + depth_mm;
     if (unsteady_[c] != 0 && front > std::uint64_t{unsteady_[c] - 1u} * kUnsteadyUnitMm) return false;
@@ -164,6 +249,7 @@ class RangeGate {
   std::uint16_t margin_mm_ = 0;
   std::uint32_t static_cells_ = 0;
   std::uint32_t unsteady_cells_ = 0;
+  RangeGateWindow window_;
   bool valid_ = false;
 };
 
@@ -211,8 +297,9 @@ class RangeGateLearner {
   RangeGateLearner(const RangeGateLearner&) = delete;
   RangeGateLearner& operator=(const RangeGateLearner&) = delete;
 
-  // Starts learning from `sweeps` sweeps (1..kMaxCalibrationFrames).
-  Status begin(const RangeGateParams& params, std::uint16_t sweeps);
+  // Starts learning from `sweeps` sweeps (1..kMaxCalibrationFrames), into tables of `window`
+  // (the gate finish() writes has it).
+  Status begin(const RangeGateParams& params, std::uint16_t sweeps, const RangeGateWindow& window = {});
   bool started() const { return target_ > 0; }
   bool complete() const { return started() && report_.sweeps >= target_; }
   void abort() {
@@ -240,6 +327,7 @@ class RangeGateLearner {
   void count_sweep(const std::uint16_t* near, std::uint16_t* count, std::uint16_t* nearest) const;
 
   RangeGateParams params_;
+  RangeGateWindow window_;
   std::uint16_t target_ = 0;
   RangeGateReport report_;
   RangeGateLearnerBuffers& buffers_;

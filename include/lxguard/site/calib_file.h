@@ -104,7 +104,7 @@ struct CalibrationFileInfo {
 
 constexpr std::size_t calibration_file_bytes(std::uint16_t width, std::uint16_t height, bool range_gate = false,
                                              std::uint16_t version = kCalibrationFileVersion) {
-  const std::size_t gate_bytes = version >= 3 ? 3u * kRangeGateCells : 2u * kRangeGateCells;
+  const std::size_t gate_bytes = version >= 3 ? 3u * kRangeGateTurnCells : 2u * kRangeGateTurnCells;  // the whole turn
   return kCalibrationHeaderBytes + 3u * width * height + (range_gate ? gate_bytes : 0u) + 4u;
 }
 
