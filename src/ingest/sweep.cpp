@@ -16,6 +16,16 @@ std::uint16_t rpm_of(std::uint64_t daz_cdeg, std::uint64_t dt_us) {
   return static_cast<std::uint16_t>(rpm > 65535 ? 65535 : rpm);
 }
 
+// Packets missing in a gap of `gap` where one packet takes `per_packet` (0: unknown):
+// round(gap / per_packet) - 1, at least 0. Nearly every gap is one packet, which needs no division
+// (none in hardware on the Cortex-A5).
+std::uint32_t missing_packets(std::uint32_t gap, std::uint32_t per_packet) {
+  if (per_packet == 0) return 0;
+  const std::uint32_t rounded = gap + per_packet / 2;
+  if (rounded < 2 * per_packet) return 0;
+  return rounded / per_packet - 1;
+}
+
 }  // namespace
 
 Status Sweep::configure(const SweepConfig& config, Span<Point> buffer) {
@@ -119,7 +129,8 @@ void Sweep::advance_rotation() {
 
 // Window azimuth seen, [lo, hi) in window offsets. Gaps up to one block step (+2 cdeg) are the
 // sensor's azimuth jitter between packets, not missing data; a lost packet leaves 12 steps.
-void Sweep::account_coverage(std::int32_t lo, std::int32_t hi, std::int32_t step) {
+// (Inlined into its one caller: called per block.)
+__attribute__((always_inline)) inline void Sweep::account_coverage(std::int32_t lo, std::int32_t hi, std::int32_t step) {
   if (lo < 0) lo = 0;
   if (hi > width_cdeg_) hi = width_cdeg_;
   if (hi <= lo) return;
@@ -132,6 +143,20 @@ void Sweep::account_coverage(std::int32_t lo, std::int32_t hi, std::int32_t step
     covered_until_ = hi;
     cur_.last_azimuth_cdeg = static_cast<std::uint16_t>((config_.fov.start_cdeg + hi - 1) % kTurn);
   }
+}
+
+// The one place a decoded return becomes a Point (every decode path stores through it).
+static __attribute__((always_inline)) inline void store_point(Point* pt, std::int32_t x, std::int32_t y, std::int32_t z,
+                                                       std::uint32_t raw, std::uint32_t az, std::uint32_t laser,
+                                                       std::uint8_t refl, ReturnKind kind) {
+  pt->x_mm = static_cast<PointCoord>(x);  // inside the crop, which fits PointCoord (configure)
+  pt->y_mm = static_cast<PointCoord>(y);
+  pt->z_mm = static_cast<PointCoord>(z);
+  pt->distance_mm = 2u * raw;
+  pt->azimuth_cdeg = static_cast<std::uint16_t>(az);
+  pt->laser = static_cast<std::uint8_t>(laser);
+  pt->reflectivity = refl;
+  pt->return_kind = kind;
 }
 
 // Decodes one block (pair) into the current frame. kFilter: keep only returns whose window
@@ -164,15 +189,7 @@ static inline void decode_block(const DataPacket& p, std::size_t b, std::int32_t
       ++dropped;
       return;
     }
-    Point& pt = base[n++];
-    pt.x_mm = static_cast<PointCoord>(x);  // inside the crop, which fits PointCoord (configure)
-    pt.y_mm = static_cast<PointCoord>(y);
-    pt.z_mm = static_cast<PointCoord>(z);
-    pt.distance_mm = 2u * r.raw_distance;
-    pt.azimuth_cdeg = r.azimuth_cdeg;
-    pt.laser = r.laser;
-    pt.reflectivity = r.reflectivity;
-    pt.return_kind = r.kind;
+    store_point(&base[n++], x, y, z, r.raw_distance, r.azimuth_cdeg, r.laser, r.reflectivity, r.kind);
   });
   st->points += static_cast<std::uint32_t>(n - *count);
   st->returns += returns;
@@ -230,9 +247,11 @@ static void fill_laser_terms(const LaserGeometry& g, const DistanceWindow& windo
 // window, no azimuth or clock wrap inside it), where nearly every return of a dense scene goes:
 // the same returns, points and order (test_sweep compares them with geom's formulas), but one
 // per-laser record with the z test folded into the window, the block step's azimuth offsets from
-// a table, x and y tested as soon as they are known (a point carries no time of its own). Through
-// the generic lambda GCC spills most of the per-return state (about 100 instructions per return
-// on the Cortex-A5 build; this path takes about half).
+// a table, x and y tested as soon as they are known (a point carries no time of its own). A
+// channel (dual: both of its records) outside the window costs its loads and compares, nothing
+// more: most of the returns of a scene larger than the CR end there. Through the generic lambda
+// GCC spills most of the per-return state (about 100 instructions per return on the Cortex-A5
+// build).
 template <bool kDual>
 static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTerms* terms,
                                const std::uint8_t* delta, const CropBox& crop, Point* base,
@@ -247,47 +266,62 @@ static void decode_block_plain(const DataPacket& p, std::size_t b, const LaserTe
   Point* o = first;  // the caller made room for every return of the block
   // Returns = kept + cut by x or y: counted on the rejecting side, which is rare in a dense scene.
   std::uint32_t cut = 0;
-  const auto emit = [&](std::uint32_t raw, std::size_t ch, std::uint8_t refl, ReturnKind kind)
-                        __attribute__((always_inline)) {
-    const LaserTerms& l = terms[ch & 15];
+  // x_mm_of and y_mm_of with a base of their own for the cosines (one load each, no offset).
+  const std::int32_t* const sin_q30 = kSinQ30;
+  const std::int32_t* const cos_q30 = kSinQ30 + 9000;
+  const auto emit = [&](std::uint32_t raw, const LaserTerms& l, std::uint32_t laser, std::uint32_t az,
+                        std::uint8_t refl, ReturnKind kind) __attribute__((always_inline)) {
     const std::int32_t rxy = rxy_q8_split(raw, l.cos2_hi, l.cos2_lo);
-    const std::uint32_t az = az_block + delta[ch];  // < 36000: the caller checked the block
-    const std::int32_t x = x_mm_of(rxy, az);
-    const std::int32_t y = y_mm_of(rxy, az);
-    if (static_cast<std::uint32_t>(x) - x_lo > x_span || static_cast<std::uint32_t>(y) - y_lo > y_span) {
+    const std::int32_t x = round_shift_38(static_cast<std::int64_t>(rxy) * sin_q30[az]);
+    if (static_cast<std::uint32_t>(x) - x_lo > x_span) {
       ++cut;
       return;
     }
-    o->x_mm = static_cast<PointCoord>(x);
-    o->y_mm = static_cast<PointCoord>(y);
-    o->z_mm = static_cast<PointCoord>(z_mm_of(raw, l.sin2_q24, l.z_bias_q24));  // inside: the window holds only those
-    o->distance_mm = 2u * raw;
-    o->azimuth_cdeg = static_cast<std::uint16_t>(az);
-    o->laser = static_cast<std::uint8_t>(ch & 15);
-    o->reflectivity = refl;
-    o->return_kind = kind;
-    ++o;
+    const std::int32_t y = round_shift_38(static_cast<std::int64_t>(rxy) * cos_q30[az]);
+    if (static_cast<std::uint32_t>(y) - y_lo > y_span) {
+      ++cut;
+      return;
+    }
+    // z is inside: the window holds only those distances.
+    store_point(o++, x, y, z_mm_of(raw, l.sin2_q24, l.z_bias_q24), raw, az, laser, refl, kind);
   };
-  const auto in_window = [&](std::uint32_t raw, std::size_t ch) __attribute__((always_inline)) {
-    const LaserTerms& l = terms[ch & 15];
-    return raw - l.window_lo <= l.window_span;  // unsigned: below the window wraps high
-  };
+  // Channel ch = seq + laser (two firing sequences of 16 lasers): the laser's record is a pointer
+  // that steps with the channel.
   if constexpr (!kDual) {
     const ReturnKind kind = p.mode == ReturnMode::kLast ? ReturnKind::kLast : ReturnKind::kStrongest;
-    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += kRecordBytes) {
-      const std::uint32_t raw = load_le16(rec);
-      if (in_window(raw, ch)) emit(raw, ch, rec[2], kind);
+    for (std::size_t seq = 0; seq < kChannelsPerBlock; seq += kLasers) {
+      const LaserTerms* l = terms;
+      const std::uint8_t* d = delta + seq;
+      // Unrolled: a channel outside the window is then its load and compare.
+#pragma GCC unroll 16
+      for (std::uint32_t laser = 0; laser < kLasers; ++laser, ++l, rec += kRecordBytes) {
+        const std::uint32_t raw = load_le16(rec);
+        if (raw - l->window_lo <= l->window_span)  // unsigned: below the window wraps high
+          emit(raw, *l, laser, az_block + d[laser], rec[2], kind);  // < 36000: the caller checked the block
+      }
     }
   } else {
     // As for_block_returns_mode<true>: the even block holds the last return, the odd one the
-    // strongest (or the second strongest); identical records are one return.
-    for (std::size_t ch = 0; ch < kChannelsPerBlock; ++ch, rec += kRecordBytes) {
-      const std::uint32_t raw = load_le16(rec), raw2 = load_le16(rec + kBlockBytes);  // next block
-      const std::uint8_t refl = rec[2], refl2 = rec[kBlockBytes + 2];
-      const bool same = raw == raw2 && refl == refl2;
-      if (in_window(raw, ch)) emit(raw, ch, refl, same ? ReturnKind::kLastAndStrongest : ReturnKind::kLast);
-      if (!same && in_window(raw2, ch))
-        emit(raw2, ch, refl2, (raw == 0 || refl2 > refl) ? ReturnKind::kStrongest : ReturnKind::kSecond);
+    // strongest (or the second strongest); identical records are one return. Unrolled too: a
+    // channel outside the window is then its two loads and compares.
+    for (std::size_t seq = 0; seq < kChannelsPerBlock; seq += kLasers) {
+      const LaserTerms* l = terms;
+      const std::uint8_t* d = delta + seq;
+#pragma GCC unroll 16
+      for (std::uint32_t laser = 0; laser < kLasers; ++laser, ++l, rec += kRecordBytes) {
+        const std::uint32_t raw = load_le16(rec), raw2 = load_le16(rec + kBlockBytes);  // next block
+        const std::uint32_t lo = l->window_lo, span = l->window_span;
+        const bool in = raw - lo <= span, in2 = raw2 - lo <= span;
+        if (!in && !in2) continue;
+        const std::uint8_t refl = rec[2], refl2 = rec[kBlockBytes + 2];
+        const std::uint32_t az = az_block + d[laser];
+        if (raw == raw2 && refl == refl2) {  // one return (then in == in2): the common case, on its own path
+          emit(raw, *l, laser, az, refl, ReturnKind::kLastAndStrongest);
+          continue;
+        }
+        if (in) emit(raw, *l, laser, az, refl, ReturnKind::kLast);
+        if (in2) emit(raw2, *l, laser, az, refl2, (raw == 0 || refl2 > refl) ? ReturnKind::kStrongest : ReturnKind::kSecond);
+      }
     }
   }
   const auto kept = static_cast<std::uint32_t>(o - first);
@@ -326,14 +360,13 @@ __attribute__((always_inline)) inline Sweep::Continuity Sweep::follow_stream(con
     c.dt = 0;
     c.daz = 0;
   }
-  const std::uint64_t period_ns = p.period_ns();
-  std::int64_t lost_t = c.dt ? static_cast<std::int64_t>((c.dt * 1000 + period_ns / 2) / period_ns) - 1 : 0;
-  const std::uint64_t daz_lost = static_cast<std::uint64_t>(a);  // the azimuth gap, even across a clock jump
-  std::int64_t lost_a = prev_span_cdeg_ ? static_cast<std::int64_t>((daz_lost + prev_span_cdeg_ / 2) / prev_span_cdeg_) - 1 : 0;
-  std::int64_t lost = lost_t > lost_a ? lost_t : lost_a;
-  if (lost < 0) lost = 0;
+  // c.dt <= 1 s here, so the gap in ns fits 32 bits; the azimuth gap (even across a clock jump)
+  // is below a turn.
+  const std::uint32_t lost_t = missing_packets(static_cast<std::uint32_t>(c.dt) * 1000u, p.period_ns());
+  const std::uint32_t lost_a = missing_packets(static_cast<std::uint32_t>(a), prev_span_cdeg_);
+  std::uint32_t lost = lost_t > lost_a ? lost_t : lost_a;
   if (lost > 0xFFFFFF) lost = 0xFFFFFF;
-  packet_lost_ = static_cast<std::uint32_t>(lost);
+  packet_lost_ = lost;
   events_.add(SweepEvent::kLostPackets, packet_lost_);
   stream_daz_cdeg_ += c.daz;
   stream_dt_us_ += c.dt;
@@ -375,25 +408,9 @@ void Sweep::decode_in_window(const DataPacket& p, std::size_t b, std::int32_t lo
     decode_block_plain<false>(p, b, terms_, delta, config_.crop, base, count, &cur_);
 }
 
-void Sweep::process_packet(const DataPacket& p) {
-  ++counters_.data_packets;
-  last_mode_ = p.mode;
-  packet_lost_ = 0;
-  const Continuity c = follow_stream(p);
-  std::int32_t d0 = c.d0;
-  packet_continued_ = c.continued;
-  if (!c.continued) {
-    d0 = static_cast<std::int32_t>(config_.fov.offset_cdeg(p.azimuth_cdeg[0]));
-    state_ = FrameState::kIdle;
-  }
-  if (state_ == FrameState::kCollecting && c.continued) {
-    cur_.lost_packets += packet_lost_;
-    packet_lost_ = 0;
-    frame_daz_cdeg_ += c.daz;
-    frame_dt_us_ += c.dt;
-  }
-  packet_counted_ = false;
-
+// The packet's blocks in order: rotation advances, frames opened and closed, coverage, decode.
+// Returns the window offset of the last block (d0: the first block's).
+std::int32_t Sweep::walk_blocks(const DataPacket& p, std::int32_t d0) {
   const std::size_t stride = p.dual() ? 2 : 1;
   const std::int32_t az0 = p.azimuth_cdeg[0];
   const std::int32_t width = width_cdeg_;
@@ -432,6 +449,40 @@ void Sweep::process_packet(const DataPacket& p) {
       if (state_ == FrameState::kCollecting && hi >= width) complete_frame(false);  // left the window
     }
   }
+  return lo;
+}
+
+void Sweep::process_packet(const DataPacket& p) {
+  ++counters_.data_packets;
+  last_mode_ = p.mode;
+  packet_lost_ = 0;
+  const Continuity c = follow_stream(p);
+  std::int32_t d0 = c.d0;
+  packet_continued_ = c.continued;
+  if (!c.continued) {
+    d0 = static_cast<std::int32_t>(config_.fov.offset_cdeg(p.azimuth_cdeg[0]));
+    state_ = FrameState::kIdle;
+  }
+  if (state_ == FrameState::kCollecting && c.continued) {
+    cur_.lost_packets += packet_lost_;
+    packet_lost_ = 0;
+    frame_daz_cdeg_ += c.daz;
+    frame_dt_us_ += c.dt;
+  }
+  packet_counted_ = false;
+
+  const std::size_t stride = p.dual() ? 2 : 1;
+  const std::int32_t az0 = p.azimuth_cdeg[0];
+  // A packet wholly between the window's end and the next rotation (most packets of a narrow
+  // window), with no frame open, changes nothing but the stream state: walk_blocks would find no
+  // block to decode, no frame to close and no rotation to advance.
+  const std::size_t last = kBlocksPerPacket - stride;
+  std::int32_t off_last = static_cast<std::int32_t>(p.azimuth_cdeg[last]) - az0;
+  if (off_last < 0) off_last += kTurn;
+  const std::int32_t lo_last = d0 + off_last;
+  const bool passes_by = state_ != FrameState::kCollecting && d0 >= width_cdeg_ && lo_last < kTurn &&
+                         lo_last + p.step_cdeg[last] <= kTurn;
+  const std::int32_t lo = passes_by ? lo_last : walk_blocks(p, d0);
   have_prev_ = true;
   prev_last_d_ = lo;
   prev_last_az_ = p.azimuth_cdeg[kBlocksPerPacket - 1];
@@ -450,6 +501,16 @@ void Sweep::decode_known(const DataPacket& p) {
     geometry_model_ = id_.model();
   }
   process_packet(p);
+}
+
+void Sweep::set_crop(const CropBox& crop) {
+  if (crop == config_.crop) return;
+  config_.crop = crop;
+  if (geometry_model_ != Model::kUnknown) {  // else decode_known derives them with the geometry
+    window_ = make_distance_window(geometry_, config_.crop, config_.pose);
+    fill_laser_terms(geometry_, window_, config_.crop, terms_);
+  }
+  if (state_ == FrameState::kCollecting) cur_.crop_changed = true;
 }
 
 FeedResult Sweep::feed(ByteSpan payload) {

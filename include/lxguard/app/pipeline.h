@@ -200,8 +200,10 @@ class Pipeline {
 
  private:
   // Pipeline::process in its steps, in order (each documented where it is defined).
-  const FrameReport* process(const Frame& frame);
-  Span<const Point> crop_to_cr(Span<const Point> points, FrameReport* r);
+  // from_sweep: the frame is the sweep's (else on_frame's, cropped as the configured sweep would).
+  const FrameReport* process(const Frame& frame, bool from_sweep);
+  Span<const Point> crop_to_cr(const Frame& frame, bool from_sweep, FrameReport* r);
+  void fit_sweep_crop();
   void run_front_end(Span<const Point> cr_points, FrameReport* r);
   void classify_faults(const FrameStats& stats, FrameReport* r) const;
   ImageView rasterise();
@@ -227,8 +229,9 @@ class Pipeline {
   bool configured_ = false;
   NetCounters net_counters_;
   Sweep sweep_;
-  // The one frame buffer: the sweep's frame (crop with the guard band), filtered in place to the
-  // CR's points (crop_to_cr).
+  // The one frame buffer: the sweep's frame (while calibrating with the range gate: the crop with
+  // its guard band, filtered in place to the CR's points by crop_to_cr; with a model the sweep
+  // crops to the CR itself: fit_sweep_crop).
   Point points_[kMaxFramePoints];
   Span<const Point> last_points_;
   PointsObserver cr_observer_ = nullptr;
