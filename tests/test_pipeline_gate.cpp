@@ -364,6 +364,8 @@ TEST_CASE("pipeline gate: a 0.3 m object and a sparse target: found by the small
   CHECK(frames_found(thin, 0, 40).found == 0);
   const Found t = frames_found(thin, 60, 40);
   CHECK(t.seen >= 10);  // (the firings miss it altogether in some sweeps)
+  // (Its objects hold 4 returns or more: strong enough for the persistence rule, persistence.h,
+  // to let them alarm at once.)
   CHECK(t.found == t.seen);
 }
 
