@@ -53,6 +53,9 @@ Status Pipeline::configure(const PipelineSettings& s) {
   if (!s.map.valid() || s.map.width > kMaxImageWidth || s.map.height > kMaxImageHeight)
     return Status(StatusCode::kInvalidArgument, "image: size must be 1.." LXG_STRINGIFY(LXG_MAX_IMAGE_WIDTH) " x 1.." LXG_STRINGIFY(LXG_MAX_IMAGE_HEIGHT));
   if (!s.cr.valid()) return Status(StatusCode::kInvalidArgument, "cr_mm: min must be below max");
+  // The sweep crops to the CR itself too (fit_sweep_crop): it must fit the points (point.h).
+  if (!LXG_WIDE_POINTS && !s.cr.within(kMaxPointCoordMm))
+    return Status(StatusCode::kInvalidArgument, "cr_mm: beyond the points' 16-bit coordinates (LXG_WIDE_POINTS=1 for more)");
   LXG_TRY(validate(s.calibration));
   LXG_TRY(validate(s.update));
   LXG_TRY(validate(s.range_gate));
@@ -61,7 +64,14 @@ Status Pipeline::configure(const PipelineSettings& s) {
   LXG_TRY(validate(s.objects));
   if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned)
     LXG_TRY(validate_gate_sweeps(s.range_gate, s.calibration.frames));
+  // The range gate's tables cover the FoV's window (range_gate.h): a FoV wider than they hold
+  // takes no gate (refused here when one is wanted, and in a calibration file).
+  RangeGateWindow window;
+  const Status window_fits = RangeGateWindow::for_fov(s.sweep.fov.start_cdeg, s.sweep.fov.width_cdeg(), &window);
+  if (!window_fits.is_ok() && s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned)
+    return window_fits;
   LXG_TRY(sweep_.configure(s.sweep, Span<Point>(points_, kMaxFramePoints)));
+  gate_.set_window(window);
   tracker_ = Tracker{};  // a new configuration is a new life: track IDs from 1 again
   LXG_TRY(tracker_.configure(s.tracker));
   LXG_TRY(alarm_.configure(s.alarm));
@@ -393,7 +403,7 @@ void Pipeline::finish_report(bool had_model, FrameReport* r) {
 // is calibrate_step's to act on.
 Status Pipeline::add_gate_sweep(Span<const Point> with_guard_band, std::uint32_t frame) {
   Status st = Status::ok();
-  if (!gate_learner_.started()) st = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames);
+  if (!gate_learner_.started()) st = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames, gate_.window());
   if (st.is_ok()) st = gate_learner_.add_sweep(with_guard_band, frame);
   return st;
 }
@@ -451,12 +461,15 @@ void Pipeline::calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport
   }
 }
 
-// Whether monitoring's scratch (`phase`) may use the phase buffers (pipeline.h): the range gate's
-// learning does not hold them. Never otherwise by construction (no cluster or update runs while
-// calibrating); a breach is refused, never two users writing one storage.
+// Whether monitoring's scratch (`phase`) may use the phase buffers (pipeline.h): neither the
+// range gate's learning nor the band calibration holds them. Never otherwise by construction (no
+// cluster or update runs while calibrating); a breach is refused, never two users writing one
+// storage.
 Status Pipeline::phase_buffers_free(Phase phase) const {
   if (phase != Phase::kGate && (gate_learner_.started() || gate_learner_.counting_band()))
     return Status(StatusCode::kInternal, "phase buffers: the range gate's learning holds them");
+  if (phase != Phase::kGate && calibrator_.started())
+    return Status(StatusCode::kInternal, "phase buffers: the band calibration holds them");
   return Status::ok();
 }
 
