@@ -232,7 +232,9 @@ class RangeGate {
   // none or the gate is invalid. (The segmenter asks whether a gap is a static occluder's shadow.)
   std::uint32_t static_mm(std::uint8_t laser, std::uint32_t azimuth_cdeg) const {
     if (!valid_ || laser >= kLasers || azimuth_cdeg >= 36000) return 0;
-    return std::uint32_t{static_[laser * kRangeGateBins + azimuth_cdeg / kRangeGateBinCdeg]} * kRangeGateUnitMm;
+    // Through the window: the firmware's tables hold the FoV's bins only, not the turn.
+    const std::int32_t c = window_.cell_of_turn(std::size_t{laser} * kRangeGateTurnBins + azimuth_cdeg / kRangeGateBinCdeg);
+    return c < 0 ? 0 : std::uint32_t{static_[c]} * kRangeGateUnitMm;
   }
 
   // Moves the points of points[0, n) that are deep (above) to the front, in no particular order;
