@@ -56,7 +56,8 @@ Config unusual() {
   c.background.isolated_range_mm = 420;
   c.background.isolated_range_pct = 9;
   c.background.range_min_sweeps = 3;
-  c.tracker = {7, 2500, 20000, 9000, 1500000};
+  c.tracker = {7, 2500, 20000, 9000, 1500000, 310, 120, 90, 2100};
+  c.segments = {900, 450, 40, 300, 4, 150};
   c.alarm.hold_off_frames = 10;
   c.node.id = 0xDEADBEEFu;
   c.uplink = {lxg::ipv4(172, 16, 1, 2), 5600, 100};
@@ -77,7 +78,7 @@ std::string decode_reason(const std::vector<std::uint8_t>& b, Config* out = null
 }
 
 void fix_crc(std::vector<std::uint8_t>& b) {
-  lxg::store_le32(b.data() + 168, lxg::crc32(lxg::ByteSpan(b.data(), 168)));
+  lxg::store_le32(b.data() + 188, lxg::crc32(lxg::ByteSpan(b.data(), 188)));
 }
 
 }  // namespace
@@ -278,9 +279,9 @@ TEST_CASE("config blob: layout at the documented offsets") {
   const Config c = unusual();
   const auto b = blob_of(c);
   CHECK(std::memcmp(b.data(), "LXGC", 4) == 0);
-  CHECK(lxg::load_le16(b.data() + 4) == 6);
+  CHECK(lxg::load_le16(b.data() + 4) == 7);
   CHECK(lxg::load_le16(b.data() + 6) == 0);
-  CHECK(lxg::load_le32(b.data() + 8) == 172);
+  CHECK(lxg::load_le32(b.data() + 8) == 192);
   CHECK(lxg::load_le32(b.data() + 12) == lxg::ipv4(10, 0, 0, 7));
   CHECK(lxg::load_le16(b.data() + 16) == 2370);
   CHECK(lxg::load_le16(b.data() + 18) == 8310);
@@ -336,7 +337,18 @@ TEST_CASE("config blob: layout at the documented offsets") {
   CHECK(b[163] == 0);
   CHECK(lxg::load_le16(b.data() + 164) == 650);
   CHECK(lxg::load_le16(b.data() + 166) == 1300);
-  CHECK(lxg::load_le32(b.data() + 168) == lxg::crc32(lxg::ByteSpan(b.data(), 168)));
+  CHECK(lxg::load_le16(b.data() + 168) == 310);  // tracker.manoeuvre_mm
+  CHECK(lxg::load_le16(b.data() + 170) == 120);
+  CHECK(lxg::load_le16(b.data() + 172) == 90);
+  CHECK(lxg::load_le16(b.data() + 174) == 2100);
+  CHECK(lxg::load_le16(b.data() + 176) == 900);  // segments.theta_cdeg
+  CHECK(lxg::load_le16(b.data() + 178) == 450);
+  CHECK(lxg::load_le16(b.data() + 180) == 40);
+  CHECK(lxg::load_le16(b.data() + 182) == 300);
+  CHECK(b[184] == 4);
+  CHECK(b[185] == 0);
+  CHECK(lxg::load_le16(b.data() + 186) == 150);
+  CHECK(lxg::load_le32(b.data() + 188) == lxg::crc32(lxg::ByteSpan(b.data(), 188)));
 }
 
 TEST_CASE("config blob: round trips default and unusual configs") {
@@ -436,6 +448,15 @@ TEST_CASE("config blob: every corruption is refused and named") {
       {161, 6, "detect.persist_sweeps: M (the first) must be 1..N"},
       {162, 9, "detect.persist_sweeps: N (the second) must be 1..8"},
       {163, 1, "config blob: reserved bytes not zero"},
+      {169, 0x30, "tracker.manoeuvre_mm: must be 0..10000"},
+      {171, 0x30, "tracker.size_change_mm: must be 0..10000"},
+      {173, 0x30, "tracker.fragment_slack_mm: must be 0..10000"},
+      {175, 0x30, "tracker.size_gate_mm: must be 0..10000"},
+      {177, 0x30, "segments.theta_cdeg: must be 1..8900"},
+      {180, 0xFF, "segments.max_gap_cdeg: must be 1..200"},
+      {184, 0, "segments.min_points: must be 1..255"},
+      {185, 1, "config blob: reserved bytes not zero"},
+      {186, 0xFF, "segments.occluded_gap_cdeg: must be 0..200"},
       {72, 0, "image.width: must be 1..256"},  // with byte 73 also cleared below: width 0
   };
   for (const Edit& e : edits) {

@@ -32,6 +32,10 @@ Status Sweep::configure(const SweepConfig& config, Span<Point> buffer) {
   if (!config.fov.valid()) return Status(StatusCode::kInvalidArgument, "sweep: fov_cdeg values must be 0..35999");
   if (!config.crop.valid()) return Status(StatusCode::kInvalidArgument, "sweep: cr_mm has a min above its max");
   if (buffer.empty()) return Status(StatusCode::kInvalidArgument, "sweep: empty frame buffer");
+  if (!LXG_WIDE_POINTS && !config.crop.within(kMaxPointCoordMm))
+    return Status(StatusCode::kInvalidArgument,
+                  "sweep: cr_mm (with the range gate's guard band) beyond the points' +-" LXG_STRINGIFY(
+                      LXG_POINT_COORD_LIMIT_MM) " mm (16-bit coordinates; LXG_WIDE_POINTS=1 for more)");
   config_ = config;
   width_cdeg_ = static_cast<std::int32_t>(config.fov.width_cdeg());
   buffer_ = buffer;
@@ -145,9 +149,9 @@ __attribute__((always_inline)) inline void Sweep::account_coverage(std::int32_t 
 static __attribute__((always_inline)) inline void store_point(Point* pt, std::int32_t x, std::int32_t y, std::int32_t z,
                                                        std::uint32_t raw, std::uint32_t az, std::uint32_t laser,
                                                        std::uint8_t refl, ReturnKind kind) {
-  pt->x_mm = x;
-  pt->y_mm = y;
-  pt->z_mm = z;
+  pt->x_mm = static_cast<PointCoord>(x);  // inside the crop, which fits PointCoord (configure)
+  pt->y_mm = static_cast<PointCoord>(y);
+  pt->z_mm = static_cast<PointCoord>(z);
   pt->distance_mm = 2u * raw;
   pt->azimuth_cdeg = static_cast<std::uint16_t>(az);
   pt->laser = static_cast<std::uint8_t>(laser);

@@ -14,8 +14,19 @@ Status bad(const char* reason) { return Status(StatusCode::kInvalidArgument, rea
 
 bool within(std::int32_t v, std::int32_t limit) { return v >= -limit && v <= limit; }
 
+// The CR's reach: the VLP-16's on the host; in a build with 16-bit points (point.h) the crop box,
+// the CR grown by the range gate's guard band, must fit their coordinates.
+#if LXG_WIDE_POINTS
+constexpr std::int32_t kMaxCrMm = kMaxCoordinateMm;
+#define LXG_CR_LIMIT "+-100000 mm"
+#else
+constexpr std::int32_t kMaxCrMm = kMaxPointCoordMm - kRangeGateGuardMm;
+static_assert(kMaxCrMm == 32267, "the message below");
+#define LXG_CR_LIMIT "+-32267 mm in this build (16-bit points, the range gate's guard band; LXG_WIDE_POINTS=1 for more)"
+#endif
+
 Status check_range(const RangeMm& r, const char* not_ordered, const char* too_far) {
-  if (!within(r.min_mm, kMaxCoordinateMm) || !within(r.max_mm, kMaxCoordinateMm)) return bad(too_far);
+  if (!within(r.min_mm, kMaxCrMm) || !within(r.max_mm, kMaxCrMm)) return bad(too_far);
   if (r.min_mm >= r.max_mm) return bad(not_ordered);
   return Status::ok();
 }
@@ -23,6 +34,9 @@ Status check_range(const RangeMm& r, const char* not_ordered, const char* too_fa
 // The one description of the blob layout (config.h table), used for writing and for reading:
 // `Io` is a writer taking values or a reader filling references. Reserved fields go through
 // `reserved` so the reader can insist on zeros.
+// The tracker's learned-mode distances (tracker.h) in the blob's 16-bit fields.
+constexpr std::uint16_t kMaxTrackerRuleMm = 10000;
+
 template <typename Io, typename C>
 void blob_fields(Io& io, C& c) {
   io.u32(c.lidar.source_ip);
@@ -75,6 +89,17 @@ void blob_fields(Io& io, C& c) {
   io.reserved8();
   io.u16(c.detect.persist_radius_mm);
   io.u16(c.detect.persist_edge_mm);
+  io.u16(c.tracker.manoeuvre_mm);
+  io.u16(c.tracker.size_change_mm);
+  io.u16(c.tracker.fragment_slack_mm);
+  io.u16(c.tracker.size_gate_mm);
+  io.u16(c.segments.theta_cdeg);
+  io.u16(c.segments.max_jump_mm);
+  io.u16(c.segments.max_gap_cdeg);
+  io.u16(c.segments.merge_gap_mm);
+  io.u8(c.segments.min_points);
+  io.reserved8();
+  io.u16(c.segments.occluded_gap_cdeg);
 }
 
 struct BlobWriter : FieldWriter {
@@ -115,9 +140,9 @@ Status validate(const Config& c) {
   if (c.fov.start_cdeg == c.fov.end_cdeg)
     return bad("fov_cdeg: start and end must differ ([0, 36000] is the full circle)");
 
-  LXG_TRY(check_range(c.cr.x, "cr_mm.x: min must be below max", "cr_mm.x: must be within +-100000 mm"));
-  LXG_TRY(check_range(c.cr.y, "cr_mm.y: min must be below max", "cr_mm.y: must be within +-100000 mm"));
-  LXG_TRY(check_range(c.cr.z, "cr_mm.z: min must be below max", "cr_mm.z: must be within +-100000 mm"));
+  LXG_TRY(check_range(c.cr.x, "cr_mm.x: min must be below max", "cr_mm.x: must be within " LXG_CR_LIMIT));
+  LXG_TRY(check_range(c.cr.y, "cr_mm.y: min must be below max", "cr_mm.y: must be within " LXG_CR_LIMIT));
+  LXG_TRY(check_range(c.cr.z, "cr_mm.z: min must be below max", "cr_mm.z: must be within " LXG_CR_LIMIT));
 
   if (c.image.width == 0 || c.image.width > kMaxImageWidth) return bad("image.width: must be 1.." LXG_STRINGIFY(LXG_MAX_IMAGE_WIDTH));
   if (c.image.height == 0 || c.image.height > kMaxImageHeight) return bad("image.height: must be 1.." LXG_STRINGIFY(LXG_MAX_IMAGE_HEIGHT));
@@ -145,10 +170,21 @@ Status validate(const Config& c) {
   LXG_TRY(validate(isolated_params(c)));
   LXG_TRY(validate(object_params(c)));  // judged as written, whether or not a range gate makes it act
   LXG_TRY(validate(persistence_params(c)));  // so is this
-  if (range_gate_active(c)) LXG_TRY(validate_gate_sweeps(range_gate_params(c), c.background.calibration_frames));
+  if (range_gate_active(c)) {
+    LXG_TRY(validate_gate_sweeps(range_gate_params(c), c.background.calibration_frames));
+    // The gate's tables hold the FoV's window of a build's capacity (range_gate.h).
+    const std::uint32_t start = c.fov.start_cdeg, end = c.fov.end_cdeg % 36000u;
+    RangeGateWindow window;
+    LXG_TRY(RangeGateWindow::for_fov(start, end == start ? 36000u : (end + 36000u - start) % 36000u, &window));
+  }
   if (c.tracker.max_disappeared > kMaxDisappearedFrames)
     return bad("tracker.max_disappeared: must be 0..1000");
+  if (c.tracker.manoeuvre_mm > kMaxTrackerRuleMm) return bad("tracker.manoeuvre_mm: must be 0..10000");
+  if (c.tracker.size_change_mm > kMaxTrackerRuleMm) return bad("tracker.size_change_mm: must be 0..10000");
+  if (c.tracker.fragment_slack_mm > kMaxTrackerRuleMm) return bad("tracker.fragment_slack_mm: must be 0..10000");
+  if (c.tracker.size_gate_mm > kMaxTrackerRuleMm) return bad("tracker.size_gate_mm: must be 0..10000");
   LXG_TRY(validate(tracker_params(c)));  // gate, gains, gap: the tracker's own rules
+  LXG_TRY(validate(segment_params(c)));   // the segmenter's, named "segments.*"
   if (c.alarm.hold_off_frames > kMaxHoldOffFrames) return bad("alarm.hold_off_frames: must be 0..1000");
 
   if (c.node.id == 0) return bad("node.id: must be 1..4294967295");
