@@ -5,12 +5,6 @@ namespace {
 
 Status bad(const char* reason) { return Status(StatusCode::kInvalidArgument, reason); }
 
-int popcount8(std::uint8_t v) {
-  int n = 0;
-  for (; v != 0; v = static_cast<std::uint8_t>(v & (v - 1))) ++n;
-  return n;
-}
-
 }  // namespace
 
 Status validate(const PersistenceParams& p) {
@@ -86,7 +80,7 @@ std::size_t Persistence::step(Span<const Object> objects, bool frame_ok, bool* a
     taken[at] = true;
     for (int a = 0; a < 3; ++a) c.centroid_mm[a] = o.centroid_mm[a];
     c.seen = static_cast<std::uint8_t>(c.seen | 1u);
-    const bool alarm = is_strong || c.confirmed != 0 || popcount8(c.seen) >= params_.sweeps_m;
+    const bool alarm = is_strong || c.confirmed != 0 || __builtin_popcount(c.seen) >= params_.sweeps_m;
     if (alarm) c.confirmed = 1;
     alarm_now[k] = alarm;
     held += alarm ? 0 : 1;
