@@ -23,8 +23,10 @@ lxg::IsolatedParams on() {
 }
 
 std::vector<lxg::Point> run(std::vector<lxg::Point> pts, const lxg::IsolatedParams& prm = on()) {
-  std::vector<std::uint8_t> marks(pts.size() + 1);
+  // Stale scratch (every bit set) must not matter, and the word past the scratch is not touched.
+  std::vector<std::uint32_t> marks(lxg::isolated_mark_words(pts.size()) + 1, ~0u);
   const std::size_t n = lxg::drop_isolated(pts.data(), pts.size(), prm, marks.data());
+  CHECK(marks.back() == ~0u);
   pts.resize(n);
   return pts;
 }
@@ -118,8 +120,12 @@ TEST_CASE("isolated: disabled keeps everything; empty input") {
   CHECK_FALSE(off.enabled);  // off by default (isolated.h says why)
   CHECK(run({pt(3, 10, 4000)}, off).size() == 1);
   CHECK(run({}).empty());
-  std::uint8_t mark = 0;
+  std::uint32_t mark = 0;
   CHECK(lxg::drop_isolated(nullptr, 0, on(), &mark) == 0);
+  CHECK(lxg::isolated_mark_words(0) == 0);
+  CHECK(lxg::isolated_mark_words(1) == 1);
+  CHECK(lxg::isolated_mark_words(32) == 1);
+  CHECK(lxg::isolated_mark_words(33) == 2);
 }
 
 TEST_CASE("isolated: equals the pairwise definition on random firing-ordered frames") {

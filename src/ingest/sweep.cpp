@@ -152,9 +152,10 @@ static __attribute__((always_inline)) inline void store_point(Point* pt, std::in
   pt->x_mm = static_cast<PointCoord>(x);  // inside the crop, which fits PointCoord (configure)
   pt->y_mm = static_cast<PointCoord>(y);
   pt->z_mm = static_cast<PointCoord>(z);
-  pt->distance_mm = 2u * raw;
+  // (raw <= 65535 and laser <= 15: the masks only tell a packed point's narrow fields, point.h)
+  pt->distance_mm = (2u * raw) & 0x3FFFFu;
   pt->azimuth_cdeg = static_cast<std::uint16_t>(az);
-  pt->laser = static_cast<std::uint8_t>(laser);
+  pt->laser = static_cast<std::uint8_t>(laser & 15u);
   pt->reflectivity = refl;
   pt->return_kind = kind;
 }

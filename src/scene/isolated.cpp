@@ -24,13 +24,17 @@ bool backs_up(const Point& p, const Point& q, const IsolatedParams& prm) {
   return d <= (pct_mm > prm.range_tolerance_mm ? pct_mm : prm.range_tolerance_mm);
 }
 
+// The scratch's bit of point i (isolated.h isolated_mark_words).
+static inline bool marked(const std::uint32_t* marks, std::size_t i) { return (marks[i >> 5] >> (i & 31u)) & 1u; }
+static inline void mark(std::uint32_t* marks, std::size_t i) { marks[i >> 5] |= 1u << (i & 31u); }
+
 std::size_t drop_isolated(Point* points, std::size_t count, const IsolatedParams& params,
-                          std::uint8_t* marks) {
+                          std::uint32_t* marks) {
   if (!params.enabled) return count;
-  for (std::size_t i = 0; i < count; ++i) marks[i] = 0;
+  for (std::size_t w = 0; w < isolated_mark_words(count); ++w) marks[w] = 0;
   const std::uint32_t gap = params.max_gap_cdeg;
   for (std::size_t i = 0; i < count; ++i) {
-    if (marks[i]) continue;  // already backed up by an earlier point (the relation is symmetric)
+    if (marked(marks, i)) continue;  // already backed up by an earlier point (the relation is symmetric)
     const Point& p = points[i];
     // Points are in firing order, so azimuth only moves forward along the array (modulo the
     // turn): walk each way until the window is left. A forward distance of more than half a
@@ -40,7 +44,7 @@ std::size_t drop_isolated(Point* points, std::size_t count, const IsolatedParams
       const std::uint32_t ahead = forward_cdeg(p.azimuth_cdeg, points[j].azimuth_cdeg);
       if (ahead > gap && ahead < 18000u) break;
       if (ahead <= gap && backs_up(p, points[j], params)) {
-        marks[j] = 1;  // j is backed up by p too
+        mark(marks, j);  // j is backed up by p too
         found = true;
       }
     }
@@ -49,11 +53,11 @@ std::size_t drop_isolated(Point* points, std::size_t count, const IsolatedParams
       if (behind > gap && behind < 18000u) break;
       if (behind <= gap && backs_up(p, points[j], params)) found = true;
     }
-    if (found) marks[i] = 1;
+    if (found) mark(marks, i);
   }
   std::size_t kept = 0;
   for (std::size_t i = 0; i < count; ++i)
-    if (marks[i]) points[kept++] = points[i];
+    if (marked(marks, i)) points[kept++] = points[i];
   return kept;
 }
 

@@ -31,9 +31,31 @@ using PointCoord = std::int16_t;
 // Every coordinate a point can hold is within +-kMaxPointCoordMm (symmetric: -32767..32767).
 inline constexpr std::int32_t kMaxPointCoordMm = LXG_POINT_COORD_LIMIT_MM;
 
-// What the stages after the crop read, and what `lxguard decode` prints: 24 bytes with wide
-// coordinates, 16 with compact ones; one frame buffer of kMaxFramePoints of them (limits.h). No
-// time per point: the frame's time (FrameStats::t_us) is what the pipeline reports and tracks with.
+// What the stages after the crop read, and what `lxguard decode` prints. No time per point: the
+// frame's time (FrameStats::t_us) is what the pipeline reports and tracks with. One frame buffer of
+// kMaxFramePoints of them (limits.h), the firmware's largest buffer, so its points are packed
+// (CompactPoint, 12 bytes); the host keeps plain fields (24 bytes) with its 32-bit coordinates.
+//
+// CompactPoint: 16-bit coordinates and the rest in one 32-bit word. The distance is the VLP-16's
+// u16 in 2 mm units times 2 (at most 131,070 mm: 17 bits, 18 kept so that the word has no unused
+// bit), the laser 0..15, the return kind 0..3. The fields keep the names and values of the wide
+// point, so every stage reads both alike; a value beyond a field's width cannot arise from a
+// VLP-16 return (sweep.cpp store_point is the one writer in device code).
+struct CompactPoint {
+  std::int16_t x_mm = 0;
+  std::int16_t y_mm = 0;
+  std::int16_t z_mm = 0;
+  std::uint16_t azimuth_cdeg = 0;   // interpolated, 0..35999
+  std::uint32_t distance_mm : 18 = 0;
+  std::uint32_t laser : 4 = 0;      // 0..15
+  ReturnKind return_kind : 2 = ReturnKind::kStrongest;
+  std::uint8_t reflectivity = 0;
+};
+inline constexpr std::uint32_t kCompactPointMaxDistanceMm = (1u << 18) - 1u;
+static_assert(sizeof(CompactPoint) == 12, "three words: the frame buffer's size is planned with these points");
+static_assert(__has_unique_object_representations(CompactPoint), "no padding: points compare bytewise");
+
+#if LXG_WIDE_POINTS
 struct Point {
   PointCoord x_mm = 0;
   PointCoord y_mm = 0;
@@ -44,6 +66,9 @@ struct Point {
   std::uint8_t reflectivity = 0;
   ReturnKind return_kind = ReturnKind::kStrongest;
 };
-static_assert(sizeof(Point) == (LXG_WIDE_POINTS ? 24 : 16), "the frame buffer's size is planned with these points");
+static_assert(sizeof(Point) == 24, "the frame buffer's size is planned with these points");
+#else
+using Point = CompactPoint;
+#endif
 
 }  // namespace lxg

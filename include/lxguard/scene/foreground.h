@@ -17,7 +17,7 @@
 // (raster, measure_objects) minds the order.
 // Memory: the foreground's points are filtered into the caller's `work` span, which may be the
 // CR points' own storage (the Pipeline: its one frame buffer, filtered in place); the stage owns
-// the isolated filter's marks and the cluster finder (kMaxFramePoints each): make it a static
+// the isolated filter's marks (a bit per point) and the cluster finder (kMaxFramePoints each): make it a static
 // object or a member of one.
 #pragma once
 
@@ -92,7 +92,7 @@ class ForegroundStage {
   Segmenter& segmenter() { return segmenter_; }
 
  private:
-  std::uint8_t isolated_marks_[kMaxFramePoints];
+  std::uint32_t isolated_marks_[isolated_mark_words(kMaxFramePoints)];  // one bit per point
   ClusterFinder clusters_;
   Segmenter segmenter_;
   Foreground result_;

@@ -60,11 +60,15 @@ inline constexpr std::uint32_t forward_cdeg(std::uint16_t a, std::uint16_t b) {
 // p's laser or the one just above or below it, at a range within the tolerance of p's.
 bool backs_up(const Point& p, const Point& q, const IsolatedParams& params);
 
+// Scratch words drop_isolated needs for `count` points: one bit per point (a byte each was the
+// firmware's fourth largest buffer at kMaxFramePoints).
+inline constexpr std::size_t isolated_mark_words(std::size_t count) { return (count + 31u) / 32u; }
+
 // Compacts points[0..count) in place to the returns that have a neighbour (order kept) and
-// returns how many are left. `marks` is the caller's scratch of `count` bytes (the decision of
-// every point is taken on the whole frame before any point moves). With params.enabled false,
-// keeps everything.
+// returns how many are left. `marks` is the caller's scratch of isolated_mark_words(count) words
+// (the decision of every point is taken on the whole frame before any point moves). With
+// params.enabled false, keeps everything.
 std::size_t drop_isolated(Point* points, std::size_t count, const IsolatedParams& params,
-                          std::uint8_t* marks);
+                          std::uint32_t* marks);
 
 }  // namespace lxg

@@ -1,0 +1,75 @@
+// point: the firmware's packed point (CompactPoint) holds every value a VLP-16 return inside a
+// 16-bit crop can take, field by field, as the host's wide point does.
+#include <catch2/catch.hpp>
+
+#include <cstdint>
+#include <cstring>
+
+#include "lxguard/base/point.h"
+
+namespace {
+
+lxg::CompactPoint packed(std::int16_t x, std::int16_t y, std::int16_t z, std::uint16_t az, std::uint32_t raw,
+                         std::uint32_t laser, std::uint8_t refl, lxg::ReturnKind kind) {
+  lxg::CompactPoint p;  // written as sweep.cpp store_point writes it
+  p.x_mm = x;
+  p.y_mm = y;
+  p.z_mm = z;
+  p.distance_mm = (2u * raw) & 0x3FFFFu;
+  p.azimuth_cdeg = az;
+  p.laser = static_cast<std::uint8_t>(laser & 15u);
+  p.reflectivity = refl;
+  p.return_kind = kind;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("point: the packed point is 12 bytes and holds every field's range") {
+  STATIC_REQUIRE(sizeof(lxg::CompactPoint) == 12);
+  CHECK(lxg::kCompactPointMaxDistanceMm >= 2u * 65535u);  // the VLP-16's farthest return
+  const lxg::ReturnKind kinds[] = {lxg::ReturnKind::kStrongest, lxg::ReturnKind::kLast, lxg::ReturnKind::kSecond,
+                                   lxg::ReturnKind::kLastAndStrongest};
+  const std::uint32_t raws[] = {0u, 1u, 250u, 32767u, 32768u, 65534u, 65535u};
+  const std::int16_t coords[] = {-32767, -1, 0, 1, 32767};
+  for (std::uint32_t laser = 0; laser < 16; ++laser)
+    for (const lxg::ReturnKind kind : kinds)
+      for (const std::uint32_t raw : raws)
+        for (const std::int16_t c : coords) {
+          const auto refl = static_cast<std::uint8_t>(laser * 17u);
+          const auto az = static_cast<std::uint16_t>(raw % 36000u);
+          const lxg::CompactPoint p = packed(c, static_cast<std::int16_t>(-c), c, az, raw, laser, refl, kind);
+          INFO("laser " << laser << " raw " << raw << " coord " << c);
+          CHECK(p.x_mm == c);
+          CHECK(p.y_mm == -c);
+          CHECK(p.z_mm == c);
+          CHECK(p.azimuth_cdeg == az);
+          CHECK(p.distance_mm == 2u * raw);
+          CHECK(p.laser == laser);
+          CHECK(p.reflectivity == refl);
+          CHECK(p.return_kind == kind);
+        }
+}
+
+TEST_CASE("point: packed fields do not disturb their neighbours in the word") {
+  // Every field at its maximum, then each set to 0 in turn: the others keep their values.
+  const lxg::CompactPoint all = packed(32767, 32767, 32767, 35999, 65535, 15, 255, lxg::ReturnKind::kLastAndStrongest);
+  lxg::CompactPoint p = all;
+  p.distance_mm = 0;
+  CHECK(p.laser == 15u);
+  CHECK(p.return_kind == lxg::ReturnKind::kLastAndStrongest);
+  CHECK(p.reflectivity == 255);
+  CHECK(p.azimuth_cdeg == 35999);
+  p = all;
+  p.laser = 0;
+  CHECK(p.distance_mm == 131070u);
+  CHECK(p.return_kind == lxg::ReturnKind::kLastAndStrongest);
+  p = all;
+  p.return_kind = lxg::ReturnKind::kStrongest;
+  CHECK(p.distance_mm == 131070u);
+  CHECK(p.laser == 15u);
+  CHECK(p.reflectivity == 255);
+  // No padding: two points built alike compare equal bytewise (the sweep tests compare frames so).
+  const lxg::CompactPoint q = packed(32767, 32767, 32767, 35999, 65535, 15, 255, lxg::ReturnKind::kLastAndStrongest);
+  CHECK(std::memcmp(&all, &q, sizeof q) == 0);
+}
