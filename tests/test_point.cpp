@@ -4,8 +4,13 @@
 
 #include <cstdint>
 #include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "lxguard/base/point.h"
+#include "lxguard/ingest/sweep.h"
+#include "tests/support/lidar_test_data.h"
 
 namespace {
 
@@ -72,4 +77,44 @@ TEST_CASE("point: packed fields do not disturb their neighbours in the word") {
   // No padding: two points built alike compare equal bytewise (the sweep tests compare frames so).
   const lxg::CompactPoint q = packed(32767, 32767, 32767, 35999, 65535, 15, 255, lxg::ReturnKind::kLastAndStrongest);
   CHECK(std::memcmp(&all, &q, sizeof q) == 0);
+}
+
+TEST_CASE("point: every return of the real captures inside a 16-bit crop survives packing") {
+  // The host's sweep (wide points) over the whole turn, cropped to what 16-bit coordinates hold
+  // (the firmware refuses a larger CR): each point packed as the firmware's sweep stores it reads
+  // back field for field.
+  struct Storage {
+    lxg::Sweep sweep;
+    lxg::Point buffer[lxg::kMaxFramePoints];
+  };
+  auto st = std::make_unique<Storage>();
+  lxg::SweepConfig cfg;
+  cfg.fov = lxg::FovWindow::full();
+  const std::int32_t m = 32767;
+  cfg.crop = lxg::CropBox{-m, m, -m, m, -m, m};
+  for (const std::string& path : {lxgtest::kVeloview, lxgtest::kNebula, lxgtest::kGoPcap, lxgtest::kMrpt}) {
+    REQUIRE(st->sweep.configure(cfg, lxg::Span<lxg::Point>(st->buffer, lxg::kMaxFramePoints)));
+    std::size_t points = 0;
+    bool dual_seen = false;
+    const auto check = [&](const lxg::Frame* f) {
+      if (f == nullptr) return;
+      for (const lxg::Point& w : f->points) {
+        const lxg::CompactPoint p = packed(static_cast<std::int16_t>(w.x_mm), static_cast<std::int16_t>(w.y_mm),
+                                           static_cast<std::int16_t>(w.z_mm), w.azimuth_cdeg, w.distance_mm / 2u,
+                                           w.laser, w.reflectivity, w.return_kind);
+        const bool same = p.x_mm == w.x_mm && p.y_mm == w.y_mm && p.z_mm == w.z_mm && p.azimuth_cdeg == w.azimuth_cdeg &&
+                          p.distance_mm == w.distance_mm && p.laser == w.laser && p.reflectivity == w.reflectivity &&
+                          p.return_kind == w.return_kind;
+        if (!same) FAIL(path << ": point " << points << " does not survive packing");
+        if (w.return_kind != lxg::ReturnKind::kStrongest) dual_seen = true;
+        ++points;
+      }
+    };
+    for (const auto& d : lxgtest::datagrams(path))
+      if (d.kind == lxg::PayloadKind::kData) check(st->sweep.feed(lxg::ByteSpan(d.payload.data(), d.payload.size())).frame);
+    check(st->sweep.flush());
+    INFO(path);
+    CHECK(points > 10000);
+    if (path == lxgtest::kNebula) CHECK(dual_seen);  // dual return: the kinds past 0 too
+  }
 }
