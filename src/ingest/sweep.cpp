@@ -152,10 +152,15 @@ static __attribute__((always_inline)) inline void store_point(Point* pt, std::in
   pt->x_mm = static_cast<PointCoord>(x);  // inside the crop, which fits PointCoord (configure)
   pt->y_mm = static_cast<PointCoord>(y);
   pt->z_mm = static_cast<PointCoord>(z);
+#if LXG_WIDE_POINTS
+  pt->distance_mm = 2u * raw;
+  pt->laser = static_cast<std::uint8_t>(laser);
+#else
   // (raw <= 65535 and laser <= 15: the masks only tell a packed point's narrow fields, point.h)
   pt->distance_mm = (2u * raw) & 0x3FFFFu;
-  pt->azimuth_cdeg = static_cast<std::uint16_t>(az);
   pt->laser = static_cast<std::uint8_t>(laser & 15u);
+#endif
+  pt->azimuth_cdeg = static_cast<std::uint16_t>(az);
   pt->reflectivity = refl;
   pt->return_kind = kind;
 }

@@ -31,7 +31,8 @@ static inline void mark(std::uint32_t* marks, std::size_t i) { marks[i >> 5] |= 
 std::size_t drop_isolated(Point* points, std::size_t count, const IsolatedParams& params,
                           std::uint32_t* marks) {
   if (!params.enabled) return count;
-  for (std::size_t w = 0; w < isolated_mark_words(count); ++w) marks[w] = 0;
+  const std::size_t words = isolated_mark_words(count);
+  for (std::size_t w = 0; w < words; ++w) marks[w] = 0;
   const std::uint32_t gap = params.max_gap_cdeg;
   for (std::size_t i = 0; i < count; ++i) {
     if (marked(marks, i)) continue;  // already backed up by an earlier point (the relation is symmetric)
@@ -55,9 +56,11 @@ std::size_t drop_isolated(Point* points, std::size_t count, const IsolatedParams
     }
     if (found) mark(marks, i);
   }
+  // Kept points in order, a word of marks at a time (most of a sparse frame's words are 0).
   std::size_t kept = 0;
-  for (std::size_t i = 0; i < count; ++i)
-    if (marked(marks, i)) points[kept++] = points[i];
+  for (std::size_t w = 0; w < words; ++w)
+    for (std::uint32_t bits = marks[w]; bits != 0; bits &= bits - 1u)
+      points[kept++] = points[w * 32u + static_cast<std::size_t>(__builtin_ctz(bits))];
   return kept;
 }
 
