@@ -1,5 +1,6 @@
 // point: the firmware's packed point (CompactPoint) holds every value a VLP-16 return inside a
-// 16-bit crop can take, field by field, as the host's wide point does.
+// 16-bit crop can take, field by field, as the host's wide point does; make_compact_point (the
+// sweep's one store) equals the fields set one by one.
 #include <catch2/catch.hpp>
 
 #include <cstdint>
@@ -25,6 +26,9 @@ lxg::CompactPoint packed(std::int16_t x, std::int16_t y, std::int16_t z, std::ui
   p.laser = static_cast<std::uint8_t>(laser & 15u);
   p.reflectivity = refl;
   p.return_kind = kind;
+  // The sweep stores through make_compact_point: the same point, byte for byte.
+  const lxg::CompactPoint made = lxg::make_compact_point(x, y, z, az, (2u * raw) & 0x3FFFFu, laser & 15u, kind, refl);
+  if (std::memcmp(&made, &p, sizeof p) != 0) FAIL("make_compact_point differs from the fields set one by one");
   return p;
 }
 

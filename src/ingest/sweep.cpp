@@ -149,20 +149,22 @@ __attribute__((always_inline)) inline void Sweep::account_coverage(std::int32_t 
 static __attribute__((always_inline)) inline void store_point(Point* pt, std::int32_t x, std::int32_t y, std::int32_t z,
                                                        std::uint32_t raw, std::uint32_t az, std::uint32_t laser,
                                                        std::uint8_t refl, ReturnKind kind) {
+#if LXG_WIDE_POINTS
   pt->x_mm = static_cast<PointCoord>(x);  // inside the crop, which fits PointCoord (configure)
   pt->y_mm = static_cast<PointCoord>(y);
   pt->z_mm = static_cast<PointCoord>(z);
-#if LXG_WIDE_POINTS
   pt->distance_mm = 2u * raw;
-  pt->laser = static_cast<std::uint8_t>(laser);
-#else
-  // (raw <= 65535 and laser <= 15: the masks only tell a packed point's narrow fields, point.h)
-  pt->distance_mm = (2u * raw) & 0x3FFFFu;
-  pt->laser = static_cast<std::uint8_t>(laser & 15u);
-#endif
   pt->azimuth_cdeg = static_cast<std::uint16_t>(az);
+  pt->laser = static_cast<std::uint8_t>(laser);
   pt->reflectivity = refl;
   pt->return_kind = kind;
+#else
+  // One store of the packed word (point.h). raw <= 65535 and laser <= 15: the masks change nothing.
+  const CompactPointWords w{static_cast<PointCoord>(x), static_cast<PointCoord>(y), static_cast<PointCoord>(z),
+                            static_cast<std::uint16_t>(az),
+                            compact_point_word((2u * raw) & 0x3FFFFu, laser & 15u, kind, refl)};
+  std::memcpy(static_cast<void*>(pt), &w, sizeof w);
+#endif
 }
 
 // Decodes one block (pair) into the current frame. kFilter: keep only returns whose window

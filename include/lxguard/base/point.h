@@ -55,6 +55,37 @@ inline constexpr std::uint32_t kCompactPointMaxDistanceMm = (1u << 18) - 1u;
 static_assert(sizeof(CompactPoint) == 12, "three words: the frame buffer's size is planned with these points");
 static_assert(__has_unique_object_representations(CompactPoint), "no padding: points compare bytewise");
 
+// A CompactPoint made in one go: its last word composed with shifts and stored once (assigning
+// the bit-fields one by one costs the sweep's decode a read-modify-write each, +5 % ARM
+// instructions per dual-return packet). distance_mm <= kCompactPointMaxDistanceMm, laser <= 15.
+struct CompactPointWords {
+  std::int16_t x_mm, y_mm, z_mm;
+  std::uint16_t azimuth_cdeg;
+  std::uint32_t packed;  // distance_mm | laser << 18 | return kind << 22 | reflectivity << 24
+};
+constexpr std::uint32_t compact_point_word(std::uint32_t distance_mm, std::uint32_t laser, ReturnKind kind,
+                                           std::uint8_t reflectivity) {
+  return distance_mm | laser << 18 | static_cast<std::uint32_t>(kind) << 22 | static_cast<std::uint32_t>(reflectivity) << 24;
+}
+static_assert(sizeof(CompactPointWords) == sizeof(CompactPoint), "the words are the point's bytes");
+constexpr CompactPoint make_compact_point(std::int16_t x_mm, std::int16_t y_mm, std::int16_t z_mm,
+                                          std::uint16_t azimuth_cdeg, std::uint32_t distance_mm,
+                                          std::uint32_t laser, ReturnKind kind, std::uint8_t reflectivity) {
+  const std::uint32_t packed = compact_point_word(distance_mm, laser, kind, reflectivity);
+  return __builtin_bit_cast(CompactPoint, (CompactPointWords{x_mm, y_mm, z_mm, azimuth_cdeg, packed}));
+}
+// The word's layout is the compiler's bit-field allocation (GCC, little-endian): checked here.
+static_assert(make_compact_point(-3, 4, -5, 35999, 131070, 15, ReturnKind::kLastAndStrongest, 255).distance_mm == 131070 &&
+              make_compact_point(-3, 4, -5, 35999, 131070, 15, ReturnKind::kLastAndStrongest, 255).laser == 15 &&
+              make_compact_point(-3, 4, -5, 35999, 131070, 15, ReturnKind::kLastAndStrongest, 255).return_kind == ReturnKind::kLastAndStrongest &&
+              make_compact_point(-3, 4, -5, 35999, 131070, 15, ReturnKind::kLastAndStrongest, 255).reflectivity == 255 &&
+              make_compact_point(-3, 4, -5, 35999, 131070, 15, ReturnKind::kLastAndStrongest, 255).z_mm == -5 &&
+              make_compact_point(0, 0, 0, 0, 2, 1, ReturnKind::kLast, 7).distance_mm == 2 &&
+              make_compact_point(0, 0, 0, 0, 2, 1, ReturnKind::kLast, 7).laser == 1 &&
+              make_compact_point(0, 0, 0, 0, 2, 1, ReturnKind::kLast, 7).return_kind == ReturnKind::kLast &&
+              make_compact_point(0, 0, 0, 0, 2, 1, ReturnKind::kLast, 7).reflectivity == 7,
+              "make_compact_point's word matches the bit-fields");
+
 #if LXG_WIDE_POINTS
 struct Point {
   PointCoord x_mm = 0;
