@@ -222,6 +222,17 @@ TEST_CASE("calibrate: refusals name the sweep") {
     CHECK(g_cal.report().issue == CalibrationIssue::kMoving);
     CHECK(g_cal.report().failed_sweep >= 0);
   }
+  SECTION("a refused calibration leaves its output invalid, even a model it was given") {
+    // (Its envelopes are built in the output's planes, calibrate.h: a refusal must never leave
+    // a valid model with scribbled planes.)
+    REQUIRE(calibrate(cal).is_ok());
+    REQUIRE(g_bg.valid());
+    std::vector<Point> scene = site.clutter();
+    site.box(&scene, 5000, 6800, -1600, -400, 70, 50, 8500);
+    cal[2] = raster(scene);
+    CHECK(calibrate(cal).code() == StatusCode::kFailedPrecondition);
+    CHECK_FALSE(g_bg.valid());
+  }
   SECTION("a model is not written by a refused calibration") {
     g_bg.width = g_bg.height = 0;
     std::vector<Point> scene = site.clutter();

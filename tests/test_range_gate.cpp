@@ -514,3 +514,78 @@ TEST_CASE("range gate window: a FoV wider than the tables is refused naming fov_
   CHECK(turn.first_bin == 0);
   CHECK(turn.cell(ray(1, 0, 1)) == 1800);
 }
+
+TEST_CASE("range gate: step 5's byte counts give the unsteady table of the 2 mm ranges, up to the 127 m cap") {
+  // The counts and nearest returns of step 5 are kept as bytes (range_gate.h): the table must be
+  // the one the 2 mm ranges give, on random sweeps over the whole reach (past the byte's cap),
+  // with a restarted band phase in between.
+  CHECK(unsteady_byte(0) == 0);
+  CHECK(unsteady_byte(1) == 1);
+  CHECK(unsteady_byte(255) == 1);    // 510 mm: the first 0.5 m step
+  CHECK(unsteady_byte(256) == 2);    // 512 mm
+  CHECK(unsteady_byte(65279) == 255);
+  CHECK(unsteady_byte(65535) == 255);  // 131 m: capped
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 3; ++trial) {
+    const int n_gate = 2 + trial, n_band = 3 + trial;
+    const auto random_sweep = [&] {
+      Sweep s;
+      for (int i = 0; i < 800; ++i) {
+        const auto l = static_cast<std::uint8_t>(rng() % 16);
+        const auto a = static_cast<std::uint16_t>(rng() % 3000);
+        // Lasers 0..3 beyond 130.56 m (the byte's cap), the others anywhere in the reach.
+        s.push_back(ray(l, a, l < 4 ? 130600 + rng() % 2400 : 1000 + rng() % 132000));
+      }
+      return s;
+    };
+    std::vector<Sweep> gate_sweeps, band_sweeps;
+    for (int k = 0; k < n_gate; ++k) gate_sweeps.push_back(random_sweep());
+    for (int k = 0; k < n_band; ++k) band_sweeps.push_back(random_sweep());
+    RangeGateParams p;
+    p.min_sweeps = 1;
+    learn(gate_sweeps, p);
+    const Sweep forgotten = random_sweep();
+    g_learner.add_band_sweep(Span<const Point>(forgotten.data(), forgotten.size()));
+    g_learner.restart_band();
+    for (const Sweep& s : band_sweeps) g_learner.add_band_sweep(Span<const Point>(s.data(), s.size()));
+    REQUIRE(g_learner.finish_unsteady(&g_gate).is_ok());
+    // Reference: per sweep the widened nearest in 2 mm units; count and nearest over them.
+    std::vector<Sweep> all = gate_sweeps;
+    all.insert(all.end(), band_sweeps.begin(), band_sweeps.end());
+    std::vector<std::uint32_t> count(16 * 1800, 0), nearest(16 * 1800, 0);
+    for (const Sweep& s : all) {
+      std::vector<std::uint32_t> near(16 * 1800, 0);
+      for (const Point& q : s) {
+        const std::size_t c = std::size_t{q.laser} * 1800 + q.azimuth_cdeg / 20;
+        const std::uint32_t u = std::min<std::uint32_t>(q.distance_mm / 2, 65535);
+        if (near[c] == 0 || u < near[c]) near[c] = u;
+      }
+      for (int l = 0; l < 16; ++l)
+        for (int b = 0; b < 1800; ++b) {
+          std::uint32_t w = 0;
+          for (int d = -1; d <= 1; ++d) {
+            const std::uint32_t v = near[static_cast<std::size_t>(l * 1800 + (b + d + 1800) % 1800)];
+            if (v != 0 && (w == 0 || v < w)) w = v;
+          }
+          const std::size_t c = static_cast<std::size_t>(l * 1800 + b);
+          if (w == 0) continue;
+          ++count[c];
+          if (nearest[c] == 0 || w < nearest[c]) nearest[c] = w;
+        }
+    }
+    std::size_t mismatches = 0, unsteady = 0, capped = 0;
+    for (std::size_t c = 0; c < count.size(); ++c) {
+      std::uint32_t want = 0;
+      if (count[c] > 0 && count[c] < all.size()) want = std::min<std::uint32_t>(nearest[c] * 2 / 512 + 1, 255);
+      unsteady += want != 0;
+      capped += want == 255;
+      mismatches += g_gate.unsteady()[c] != want;
+    }
+    INFO("trial " << trial);
+    CHECK(mismatches == 0);
+    CHECK(g_gate.unsteady_cells() == unsteady);
+    CHECK(unsteady > 100);
+    CHECK(g_learner.report().counted_sweeps == all.size());
+    CHECK(capped > 0);
+  }
+}

@@ -2,6 +2,8 @@
 
 #include "lxguard/scene/clusters.h"
 
+#include <limits>
+
 #include "lxguard/base/union_find.h"
 
 namespace lxg {
@@ -43,17 +45,19 @@ std::uint16_t ClusterFinder::root(std::uint16_t i) { return union_find_root(pare
 void ClusterFinder::find(Span<const Point> points, const RangeGate& gate, const ClusterParams& params,
                          const RasterMap& map) {
   static_assert(kMaxClusterPoints <= 65536, "parent_ holds 16-bit indices");
+  static_assert(kMaxFramePoints - 1 <= std::numeric_limits<ClusterPointIndex>::max(), "index_ holds any frame point");
   clustered_ = skipped_ = 0;
   boxes_.clear();
   if (params.rule.small_size_mm == 0 || !map.valid()) return;
   std::size_t n = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!gate.deep(points[i], params.rule.small_depth_mm)) continue;
-    if (n == kMaxClusterPoints) {
+    // (A frame's points are at most kMaxFramePoints, which index_ holds; a longer span's tail is skipped.)
+    if (n == kMaxClusterPoints || i > std::numeric_limits<ClusterPointIndex>::max()) {
       ++skipped_;
       continue;
     }
-    index_[n] = static_cast<std::uint32_t>(i);
+    index_[n] = static_cast<ClusterPointIndex>(i);
     parent_[n] = static_cast<std::uint16_t>(n);
     ++n;
   }

@@ -333,15 +333,15 @@ Status RangeGateLearner::finish(RangeGate* out) {
   report_.nearest_static_mm = std::uint32_t{nearest_static} * kRangeGateUnitMm;
   LXG_TRY(out->set(Span<const std::uint16_t>(table_, kRangeGateCells), params_.margin_mm, window_));
   // Step 5 over the gate's sweeps; the band model's sweeps follow (add_band_sweep).
-  std::memset(table_, 0, sizeof table_);
-  std::memset(filled_, 0, sizeof filled_);
-  for (std::uint16_t k = 0; k < n; ++k) count_sweep(nearest_[k], table_, filled_);
+  std::memset(counts_.gate_count, 0, sizeof counts_.gate_count);
+  std::memset(counts_.gate_nearest, 0, sizeof counts_.gate_nearest);
+  for (std::uint16_t k = 0; k < n; ++k) count_sweep(nearest_[k], counts_.gate_count, counts_.gate_nearest);
   band_ = true;
   restart_band();
   return Status::ok();
 }
 
-void RangeGateLearner::count_sweep(const std::uint16_t* near, std::uint16_t* count, std::uint16_t* nearest) const {
+void RangeGateLearner::count_sweep(const std::uint16_t* near, std::uint8_t* count, std::uint8_t* nearest) const {
   for (std::size_t l = 0; l < kLasers; ++l) {
     for (std::size_t b = 0; b < kRangeGateBins; ++b) {
       const std::size_t c = l * kRangeGateBins + b;
@@ -350,18 +350,18 @@ void RangeGateLearner::count_sweep(const std::uint16_t* near, std::uint16_t* cou
       const std::uint16_t w = nearest3(near[lo], near[c], near[hi]);
       if (w == 0) continue;
       ++count[c];
-      if (nearest[c] == 0 || w < nearest[c]) nearest[c] = w;
+      const std::uint8_t q = unsteady_byte(w);
+      if (nearest[c] == 0 || q < nearest[c]) nearest[c] = q;
     }
   }
 }
 
 void RangeGateLearner::restart_band() {
-  // The band counts use nearest_[0..2] (and table_, filled_): kRangeGateBandPhaseBytes, no more.
-  static_assert(kMaxCalibrationFrames >= 3, "the band counts use nearest_[0..2]");
+  // The band counts use counts_ and nearest_[0]: kRangeGateBandPhaseBytes, no more.
   if (!band_) return;
   band_sweeps_ = 0;
-  std::memset(nearest_[1], 0, sizeof nearest_[1]);
-  std::memset(nearest_[2], 0, sizeof nearest_[2]);
+  std::memset(counts_.band_count, 0, sizeof counts_.band_count);
+  std::memset(counts_.band_nearest, 0, sizeof counts_.band_nearest);
 }
 
 void RangeGateLearner::add_band_sweep(Span<const Point> points) {
@@ -375,7 +375,7 @@ void RangeGateLearner::add_band_sweep(Span<const Point> points) {
     if (u == 0) u = 1;
     if (near[c] == 0 || u < near[c]) near[c] = u;
   }
-  count_sweep(near, nearest_[1], nearest_[2]);
+  count_sweep(near, counts_.band_count, counts_.band_nearest);
   ++band_sweeps_;
 }
 
@@ -383,16 +383,15 @@ Status RangeGateLearner::finish_unsteady(RangeGate* out) {
   if (!band_) return Status(StatusCode::kFailedPrecondition, "range gate: no return counts");
   const std::uint32_t sweeps = std::uint32_t{report_.sweeps} + band_sweeps_;
   std::uint32_t unsteady = 0;
-  // (nearest_[0] is free now: the table is built there, as bytes.)
+  // (nearest_[0] is free now: the table is built there.)
   std::uint8_t* table = reinterpret_cast<std::uint8_t*>(nearest_[0]);
   for (std::size_t c = 0; c < kRangeGateCells; ++c) {
-    const std::uint32_t count = std::uint32_t{table_[c]} + nearest_[1][c];
-    std::uint16_t near = filled_[c];
-    if (nearest_[2][c] != 0 && (near == 0 || nearest_[2][c] < near)) near = nearest_[2][c];
+    const std::uint32_t count = std::uint32_t{counts_.gate_count[c]} + counts_.band_count[c];
     std::uint8_t v = 0;
     if (count > 0 && count < sweeps) {
-      const std::uint32_t q = std::uint32_t{near} * kRangeGateUnitMm / kUnsteadyUnitMm + 1;
-      v = static_cast<std::uint8_t>(q > 255 ? 255 : q);
+      // The nearest of the two bytes: 0 is none (a cell counted in one phase only).
+      const std::uint8_t g = counts_.gate_nearest[c], b = counts_.band_nearest[c];
+      v = g == 0 ? b : b == 0 ? g : g < b ? g : b;
       ++unsteady;
     }
     table[c] = v;

@@ -169,52 +169,52 @@ Status Calibrator::add_sweep(ConstImageView raw, const FrameStats& stats, std::u
   return Status::ok();
 }
 
-// lo_/hi_ = the tolerant envelope of every sweep but `skip` (-1: all), lower_/upper_ its band
+// e.lo/e.hi = the tolerant envelope of every sweep but `skip` (-1: all), e.lower/e.upper its band
 // at threshold t. With one sweep there is nothing to learn from: no tolerance (the paper).
-void Calibrator::envelope(int skip, std::uint8_t t) {
+void Calibrator::envelope(const Envelope& e, int skip, std::uint8_t t) {
   const std::size_t n = pixels();
   const int count = report_.sweeps - (skip >= 0 ? 1 : 0);
-  std::memset(lo_, 255, n);
-  std::memset(hi_, 0, n);
+  std::memset(e.lo, 255, n);
+  std::memset(e.hi, 0, n);
   for (int k = 0; k < report_.sweeps; ++k) {
     if (k == skip) continue;
     const std::uint8_t* s = sweeps_[k];
     for (std::size_t i = 0; i < n; ++i) {
-      if (s[i] < lo_[i]) lo_[i] = s[i];
-      if (s[i] > hi_[i]) hi_[i] = s[i];
+      if (s[i] < e.lo[i]) e.lo[i] = s[i];
+      if (s[i] > e.hi[i]) e.hi[i] = s[i];
     }
   }
   if (count >= 2) {
-    // extra from each pixel's own spread, kept in upper_ while the windows run.
+    // extra from each pixel's own spread, kept in e.upper while the windows run.
     for (std::size_t i = 0; i < n; ++i)
-      upper_[i] = clamp_u8(static_cast<int>((static_cast<std::uint32_t>(params_.spread_gain_pct) *
-                                                 static_cast<std::uint32_t>(hi_[i] - lo_[i]) + 99) / 100));
-    window_2d<true>(hi_, width_, height_, params_.tolerance_x_px, params_.tolerance_z_px, row_);
-    window_2d<false>(lo_, width_, height_, params_.tolerance_x_px, params_.tolerance_z_px, row_);
+      e.upper[i] = clamp_u8(static_cast<int>((static_cast<std::uint32_t>(params_.spread_gain_pct) *
+                                                 static_cast<std::uint32_t>(e.hi[i] - e.lo[i]) + 99) / 100));
+    window_2d<true>(e.hi, width_, height_, params_.tolerance_x_px, params_.tolerance_z_px, row_);
+    window_2d<false>(e.lo, width_, height_, params_.tolerance_x_px, params_.tolerance_z_px, row_);
     for (std::size_t i = 0; i < n; ++i) {
-      hi_[i] = clamp_u8(hi_[i] + upper_[i]);
-      lo_[i] = clamp_u8(lo_[i] - upper_[i]);
+      e.hi[i] = clamp_u8(e.hi[i] + e.upper[i]);
+      e.lo[i] = clamp_u8(e.lo[i] - e.upper[i]);
     }
   }
   for (std::size_t i = 0; i < n; ++i) {
-    lower_[i] = clamp_u8(lo_[i] - t);
-    upper_[i] = clamp_u8(hi_[i] + t);
+    e.lower[i] = clamp_u8(e.lo[i] - t);
+    e.upper[i] = clamp_u8(e.hi[i] + t);
   }
 }
 
 // Sweep k against the band of the others, through the detection chain.
-Status Calibrator::check_sweep(int k, DetectScratch* scratch) {
+Status Calibrator::check_sweep(const Envelope& e, int k, DetectScratch* scratch) {
   SweepCheck& c = report_.sweep[k];
-  envelope(k, detect_.threshold);
+  envelope(e, k, detect_.threshold);
   const ConstImageView s(sweeps_[k], width_, height_, width_);
-  LXG_TRY(band_bits(s, ConstImageView(lower_, width_, height_, width_),
-                    ConstImageView(upper_, width_, height_, width_), &scratch->binary));
+  LXG_TRY(band_bits(s, ConstImageView(e.lower, width_, height_, width_),
+                    ConstImageView(e.upper, width_, height_, width_), &scratch->binary));
   int excess = kNoExcess;
   std::uint32_t outside = 0;
   for (std::size_t i = 0; i < pixels(); ++i) {
-    const int e = band_excess(sweeps_[k][i], lower_[i], upper_[i]);
-    if (e > excess) excess = e;
-    outside += e > 0;
+    const int x = band_excess(sweeps_[k][i], e.lower[i], e.upper[i]);
+    if (x > excess) excess = x;
+    outside += x > 0;
   }
   c.outside_px = outside;
   c.max_excess = static_cast<std::int16_t>(excess);
@@ -239,6 +239,9 @@ Status Calibrator::finish(Background* out, DetectScratch* scratch) {
   if (!complete()) return Status(StatusCode::kFailedPrecondition, "calibration: not enough sweeps");
   if (out == nullptr || scratch == nullptr) return bad("calibration: no output or scratch");
   const int n_sweeps = report_.sweeps;
+  // The envelopes live in out's planes (calibrate.h): out is no model until it is written whole.
+  out->width = out->height = 0;
+  const Envelope e{out->tolerance_down, out->tolerance_up, out->lower, out->upper};
 
   // Coverage against the median sweep: a blocked window returns much less.
   std::uint32_t returns[kMaxCalibrationFrames];
@@ -267,7 +270,7 @@ Status Calibrator::finish(Background* out, DetectScratch* scratch) {
       lit += any;
     }
     for (int k = 0; k < n_sweeps; ++k) {
-      LXG_TRY(check_sweep(k, scratch));
+      LXG_TRY(check_sweep(e, k, scratch));
       const SweepCheck& c = report_.sweep[k];
       if (c.max_excess > report_.worst_excess) report_.worst_excess = c.max_excess;
       if (c.largest_area_x2 > report_.worst_area_x2) report_.worst_area_x2 = c.largest_area_x2;
@@ -287,7 +290,7 @@ Status Calibrator::finish(Background* out, DetectScratch* scratch) {
   }
 
   // The model of all sweeps: reference = median, tolerance from the envelope.
-  envelope(-1, detect_.threshold);
+  envelope(e, -1, detect_.threshold);
   const std::size_t n = pixels();
   out->width = width_;
   out->height = height_;
@@ -304,7 +307,8 @@ Status Calibrator::finish(Background* out, DetectScratch* scratch) {
     }
     const std::uint8_t r = v[(n_sweeps - 1) / 2];
     out->smoothed[i] = r;
-    const std::uint8_t up = clamp_u8(hi_[i] - r), down = clamp_u8(r - lo_[i]);
+    // (e.hi and e.lo are these very planes: each pixel is read before it is written.)
+    const std::uint8_t up = clamp_u8(e.hi[i] - r), down = clamp_u8(r - e.lo[i]);
     out->tolerance_up[i] = up;
     out->tolerance_down[i] = down;
     if (up > max_up) max_up = up;
@@ -312,14 +316,14 @@ Status Calibrator::finish(Background* out, DetectScratch* scratch) {
     tolerant += (up | down) != 0;
     if (v[n_sweeps - 1] != 0) {
       ++lit;
-      band_sum += upper_[i] - lower_[i] + 1u;
+      band_sum += e.upper[i] - e.lower[i] + 1u;
     }
   }
   int in_sample = kNoExcess;
   for (int k = 0; k < n_sweeps; ++k)
     for (std::size_t i = 0; i < n; ++i) {
-      const int e = band_excess(sweeps_[k][i], lower_[i], upper_[i]);
-      if (e > in_sample) in_sample = e;
+      const int x = band_excess(sweeps_[k][i], e.lower[i], e.upper[i]);
+      if (x > in_sample) in_sample = x;
     }
   report_.in_sample_excess = static_cast<std::int16_t>(in_sample);
   background_changed(out);

@@ -253,8 +253,11 @@ class Pipeline {
   // anything (a calibrating frame's front end finds no clusters: nothing detects then). So they
   // share one storage (the largest of them, not their sum); each monitoring use checks that no
   // calibration holds it (phase_buffers_free). The band calibration runs alongside the learner's
-  // step 5, which uses only the learner's first kRangeGateBandPhaseBytes: its buffers lie behind
-  // those, over the gate sweeps' own (nearest[3..]), which the learner is done with by then.
+  // step 5, which uses only the learner's first kRangeGateBandPhaseBytes: its sweeps lie behind
+  // those, over the gate sweeps' own (nearest[1..]), which the learner is done with by then (its
+  // envelopes are built in background_'s planes, which hold no model while it calibrates:
+  // calibrate.h). At the firmware's capacities the two phases are the same size (224,000 B), the
+  // clusters 147,456 B.
   struct CalibrationBuffers {
     std::uint8_t gate_band_phase[kRangeGateBandPhaseBytes];  // the learner's step 5 (gate.table...)
     CalibratorBuffers band;

@@ -21,11 +21,12 @@
 // Input order: the points in firing order (Sweep's), so a point's neighbours are near it in the
 // array (as drop_isolated relies on). At most kMaxClusterPoints deep points are clustered; a
 // frame with more counts the rest in skipped() (the image chain sees such a crowd anyway).
-// Memory: about 260 KB of scratch (ClusterFinderBuffers, which the Pipeline shares), static. Cost: O(deep points x window), a union-find over them.
+// Memory: 144 KB of scratch at the firmware's capacities, 256 KB at the host's (ClusterFinderBuffers, which the Pipeline shares), static. Cost: O(deep points x window), a union-find over them.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "lxguard/image/ccl.h"
 #include "lxguard/image/component.h"
@@ -47,16 +48,19 @@ struct ClusterParams {
   IsolatedParams link;  // its `enabled` is not asked
 };
 
-// The finder's scratch (about 260 KB at kMaxClusterPoints), used within find() only: apart from
+// The finder's scratch (144 KB / 256 KB at kMaxClusterPoints), used within find() only: apart from
 // the finder so that the Pipeline can lend it from storage the calibration phases use while no
 // calibration holds it (pipeline.h, PhaseBuffers). find() writes before it reads.
+// Indices into the frame buffer and bounds in the points' own coordinate type, so the scratch is
+// 18 B per point at the firmware's capacities (16-bit points, 30,720 frame points), 32 at the host's.
+using ClusterPointIndex = std::conditional_t<(kMaxFramePoints <= 65536), std::uint16_t, std::uint32_t>;
 struct ClusterFinderBuffers {
-  std::uint32_t index[kMaxClusterPoints];  // into the points span
+  ClusterPointIndex index[kMaxClusterPoints];  // into the points span (a longer span than kMaxFramePoints: its tail is skipped)
   std::uint16_t parent[kMaxClusterPoints];
   std::uint16_t count[kMaxClusterPoints];
-  std::int32_t x_min[kMaxClusterPoints], x_max[kMaxClusterPoints];
-  std::int32_t y_min[kMaxClusterPoints], y_max[kMaxClusterPoints];
-  std::int32_t z_min[kMaxClusterPoints], z_max[kMaxClusterPoints];
+  PointCoord x_min[kMaxClusterPoints], x_max[kMaxClusterPoints];
+  PointCoord y_min[kMaxClusterPoints], y_max[kMaxClusterPoints];
+  PointCoord z_min[kMaxClusterPoints], z_max[kMaxClusterPoints];
 };
 
 class ClusterFinder {
@@ -78,15 +82,15 @@ class ClusterFinder {
   std::uint16_t root(std::uint16_t i);  // union-find
 
   ClusterFinderBuffers& buffers_;
-  std::uint32_t (&index_)[kMaxClusterPoints] = buffers_.index;
+  ClusterPointIndex (&index_)[kMaxClusterPoints] = buffers_.index;
   std::uint16_t (&parent_)[kMaxClusterPoints] = buffers_.parent;
   std::uint16_t (&count_)[kMaxClusterPoints] = buffers_.count;
-  std::int32_t (&x_min_)[kMaxClusterPoints] = buffers_.x_min;
-  std::int32_t (&x_max_)[kMaxClusterPoints] = buffers_.x_max;
-  std::int32_t (&y_min_)[kMaxClusterPoints] = buffers_.y_min;
-  std::int32_t (&y_max_)[kMaxClusterPoints] = buffers_.y_max;
-  std::int32_t (&z_min_)[kMaxClusterPoints] = buffers_.z_min;
-  std::int32_t (&z_max_)[kMaxClusterPoints] = buffers_.z_max;
+  PointCoord (&x_min_)[kMaxClusterPoints] = buffers_.x_min;
+  PointCoord (&x_max_)[kMaxClusterPoints] = buffers_.x_max;
+  PointCoord (&y_min_)[kMaxClusterPoints] = buffers_.y_min;
+  PointCoord (&y_max_)[kMaxClusterPoints] = buffers_.y_max;
+  PointCoord (&z_min_)[kMaxClusterPoints] = buffers_.z_min;
+  PointCoord (&z_max_)[kMaxClusterPoints] = buffers_.z_max;
   ComponentList boxes_;
   std::uint32_t clustered_ = 0;
   std::uint32_t skipped_ = 0;

@@ -296,18 +296,43 @@ struct RangeGateReport {
 // the learner so that the Pipeline can share it with monitoring's scratch, which never runs while
 // the learner holds it (pipeline.h, PhaseBuffers). Everything in it is written before it is read, by
 // each learning from begin() on. While the learner counts the band model's sweeps (step 5) it
-// uses only the first kRangeGateBandPhaseBytes (table, filled, nearest[0..2]): the band
-// calibration's buffers lie behind them then (pipeline.h).
+// uses only the first kRangeGateBandPhaseBytes (`counts`, over table and filled, and nearest[0]):
+// the band calibration's buffers lie behind them then (pipeline.h).
+//
+// Step 5 needs, per cell, how many sweeps returned and their nearest return only as the unsteady
+// byte will hold it (kUnsteadyUnitMm steps), so both are bytes: the byte of the nearest return is
+// that of the nearest of the bytes (the rounding is monotonic), the same table bit for bit as from
+// the 2 mm ranges. Counts are at most 2 x kMaxCalibrationFrames.
+struct RangeGateStep5Counts {
+  std::uint8_t gate_count[kRangeGateCells];    // the gate's sweeps (kept over band restarts)
+  std::uint8_t gate_nearest[kRangeGateCells];  // unsteady_byte(), 0 = none
+  std::uint8_t band_count[kRangeGateCells];    // the band model's sweeps (restart_band clears)
+  std::uint8_t band_nearest[kRangeGateCells];
+};
 struct RangeGateLearnerBuffers {
-  std::uint16_t table[kRangeGateCells];
-  std::uint16_t filled[kRangeGateCells];
+  union {
+    struct {
+      std::uint16_t table[kRangeGateCells];
+      std::uint16_t filled[kRangeGateCells];
+    } gate;                       // steps 1..4 (until finish())
+    RangeGateStep5Counts counts;  // step 5 (from finish() on)
+  } tables;
   std::uint16_t nearest[kMaxCalibrationFrames][kRangeGateCells];  // 2 mm units, 0 = none
 };
-inline constexpr std::size_t kRangeGateBandPhaseBytes = 5 * kRangeGateCells * sizeof(std::uint16_t);
-static_assert(kMaxCalibrationFrames >= 3 && offsetof(RangeGateLearnerBuffers, nearest) +
-                                                  3 * sizeof(RangeGateLearnerBuffers::nearest[0]) ==
-                                              kRangeGateBandPhaseBytes,
-              "step 5 uses table, filled and nearest[0..2], the buffers' first bytes");
+static_assert(2 * kMaxCalibrationFrames <= 255, "step 5's counts are bytes");
+static_assert(sizeof(RangeGateStep5Counts) == 2 * kRangeGateCells * sizeof(std::uint16_t),
+              "step 5's counts lie over table and filled");
+inline constexpr std::size_t kRangeGateBandPhaseBytes = 3 * kRangeGateCells * sizeof(std::uint16_t);
+static_assert(offsetof(RangeGateLearnerBuffers, nearest) + sizeof(RangeGateLearnerBuffers::nearest[0]) ==
+                  kRangeGateBandPhaseBytes,
+              "step 5 uses the counts and nearest[0], the buffers' first bytes");
+// A nearest return (2 mm units, 0 = none) as the unsteady table's byte: 0 none, else
+// range / kUnsteadyUnitMm + 1, at most 255.
+inline std::uint8_t unsteady_byte(std::uint16_t nearest_2mm) {
+  if (nearest_2mm == 0) return 0;
+  const std::uint32_t q = std::uint32_t{nearest_2mm} * kRangeGateUnitMm / kUnsteadyUnitMm + 1;
+  return static_cast<std::uint8_t>(q > 255 ? 255 : q);
+}
 
 class RangeGateLearner {
  public:
@@ -342,8 +367,9 @@ class RangeGateLearner {
 
  private:
   void fill_weak_cells();
-  // One sweep's widened nearest return per cell (into *near) folded into counts and nearest.
-  void count_sweep(const std::uint16_t* near, std::uint16_t* count, std::uint16_t* nearest) const;
+  // One sweep's widened nearest return per cell (near) folded into counts and nearest (as
+  // unsteady_byte()).
+  void count_sweep(const std::uint16_t* near, std::uint8_t* count, std::uint8_t* nearest) const;
 
   RangeGateParams params_;
   RangeGateWindow window_;
@@ -351,11 +377,11 @@ class RangeGateLearner {
   RangeGateReport report_;
   RangeGateLearnerBuffers& buffers_;
   std::uint16_t (&nearest_)[kMaxCalibrationFrames][kRangeGateCells] = buffers_.nearest;
-  std::uint16_t (&table_)[kRangeGateCells] = buffers_.table;
-  std::uint16_t (&filled_)[kRangeGateCells] = buffers_.filled;
-  // Step 5, after finish() (the tables above are then free): table_ and filled_ hold the gate
-  // sweeps' counts and nearest returns, nearest_[0] is one band sweep's scratch, nearest_[1] and
-  // nearest_[2] the band sweeps' counts and nearest returns.
+  std::uint16_t (&table_)[kRangeGateCells] = buffers_.tables.gate.table;
+  std::uint16_t (&filled_)[kRangeGateCells] = buffers_.tables.gate.filled;
+  // Step 5, after finish() (the tables above are then free): counts_ over them, nearest_[0] one
+  // band sweep's scratch.
+  RangeGateStep5Counts& counts_ = buffers_.tables.counts;
   bool band_ = false;
   std::uint16_t band_sweeps_ = 0;
 };

@@ -37,9 +37,9 @@
 // test (the largest excess over the others' band, negative when every pixel stayed inside, and
 // the largest component against the area limit).
 //
-// Memory: the N smoothed sweeps (kMaxCalibrationFrames images) and a few planes, static in
-// CalibratorBuffers (about 1.4 MB at the largest image, 230 KB at the firmware's), given to the
-// Calibrator (OwnedCalibrator has its own). Cost: calibration-time only (a few dense passes per sweep); nothing per frame.
+// Memory: the N smoothed sweeps (kMaxCalibrationFrames images), static in CalibratorBuffers
+// (1 MB at the largest image, 128 KB at the firmware's), given to the Calibrator
+// (OwnedCalibrator has its own); the envelopes are built in the output model's planes. Cost: calibration-time only (a few dense passes per sweep); nothing per frame.
 #pragma once
 
 #include <cstdint>
@@ -147,15 +147,12 @@ Status validate(const UpdateParams& params);  // names "background.update_..." f
 std::uint32_t background_update(Background* bg, ConstImageView frame_smoothed,
                                 const BitImage& foreground, std::uint8_t step);
 
-// The calibrator's images (the sweeps, smoothed, and the band's working envelopes), apart from
-// the calibrator so that their owner can place them (pipeline.h). Everything in them is written
-// before it is read, by each calibration from begin() on.
+// The calibrator's images (the sweeps, smoothed), apart from the calibrator so that their owner
+// can place them (pipeline.h). Everything in them is written before it is read, by each
+// calibration from begin() on. (The band's working envelopes are built in the planes of the
+// model being made: finish().)
 struct CalibratorBuffers {
   std::uint8_t sweeps[kMaxCalibrationFrames][kMaxImagePixels];  // smoothed
-  std::uint8_t lo[kMaxImagePixels];
-  std::uint8_t hi[kMaxImagePixels];
-  std::uint8_t lower[kMaxImagePixels];  // the band at the detection threshold
-  std::uint8_t upper[kMaxImagePixels];
 };
 
 class Calibrator {
@@ -179,8 +176,10 @@ class Calibrator {
   bool complete() const { return started() && report_.sweeps >= calibration_sweeps(params_); }
 
   // Runs the self-checks and, when they pass, writes the model into *out. Refusals are
-  // kFailedPrecondition with report().issue and failed_sweep set; *out is untouched then.
-  // `scratch` is borrowed for the leave-one-out detections.
+  // kFailedPrecondition with report().issue and failed_sweep set. The envelopes of the checks are
+  // built in *out's tolerance and band planes (they become the model's, so a calibration needs no
+  // planes of its own): *out must not be a model in use, and a refusal leaves it invalid (no
+  // half-written model is ever valid). `scratch` is borrowed for the leave-one-out detections.
   Status finish(Background* out, DetectScratch* scratch);
 
   const CalibrationReport& report() const { return report_; }
@@ -188,8 +187,15 @@ class Calibrator {
 
  private:
   std::size_t pixels() const { return static_cast<std::size_t>(width_) * height_; }
-  void envelope(int skip, std::uint8_t t);
-  Status check_sweep(int k, DetectScratch* scratch);
+  // The planes envelope() works in: *out's (finish()).
+  struct Envelope {
+    std::uint8_t* lo;
+    std::uint8_t* hi;
+    std::uint8_t* lower;  // the band at the detection threshold
+    std::uint8_t* upper;
+  };
+  void envelope(const Envelope& e, int skip, std::uint8_t t);
+  Status check_sweep(const Envelope& e, int k, DetectScratch* scratch);
   Status refuse(CalibrationIssue issue, int sweep, const char* reason);
 
   CalibrationParams params_;
@@ -200,10 +206,6 @@ class Calibrator {
   CalibrationReport report_;
   CalibratorBuffers& buffers_;
   std::uint8_t (&sweeps_)[kMaxCalibrationFrames][kMaxImagePixels] = buffers_.sweeps;
-  std::uint8_t (&lo_)[kMaxImagePixels] = buffers_.lo;
-  std::uint8_t (&hi_)[kMaxImagePixels] = buffers_.hi;
-  std::uint8_t (&lower_)[kMaxImagePixels] = buffers_.lower;
-  std::uint8_t (&upper_)[kMaxImagePixels] = buffers_.upper;
   std::uint8_t row_[kMaxImageWidth > kMaxImageHeight ? kMaxImageWidth : kMaxImageHeight]{};
 };
 
