@@ -6,8 +6,11 @@
  * region; the firmware's _sbrk refuses (boards/common/syscalls.cpp). */
 
 /* Stack per processor mode. main runs on the SVC stack; the pipeline's buffers are static, so
- * it needs little (the firmware prints its high-water mark). Faults print from ABT/UND. */
-__svc_stack_size = 28K;
+ * it needs little (the firmware prints its high-water mark: 12,308 B after the self-checks and a
+ * pipeline run, `make bench`). 24K: that, the learned calibration's leave-one-out (a 4 KB
+ * component list on the stack, not in the boot's run) and 7 KB of margin; an overflow hits the
+ * guard page and is reported. Faults print from ABT/UND. */
+__svc_stack_size = 24K;
 __svc_guard_size = 4K;   /* below the SVC stack, unmapped (boards/common/mmu.h) */
 __irq_stack_size = 4K;
 __fiq_stack_size = 1K;

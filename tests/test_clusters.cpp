@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "lxguard/scene/clusters.h"
+#include "lxguard/scene/foreground.h"
 #include "tests/support/ray_point.h"
 
 using namespace lxg;
@@ -190,4 +191,36 @@ TEST_CASE("clusters: boxes that meet are handed over as one (one target was repo
   REQUIRE(out.size() == 1);
   CHECK(out[0].x == 10);
   CHECK(out[0].w == 12);
+}
+
+TEST_CASE("clusters: the front end runs the clusters and the segments only with their scratch free") {
+  // The Pipeline lends the front end's scratch from the calibration phases' storage: while a
+  // calibration holds it (params.clusters false) neither the clusters nor the segmenter may
+  // touch it; the foreground points are the same either way.
+  wall_gate();
+  static OwnedForegroundStage front;
+  const RasterMap map;
+  std::vector<Point> pts = column(500, 6000, 1000);
+  const std::vector<Point> more = column(520, 6010, 1010);
+  pts.insert(pts.end(), more.begin(), more.end());
+  ForegroundParams p;
+  p.isolated.enabled = false;
+  p.objects.small_points = 3;
+  p.objects.small_size_mm = 60;
+  std::vector<Point> work = pts;
+  const Foreground& with = front.run(Span<const Point>(pts.data(), pts.size()), Span<Point>(work.data(), work.size()),
+                                     &g_gate, p, map);
+  REQUIRE(with.clusters != nullptr);
+  REQUIRE(with.segments != nullptr);
+  CHECK(with.clusters->size() == 1);
+  CHECK(with.segments->size() == 1);
+  const std::size_t kept = with.points.size();
+  p.clusters = false;
+  work = pts;
+  const Foreground& without = front.run(Span<const Point>(pts.data(), pts.size()), Span<Point>(work.data(), work.size()),
+                                        &g_gate, p, map);
+  CHECK(without.clusters == nullptr);
+  CHECK(without.segments == nullptr);
+  CHECK_FALSE(without.segments_overflow);
+  CHECK(without.points.size() == kept);
 }

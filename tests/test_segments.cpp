@@ -14,7 +14,7 @@ using namespace lxg;
 
 namespace {
 
-Segmenter g_seg;
+OwnedSegmenter g_seg;
 
 // A return of laser `laser` at azimuth `az` (cdeg) and `range`; coordinates laid out so that
 // 1 cdeg of azimuth is 1.4 mm in x (8 m out) and each elevation rank 280 mm in z.

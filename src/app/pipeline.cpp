@@ -274,7 +274,7 @@ Span<const Point> Pipeline::crop_to_cr(const Frame& frame, bool from_sweep, Fram
 void Pipeline::run_front_end(Span<const Point> cr_points, FrameReport* r) {
   // In place: behind a gate the foreground overwrites the CR points in the frame buffer.
   ForegroundParams params = foreground_params(settings_);
-  params.clusters = phase_buffers_free(Phase::kClusters).is_ok();  // not while calibrating
+  params.clusters = phase_buffers_free(Phase::kFrontEnd).is_ok();  // not while calibrating
   const Foreground& fg = front_.run(cr_points, Span<Point>(points_, kMaxFramePoints), &gate_, params, settings_.map);
   if (fg.gated) last_points_ = fg.points;
   r->range_gate = fg.gated;

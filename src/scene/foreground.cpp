@@ -22,7 +22,7 @@ const Foreground& ForegroundStage::run(Span<const Point> cr_points, Span<Point> 
   r.gated_points = static_cast<std::uint32_t>(in.size() - n);
   r.isolated_points = static_cast<std::uint32_t>(n - kept);
   r.points = Span<const Point>(out, kept);
-  if (params.segments.enabled) {  // firing order: before the partition
+  if (params.segments.enabled && params.clusters) {  // firing order: before the partition
     segmenter_.run(r.points, params.segments, gate);
     r.segments = &segmenter_.segments();
     r.segments_overflow = segmenter_.overflow();

@@ -248,16 +248,18 @@ class Pipeline {
   // The range gate's learning holds its buffers from the first gate sweep until the band model
   // is learned (range_gate.h: its step 5 counts returns over the band sweeps too, while
   // gate_learner_.started() or counting_band()), the band calibration its own from its first
-  // sweep until it ends (calibrator_.started()); the clusters' scratch (one front-end call) and
-  // the guarded update's frame (one call) are used in monitoring only, when neither holds
-  // anything (a calibrating frame's front end finds no clusters: nothing detects then). So they
+  // sweep until it ends (calibrator_.started()); the front end's scratch (the clusters', one
+  // front-end call, and the segmenter's, from the front end to split_into_segments) and the
+  // guarded update's frame (one call, after those) are used in monitoring only, when neither
+  // holds anything (a calibrating frame's front end finds no clusters and no segments: nothing
+  // detects then). So they
   // share one storage (the largest of them, not their sum); each monitoring use checks that no
   // calibration holds it (phase_buffers_free). The band calibration runs alongside the learner's
   // step 5, which uses only the learner's first kRangeGateBandPhaseBytes: its sweeps lie behind
   // those, over the gate sweeps' own (nearest[1..]), which the learner is done with by then (its
   // envelopes are built in background_'s planes, which hold no model while it calibrates:
   // calibrate.h). At the firmware's capacities the two phases are the same size (224,000 B), the
-  // clusters 147,456 B.
+  // front end's scratch 207,872 B (clusters 147,456, segmenter 60,416).
   struct CalibrationBuffers {
     std::uint8_t gate_band_phase[kRangeGateBandPhaseBytes];  // the learner's step 5 (gate.table...)
     CalibratorBuffers band;
@@ -265,13 +267,13 @@ class Pipeline {
   union PhaseBuffers {
     RangeGateLearnerBuffers gate;
     CalibrationBuffers calibration;
-    ClusterFinderBuffers clusters;
+    ForegroundScratch front;  // the clusters' and the segmenter's
     std::uint8_t update_frame[kMaxImagePixels];  // the smoothed frame an update moves towards
   };
-  enum class Phase : std::uint8_t { kGate, kClusters, kUpdate };
+  enum class Phase : std::uint8_t { kGate, kFrontEnd, kUpdate };
   Status phase_buffers_free(Phase phase) const;
   PhaseBuffers phase_{};
-  ForegroundStage front_{phase_.clusters};
+  ForegroundStage front_{phase_.front};
   RangeGate gate_;
   RangeGateLearner gate_learner_{phase_.gate};
   std::uint8_t raw_[kMaxImagePixels]{};

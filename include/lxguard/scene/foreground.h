@@ -40,8 +40,9 @@ namespace lxg {
 struct ForegroundParams {
   IsolatedParams isolated;  // the filter (when enabled) and the clusters' neighbour relation
   ObjectParams objects;     // the small-object rule's fields (small_size_mm 0: off)
-  // Whether to find the clusters (their scratch is free); false leaves Foreground::clusters
-  // null and everything else as it is (the Pipeline, while a calibration holds the scratch).
+  // Whether to find the clusters and the segments (their scratch is free); false leaves
+  // Foreground::clusters and segments null and everything else as it is (the Pipeline, while a
+  // calibration holds the scratch: nothing is detected then, so neither is asked for).
   bool clusters = true;
   SegmentParams segments;   // the 3D segments (segments.h; enabled false: none)
 };
@@ -72,10 +73,17 @@ inline std::size_t append_clusters(const Foreground& f, ComponentList* component
   return f.clusters != nullptr ? append_clusters(*f.clusters, components) : 0;
 }
 
+// The scratch of the cluster finder (used during run() only) and the segmenter (from run() to its
+// make_objects()), apart from the stage so that the Pipeline can share it (pipeline.h).
+struct ForegroundScratch {
+  ClusterFinderBuffers clusters;
+  SegmenterScratch segments;
+};
+
 class ForegroundStage {
  public:
-  // The cluster finder's scratch is borrowed for the stage's life (used during run() only).
-  explicit ForegroundStage(ClusterFinderBuffers& cluster_buffers) : clusters_(cluster_buffers) {}
+  // The scratch is borrowed for the stage's life.
+  explicit ForegroundStage(ForegroundScratch& scratch) : clusters_(scratch.clusters), segmenter_(scratch.segments) {}
   ForegroundStage(const ForegroundStage&) = delete;
   ForegroundStage& operator=(const ForegroundStage&) = delete;
 
@@ -98,13 +106,13 @@ class ForegroundStage {
   Foreground result_;
 };
 
-// A front end with cluster scratch of its own (tools and tests; the Pipeline shares it).
+// A front end with scratch of its own (tools and tests; the Pipeline shares it).
 struct ForegroundStageStorage {
-  ClusterFinderBuffers stage_cluster_buffers;
+  ForegroundScratch stage_scratch;
 };
 class OwnedForegroundStage : private ForegroundStageStorage, public ForegroundStage {
  public:
-  OwnedForegroundStage() : ForegroundStage(stage_cluster_buffers) {}
+  OwnedForegroundStage() : ForegroundStage(stage_scratch) {}
 };
 
 }  // namespace lxg

@@ -52,7 +52,8 @@
 // Memory: 7 bytes per cell in RangeGate (the table, its cut in mm and the unsteady byte: 199 KB
 // over the turn, 112 KB over the firmware's window of 1000 bins); RangeGateLearner 2 bytes per
 // cell per sweep plus 4 (RangeGateLearnerBuffers, which the Pipeline shares with monitoring's
-// scratch), static (step 5's counts reuse its tables). Cost per point: one table load and a compare; filter() measured 24 ARM instructions per
+// scratch), static (step 5's counts, 4 bytes per cell, reuse its tables; with one sweep's
+// scratch they hold the first 6 bytes per cell while the band model is learned). Cost per point: one table load and a compare; filter() measured 24 ARM instructions per
 // point (Cortex-A7 model, 13 % foreground), about 60k per frame of 2500 CR points.
 #pragma once
 

@@ -104,9 +104,25 @@ using SegmentList = StaticVector<Segment, kMaxSegments>;
 bool same_object(std::uint32_t range_a_mm, std::uint32_t range_b_mm, std::uint32_t psi_cdeg,
                  const SegmentParams& params);
 
+// The segmenter's per-return and make_objects scratch (60 KB), apart from it so that the Pipeline
+// can lend it from storage the calibration phases use while no calibration holds it (pipeline.h,
+// PhaseBuffers). run() and make_objects() write before they read; only the segment lists (in the
+// Segmenter) carry from run() to make_objects().
+struct SegmenterScratch {
+  std::uint16_t parent[kMaxSegmentPoints];
+  std::uint16_t slot[kMaxSegmentPoints];  // per root: count while counting, then segment slot
+  bool taken[kMaxSegments];
+  Component box[kMaxSegments];
+  bool residual_taken[kMaxSegments];
+  Component residual_box[kMaxSegments];
+  std::uint16_t mine[kMaxSegments];
+  Segment merged[kMaxSegments];
+};
+
 class Segmenter {
  public:
-  Segmenter() = default;
+  // `scratch` is borrowed for the segmenter's life, used during run() and make_objects() only.
+  explicit Segmenter(SegmenterScratch& scratch) : scratch_(scratch) {}
   Segmenter(const Segmenter&) = delete;
   Segmenter& operator=(const Segmenter&) = delete;
 
@@ -125,20 +141,30 @@ class Segmenter {
  private:
   std::uint16_t root(std::uint16_t i);
 
-  std::uint16_t parent_[kMaxSegmentPoints];
-  std::uint16_t slot_[kMaxSegmentPoints];  // per root: count while counting, then segment slot
+  SegmenterScratch& scratch_;
+  std::uint16_t (&parent_)[kMaxSegmentPoints] = scratch_.parent;
+  std::uint16_t (&slot_)[kMaxSegmentPoints] = scratch_.slot;
   SegmentList segments_;
   // make_objects' scratch (static storage, not the stack).
-  bool taken_[kMaxSegments];
-  Component box_[kMaxSegments];
+  bool (&taken_)[kMaxSegments] = scratch_.taken;
+  Component (&box_)[kMaxSegments] = scratch_.box;
   SegmentList residuals_;  // the groups under min_points (make_objects' residual returns)
-  bool residual_taken_[kMaxSegments];
-  Component residual_box_[kMaxSegments];
+  bool (&residual_taken_)[kMaxSegments] = scratch_.residual_taken;
+  Component (&residual_box_)[kMaxSegments] = scratch_.residual_box;
   bool residual_overflow_ = false;
-  std::uint16_t mine_[kMaxSegments];
-  Segment merged_[kMaxSegments];
+  std::uint16_t (&mine_)[kMaxSegments] = scratch_.mine;
+  Segment (&merged_)[kMaxSegments] = scratch_.merged;
   std::uint32_t points_ = 0;
   bool overflow_ = false;
+};
+
+// A segmenter with scratch of its own (tools and tests; the Pipeline shares it).
+struct SegmenterStorage {
+  SegmenterScratch segmenter_scratch;
+};
+class OwnedSegmenter : private SegmenterStorage, public Segmenter {
+ public:
+  OwnedSegmenter() : Segmenter(segmenter_scratch) {}
 };
 
 }  // namespace lxg
