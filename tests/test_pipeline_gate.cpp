@@ -432,3 +432,22 @@ TEST_CASE("pipeline: the calibration phases and the guarded update share storage
   CHECK(std::equal(x.tolerance_up, x.tolerance_up + n, y.tolerance_up));
   CHECK(std::equal(x.tolerance_down, x.tolerance_down + n, y.tolerance_down));
 }
+
+TEST_CASE("pipeline: a model given during the band phase frees the phase buffers for monitoring", "[pipeline][gate]") {
+  // The band phase's return counts hold the phase buffers (range_gate.h step 5); a background
+  // set from outside ends the calibration, and with it that hold: the guarded update, which
+  // needs those buffers, runs on the given model.
+  configure(BackgroundMode::kLearned, true, false, true);
+  Feeder feed;
+  for (int k = 0; k < 7; ++k) REQUIRE(feed(false)->state == NodeState::kCalibrating);  // gate, then 2 band sweeps
+  REQUIRE(g_pipe.range_gate_learner().counting_band());
+  // An empty background, then empty frames: quiet, so the update runs once its buffers are free.
+  const ConstImageView last = g_pipe.last_raw();
+  const std::vector<std::uint8_t> empty(std::size_t{last.width} * last.height, 0);
+  REQUIRE(g_pipe.set_background_raw(ConstImageView(empty.data(), last.width, last.height, last.width)).is_ok());
+  CHECK_FALSE(g_pipe.range_gate_learner().counting_band());
+  const std::vector<Point> none;
+  const FrameReport* r = nullptr;
+  for (int k = 0; k < 40; ++k) REQUIRE((r = g_pipe.on_frame(frame_of(none, feed.t += 100000)))->state == NodeState::kMonitor);
+  CHECK(r->background_updates > 0);
+}

@@ -148,6 +148,9 @@ void Pipeline::model_adopted(BackgroundMode mode, bool given) {
   background_mode_ = mode;
   background_given_ = given;
   calibrator_.abort();
+  // (A model given while the band phase counted returns: the count would hold the phase
+  // buffers for good, and monitoring's clusters, segments and update would never run.)
+  gate_learner_.abort();
   quiet_us_ = 0;
   since_update_us_ = 0;
   have_prev_t_ = false;
