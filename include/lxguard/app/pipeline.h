@@ -4,7 +4,7 @@
 //   absdiff vs the smoothed background, threshold, dilate, ccl) -> objects -> tracker -> alarm
 //
 // The Pipeline owns every buffer it needs, sized by the build's capacities (limits.h: about
-// 1.7 MB at the firmware's, 13 MB at the host's; `make bench` lists every buffer): make it a
+// 1.5 MB at the firmware's, 13 MB at the host's; `make bench` lists every buffer): make it a
 // static object. One frame buffer: the sweep collects into it, the CR crop and the front end
 // filter it in place (last_points()). Nothing allocates, nothing throws, nothing touches
 // hardware; the node's state machine (app) and the host tools drive it.
