@@ -18,13 +18,9 @@ const Foreground& ForegroundStage::run(Span<const Point> cr_points, Span<Point> 
   r.overflow_points = static_cast<std::uint32_t>(cr_points.size() - in.size());
   Point* const out = work.data();  // (filter() keeps each point at or before its index: in place is fine)
   const std::size_t n = gate->filter(in, out);
-  const std::size_t backed = drop_isolated(out, n, params.isolated, isolated_marks_);
-  // The mixed pixels go with the isolated filter (same switch): both take out returns that are
-  // no surface, and a mixed pixel's near side must be a surface the filter kept.
-  const std::size_t kept = params.isolated.enabled ? drop_mixed_pixels(out, backed, params.isolated) : backed;
+  const std::size_t kept = drop_isolated(out, n, params.isolated, isolated_marks_);
   r.gated_points = static_cast<std::uint32_t>(in.size() - n);
-  r.isolated_points = static_cast<std::uint32_t>(n - backed);
-  r.mixed_points = static_cast<std::uint32_t>(backed - kept);
+  r.isolated_points = static_cast<std::uint32_t>(n - kept);
   r.points = Span<const Point>(out, kept);
   if (params.segments.enabled) {  // firing order: before the partition
     segmenter_.run(r.points, params.segments, gate);

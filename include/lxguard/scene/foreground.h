@@ -5,8 +5,6 @@
 //
 //   CR points -> range gate filter (range_gate.h: points in front of their ray's static surface)
 //             -> isolated filter (isolated.h: drop the returns nothing backs up)
-//             -> mixed pixels (mixed_pixels.h: drop the in-between returns at depth edges; on
-//                with the isolated filter)
 //             -> segments in firing order (segments.h: one per physical target)
 //             -> small-object rule on: clusters in firing order (clusters.h), then the deep
 //                points moved to the front as the rule's evidence (RangeGate::partition_deep)
@@ -33,7 +31,6 @@
 #include "lxguard/image/raster_map.h"
 #include "lxguard/scene/clusters.h"
 #include "lxguard/scene/isolated.h"
-#include "lxguard/scene/mixed_pixels.h"
 #include "lxguard/scene/objects.h"
 #include "lxguard/scene/range_gate.h"
 #include "lxguard/scene/segments.h"
@@ -66,7 +63,6 @@ struct Foreground {
   bool gated = false;          // a range gate filtered this frame
   std::uint32_t gated_points = 0;    // CR points the gate called static
   std::uint32_t isolated_points = 0; // foreground points the isolated filter dropped
-  std::uint32_t mixed_points = 0;    // foreground points dropped as mixed pixels (mixed_pixels.h)
   std::uint32_t overflow_points = 0; // CR points beyond kMaxFramePoints, not looked at
 };
 
