@@ -148,6 +148,9 @@ void Pipeline::model_adopted(BackgroundMode mode, bool given) {
   background_mode_ = mode;
   background_given_ = given;
   calibrator_.abort();
+  // (A model given while the band phase counted returns: the count would hold the phase
+  // buffers for good, and monitoring's clusters, segments and update would never run.)
+  gate_learner_.abort();
   quiet_us_ = 0;
   since_update_us_ = 0;
   have_prev_t_ = false;
@@ -274,7 +277,7 @@ Span<const Point> Pipeline::crop_to_cr(const Frame& frame, bool from_sweep, Fram
 void Pipeline::run_front_end(Span<const Point> cr_points, FrameReport* r) {
   // In place: behind a gate the foreground overwrites the CR points in the frame buffer.
   ForegroundParams params = foreground_params(settings_);
-  params.clusters = phase_buffers_free(Phase::kClusters).is_ok();  // not while calibrating
+  params.clusters = phase_buffers_free(Phase::kFrontEnd).is_ok();  // not while calibrating
   const Foreground& fg = front_.run(cr_points, Span<Point>(points_, kMaxFramePoints), &gate_, params, settings_.map);
   if (fg.gated) last_points_ = fg.points;
   r->range_gate = fg.gated;
