@@ -111,7 +111,7 @@ TEST_CASE("segments: objects are the segments under the chain's kept boxes") {
   std::vector<Point> f;
   surface(&f, 1000, 1100, 0, 15, 8000);
   surface(&f, 1300, 1400, 0, 15, 8000);
-  surface(&f, 1560, 1600, 0, 15, 8000);  // 1.6 deg on from the second one's edge: 224 mm in x
+  surface(&f, 1560, 1600, 0, 1, 8000);   // 1.6 deg on from the second one's edge: 224 mm in x, low (a leg)
   surface(&f, 5000, 5100, 0, 15, 8000);  // under no kept box
   sort_firing(&f);
   g_seg.run(span(f), p);
@@ -141,7 +141,7 @@ TEST_CASE("segments: objects are the segments under the chain's kept boxes") {
   CHECK(out[0].points == 6 * 16);
   CHECK(out[0].component == 3);
   CHECK(out[0].bbox_mm[0] == 1400);
-  CHECK(out[1].points == 6 * 16 + 3 * 16);
+  CHECK(out[1].points == 6 * 16 + 3 * 2);
   CHECK(out[1].bbox_mm[0] == 1820);
   CHECK(out[1].bbox_mm[3] == 2240);
   CHECK(out[1].centroid_mm[1] == 8000);
@@ -260,4 +260,126 @@ TEST_CASE("segments: a static occluder's shadow is bridged, background between t
   CHECK(g_seg.segments().size() == 2);
   off.occluded_gap_cdeg = 201;
   CHECK(validate(off).reason() == std::string("segments.occluded_gap_cdeg: must be 0..200"));
+}
+
+namespace {
+
+// As ret(), with 3 mm of x per cdeg (a firing every 20 cdeg is 60 mm across: a body 0.4 m wide
+// is 7 firings, as at 3.4 m).
+Point wide_ret(std::uint8_t laser, std::uint16_t az, std::uint32_t range) {
+  Point p = ret(laser, az, range);
+  p.x_mm = static_cast<std::int32_t>(az) * 3;
+  return p;
+}
+void wide_surface(std::vector<Point>* frame, std::uint16_t a0, std::uint16_t a1, std::uint8_t lo, std::uint8_t hi,
+                  std::uint32_t range) {
+  for (std::uint16_t a = a0; a <= a1; a = static_cast<std::uint16_t>(a + 20))
+    for (int r = lo; r <= hi; ++r) frame->push_back(wide_ret(laser_at_rank(r), a, range));
+}
+
+Object whole_image_box() {
+  Object box;
+  box.box_x = 0;
+  box.box_y = 0;
+  box.box_w = 160;
+  box.box_h = 160;
+  box.component = 1;
+  return box;
+}
+
+}  // namespace
+
+TEST_CASE("segments: two bodies abreast linked in the range image are split at the empty valley between them") {
+  const RasterMap map;
+  const SegmentParams p;  // max_gap 60 cdeg: the two below are linked by the range image
+  std::vector<Point> f;
+  wide_surface(&f, 1000, 1140, 0, 5, 8000);  // x 3000..3420, 1.4 m tall
+  wide_surface(&f, 1200, 1340, 0, 5, 8000);  // x 3600..4020: 180 mm of no return between
+  sort_firing(&f);
+  g_seg.run(span(f), p);
+  REQUIRE(g_seg.segments().size() == 2);
+  CHECK(g_seg.segments()[0].points == 8 * 6);
+  CHECK(g_seg.segments()[0].bbox_mm[3] == 3420);
+  CHECK(g_seg.segments()[1].bbox_mm[0] == 3600);
+  CHECK(g_seg.segments()[1].points == 8 * 6);
+  // The halves of a split are never merged again (180 mm is within merge_gap 250).
+  const Object box = whole_image_box();
+  ObjectList out;
+  REQUIRE(g_seg.make_objects(Span<const Object>(&box, 1), map, p, &out).is_ok());
+  CHECK(out.size() == 2);
+  // The same gap in something as low as a car's body below its windows (560 mm): one segment.
+  f.clear();
+  wide_surface(&f, 1000, 1140, 0, 2, 8000);
+  wide_surface(&f, 1200, 1340, 0, 2, 8000);
+  sort_firing(&f);
+  g_seg.run(span(f), p);
+  CHECK(g_seg.segments().size() == 1);
+  // A continuous surface as wide: no valley, one segment.
+  f.clear();
+  wide_surface(&f, 1000, 1340, 0, 5, 8000);
+  sort_firing(&f);
+  g_seg.run(span(f), p);
+  CHECK(g_seg.segments().size() == 1);
+  // One side too narrow for a body (kSplitMinPieceMm): an arm held out, not a second person.
+  f.clear();
+  wide_surface(&f, 1000, 1340, 0, 5, 8000);
+  wide_surface(&f, 1400, 1440, 0, 5, 8000);  // 120 mm wide, 180 mm on
+  sort_firing(&f);
+  g_seg.run(span(f), p);
+  CHECK(g_seg.segments().size() == 1);
+}
+
+TEST_CASE("segments: a body joined across a static occluder's shadow on several lasers is not split again") {
+  std::vector<Point> f;
+  wide_surface(&f, 1000, 1140, 0, 5, 8000);
+  wide_surface(&f, 1260, 1400, 0, 5, 8000);  // 120 cdeg on: beyond max_gap, a post at 6 m between
+  sort_firing(&f);
+  std::vector<std::uint16_t> table(kRangeGateCells, 0);
+  for (std::size_t laser = 0; laser < kLasers; ++laser)
+    for (std::uint32_t az = 1160; az < 1260; az += kRangeGateBinCdeg)
+      table[laser * kRangeGateBins + az / kRangeGateBinCdeg] = range_gate_units(6000);
+  RangeGate post;
+  REQUIRE(post.set(Span<const std::uint16_t>(table.data(), table.size()), 300).is_ok());
+  g_seg.run(span(f), SegmentParams{}, &post);
+  CHECK(g_seg.segments().size() == 1);  // 6 lasers bridged: the post's shadow, one person
+  g_seg.run(span(f), SegmentParams{});
+  CHECK(g_seg.segments().size() == 2);  // (no gate: no bridge)
+}
+
+TEST_CASE("segments: two standing bodies are never merged; a vehicle's low pieces are, up to 800 mm apart") {
+  const RasterMap map;
+  const SegmentParams p;  // merge_gap 250
+  const Object box = whole_image_box();
+  ObjectList out;
+  // Two bodies 1.4 m tall, 240 mm apart (max_gap cuts the range image at 80 cdeg): two objects.
+  std::vector<Point> f;
+  wide_surface(&f, 1000, 1140, 0, 5, 8000);
+  wide_surface(&f, 1220, 1360, 0, 5, 8000);
+  sort_firing(&f);
+  g_seg.run(span(f), p);
+  REQUIRE(g_seg.segments().size() == 2);
+  REQUIRE(g_seg.make_objects(Span<const Object>(&box, 1), map, p, &out).is_ok());
+  CHECK(out.size() == 2);
+  // A body and a leg-high piece (560 mm) as close: one object.
+  f.clear();
+  wide_surface(&f, 1000, 1140, 0, 5, 8000);
+  wide_surface(&f, 1220, 1260, 0, 2, 8000);
+  sort_firing(&f);
+  g_seg.run(span(f), p);
+  REQUIRE(g_seg.segments().size() == 2);
+  REQUIRE(g_seg.make_objects(Span<const Object>(&box, 1), map, p, &out).is_ok());
+  CHECK(out.size() == 1);
+  // A car's side 1.5 m long below its windows and a piece behind its dark wheel 600 mm on: one;
+  // 900 mm on: two.
+  for (const std::uint16_t gap_cdeg : {200, 300}) {
+    f.clear();
+    wide_surface(&f, 1000, 1500, 0, 2, 8000);  // x 3000..4500
+    const auto b0 = static_cast<std::uint16_t>(1500 + gap_cdeg);
+    wide_surface(&f, b0, static_cast<std::uint16_t>(b0 + 60), 0, 2, 8000);
+    sort_firing(&f);
+    g_seg.run(span(f), p);
+    REQUIRE(g_seg.segments().size() == 2);
+    REQUIRE(g_seg.make_objects(Span<const Object>(&box, 1), map, p, &out).is_ok());
+    CHECK(out.size() == (gap_cdeg == 200 ? 1u : 2u));
+  }
 }

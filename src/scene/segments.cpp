@@ -53,6 +53,35 @@ bool shadow_between(const RangeGate& gate, std::uint8_t laser, std::uint32_t fro
   return any;
 }
 
+Segment empty_segment() {
+  Segment s;
+  s.bbox_mm = {std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::max(),
+               std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::min(),
+               std::numeric_limits<std::int32_t>::min(), std::numeric_limits<std::int32_t>::min()};
+  return s;
+}
+
+void add_point(Segment* s, const Point& p) {
+  const std::int32_t v[3] = {p.x_mm, p.y_mm, p.z_mm};
+  for (std::size_t a = 0; a < 3; ++a) {
+    if (v[a] < s->bbox_mm[a]) s->bbox_mm[a] = v[a];
+    if (v[a] > s->bbox_mm[a + 3]) s->bbox_mm[a + 3] = v[a];
+    s->sum_mm[a] += v[a];
+  }
+  ++s->points;
+}
+
+void set_centroid(Segment* s) {
+  for (std::size_t a = 0; a < 3; ++a)
+    s->centroid_mm[a] = static_cast<std::int32_t>(div_round(s->sum_mm[a], std::int64_t{s->points}));
+}
+
+// The larger of a segment's extents in x and y.
+std::int32_t plan_extent_mm(const Segment& s) {
+  const std::int32_t ex = s.bbox_mm[3] - s.bbox_mm[0], ey = s.bbox_mm[4] - s.bbox_mm[1];
+  return ex > ey ? ex : ey;
+}
+
 }  // namespace
 
 Status validate(const SegmentParams& p) {
@@ -99,6 +128,7 @@ void Segmenter::run(Span<const Point> points, const SegmentParams& params, const
     const std::uint16_t ra = root(a), rb = root(b);
     if (ra != rb) parent_[ra > rb ? ra : rb] = ra < rb ? ra : rb;  // the root is the earliest return
   };
+  for (std::size_t i = 0; i < (n + 7) / 8; ++i) bridged_[i] = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const auto k = static_cast<std::uint16_t>(i);
     parent_[k] = k;
@@ -113,7 +143,10 @@ void Segmenter::run(Span<const Point> points, const SegmentParams& params, const
                         (gate != nullptr && daz <= params.occluded_gap_cdeg &&
                          shadow_between(*gate, laser_of(p), azimuth_of(points[q]), daz,
                                         points[q].distance_mm < p.distance_mm ? points[q].distance_mm : p.distance_mm));
-      if (near && same_object(points[q].distance_mm, p.distance_mm, daz, params)) link(q, k);
+      if (near && same_object(points[q].distance_mm, p.distance_mm, daz, params)) {
+        link(q, k);
+        if (daz > params.max_gap_cdeg) bridged_[k >> 3] = static_cast<std::uint8_t>(bridged_[k >> 3] | (1u << (k & 7)));
+      }
     }
     for (int d = -1; d <= 1; d += 2) {
       const int r = rank + d;
@@ -138,10 +171,7 @@ void Segmenter::run(Span<const Point> points, const SegmentParams& params, const
   // still account for every return under a kept box.
   for (std::size_t i = 0; i < n; ++i) {
     if (parent_[i] != i) continue;
-    Segment s;
-    s.bbox_mm = {std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::max(),
-                 std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::min(),
-                 std::numeric_limits<std::int32_t>::min(), std::numeric_limits<std::int32_t>::min()};
+    const Segment s = empty_segment();
     if (slot_[i] < params.min_points) {
       if (!residuals_.push_back(s).is_ok()) {
         residual_overflow_ = true;
@@ -161,22 +191,139 @@ void Segmenter::run(Span<const Point> points, const SegmentParams& params, const
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint16_t sl = slot_[root(static_cast<std::uint16_t>(i))];
     if (sl == kNone) continue;
-    Segment& s = sl >= kResidual ? residuals_[sl - kResidual] : segments_[sl];
-    const Point& p = points[i];
-    const std::int32_t v[3] = {p.x_mm, p.y_mm, p.z_mm};
-    for (int a = 0; a < 3; ++a) {
-      if (v[a] < s.bbox_mm[static_cast<std::size_t>(a)]) s.bbox_mm[static_cast<std::size_t>(a)] = v[a];
-      if (v[a] > s.bbox_mm[static_cast<std::size_t>(a + 3)]) s.bbox_mm[static_cast<std::size_t>(a + 3)] = v[a];
-      s.sum_mm[static_cast<std::size_t>(a)] += v[a];
-    }
-    ++s.points;
+    add_point(sl >= kResidual ? &residuals_[sl - kResidual] : &segments_[sl], points[i]);
   }
   for (SegmentList* list : {&segments_, &residuals_})
-    for (std::size_t k = 0; k < list->size(); ++k) {
-      Segment& s = (*list)[k];
-      for (std::size_t a = 0; a < 3; ++a)
-        s.centroid_mm[a] = static_cast<std::int32_t>(div_round(s.sum_mm[a], std::int64_t{s.points}));
+    for (std::size_t k = 0; k < list->size(); ++k) set_centroid(&(*list)[k]);
+  split_bodies(points, n, params);
+}
+
+void Segmenter::split_bodies(Span<const Point> points, std::size_t n, const SegmentParams& params) {
+  // Candidates: as wide as two people, as tall as one (segments.h).
+  std::size_t m = 0;
+  for (std::size_t k = 0; k < segments_.size(); ++k) {
+    candidate_of_[k] = 0xFF;
+    const Segment& s = segments_[k];
+    const std::int32_t w = plan_extent_mm(s);
+    if (m == kMaxSplitCandidates || w < kSplitMinWidthMm || w > kSplitMaxWidthMm ||
+        s.bbox_mm[5] - s.bbox_mm[2] < kSplitMinHeightMm || s.points < 2u * params.min_points)
+      continue;
+    SplitCandidate& c = split_[m];
+    c.segment = static_cast<std::uint16_t>(k);
+    c.sxx = c.sxy = c.syy = 0;
+    c.cut = false;
+    c.bridges = 0;
+    for (std::uint8_t& h : c.hist) h = 0;
+    candidate_of_[k] = static_cast<std::uint8_t>(m++);
+  }
+  if (m == 0) return;
+  // A segment joined across a static occluder's shadow on several lasers (a post in front of a
+  // person: every laser on it is cut) has its gap explained: not split. (One or two such links
+  // are a rail's top or a kerb in front of a group, which the rule also bridges.)
+  for (std::size_t i = 0; i < n; ++i) {
+    if ((bridged_[i >> 3] & (1u << (i & 7))) == 0) continue;
+    const std::uint16_t sl = slot_[root(static_cast<std::uint16_t>(i))];
+    if (sl < kResidual && candidate_of_[sl] != 0xFF && ++split_[candidate_of_[sl]].bridges >= kSplitMaxBridges) candidate_of_[sl] = 0xFF;
+  }
+  auto candidate = [&](std::size_t i) -> SplitCandidate* {
+    const std::uint16_t sl = slot_[root(static_cast<std::uint16_t>(i))];
+    if (sl >= kResidual || candidate_of_[sl] == 0xFF) return nullptr;  // (kNone is above kResidual)
+    return &split_[candidate_of_[sl]];
+  };
+  // The principal axis in plan: the covariance of x, y about the centroid.
+  for (std::size_t i = 0; i < n; ++i) {
+    SplitCandidate* c = candidate(i);
+    if (c == nullptr) continue;
+    const Segment& s = segments_[c->segment];
+    const std::int64_t dx = points[i].x_mm - s.centroid_mm[0], dy = points[i].y_mm - s.centroid_mm[1];
+    c->sxx += dx * dx;
+    c->sxy += dx * dy;
+    c->syy += dy * dy;
+  }
+  for (std::size_t j = 0; j < m; ++j) {
+    SplitCandidate& c = split_[j];
+    const std::int64_t pts = segments_[c.segment].points;
+    // Per return (each term below kSplitMaxWidthMm^2 x 2), so that the squares fit in 64 bits.
+    const std::int64_t a = c.sxx / pts, b = c.sxy / pts, d = c.syy / pts;
+    const std::int64_t half = (a - d) / 2;
+    const auto r = static_cast<std::int64_t>(isqrt(static_cast<std::uint64_t>(half * half + b * b)));
+    const std::int64_t lambda = (a + d) / 2 + r;  // the larger eigenvalue
+    std::int64_t vx = a >= d ? lambda - d : b, vy = a >= d ? b : lambda - a;
+    if (vx == 0 && vy == 0) vx = 1;
+    const auto len = static_cast<std::int64_t>(isqrt(static_cast<std::uint64_t>(vx * vx + vy * vy)));
+    c.ux_q12 = static_cast<std::int32_t>(div_round(vx * 4096, len > 0 ? len : 1));
+    c.uy_q12 = static_cast<std::int32_t>(div_round(vy * 4096, len > 0 ? len : 1));
+  }
+  constexpr std::int32_t kHalfSpanMm = static_cast<std::int32_t>(kSplitBins / 2) * kSplitBinMm;
+  auto along_mm = [&](const SplitCandidate& c, const Point& p) -> std::int32_t {
+    const Segment& s = segments_[c.segment];
+    const std::int64_t t = (std::int64_t{p.x_mm - s.centroid_mm[0]} * c.ux_q12 + std::int64_t{p.y_mm - s.centroid_mm[1]} * c.uy_q12);
+    return static_cast<std::int32_t>(round_shift_symmetric(t, 12));
+  };
+  auto bin_of = [&](std::int32_t t) -> std::size_t {
+    const std::int32_t b = (t + kHalfSpanMm) / kSplitBinMm;
+    return b < 0 ? 0 : (b >= static_cast<std::int32_t>(kSplitBins) ? kSplitBins - 1 : static_cast<std::size_t>(b));
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    SplitCandidate* c = candidate(i);
+    if (c == nullptr) continue;
+    std::uint8_t& h = c->hist[bin_of(along_mm(*c, points[i]))];
+    if (h < 0xFF) ++h;
+  }
+  // The longest run of empty bins between occupied ones; enough on either side.
+  bool any = false;
+  for (std::size_t j = 0; j < m; ++j) {
+    SplitCandidate& c = split_[j];
+    std::size_t lo = 0, hi = kSplitBins;
+    while (lo < kSplitBins && c.hist[lo] == 0) ++lo;
+    while (hi > lo && c.hist[hi - 1] == 0) --hi;
+    std::size_t best_start = 0, best_len = 0;
+    std::uint32_t below = 0, best_below = 0;
+    for (std::size_t b = lo; b < hi;) {
+      if (c.hist[b] != 0) {
+        below += c.hist[b++];
+        continue;
+      }
+      std::size_t e = b;
+      while (e < hi && c.hist[e] == 0) ++e;
+      if (e - b > best_len) {
+        best_start = b;
+        best_len = e - b;
+        best_below = below;
+      }
+      b = e;
     }
+    const auto gap_mm = static_cast<std::int32_t>(best_len) * kSplitBinMm;
+    const auto left_mm = static_cast<std::int32_t>(best_start - lo) * kSplitBinMm;
+    const auto right_mm = static_cast<std::int32_t>(hi - best_start - best_len) * kSplitBinMm;
+    if (gap_mm < kSplitGapMm || left_mm < kSplitMinPieceMm || right_mm < kSplitMinPieceMm || best_below < params.min_points ||
+        below - best_below < params.min_points)
+      continue;
+    c.cut = true;
+    c.cut_mm = static_cast<std::int32_t>(best_start + best_len / 2) * kSplitBinMm - kHalfSpanMm;
+    for (Segment& piece : c.piece) piece = empty_segment();
+    any = true;
+  }
+  if (!any) return;
+  for (std::size_t i = 0; i < n; ++i) {
+    SplitCandidate* c = candidate(i);
+    if (c == nullptr || !c->cut) continue;
+    add_point(&c->piece[along_mm(*c, points[i]) >= c->cut_mm ? 1 : 0], points[i]);
+  }
+  // Both pieces standing bodies: the segment becomes the first piece, the second is appended.
+  for (std::size_t j = 0; j < m; ++j) {
+    SplitCandidate& c = split_[j];
+    if (!c.cut || segments_.full()) continue;
+    bool bodies = true;
+    for (const Segment& piece : c.piece) bodies = bodies && piece.bbox_mm[5] - piece.bbox_mm[2] >= kSplitMinHeightMm;
+    if (!bodies) continue;
+    for (Segment& piece : c.piece) {
+      set_centroid(&piece);
+      piece.split_of = c.segment;
+    }
+    segments_[c.segment] = c.piece[0];
+    segments_.push_back(c.piece[1]).ignore();  // not full: checked above
+  }
 }
 
 namespace {
@@ -188,7 +335,18 @@ std::int64_t gap_mm(std::int32_t a0, std::int32_t a1, std::int32_t b0, std::int3
   return 0;
 }
 
+// Two standing bodies (segments.h): tall, no wider than a person.
+bool body(const Segment& s) {
+  return s.bbox_mm[5] - s.bbox_mm[2] >= kBodyMinHeightMm && plan_extent_mm(s) <= kBodyMaxWidthMm;
+}
+
 bool close_in_plan(const Segment& a, const Segment& b, std::uint16_t merge_gap_mm) {
+  if (a.split_of != kNotSplit && a.split_of == b.split_of) return false;  // the halves of a split
+  if (body(a) && body(b)) return false;
+  // A vehicle's pieces (segments.h): wheels, windows and occluders cut it wider apart.
+  if ((plan_extent_mm(a) >= kVehicleMinLengthMm || plan_extent_mm(b) >= kVehicleMinLengthMm) && !body(a) && !body(b) &&
+      merge_gap_mm < kVehicleMergeGapMm)
+    merge_gap_mm = kVehicleMergeGapMm;
   return gap_mm(a.bbox_mm[0], a.bbox_mm[3], b.bbox_mm[0], b.bbox_mm[3]) <= merge_gap_mm &&
          gap_mm(a.bbox_mm[1], a.bbox_mm[4], b.bbox_mm[1], b.bbox_mm[4]) <= merge_gap_mm;
 }

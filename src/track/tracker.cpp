@@ -1,7 +1,6 @@
 // Tracker: see include/lxguard/track/tracker.h for the contract.
 #include "lxguard/track/tracker.h"
 
-#include <bit>
 #include <limits>
 
 #include "lxguard/base/fixed.h"
@@ -34,31 +33,6 @@ constexpr std::int32_t unmatched_cost(std::uint32_t radius_mm) {
 // Sums of kMaxObjects + 1 costs (the assignment's potentials) stay inside int32 as well.
 static_assert(std::int64_t{kMaxMatchRadiusMm} * kMaxObjects * (kMaxObjects + 1) <
               std::numeric_limits<std::int32_t>::max());
-
-// floor(sqrt(v)) for v >= 0, bit by bit (no floating point in the device core).
-constexpr std::uint64_t isqrt(std::uint64_t v) {
-  if (v == 0) return 0;
-  std::uint64_t root = 0;
-  // Start at the highest even bit position not above v's top bit.
-  std::uint64_t bit = std::uint64_t{1} << ((63 - std::countl_zero(v)) & ~1);
-  while (bit != 0) {
-    if (v >= root + bit) {
-      v -= root + bit;
-      root = (root >> 1) + bit;
-    } else {
-      root >>= 1;
-    }
-    bit >>= 2;
-  }
-  return root;
-}
-static_assert(isqrt(0) == 0 && isqrt(15) == 3 && isqrt(16) == 4 && isqrt(3'000'000'000'000) == 1'732'050);
-
-// sqrt rounded to the nearest integer: s = floor(sqrt(v)) rounds up when v > s^2 + s.
-constexpr std::uint64_t isqrt_round(std::uint64_t v) {
-  const std::uint64_t s = isqrt(v);
-  return v > s * s + s ? s + 1 : s;
-}
 
 // Minimum-cost perfect assignment on an N x N matrix (Hungarian method with row and column
 // potentials, shortest augmenting paths, O(N^3)). cost(i, j) >= 0. Writes col_of_row[i].

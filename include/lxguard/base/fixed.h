@@ -5,6 +5,7 @@
 // rule OpenCV uses for its fixed-point paths ((v + 32768) >> 16).
 #pragma once
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -95,6 +96,31 @@ constexpr void store_be16(std::uint8_t* p, std::uint16_t v) {
 }
 constexpr void store_be32(std::uint8_t* p, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>(v >> (24 - 8 * i));
+}
+
+// floor(sqrt(v)) for v >= 0, bit by bit (no floating point in the device core).
+constexpr std::uint64_t isqrt(std::uint64_t v) {
+  if (v == 0) return 0;
+  std::uint64_t root = 0;
+  // Start at the highest even bit position not above v's top bit.
+  std::uint64_t bit = std::uint64_t{1} << ((63 - std::countl_zero(v)) & ~1);
+  while (bit != 0) {
+    if (v >= root + bit) {
+      v -= root + bit;
+      root = (root >> 1) + bit;
+    } else {
+      root >>= 1;
+    }
+    bit >>= 2;
+  }
+  return root;
+}
+static_assert(isqrt(0) == 0 && isqrt(15) == 3 && isqrt(16) == 4 && isqrt(3'000'000'000'000) == 1'732'050);
+
+// sqrt rounded to the nearest integer: s = floor(sqrt(v)) rounds up when v > s^2 + s.
+constexpr std::uint64_t isqrt_round(std::uint64_t v) {
+  const std::uint64_t s = isqrt(v);
+  return v > s * s + s ? s + 1 : s;
 }
 
 }  // namespace lxg

@@ -50,11 +50,32 @@
 // chain is still reported and the frame metrics cannot lose a frame. Segments under no kept box
 // are dropped: the chain said nothing is there.
 //
+// Bodies side by side (split_bodies, issue 17): two people walking abreast 0.5 m apart (centre
+// to centre) leave a gap of a few cm between their bodies, under max_gap_cdeg from 3 m out, so
+// the range image links them into one segment. A segment as wide as two people and as tall as one
+// (plan extent kSplitMinWidthMm..kSplitMaxWidthMm, height >= kSplitMinHeightMm) is projected on
+// its principal axis in the ground plane (the covariance of its x, y) into kSplitBinMm bins; the
+// longest run of empty bins, when at least kSplitGapMm long (more than the spacing of returns
+// along a body: 0.2 deg at 14 m is 49 mm) with at least kSplitMinPieceMm of occupied extent and
+// min_points returns on either side, cuts it in two at its middle, and the cut is kept when both
+// pieces are at least kSplitMinHeightMm tall (two standing bodies; a car's bonnet and roof are
+// not). A segment joined across a static occluder's shadow on kSplitMaxBridges lasers or more
+// (a person behind a post) is not split: its gap is the post. One split per segment per frame
+// (groups walk two abreast); at most kMaxSplitCandidates segments a frame are examined (the
+// first ones). Time: three more passes over the frame's foreground returns, each a root lookup
+// and, for a candidate's return, a projection.
+// Merging then (make_objects): the pieces of a split are never merged again, nor are two
+// segments both at least kBodyMinHeightMm tall and at most kBodyMaxWidthMm wide (two bodies
+// the range image kept apart, a walker in line behind another); and segments of which one is
+// at least kVehicleMinLengthMm long in plan, neither a body, merge up to kVehicleMergeGapMm
+// apart (a car's side cut by a dark wheel or by a nearer car in front of it). Tuned on seeds 1
+// and 2 (README, "Objects").
+//
 // Capacity: at most kMaxSegmentPoints returns per frame are segmented and kMaxSegments segments
 // kept; beyond either the frame is counted (overflow()) and the caller reports a fault (kOverload)
-// and falls back to the chain's own objects. Memory: about 97 KB, static (32 KB of per-return union-find
+// and falls back to the chain's own objects. Memory: about 108 KB, static (32 KB of per-return union-find
 // at kMaxSegmentPoints 8192, 17 KB of segments, 17 KB of residual groups, 31 KB of
-// make_objects' scratch). Residual groups beyond kMaxSegments: the frame keeps the chain's objects.
+// make_objects' scratch, 9 KB of split_bodies' and 1 KB of shadow marks). Residual groups beyond kMaxSegments: the frame keeps the chain's objects.
 #pragma once
 
 #include <array>
@@ -79,6 +100,23 @@ inline constexpr std::uint16_t kMaxSegmentGapCdeg = 200;
 // two lasers next in elevation.
 inline constexpr std::uint32_t kLaserSpacingCdeg = 200;
 
+// The split of bodies side by side (above).
+inline constexpr std::size_t kMaxSplitCandidates = 32;
+inline constexpr std::int32_t kSplitBinMm = 25;
+inline constexpr std::size_t kSplitBins = 96;  // +-1.2 m about the centroid along the axis
+inline constexpr std::int32_t kSplitMinWidthMm = 600;
+inline constexpr std::int32_t kSplitMaxWidthMm = 1600;
+inline constexpr std::int32_t kSplitGapMm = 100;
+inline constexpr std::int32_t kSplitMinPieceMm = 200;
+inline constexpr std::int32_t kSplitMinHeightMm = 900;
+inline constexpr std::uint8_t kSplitMaxBridges = 3;
+// Merging (make_objects, above).
+inline constexpr std::int32_t kBodyMinHeightMm = 700;
+inline constexpr std::int32_t kBodyMaxWidthMm = 1200;
+inline constexpr std::int32_t kVehicleMinLengthMm = 1200;
+inline constexpr std::uint16_t kVehicleMergeGapMm = 800;
+inline constexpr std::uint16_t kNotSplit = 0xFFFF;
+
 struct SegmentParams {
   bool enabled = true;              // learned mode behind a gate only (the Pipeline asks)
   std::uint16_t theta_cdeg = 1000;  // 1..8999: beta must exceed it (10 deg, the paper's)
@@ -95,6 +133,7 @@ struct Segment {
   std::array<std::int32_t, 3> centroid_mm{};  // mean, rounded half away from 0
   std::array<std::int64_t, 3> sum_mm{};       // of the coordinates (for merging)
   std::uint32_t points = 0;
+  std::uint16_t split_of = kNotSplit;  // the pieces of one split share it (never merged again)
 };
 
 using SegmentList = StaticVector<Segment, kMaxSegments>;
@@ -124,6 +163,7 @@ class Segmenter {
 
  private:
   std::uint16_t root(std::uint16_t i);
+  void split_bodies(Span<const Point> points, std::size_t n, const SegmentParams& params);
 
   std::uint16_t parent_[kMaxSegmentPoints];
   std::uint16_t slot_[kMaxSegmentPoints];  // per root: count while counting, then segment slot
@@ -137,6 +177,21 @@ class Segmenter {
   bool residual_overflow_ = false;
   std::uint16_t mine_[kMaxSegments];
   Segment merged_[kMaxSegments];
+  // split_bodies' scratch: per segment its candidate index (0xFF: none), per candidate its
+  // segment, axis (Q12 unit vector), histogram and cut, and the two pieces.
+  std::uint8_t bridged_[kMaxSegmentPoints / 8];  // per return: linked across a shadow (run)
+  std::uint8_t candidate_of_[kMaxSegments];
+  struct SplitCandidate {
+    std::uint16_t segment;
+    std::int64_t sxx, sxy, syy;
+    std::int32_t ux_q12, uy_q12;
+    std::int32_t cut_mm;  // along the axis from the centroid; pieces: below, at or above
+    bool cut;
+    std::uint8_t bridges;  // links across a shadow (run)
+    std::uint8_t hist[kSplitBins];
+    Segment piece[2];
+  };
+  SplitCandidate split_[kMaxSplitCandidates];
   std::uint32_t points_ = 0;
   bool overflow_ = false;
 };
