@@ -343,9 +343,11 @@ bool body(const Segment& s) {
 bool close_in_plan(const Segment& a, const Segment& b, std::uint16_t merge_gap_mm) {
   if (a.split_of != kNotSplit && a.split_of == b.split_of) return false;  // the halves of a split
   if (body(a) && body(b)) return false;
-  // A vehicle's pieces (segments.h): wheels, windows and occluders cut it wider apart.
-  if ((plan_extent_mm(a) >= kVehicleMinLengthMm || plan_extent_mm(b) >= kVehicleMinLengthMm) && !body(a) && !body(b) &&
-      merge_gap_mm < kVehicleMergeGapMm)
+  // A vehicle's low pieces (segments.h): wheels, windows and occluders cut it wider apart. (Two
+  // cyclists riding abreast are each long and tall: not merged.)
+  const bool low = a.bbox_mm[5] - a.bbox_mm[2] < kBodyMinHeightMm || b.bbox_mm[5] - b.bbox_mm[2] < kBodyMinHeightMm;
+  if ((plan_extent_mm(a) >= kVehicleMinLengthMm || plan_extent_mm(b) >= kVehicleMinLengthMm) && low && !body(a) &&
+      !body(b) && merge_gap_mm < kVehicleMergeGapMm)
     merge_gap_mm = kVehicleMergeGapMm;
   return gap_mm(a.bbox_mm[0], a.bbox_mm[3], b.bbox_mm[0], b.bbox_mm[3]) <= merge_gap_mm &&
          gap_mm(a.bbox_mm[1], a.bbox_mm[4], b.bbox_mm[1], b.bbox_mm[4]) <= merge_gap_mm;
