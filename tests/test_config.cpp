@@ -37,6 +37,8 @@ Config unusual() {
   c.detect.persist_sweeps[1] = 5;
   c.detect.persist_radius_mm = 650;
   c.detect.persist_edge_mm = 1300;
+  c.detect.airborne_size_mm = 250;
+  c.detect.airborne_height_mm = 450;
   c.background.frame = 23;
   c.background.mode = lxg::BackgroundMode::kLearned;
   c.background.calibration_frames = 7;
@@ -78,7 +80,7 @@ std::string decode_reason(const std::vector<std::uint8_t>& b, Config* out = null
 }
 
 void fix_crc(std::vector<std::uint8_t>& b) {
-  lxg::store_le32(b.data() + 188, lxg::crc32(lxg::ByteSpan(b.data(), 188)));
+  lxg::store_le32(b.data() + 192, lxg::crc32(lxg::ByteSpan(b.data(), 192)));
 }
 
 }  // namespace
@@ -279,9 +281,9 @@ TEST_CASE("config blob: layout at the documented offsets") {
   const Config c = unusual();
   const auto b = blob_of(c);
   CHECK(std::memcmp(b.data(), "LXGC", 4) == 0);
-  CHECK(lxg::load_le16(b.data() + 4) == 7);
+  CHECK(lxg::load_le16(b.data() + 4) == 8);
   CHECK(lxg::load_le16(b.data() + 6) == 0);
-  CHECK(lxg::load_le32(b.data() + 8) == 192);
+  CHECK(lxg::load_le32(b.data() + 8) == 196);
   CHECK(lxg::load_le32(b.data() + 12) == lxg::ipv4(10, 0, 0, 7));
   CHECK(lxg::load_le16(b.data() + 16) == 2370);
   CHECK(lxg::load_le16(b.data() + 18) == 8310);
@@ -348,7 +350,9 @@ TEST_CASE("config blob: layout at the documented offsets") {
   CHECK(b[184] == 4);
   CHECK(b[185] == 0);
   CHECK(lxg::load_le16(b.data() + 186) == 150);
-  CHECK(lxg::load_le32(b.data() + 188) == lxg::crc32(lxg::ByteSpan(b.data(), 188)));
+  CHECK(lxg::load_le16(b.data() + 188) == 250);
+  CHECK(lxg::load_le16(b.data() + 190) == 450);
+  CHECK(lxg::load_le32(b.data() + 192) == lxg::crc32(lxg::ByteSpan(b.data(), 192)));
 }
 
 TEST_CASE("config blob: round trips default and unusual configs") {
@@ -457,6 +461,7 @@ TEST_CASE("config blob: every corruption is refused and named") {
       {184, 0, "segments.min_points: must be 1..255"},
       {185, 1, "config blob: reserved bytes not zero"},
       {186, 0xFF, "segments.occluded_gap_cdeg: must be 0..200"},
+      {189, 0x10, "detect.airborne_size_mm: must be 0..2000"},
       {72, 0, "image.width: must be 1..256"},  // with byte 73 also cleared below: width 0
   };
   for (const Edit& e : edits) {

@@ -43,6 +43,7 @@ Status pipeline_settings(const Config& c, PipelineSettings* out) {
   s.range_gate = range_gate_params(c);
   s.isolated = isolated_params(c);
   s.persistence = persistence_params(c);
+  s.airborne = airborne_params(c);
   s.geometry = calibration_geometry(c);
   *out = s;
   return Status::ok();
@@ -61,6 +62,7 @@ Status Pipeline::configure(const PipelineSettings& s) {
   LXG_TRY(validate(s.range_gate));
   LXG_TRY(validate(s.isolated));
   LXG_TRY(validate(s.segments));
+  LXG_TRY(validate(s.airborne));
   LXG_TRY(validate(s.objects));
   if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned)
     LXG_TRY(validate_gate_sweeps(s.range_gate, s.calibration.frames));
@@ -322,7 +324,17 @@ void Pipeline::detect_objects(ConstImageView raw, FrameReport* r) {
   }
   r->objects_dropped = objects_.dropped();
   split_into_segments(r);
+  drop_airborne_objects(r);
   hold_weak_objects(r);
+}
+
+// Behind a gate, small objects with free space under them are weather (airborne.h): left out
+// before the persistence rule and the tracker, counted.
+void Pipeline::drop_airborne_objects(FrameReport* r) {
+  const Foreground& fg = front_.result();
+  if (!fg.gated) return;
+  r->airborne_objects = static_cast<std::uint32_t>(
+      drop_airborne(&objects_, fg.points, gate_, airborne_scene(settings_), settings_.airborne));
 }
 
 // Behind a gate, weak objects wait until they persist (persistence.h): those held leave the

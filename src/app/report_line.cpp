@@ -119,6 +119,8 @@ void write_frame_report_json(const FrameReport& r, JsonWriter* w) {
     w->u64(r.isolated_points);
     w->key("held_objects");
     w->u64(r.held_objects);
+    w->key("airborne_objects");
+    w->u64(r.airborne_objects);
   }
   w->key("lost_packets");
   w->u64(r.sweep.lost_packets);

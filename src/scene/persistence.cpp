@@ -24,13 +24,17 @@ Status Persistence::configure(const PersistenceParams& params, const PlanBox& cr
   return Status::ok();
 }
 
-bool Persistence::strong(const Object& o) const {
-  if (o.points == 0 || o.points >= params_.weak_points) return true;
-  const std::int64_t e = params_.edge_mm;
+bool near_cr_side(const Object& o, const PlanBox& cr, std::uint16_t edge_mm) {
+  const std::int64_t e = edge_mm;
   if (e == 0) return false;
   // bbox_mm: x_min, y_min, z_min, x_max, y_max, z_max.
-  return std::int64_t{o.bbox_mm[0]} - cr_.x_min_mm < e || std::int64_t{cr_.x_max_mm} - o.bbox_mm[3] < e ||
-         std::int64_t{o.bbox_mm[1]} - cr_.y_min_mm < e || std::int64_t{cr_.y_max_mm} - o.bbox_mm[4] < e;
+  return std::int64_t{o.bbox_mm[0]} - cr.x_min_mm < e || std::int64_t{cr.x_max_mm} - o.bbox_mm[3] < e ||
+         std::int64_t{o.bbox_mm[1]} - cr.y_min_mm < e || std::int64_t{cr.y_max_mm} - o.bbox_mm[4] < e;
+}
+
+bool Persistence::strong(const Object& o) const {
+  if (o.points == 0 || o.points >= params_.weak_points) return true;
+  return near_cr_side(o, cr_, params_.edge_mm);
 }
 
 // The candidate not yet taken this sweep nearest to the object's centroid within radius_mm

@@ -100,6 +100,8 @@ void blob_fields(Io& io, C& c) {
   io.u8(c.segments.min_points);
   io.reserved8();
   io.u16(c.segments.occluded_gap_cdeg);
+  io.u16(c.detect.airborne_size_mm);
+  io.u16(c.detect.airborne_height_mm);
 }
 
 struct BlobWriter : FieldWriter {
@@ -170,6 +172,7 @@ Status validate(const Config& c) {
   LXG_TRY(validate(isolated_params(c)));
   LXG_TRY(validate(object_params(c)));  // judged as written, whether or not a range gate makes it act
   LXG_TRY(validate(persistence_params(c)));  // so is this
+  LXG_TRY(validate(airborne_params(c)));     // and this
   if (range_gate_active(c)) {
     LXG_TRY(validate_gate_sweeps(range_gate_params(c), c.background.calibration_frames));
     // The gate's tables hold the FoV's window of a build's capacity (range_gate.h).

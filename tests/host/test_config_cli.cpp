@@ -54,7 +54,13 @@ TEST_CASE("config cli: --check prints the effective config or one line naming th
                      d.write("p.json", R"({"detect": {"persist_points": 9, "persist_sweeps": [2, 5], "persist_edge_mm": 0}})"));
   REQUIRE(p.status == 0);
   CHECK(p.out.find("\"persist_points\": 9,") != std::string::npos);
-  CHECK(p.out.find("\"persist_edge_mm\": 0}") != std::string::npos);
+  CHECK(p.out.find("\"persist_edge_mm\": 0,") != std::string::npos);
+  // The airborne rule's (airborne.h): printed with their defaults, refused by name.
+  CHECK(p.out.find("\"airborne_size_mm\": 300,") != std::string::npos);
+  CHECK(p.out.find("\"airborne_height_mm\": 300}") != std::string::npos);
+  const auto ab = run(kLxguard + " config --check " + d.write("ab.json", R"({"detect": {"airborne_size_mm": 2001}})"));
+  CHECK(ab.status == 2);
+  CHECK(ab.out.find("detect.airborne_size_mm: must be 0..2000") != std::string::npos);
   CHECK(p.out.find("\"persist_radius_mm\": 800") != std::string::npos);
   const auto pm = run(kLxguard + " config --check " + d.write("pm.json", R"({"detect": {"persist_sweeps": [5, 4]}})"));
   CHECK(pm.status == 2);

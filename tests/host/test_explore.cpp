@@ -186,6 +186,7 @@ TEST_CASE("explore: the range gate's two calibration phases score as eval does")
   Config base = paper_config();
   base.background.mode = lxg::BackgroundMode::kLearned;
   base.background.calibration_frames = 3;
+  base.detect.airborne_size_mm = 0;  // (the airborne rule takes this grid's false alarms too: airborne.h)
   ExploreGrid g = ExploreGrid::single(setting_from_config(base));
   g[Param::kBackground] = {0, 30, 35, 40};
   g[Param::kThreshold] = {2, 9};

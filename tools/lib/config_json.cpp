@@ -133,7 +133,8 @@ void read_config(const json& root, Config* c) {
       });
     } else if (section == "detect") {
       walk(v, p, {"threshold", "dilate_iterations", "min_area", "area_measure", "small_size_mm", "small_points",
-                  "small_depth_mm", "persist_points", "persist_sweeps", "persist_radius_mm", "persist_edge_mm"},
+                  "small_depth_mm", "persist_points", "persist_sweeps", "persist_radius_mm", "persist_edge_mm",
+                  "airborne_size_mm", "airborne_height_mm"},
            [&](const std::string& k, const json& f) {
         if (k == "threshold") read_int(f, join(p, k), &c->detect.threshold);
         if (k == "dilate_iterations") read_int(f, join(p, k), &c->detect.dilate_iterations);
@@ -145,6 +146,8 @@ void read_config(const json& root, Config* c) {
         if (k == "persist_sweeps") read_ints(f, join(p, k), 2, "[M, N]", c->detect.persist_sweeps);
         if (k == "persist_radius_mm") read_int(f, join(p, k), &c->detect.persist_radius_mm);
         if (k == "persist_edge_mm") read_int(f, join(p, k), &c->detect.persist_edge_mm);
+        if (k == "airborne_size_mm") read_int(f, join(p, k), &c->detect.airborne_size_mm);
+        if (k == "airborne_height_mm") read_int(f, join(p, k), &c->detect.airborne_height_mm);
         if (k == "area_measure" &&
             !(f.is_string() && parse_area_measure(f.get<std::string>().c_str(), &c->detect.area_measure)))
           fail(join(p, k), "expected \"contour\", \"pixels\" or \"box\"");
@@ -389,7 +392,9 @@ std::string config_to_json(const Config& c, int indent) {
                   {"persist_points", c.detect.persist_points},
                   {"persist_sweeps", ojson::array({c.detect.persist_sweeps[0], c.detect.persist_sweeps[1]})},
                   {"persist_radius_mm", c.detect.persist_radius_mm},
-                  {"persist_edge_mm", c.detect.persist_edge_mm}}},
+                  {"persist_edge_mm", c.detect.persist_edge_mm},
+                  {"airborne_size_mm", c.detect.airborne_size_mm},
+                  {"airborne_height_mm", c.detect.airborne_height_mm}}},
       {"background", {{"frame", c.background.frame},
                       {"mode", background_mode_name(c.background.mode)},
                       {"calibration_frames", c.background.calibration_frames},

@@ -15,6 +15,7 @@
 #include "lxguard/image/imageops.h"
 #include "lxguard/scene/isolated.h"
 #include "lxguard/scene/objects.h"
+#include "lxguard/scene/airborne.h"
 #include "lxguard/scene/persistence.h"
 #include "lxguard/scene/range_gate.h"
 #include "lxguard/image/raster.h"
@@ -361,7 +362,7 @@ class GridPlan {
 // Behind a gate with the persistence rule: the Pipeline's objects of this frame (measured, then
 // the 3D segments under them, segments.h), kept for the sequential pass.
 Status defer_objects(const ExploreInput& in, std::size_t setting, std::size_t k, bool frame_ok, const RasterMap& m,
-                     const ObjectParams& op, Worker* w) {
+                     const ObjectParams& op, const RangeGate* gate, Worker* w) {
   const Foreground& fg = w->front.result();
   const Status os = measure_objects(w->components.span(), fg.points, m, op, &w->objects, fg.evidence);
   if (!os.is_ok() && os.code() != StatusCode::kResourceExhausted) return os;
@@ -371,6 +372,10 @@ Status defer_objects(const ExploreInput& in, std::size_t setting, std::size_t k,
     if (!ss.is_ok() && ss.code() != StatusCode::kResourceExhausted) return ss;
     objects = w->segment_objects.span();
   }
+  // The airborne rule (airborne.h), as the Pipeline applies it: after the segments.
+  ObjectList& list = fg.segments != nullptr && !fg.segments_overflow ? w->segment_objects : w->objects;
+  if (gate != nullptr) drop_airborne(&list, fg.points, *gate, airborne_scene(in.settings), in.settings.airborne);
+  objects = list.span();
   Deferred d;
   d.setting = setting;
   d.frame = k;
@@ -426,7 +431,8 @@ Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, c
   const Foreground& fg = w->front.result();
   ObjectParams op = fg.objects;
   const bool small = op.small_size_mm > 0;
-  const bool persist = fg.gated && in.settings.persistence.enabled();
+  // (The airborne rule drops objects after the segments, as the Pipeline does: the same path.)
+  const bool persist = fg.gated && (in.settings.persistence.enabled() || in.settings.airborne.enabled());
   for (ni = 0; ni < g[Param::kDilations].size(); ++ni) {
     bool any = false;
     for (ai = 0; ai < g[Param::kMinArea].size() && !any; ++ai) any = detects();
@@ -450,7 +456,7 @@ Status score_mask(const ExploreInput& in, const GridPlan& plan, std::size_t k, c
       // small-object rule, measure_objects itself (it needs the points).
       w->detections.clear();
       if (persist) {
-        LXG_TRY(defer_objects(in, g.index_of(*ax), k, frame_ok, m, op, w));
+        LXG_TRY(defer_objects(in, g.index_of(*ax), k, frame_ok, m, op, plan.gate(plan.model(model).gate), w));
         continue;
       }
       if (small) {

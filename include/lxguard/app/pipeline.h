@@ -58,6 +58,7 @@
 #include "lxguard/ingest/net.h"
 #include "lxguard/scene/objects.h"
 #include "lxguard/scene/foreground.h"
+#include "lxguard/scene/airborne.h"
 #include "lxguard/scene/persistence.h"
 #include "lxguard/scene/range_gate.h"
 #include "lxguard/image/raster.h"
@@ -86,6 +87,7 @@ struct PipelineSettings {
   IsolatedParams isolated;              // with the range gate only
   SegmentParams segments;               // with the range gate only: the objects (segments.h)
   PersistenceParams persistence;        // with the range gate only (persistence.h)
+  AirborneParams airborne;              // with the range gate only (airborne.h)
   CalibrationGeometry geometry;         // what a calibration file must have been made for
 };
 
@@ -103,6 +105,11 @@ inline PlanBox persistence_cr(const PipelineSettings& s) {
   return PlanBox{s.cr.x_min_mm, s.cr.x_max_mm, s.cr.y_min_mm, s.cr.y_max_mm};
 }
 
+// Where the airborne rule looks (airborne.h): the CR's floor and sides, the entering distance.
+inline AirborneScene airborne_scene(const PipelineSettings& s) {
+  return AirborneScene{s.cr.z_min_mm, persistence_cr(s), s.persistence.edge_mm};
+}
+
 // Maps a validated Config onto the pipeline's settings (pose matrix, FoV window, CR box, ...).
 Status pipeline_settings(const Config& config, PipelineSettings* out);
 
@@ -118,6 +125,7 @@ struct FrameReport {
   std::uint32_t components = 0;           // external components found (before the area limit)
   std::uint32_t objects_dropped = 0;      // kept components beyond kMaxObjects
   std::uint32_t held_objects = 0;         // weak objects not (yet) persistent: not in objects (persistence.h)
+  std::uint32_t airborne_objects = 0;     // small objects floating over free space: not in objects (airborne.h)
   Span<const Object> objects;             // kept objects, in ccl order
   Span<const std::uint32_t> object_ids;   // track id per object (0: untracked)
   Span<const Track> tracks;               // every live track, coasting ones included
@@ -218,6 +226,7 @@ class Pipeline {
   Status add_gate_sweep(Span<const Point> with_guard_band, std::uint32_t frame);
   void calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport* r);
   void detect_objects(ConstImageView raw, FrameReport* r);
+  void drop_airborne_objects(FrameReport* r);
   void hold_weak_objects(FrameReport* r);
   void split_into_segments(FrameReport* r);
   void track_and_alarm(std::uint32_t t_us, FrameReport* r);

@@ -51,6 +51,12 @@ inline constexpr std::uint8_t elevation_rank(std::uint8_t laser) {
   return static_cast<std::uint8_t>((laser & 1u) ? 8u + laser / 2u : laser / 2u);
 }
 
+// The laser id of an elevation rank (the inverse of elevation_rank).
+inline constexpr std::uint8_t laser_of_rank(std::uint8_t rank) {
+  return static_cast<std::uint8_t>(rank < 8 ? 2u * rank : 2u * (rank - 8u) + 1u);
+}
+static_assert(elevation_rank(laser_of_rank(3)) == 3 && elevation_rank(laser_of_rank(12)) == 12);
+
 // Azimuth from a to b going forward (the direction of rotation), 0..35999.
 inline constexpr std::uint32_t forward_cdeg(std::uint16_t a, std::uint16_t b) {
   return (static_cast<std::uint32_t>(b) + 36000u - a) % 36000u;

@@ -60,6 +60,10 @@ struct PlanBox {
   std::int32_t x_min_mm = 0, x_max_mm = 0, y_min_mm = 0, y_max_mm = 0;
 };
 
+// Whether o's box comes within edge_mm of the CR's x or y side (edge_mm 0: never): where a
+// target walks or drives in, seen by a few returns first, and part of it may lie outside the CR.
+bool near_cr_side(const Object& o, const PlanBox& cr, std::uint16_t edge_mm);
+
 // Names the field as the config spells it ("detect.persist_sweeps: ...").
 Status validate(const PersistenceParams& params);
 

@@ -245,6 +245,15 @@ class RangeGate {
     return c < 0 ? 0 : std::uint32_t{static_[c]} * kRangeGateUnitMm;
   }
 
+  // Whether a laser's cell at an azimuth (cdeg) returned in any calibration sweep (it has a static
+  // range or is unsteady); false for a ray that met nothing in the CR and its guard band (open
+  // sky, or ground beyond them), and for an invalid gate. (The airborne rule, airborne.h.)
+  bool ever_returned(std::uint8_t laser, std::uint32_t azimuth_cdeg) const {
+    if (!valid_ || laser >= kLasers || azimuth_cdeg >= 36000) return false;
+    const std::int32_t c = window_.cell_of_turn(std::size_t{laser} * kRangeGateTurnBins + azimuth_cdeg / kRangeGateBinCdeg);
+    return c >= 0 && (static_[c] != 0 || unsteady_[c] != 0);
+  }
+
   // Moves the points of points[0, n) that are deep (above) to the front, in no particular order;
   // returns how many there are.
   std::size_t partition_deep(Point* points, std::size_t n, std::uint32_t depth_mm) const;

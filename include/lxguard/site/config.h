@@ -12,20 +12,21 @@
 // Units are in the member names. Angles in 0.01 deg (the JSON's rotation_deg is converted to
 // centidegrees, rounded half away from zero).
 //
-// Firmware blob, version 7 (little-endian, 192 bytes, layout defined once in config.cpp;
+// Firmware blob, version 8 (little-endian, 196 bytes, layout defined once in config.cpp;
 // version 2 appended the background model's fields of calibrate.h, offsets 128..147, version 3
 // the range gate's, 148..151, version 4 the isolated-return filter's (isolated.h), 152..159,
 // version 5 the small-object rule's (objects.h) in the reserved bytes 85..87 and 158..159,
 // version 6 the persistence rule's (persistence.h), 160..167, version 7 the tracker's
-// learned-mode fields (tracker.h) and the segmenter's (segments.h), 168..187; an older blob is
+// learned-mode fields (tracker.h) and the segmenter's (segments.h), 168..187, version 8 the
+// airborne rule's (airborne.h), 188..191; an older blob is
 // refused as an unsupported version):
 //
 // | offset | size | field                                                 |
 // |--------|------|-------------------------------------------------------|
 // | 0      | 4    | magic "LXGC" (4C 58 47 43)                            |
-// | 4      | 2    | version = 7                                           |
+// | 4      | 2    | version = 8                                           |
 // | 6      | 2    | reserved, 0                                           |
-// | 8      | 4    | total length in bytes = 192                           |
+// | 8      | 4    | total length in bytes = 196                           |
 // | 12     | 4    | lidar.source_ip (a.b.c.d as a << 24 | b << 16 ...)    |
 // | 16     | 2    | lidar.data_port                                       |
 // | 18     | 2    | lidar.position_port                                   |
@@ -91,7 +92,9 @@
 // | 184    | 1    | segments.min_points                                   |
 // | 185    | 1    | reserved, 0                                           |
 // | 186    | 2    | segments.occluded_gap_cdeg                            |
-// | 188    | 4    | CRC-32 (crc32.h) of bytes 0..187                      |
+// | 188    | 2    | detect.airborne_size_mm                               |
+// | 190    | 2    | detect.airborne_height_mm                             |
+// | 192    | 4    | CRC-32 (crc32.h) of bytes 0..191                      |
 //
 // node.key_file is a host path and is not in the blob: the node's key is provisioned into the
 // board's key storage separately, never next to settings that are copied around freely.
@@ -105,6 +108,7 @@
 #include "lxguard/site/calibrate.h"
 #include "lxguard/scene/isolated.h"
 #include "lxguard/scene/objects.h"
+#include "lxguard/scene/airborne.h"
 #include "lxguard/scene/persistence.h"
 #include "lxguard/scene/range_gate.h"
 #include "lxguard/scene/segments.h"
@@ -195,6 +199,12 @@ struct DetectConfig {
   std::uint8_t persist_sweeps[2] = {PersistenceParams{}.sweeps_m, PersistenceParams{}.sweeps_n};
   std::uint16_t persist_radius_mm = PersistenceParams{}.radius_mm;
   std::uint16_t persist_edge_mm = PersistenceParams{}.edge_mm;
+  // The airborne rule (airborne.h), behind the range gate only: an object no larger than
+  // airborne_size_mm on any axis, its lowest return airborne_height_mm or more over the CR floor,
+  // with free space of that height under it, is weather and raises nothing. airborne_size_mm 0
+  // turns it off.
+  std::uint16_t airborne_size_mm = AirborneParams{}.max_size_mm;
+  std::uint16_t airborne_height_mm = AirborneParams{}.min_height_mm;
   bool operator==(const DetectConfig&) const = default;
 };
 
@@ -326,6 +336,13 @@ inline PersistenceParams persistence_params(const Config& c) {
   p.edge_mm = c.detect.persist_edge_mm;
   return p;
 }
+// As written: the rule acts only behind a range gate (the Pipeline and explore apply it there).
+inline AirborneParams airborne_params(const Config& c) {
+  AirborneParams p;
+  p.max_size_mm = c.detect.airborne_size_mm;
+  p.min_height_mm = c.detect.airborne_height_mm;
+  return p;
+}
 inline TrackerParams tracker_params(const Config& c) {
   TrackerParams p;
   p.max_disappeared = c.tracker.max_disappeared;
@@ -394,8 +411,8 @@ inline AlarmParams alarm_params(const Config& c) {
 Status set_key_file(Config* c, const char* path, std::size_t length);
 
 inline constexpr std::uint8_t kConfigBlobMagic[4] = {'L', 'X', 'G', 'C'};
-inline constexpr std::uint16_t kConfigBlobVersion = 7;
-inline constexpr std::size_t kConfigBlobBytes = 192;
+inline constexpr std::uint16_t kConfigBlobVersion = 8;
+inline constexpr std::size_t kConfigBlobBytes = 196;
 
 // The pose, FoV and CR fields (24 + 4 + 24 bytes) in the order the config blob stores them,
 // and the calibration file too (calib_file.h): `c` is anything with pose, fov and cr members,
