@@ -74,7 +74,10 @@ constexpr CompactPoint make_compact_point(std::int16_t x_mm, std::int16_t y_mm, 
   const std::uint32_t packed = compact_point_word(distance_mm, laser, kind, reflectivity);
   return __builtin_bit_cast(CompactPoint, (CompactPointWords{x_mm, y_mm, z_mm, azimuth_cdeg, packed}));
 }
-// The word's layout is the compiler's bit-field allocation (GCC, little-endian): checked here.
+// The word's layout is the compiler's bit-field allocation (GCC, little-endian): checked here at
+// compile time where the compiler can (Clang, which builds the fuzz targets, cannot yet bit_cast a
+// bit-field in a constant expression; tests/test_point.cpp checks the layout at run time anyway).
+#if !defined(__clang__)
 static_assert(make_compact_point(-3, 4, -5, 35999, 131070, 15, ReturnKind::kLastAndStrongest, 255).distance_mm == 131070 &&
               make_compact_point(-3, 4, -5, 35999, 131070, 15, ReturnKind::kLastAndStrongest, 255).laser == 15 &&
               make_compact_point(-3, 4, -5, 35999, 131070, 15, ReturnKind::kLastAndStrongest, 255).return_kind == ReturnKind::kLastAndStrongest &&
@@ -85,6 +88,7 @@ static_assert(make_compact_point(-3, 4, -5, 35999, 131070, 15, ReturnKind::kLast
               make_compact_point(0, 0, 0, 0, 2, 1, ReturnKind::kLast, 7).return_kind == ReturnKind::kLast &&
               make_compact_point(0, 0, 0, 0, 2, 1, ReturnKind::kLast, 7).reflectivity == 7,
               "make_compact_point's word matches the bit-fields");
+#endif
 
 #if LXG_WIDE_POINTS
 struct Point {
