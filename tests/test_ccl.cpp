@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <random>
 #include <string>
 #include <vector>
@@ -133,6 +134,57 @@ TEST_CASE("ccl: overflow is reported, never overrun; the first components in ras
     const std::size_t raster_index = kMaxComponents - 1 - k;
     CHECK(got[k].x == (raster_index % 32) * 2);
     CHECK(got[k].y == (raster_index / 32) * 2);
+  }
+}
+
+TEST_CASE("ccl: worst cases at the compile-time maximum size (every run one pixel)") {
+  const int w = static_cast<int>(kMaxImageWidth), h = static_cast<int>(kMaxImageHeight);
+  SECTION("a checkerboard: the most runs and the most labels (every background pixel its own)") {
+    TestImage im(w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) im.at(x, y) = (x + y) % 2 == 0 ? 255 : 0;
+    CclStats st;
+    const auto got = components(im, nullptr, &st);
+    CHECK(st.runs == static_cast<std::uint32_t>(w * h));  // kMaxRuns - 1: the scratch is full
+    CHECK(st.components == 1);                            // diagonals join the foreground
+    CHECK(st.external == 1);
+    CHECK(got == lxg::testing::naive_components(im));
+    REQUIRE(got.size() == 1);
+    CHECK(got[0].w == w);
+    CHECK(got[0].h == h);
+    CHECK(got[0].pixels == static_cast<std::uint32_t>((w * h + 1) / 2));
+  }
+  SECTION("the inverse checkerboard: the foreground starts on the second pixel") {
+    TestImage im(w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) im.at(x, y) = (x + y) % 2 == 1 ? 255 : 0;
+    CclStats st;
+    const auto got = components(im, nullptr, &st);
+    CHECK(st.runs == static_cast<std::uint32_t>(w * h));
+    CHECK(got == lxg::testing::naive_components(im));
+  }
+  SECTION("one-pixel stripes: every row has the most runs, each stripe a component") {
+    TestImage im(w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) im.at(x, y) = x % 2 == 0 ? 255 : 0;
+    CclStats st;
+    const auto got = components(im, nullptr, &st);
+    CHECK(st.runs == static_cast<std::uint32_t>(w * h));
+    CHECK(st.external == static_cast<std::uint32_t>((w + 1) / 2));
+    if (got.size() <= kMaxComponents) CHECK(got == lxg::testing::naive_components(im));
+  }
+  SECTION("concentric rings: the deepest nesting, only the outer ring reported") {
+    TestImage im(w, h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const int d = std::min(std::min(x, y), std::min(w - 1 - x, h - 1 - y));
+        im.at(x, y) = d % 2 == 0 ? 255 : 0;
+      }
+    CclStats st;
+    const auto got = components(im, nullptr, &st);
+    CHECK(st.external == 1);
+    CHECK(st.components == static_cast<std::uint32_t>((std::min(w, h) + 3) / 4));
+    CHECK(got == lxg::testing::naive_components(im));
   }
 }
 

@@ -21,51 +21,55 @@ void unite(S::Label* label, std::uint32_t a, std::uint32_t b) {
   else if (b < a) label[a] = static_cast<S::Label>(b);
 }
 
-// The run of [begin, end) (one row, sorted, covering the row) that contains column x.
-std::uint32_t run_at(const S& s, std::uint32_t begin, std::uint32_t end, unsigned x) {
-  std::uint32_t lo = begin, hi = end;  // invariant: x0[lo] <= x, answer in [lo, hi)
+// Row y's runs, alternating background and foreground. Both passes call it, so a run's index
+// is the same in each.
+void row_runs(const BitImage& img, std::size_t y, S::RowRuns* out) {
+  const std::size_t width = img.width;
+  const std::uint32_t* bits = img.row(y);
+  bool fg = bits[0] & 1u;
+  out->first_bg = fg ? 0 : 1;
+  std::uint32_t n = 0;
+  std::size_t x = 0;
+  while (x < width) {
+    const std::size_t end = fg ? bit_row_next_clear(bits, width, x) : bit_row_next_set(bits, width, x);
+    out->x0[n] = static_cast<S::Column>(x);
+    out->x1[n] = static_cast<S::Column>(end - 1);
+    ++n;
+    x = end;
+    fg = !fg;
+  }
+  out->n = n;
+}
+
+// The run of `row` that contains column x.
+std::uint32_t run_at(const S::RowRuns& row, unsigned x) {
+  std::uint32_t lo = 0, hi = row.n;  // invariant: x0[lo] <= x, answer in [lo, hi)
   while (hi - lo > 1) {
     const std::uint32_t mid = lo + (hi - lo) / 2;
-    if (s.x0[mid] <= x) lo = mid;
+    if (row.x0[mid] <= x) lo = mid;
     else hi = mid;
   }
   return lo;
 }
 
-// Runs of row y, alternating background and foreground, with their unions to the row above
-// (8-connected foreground, 4-connected background) and of border background to "outside".
-void label_row(const BitImage& img, std::size_t y, S& s, std::uint32_t* nruns) {
-  const std::size_t width = img.width;
-  const std::uint32_t* bits = img.row(y);
-  const std::uint32_t begin = *nruns;
-  std::uint32_t n = begin;
-  std::size_t x = 0;
-  while (x < width) {
-    const bool fg = (bits[x >> 5] >> (x & 31)) & 1u;
-    const std::size_t end = fg ? bit_row_next_clear(bits, width, x) : bit_row_next_set(bits, width, x);
-    s.x0[n] = static_cast<S::Column>(x);
-    s.x1[n] = static_cast<S::Column>(end - 1);
-    s.fg[n] = fg;
-    s.label[n] = static_cast<S::Label>(n);
-    ++n;
-    x = end;
+// Pass 1 for row y (runs `cur`, global indices from `begin`; the row above is `prev`, from
+// `prev_begin`): unions to the row above (8-connected foreground, 4-connected background) and
+// of border background to "outside".
+void unite_row(const S::RowRuns& cur, std::uint32_t begin, const S::RowRuns* prev,
+               std::uint32_t prev_begin, bool edge_row, std::size_t width, S::Label* label) {
+  for (std::uint32_t i = 0; i < cur.n; ++i) {
+    label[begin + i] = static_cast<S::Label>(begin + i);
+    if (!cur.fg(i) && (edge_row || cur.x0[i] == 0 || cur.x1[i] + 1u == width)) unite(label, begin + i, 0);
   }
-  *nruns = n;
-  s.row_start[y + 1] = n;
-
-  const bool edge_row = y == 0 || y + 1 == img.height;
-  for (std::uint32_t r = begin; r < n; ++r)
-    if (!s.fg[r] && (edge_row || s.x0[r] == 0 || s.x1[r] + 1u == width)) unite(s.label, r, 0);
-  if (y == 0) return;
-
-  std::uint32_t p = s.row_start[y - 1];
-  const std::uint32_t pend = begin;
-  for (std::uint32_t r = begin; r < n; ++r) {
-    const int reach = s.fg[r] ? 1 : 0;  // diagonal contact joins foreground only
-    const int lo = s.x0[r] - reach, hi = s.x1[r] + reach;
-    while (p < pend && s.x1[p] < lo) ++p;
-    for (std::uint32_t q = p; q < pend && s.x0[q] <= hi; ++q)
-      if (s.fg[q] == s.fg[r]) unite(s.label, r, q);
+  if (prev == nullptr) return;
+  std::uint32_t p = 0;
+  for (std::uint32_t i = 0; i < cur.n; ++i) {
+    const bool fg = cur.fg(i);
+    const int reach = fg ? 1 : 0;  // diagonal contact joins foreground only
+    const int lo = cur.x0[i] - reach, hi = cur.x1[i] + reach;
+    while (p < prev->n && prev->x1[p] < lo) ++p;
+    for (std::uint32_t q = p; q < prev->n && prev->x0[q] <= hi; ++q)
+      if (prev->fg(q) == fg) unite(label, begin + i, prev_begin + q);
   }
 }
 
@@ -79,19 +83,55 @@ std::uint32_t window_area_x2(int a, int b, int c, int d) {
   return area;
 }
 
-// Row y's runs merged into maximal runs of one reported component's filled region.
-std::size_t filled_runs(const S& s, std::size_t y, S::FilledRun* out) {
+// A row's finished runs merged into maximal runs of one reported component's filled region.
+std::size_t filled_runs(const S::RowRuns& row, const S::Label* info, S::FilledRun* out) {
   std::size_t n = 0;
-  for (std::uint32_t r = s.row_start[y]; r < s.row_start[y + 1]; ++r) {
-    const std::uint16_t slot = s.info[s.label[r]] & ~S::kOwn;
+  for (std::uint32_t i = 0; i < row.n; ++i) {
+    const std::uint16_t slot = static_cast<std::uint16_t>(info[i] & ~S::kOwn);
     if (slot >= kMaxComponents) continue;
-    if (n > 0 && out[n - 1].slot == slot && out[n - 1].x1 + 1u == s.x0[r]) {
-      out[n - 1].x1 = s.x1[r];
+    if (n > 0 && out[n - 1].slot == slot && out[n - 1].x1 + 1u == row.x0[i]) {
+      out[n - 1].x1 = row.x1[i];
     } else {
-      out[n++] = S::FilledRun{s.x0[r], s.x1[r], slot};
+      out[n++] = S::FilledRun{row.x0[i], row.x1[i], slot};
     }
   }
   return n;
+}
+
+// Adds the areas between two adjacent rows' filled runs to their slots.
+void add_areas(const S::FilledRun* a, std::size_t na, const S::FilledRun* b, std::size_t nb,
+               Component* slots) {
+  std::size_t i = 0, j = 0;
+  while (i < na && j < nb) {
+    if (a[i].x1 < b[j].x0) {
+      ++i;
+    } else if (b[j].x1 < a[i].x0) {
+      ++j;
+    } else {
+      if (a[i].slot == b[j].slot)
+        slots[a[i].slot].area_x2 += window_area_x2(a[i].x0, a[i].x1, b[j].x0, b[j].x1);
+      if (a[i].x1 < b[j].x1) ++i;
+      else ++j;
+    }
+  }
+}
+
+// A reported component's box and pixel count grown by its own foreground run [x0, x1] of row y.
+void add_run(Component& c, unsigned x0, unsigned x1, std::uint16_t row) {
+  if (c.pixels == 0) {
+    c.x = static_cast<std::uint16_t>(x0);
+    c.y = row;
+    c.w = static_cast<std::uint16_t>(x1 - x0 + 1);
+    c.h = 1;
+  } else {
+    const unsigned right_old = c.x + c.w - 1u;
+    const unsigned left = c.x < x0 ? c.x : x0;
+    const unsigned right = right_old > x1 ? right_old : x1;
+    c.x = static_cast<std::uint16_t>(left);
+    c.w = static_cast<std::uint16_t>(right - left + 1);
+    c.h = static_cast<std::uint16_t>(row - c.y + 1);
+  }
+  c.pixels += x1 - x0 + 1;
 }
 
 }  // namespace
@@ -105,98 +145,75 @@ Status find_external_components(const BitImage& image, CclScratch* scratch, Comp
     return Status(StatusCode::kInvalidArgument, "ccl: no scratch or output");
   S& s = *scratch;
   out->clear();
-  const std::size_t height = image.height;
+  const std::size_t height = image.height, width = image.width;
 
   // Pass 1: runs and unions. Run 0 is the outside (background beyond the border).
-  s.x0[0] = s.x1[0] = 0;
-  s.fg[0] = 0;
   s.label[0] = 0;
-  std::uint32_t nruns = 1;
-  s.row_start[0] = 1;
-  for (std::size_t y = 0; y < height; ++y) label_row(image, y, s, &nruns);
+  std::uint32_t begin = 1, prev_begin = 0;
+  for (std::size_t y = 0; y < height; ++y) {
+    S::RowRuns& cur = s.rows[y & 1];
+    row_runs(image, y, &cur);
+    unite_row(cur, begin, y == 0 ? nullptr : &s.rows[(y - 1) & 1], prev_begin, y == 0 || y + 1 == height,
+              width, s.label);
+    prev_begin = begin;
+    begin += cur.n;
+  }
+  const std::uint32_t nruns = begin;
 
-  // Pass 2, in raster order: dense component numbers (a run's parent is an earlier run, whose
-  // label is already its component number), and for each new component its place in the
-  // nesting tree from the run just above its first run.
+  // Pass 2, in raster order. A run's parent is an earlier run, whose label is already its info;
+  // a root starts a new component, placed in the nesting tree by the finished run above its
+  // first pixel. The outside is the only component whose info is kNone (a background
+  // component's first pixel has foreground above it, or it would not be first), so "the run
+  // above is the outside" is "its info is kNone".
   CclStats st;
   st.runs = nruns - 1;
-  std::uint32_t ncomp = 0, nslots = 0;
-  std::size_t y = 0;
-  for (std::uint32_t r = 0; r < nruns; ++r) {
-    while (r > 0 && r >= s.row_start[y + 1]) ++y;
-    if (s.label[r] != r) {
-      s.label[r] = s.label[s.label[r]];
-      continue;
-    }
-    const std::uint32_t id = ncomp++;
-    s.label[r] = static_cast<S::Label>(id);
-    if (r == 0) {
-      s.info[id] = S::kNone;
-      continue;
-    }
-    // Foreground on row 0 has the outside above it; background on row 0 was joined to it.
-    const std::uint32_t parent =
-        y == 0 ? 0 : s.label[run_at(s, s.row_start[y - 1], s.row_start[y], s.x0[r])];
-    if (s.fg[r]) ++st.components;
-    if (s.fg[r] && parent == 0) {
-      ++st.external;
-      if (nslots < kMaxComponents) {
-        s.info[id] = static_cast<std::uint16_t>(nslots | S::kOwn);
-        s.slots[nslots++] = Component{};
-      } else {
-        s.info[id] = S::kOverflow | S::kOwn;
-        ++st.overflow;
-      }
-    } else {
-      s.info[id] = s.info[parent] & ~S::kOwn;  // a hole or nested component belongs to its encloser
-    }
-  }
-
-  // Pass 3: boxes and pixel counts from each reported component's own foreground runs.
-  y = 0;
-  for (std::uint32_t r = 1; r < nruns; ++r) {
-    while (r >= s.row_start[y + 1]) ++y;
-    const std::uint16_t info = s.info[s.label[r]];
-    if (!s.fg[r] || !(info & S::kOwn)) continue;
-    const std::uint16_t slot = info & ~S::kOwn;
-    if (slot >= kMaxComponents) continue;
-    Component& c = s.slots[slot];
+  std::uint32_t nslots = 0;
+  s.label[0] = S::kNone;
+  std::size_t nfilled_prev = 0;
+  begin = 1;
+  prev_begin = 0;
+  for (std::size_t y = 0; y < height; ++y) {
+    S::RowRuns& cur = s.rows[y & 1];
+    const S::RowRuns& prev = s.rows[(y + 1) & 1];
+    row_runs(image, y, &cur);
+    S::Label* info = s.label + begin;
+    const S::Label* prev_info = s.label + prev_begin;
     const std::uint16_t row = static_cast<std::uint16_t>(y);
-    if (c.pixels == 0) {
-      c.x = s.x0[r];
-      c.y = row;
-      c.w = static_cast<std::uint16_t>(s.x1[r] - s.x0[r] + 1);
-      c.h = 1;
-    } else {
-      const std::uint16_t left = c.x < s.x0[r] ? c.x : s.x0[r];
-      const std::uint16_t right = c.x + c.w - 1 > s.x1[r] ? static_cast<std::uint16_t>(c.x + c.w - 1) : s.x1[r];
-      c.x = left;
-      c.w = static_cast<std::uint16_t>(right - left + 1);
-      c.h = static_cast<std::uint16_t>(row - c.y + 1);
-    }
-    c.pixels += static_cast<std::uint32_t>(s.x1[r] - s.x0[r] + 1);
-  }
-
-  // Pass 4: areas, over the filled runs of each pair of adjacent rows.
-  std::size_t na = height > 0 ? filled_runs(s, 0, s.filled[0]) : 0;
-  for (std::size_t yy = 0; yy + 1 < height; ++yy) {
-    const S::FilledRun* a = s.filled[yy & 1];
-    S::FilledRun* b = s.filled[(yy + 1) & 1];
-    const std::size_t nb = filled_runs(s, yy + 1, b);
-    std::size_t i = 0, j = 0;
-    while (i < na && j < nb) {
-      if (a[i].x1 < b[j].x0) {
-        ++i;
-      } else if (b[j].x1 < a[i].x0) {
-        ++j;
+    for (std::uint32_t i = 0; i < cur.n; ++i) {
+      const std::uint32_t r = begin + i;
+      const bool fg = cur.fg(i);
+      if (s.label[r] != r) {
+        s.label[r] = s.label[s.label[r]];
       } else {
-        if (a[i].slot == b[j].slot)
-          s.slots[a[i].slot].area_x2 += window_area_x2(a[i].x0, a[i].x1, b[j].x0, b[j].x1);
-        if (a[i].x1 < b[j].x1) ++i;
-        else ++j;
+        // Foreground on row 0 has the outside above it; background on row 0 was joined to it.
+        const std::uint16_t above =
+            y == 0 ? S::kNone : static_cast<std::uint16_t>(prev_info[run_at(prev, cur.x0[i])]);
+        if (fg) ++st.components;
+        if (fg && above == S::kNone) {
+          ++st.external;
+          if (nslots < kMaxComponents) {
+            s.label[r] = static_cast<S::Label>(nslots | S::kOwn);
+            s.slots[nslots++] = Component{};
+          } else {
+            s.label[r] = S::kOverflow | S::kOwn;
+            ++st.overflow;
+          }
+        } else {
+          s.label[r] = static_cast<S::Label>(above & ~S::kOwn);  // belongs to its encloser
+        }
       }
+      // Boxes and pixel counts from each reported component's own foreground runs.
+      const std::uint16_t own = static_cast<std::uint16_t>(s.label[r]);
+      if (fg && (own & S::kOwn) && (own & ~S::kOwn) < kMaxComponents)
+        add_run(s.slots[own & ~S::kOwn], cur.x0[i], cur.x1[i], row);
     }
-    na = nb;
+    // Areas, over the filled runs of this row and the one above.
+    S::FilledRun* filled = s.filled[y & 1];
+    const std::size_t nfilled = filled_runs(cur, info, filled);
+    if (y > 0) add_areas(s.filled[(y + 1) & 1], nfilled_prev, filled, nfilled, s.slots);
+    nfilled_prev = nfilled;
+    prev_begin = begin;
+    begin += cur.n;
   }
 
   for (std::uint32_t k = nslots; k > 0; --k) out->push_back(s.slots[k - 1]).ignore();

@@ -18,12 +18,16 @@
 //   order are kept (still listed in reverse), stats->overflow counts the rest and the call
 //   returns kResourceExhausted: a caller must treat the frame as a fault, never as "clear".
 //
-// Method: one pass over the image in runs (alternating background and foreground runs cover
-// every row), union-find over runs with the smallest index as root, so that a component's root
-// is its first run in raster order. The parent of a component in the nesting tree is the one
-// holding the pixel just above its first pixel; external = parent is the outside. The area is
-// summed over pairs of overlapping filled runs in adjacent rows in closed form. Cost grows with
-// the number of runs, not pixels: a dilated detection mask of 160 x 160 has a few hundred.
+// Method: two passes over the image in runs (alternating background and foreground runs cover
+// every row). Pass 1: union-find over runs with the smallest index as root, so that a
+// component's root is its first run in raster order. Pass 2, in raster order, recomputes each
+// row's runs from the image (they are not stored: only their labels are) and finishes them:
+// every run's label becomes its component's "info" (the slot of the external component it
+// belongs to), a new component taking its place in the nesting tree from the run just above
+// its first pixel (external = that run is the outside); boxes, pixel counts and areas (summed
+// over pairs of overlapping filled runs in adjacent rows in closed form) are accumulated in the
+// same pass. Cost grows with the number of runs, not pixels: a dilated detection mask of
+// 160 x 160 has a few hundred.
 #pragma once
 
 #include <cstdint>
@@ -47,31 +51,38 @@ struct CclStats {
   std::uint32_t overflow = 0;    // external components not reported for lack of room
 };
 
-// Working memory, sized for the worst image (every run one pixel): about 9 bytes per pixel of the
-// compile-time maximum (600 KB at 256 x 256; 7 with 16-bit labels, 180 KB at 160 x 160). Keep
-// one, statically; nothing persists.
+// Working memory, sized for the worst image (every run one pixel, a checkerboard): one label of
+// 16 bits per run of the compile-time maximum (2 bytes per pixel: 51 KB at 160 x 160; 4 bytes
+// per pixel beyond 255 x 256), plus two rows of runs. Keep one, statically; nothing persists.
 struct CclScratch {
   static constexpr std::size_t kMaxRuns = kMaxImagePixels + 1;  // index 0 is "outside"
   using Column = std::conditional_t<(kMaxImageWidth <= 256), std::uint8_t, std::uint16_t>;
-  // A run index (every run's parent, then its component number: both < kMaxRuns): 16 bits up to
-  // 255 x 256 pixels (the firmware's 160 x 160 among them), else 32.
+  // A run index (every run's union-find parent, both < kMaxRuns), then the run's info (below):
+  // 16 bits up to 255 x 256 pixels (the firmware's 160 x 160 among them), else 32.
   using Label = std::conditional_t<(kMaxRuns <= 65536), std::uint16_t, std::uint32_t>;
-  static constexpr std::uint16_t kOwn = 0x8000;      // info: the component is this slot's own
-  static constexpr std::uint16_t kNone = 0x7FFF;     // info: no external component (outside)
-  static constexpr std::uint16_t kOverflow = 0x7FFE; // info: external but not reported
+  // info: the slot of the external component a run belongs to (its own component's, or for a
+  // hole or a nested component its encloser's), | kOwn when the component is that slot's own.
+  static constexpr std::uint16_t kOwn = 0x8000;
+  static constexpr std::uint16_t kNone = 0x7FFF;     // no external component: the outside
+  static constexpr std::uint16_t kOverflow = 0x7FFE; // external but not reported
   static_assert(kMaxComponents < kOverflow, "slot numbers fit 15 bits");
+
+  // One row's runs, left to right; run i is foreground when (i & 1) != first_bg.
+  struct RowRuns {
+    std::uint32_t n = 0;
+    std::uint8_t first_bg = 0;  // 1: the row starts with a background run
+    Column x0[kMaxImageWidth];  // first and last column of each run
+    Column x1[kMaxImageWidth];
+    bool fg(std::uint32_t i) const { return ((i ^ first_bg) & 1u) == 0; }
+  };
 
   struct FilledRun {
     std::uint16_t x0, x1;  // inclusive
     std::uint16_t slot;
   };
 
-  Column x0[kMaxRuns];  // first and last column of each run
-  Column x1[kMaxRuns];
-  std::uint8_t fg[kMaxRuns];
-  Label label[kMaxRuns];          // union-find parent, then the dense component number
-  std::uint16_t info[kMaxRuns];   // per component: slot of its external component (| kOwn)
-  std::uint32_t row_start[kMaxImageHeight + 1];
+  Label label[kMaxRuns];
+  RowRuns rows[2];  // this row's and the previous row's runs
   Component slots[kMaxComponents];
   FilledRun filled[2][kMaxImageWidth];
   BitImage packed;  // the 8-bit entry point packs its input here
