@@ -453,8 +453,10 @@ TEST_CASE("range gate: a small tilt of the mast: the cut gives way by the range 
   const std::uint16_t az = 2000;
   const std::uint32_t tol = (8550 - 7300) * kRangeGateTiltCdeg / 200;
   CHECK(tol > 100);
-  CHECK(fg(4, az, 8550 - 200 - tol - 1));
-  CHECK_FALSE(fg(4, az, 8550 - 200 - tol));
+  // Distances are even (the sensor's 2 mm unit): the last even one before the cut passes.
+  const std::uint32_t cut = 8550 - 200 - tol;
+  CHECK(fg(4, az, (cut - 1) & ~1u));
+  CHECK_FALSE(fg(4, az, (cut + 1) & ~1u));
   CHECK(fg(4, az + 200, 8349));  // no nearer neighbour: static - margin
   CHECK_FALSE(fg(4, az + 200, 8350));
   CHECK(fg(4, az + 400, 30000 - 200 - kRangeGateMaxTiltToleranceMm - 1));
@@ -467,6 +469,29 @@ TEST_CASE("range gate: a small tilt of the mast: the cut gives way by the range 
   CHECK(fg(4, az, 7000));
   // The table and the deep-evidence test are the static ranges themselves, unchanged.
   CHECK(static_mm(4, az) == 8550);
+}
+
+TEST_CASE("range gate: the 16-bit cut at its extremes (top range, margin past the static range, odd cuts)") {
+  std::vector<std::uint16_t> table(kRangeGateCells, 0);
+  const std::size_t bin = 2000 / kRangeGateBinCdeg;
+  auto at = [&](std::size_t laser, std::size_t b) -> std::uint16_t& { return table[laser * kRangeGateBins + b]; };
+  at(3, bin) = 0xFFFF;       // the farthest static range the sensor reports, 131,070 mm
+  at(3, bin + 10) = 1000;    // 2 m, within a 5 m margin: every point is background
+  at(3, bin + 20) = 5000;    // 10 m with an odd margin: an odd cut in mm
+  REQUIRE(g_gate.set(Span<const std::uint16_t>(table.data(), table.size()), 0).is_ok());
+  const std::uint16_t az = 2000;
+  CHECK(fg(5, az, 131070));         // no static range: even the top distance is foreground
+  CHECK_FALSE(fg(3, az, 131070));   // at the static range with no margin: background
+  CHECK(fg(3, az, 131068));
+  REQUIRE(g_gate.set(Span<const std::uint16_t>(table.data(), table.size()), 5000).is_ok());
+  CHECK_FALSE(fg(3, az + 200, 2));
+  CHECK_FALSE(fg(3, az + 200, 0));
+  CHECK(fg(3, az, 131070 - 5000 - 2));
+  CHECK_FALSE(fg(3, az, 131070 - 5000));
+  REQUIRE(g_gate.set(Span<const std::uint16_t>(table.data(), table.size()), 333).is_ok());
+  CHECK(fg(3, az + 400, 10000 - 334));  // cut 9,667 mm
+  CHECK_FALSE(fg(3, az + 400, 10000 - 332));
+  CHECK(static_mm(3, az + 400) == 10000);
 }
 
 // The firmware's tables cover a window of the turn (range_gate.h, RangeGateWindow): its

@@ -56,32 +56,6 @@ Status RangeGate::set_turn_unsteady(ByteSpan unsteady) {
   return Status::ok();
 }
 
-template <typename Get>
-Status RangeGate::set_with(std::size_t cells_given, std::uint16_t margin_mm, Get get) {
-  clear();
-  if (cells_given != kRangeGateCells)
-    return Status(StatusCode::kInvalidArgument, "range gate: table size is not the gate's (16 lasers x kRangeGateBins)");
-  if (margin_mm > kMaxRangeMarginMm)
-    return Status(StatusCode::kInvalidArgument, "background.range_margin_mm: must be 0..5000");
-  std::uint32_t cells = 0;
-  for (std::size_t i = 0; i < kRangeGateCells; ++i) {
-    const std::uint16_t s = get(i);
-    static_[i] = s;
-    if (s == 0) {
-      cut_[i] = UINT32_MAX;
-      continue;
-    }
-    ++cells;
-    const std::uint32_t s_mm = std::uint32_t{s} * kRangeGateUnitMm;
-    cut_[i] = s_mm > margin_mm ? s_mm - margin_mm : 0;
-  }
-  apply_tilt_tolerance();
-  margin_mm_ = margin_mm;
-  static_cells_ = cells;
-  valid_ = true;
-  return Status::ok();
-}
-
 namespace {
 // The lasers next to each laser in elevation (below, above; -1 at the fan's ends) and the gap to
 // them in cdeg, from the VLP-16's table (a Puck Hi-Res's gaps are 2/3 of these, so its
@@ -106,36 +80,62 @@ ElevationNeighbours elevation_neighbours() {
   }
   return n;
 }
+
+// The range change a small tilt of the sensor (kRangeGateTiltCdeg) gives at cell c, in mm: its
+// cut is lowered by it. A tilt of kRangeGateTiltCdeg turns the ray a fraction tilt / gap of the
+// way to its neighbour in elevation; on a smooth receding surface (ground, ballast) its range
+// moves about that fraction of the way to the neighbour's, and where the laser's trace runs along
+// an edge (a rail's foot over the ballast behind it) the edge's crossing slides along the trace.
+// Only a nearer neighbour matters: a farther range is background anyway.
+std::uint32_t tilt_tolerance_mm(const ElevationNeighbours& n, const std::uint16_t* static_range, std::size_t c) {
+  if (kRangeGateTiltCdeg == 0) return 0;
+  const std::size_t l = c / kRangeGateBins, b = c % kRangeGateBins;
+  std::uint32_t tol = 0;
+  const std::int8_t nb[2] = {n.below[l], n.above[l]};
+  const std::int16_t gap[2] = {n.gap_below_cdeg[l], n.gap_above_cdeg[l]};
+  for (int i = 0; i < 2; ++i) {
+    if (nb[i] < 0 || gap[i] <= 0) continue;
+    const std::uint16_t r = static_range[static_cast<std::size_t>(nb[i]) * kRangeGateBins + b];
+    if (r == 0 || r >= static_range[c]) continue;
+    const std::uint32_t nearer_mm = (std::uint32_t{static_range[c]} - r) * kRangeGateUnitMm;
+    const std::uint32_t t = nearer_mm * kRangeGateTiltCdeg / static_cast<std::uint32_t>(gap[i]);
+    if (t > tol) tol = t;
+  }
+  return tol > kRangeGateMaxTiltToleranceMm ? kRangeGateMaxTiltToleranceMm : tol;
+}
 }  // namespace
 
-void RangeGate::apply_tilt_tolerance() {
-  if (kRangeGateTiltCdeg == 0) return;
-  const ElevationNeighbours n = elevation_neighbours();
-  for (std::size_t l = 0; l < kLasers; ++l) {
-    for (std::size_t b = 0; b < kRangeGateBins; ++b) {
-      const std::size_t c = l * kRangeGateBins + b;
-      if (static_[c] == 0 || cut_[c] == 0) continue;
-      // A tilt of kRangeGateTiltCdeg turns the ray a fraction tilt / gap of the way to its
-      // neighbour in elevation; on a smooth receding surface (ground, ballast) its range moves
-      // about that fraction of the way to the neighbour's, and where the laser's trace runs along
-      // an edge (a rail's foot over the ballast behind it) the edge's crossing slides along the
-      // trace. Only a nearer neighbour matters: a farther range is background anyway.
-      std::uint32_t tol = 0;
-      const std::int8_t nb[2] = {n.below[l], n.above[l]};
-      const std::int16_t gap[2] = {n.gap_below_cdeg[l], n.gap_above_cdeg[l]};
-      for (int i = 0; i < 2; ++i) {
-        if (nb[i] < 0 || gap[i] <= 0) continue;
-        const std::uint16_t r = static_[static_cast<std::size_t>(nb[i]) * kRangeGateBins + b];
-        if (r == 0 || r >= static_[c]) continue;
-        const std::uint32_t nearer_mm = (std::uint32_t{static_[c]} - r) * kRangeGateUnitMm;
-        const std::uint32_t t = nearer_mm * kRangeGateTiltCdeg / static_cast<std::uint32_t>(gap[i]);
-        if (t > tol) tol = t;
-      }
-      if (tol > kRangeGateMaxTiltToleranceMm) tol = kRangeGateMaxTiltToleranceMm;
-      cut_[c] = cut_[c] > tol ? cut_[c] - tol : 0;
-    }
+template <typename Get>
+Status RangeGate::set_with(std::size_t cells_given, std::uint16_t margin_mm, Get get) {
+  clear();
+  if (cells_given != kRangeGateCells)
+    return Status(StatusCode::kInvalidArgument, "range gate: table size is not the gate's (16 lasers x kRangeGateBins)");
+  if (margin_mm > kMaxRangeMarginMm)
+    return Status(StatusCode::kInvalidArgument, "background.range_margin_mm: must be 0..5000");
+  std::uint32_t cells = 0;
+  for (std::size_t i = 0; i < kRangeGateCells; ++i) {
+    static_[i] = get(i);
+    cells += static_[i] != 0;
   }
+  const ElevationNeighbours n = elevation_neighbours();
+  for (std::size_t i = 0; i < kRangeGateCells; ++i) {
+    if (static_[i] == 0) {
+      cut_[i] = kNoCut;
+      continue;
+    }
+    const std::uint32_t s_mm = std::uint32_t{static_[i]} * kRangeGateUnitMm;
+    std::uint32_t cut_mm = s_mm > margin_mm ? s_mm - margin_mm : 0;
+    const std::uint32_t tol = cut_mm == 0 ? 0 : tilt_tolerance_mm(n, static_, i);
+    cut_mm = cut_mm > tol ? cut_mm - tol : 0;
+    // Distances are even (2 mm units), so d < cut_mm exactly when d / 2 < ceil(cut_mm / 2).
+    cut_[i] = static_cast<std::uint16_t>((cut_mm + 1) / kRangeGateUnitMm);
+  }
+  margin_mm_ = margin_mm;
+  static_cells_ = cells;
+  valid_ = true;
+  return Status::ok();
 }
+
 
 Status RangeGate::set(Span<const std::uint16_t> table, std::uint16_t margin_mm, const RangeGateWindow& window) {
   window_ = window;

@@ -221,7 +221,10 @@ class RangeGate {
     if (!valid_) return true;
     const std::int32_t c = window_.cell(p);
     if (c < 0) return true;
-    return p.distance_mm < cut_[c];
+    // In 2 mm units (distance_mm is even); a point at the top unit passes only a cell without a
+    // static range.
+    const std::uint32_t u = p.distance_mm >> 1;
+    return u < cut_[c] || (u == kNoCut && static_[c] == 0);
   }
 
   // How far in front of its cell's static surface p lies is at least depth_mm (true too when the
@@ -264,16 +267,16 @@ class RangeGate {
   std::size_t filter(Span<const Point> in, Point* out) const;
 
  private:
-  // Lowers each cut by the range change a small tilt of the sensor gives (kRangeGateTiltCdeg).
-  void apply_tilt_tolerance();
   template <typename Get>
   Status set_with(std::size_t cells, std::uint16_t margin_mm, Get get);
 
-  // static_ in 2 mm units as stored; cut_ = static - margin in mm, the first distance that is
-  // background (UINT32_MAX where there is no static range: every point is foreground; 0 where
-  // the static range is within the margin of the sensor: every point is background).
+  // static_ in 2 mm units as stored; cut_ = static - margin - tilt tolerance, the first distance
+  // that is background, in 2 mm units rounded up (kNoCut where there is no static range: every
+  // point is foreground; 0 where the static range is within the margin of the sensor: every
+  // point is background). 16 bits: a cut is at most the static range.
+  static constexpr std::uint16_t kNoCut = 0xFFFF;
   std::uint16_t static_[kRangeGateCells]{};
-  std::uint32_t cut_[kRangeGateCells]{};
+  std::uint16_t cut_[kRangeGateCells]{};
   std::uint8_t unsteady_[kRangeGateCells]{};  // step 5: nearest return / kUnsteadyUnitMm + 1, 0 steady
   std::uint16_t margin_mm_ = 0;
   std::uint32_t static_cells_ = 0;
