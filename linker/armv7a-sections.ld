@@ -12,11 +12,17 @@
  * guard page and is reported. Faults print from ABT/UND. */
 __svc_stack_size = 24K;
 __svc_guard_size = 4K;   /* below the SVC stack, unmapped (boards/common/mmu.h) */
-__irq_stack_size = 4K;
-__fiq_stack_size = 1K;
-__abt_stack_size = 4K;
-__und_stack_size = 4K;
-__sys_stack_size = 4K;
+/* The other modes' stacks run only the fault report (startup.S: every exception but reset goes
+ * to lxg_fault, which prints and exits; nothing enables interrupts or enters SYS mode). Painted
+ * at reset like the SVC stack: the boot test's injected data abort measured 212 B on the ABT
+ * stack (boards/common/fault.cpp prints every mode's mark), 0 B elsewhere. 1 KiB for the fault
+ * modes (about 5 x that), 512 B for FIQ and SYS; together 4 KiB, so that .stacks ends on a page
+ * (the DMA window after it starts on one). */
+__irq_stack_size = 1K;
+__fiq_stack_size = 512;
+__abt_stack_size = 1K;
+__und_stack_size = 1K;
+__sys_stack_size = 512;
 
 /* Two loadable segments: what the loader copies (code, constants, .data) and what only needs
  * zeroing (MMU tables, .bss, stacks, DMA window). Between them lies the site bundle's slot

@@ -2,6 +2,7 @@
 
 #include "boards/common/board.h"
 #include "boards/common/print.h"
+#include "boards/common/stacks.h"
 
 namespace {
 
@@ -46,5 +47,8 @@ extern "C" [[noreturn]] void lxg_fault(std::uint32_t kind, std::uint32_t pc, std
     print_hex32(address);
   }
   print("\n");
+  // The fault report's own depth on its mode's stack (the boot test's injected faults measure
+  // what the fault stacks need: linker/armv7a-sections.ld).
+  print_mode_stacks();
   lxg_board_exit(fault_exit_status(static_cast<FaultKind>(kind)));
 }

@@ -15,6 +15,7 @@
 #include "boards/common/node_main.h"
 #include "boards/common/pipeline_check.h"
 #include "boards/common/print.h"
+#include "boards/common/stacks.h"
 #include "hal/clock.h"
 #include "lxguard/base/fixed.h"
 #include "lxguard/base/static_vector.h"
@@ -143,13 +144,6 @@ bool clock_ok() {
   return t1 - t0 >= 2000 && t1 - t0 < 2'000'000;
 }
 
-std::uint32_t svc_stack_used_bytes() {
-  const auto* p = reinterpret_cast<const std::uint32_t*>(__svc_stack_bottom);
-  const auto* top = reinterpret_cast<const std::uint32_t*>(__svc_stack_top);
-  while (p < top && *p == 0x5AA5F00Du) ++p;  // STACK_PAINT in startup.S
-  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(top) - reinterpret_cast<std::uintptr_t>(p));
-}
-
 }  // namespace
 
 int main() {
@@ -197,11 +191,8 @@ int main() {
   // Last, so that the stack high-water mark below includes the pipeline's deepest calls.
   pipeline_self_checks(checks, g_pipeline);
 
-  print("stack: ");
-  print_u32(svc_stack_used_bytes());
-  print(" of ");
-  print_u32(static_cast<std::uint32_t>(__svc_stack_top - __svc_stack_bottom));
-  print(" SVC stack bytes used\n");
+  print_svc_stack("", "");
+  print_mode_stacks();
   print("self-check: ");
   print_u32(checks.passed());
   print(" passed, ");

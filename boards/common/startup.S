@@ -17,7 +17,7 @@
         .equ MODE_ABT, 0x17
         .equ MODE_UND, 0x1B
         .equ MODE_SYS, 0x1F
-        .equ STACK_PAINT, 0x5AA5F00D      // lets fw::svc_stack_used_bytes() find the high-water mark
+        .equ STACK_PAINT, 0x5AA5F00D      // lets boards/common/stacks.h find the high-water marks
 
 // The vector table: first in the image (linker/armv7a-sections.ld), 32-byte aligned for VBAR
 // (ARM ARM B4.1.156). Offsets 0x00..0x1C: reset, undefined, SVC, prefetch abort, data abort,
@@ -76,9 +76,10 @@ lxg_reset:
         mov     r0, #(1 << 30)
         vmsr    fpexc, r0
 
-        // Paint the SVC stack (nothing is on it yet) for the high-water report.
+        // Paint every mode's stack (nothing is on any yet; they lie back to back from the SVC
+        // stack's bottom to the SYS stack's top) for the high-water report (stacks.h).
         ldr     r0, =__svc_stack_bottom
-        ldr     r1, =__svc_stack_top
+        ldr     r1, =__sys_stack_top
         ldr     r2, =STACK_PAINT
 1:      cmp     r0, r1
         strlo   r2, [r0], #4
