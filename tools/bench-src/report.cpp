@@ -257,10 +257,20 @@ ojson build_report(const std::vector<ojson>& datasets, const Facts& facts) {
   }
   mem["sama5d3"]["buffers"] = buffers;
   mem["sama5d3"]["buffers_source"] = text_or_null(facts, "fw.sama5d3.buffers_source");
+  // The other modes' stacks: "NAME USED SIZE ..." (the firmware's "mode stacks:" line).
+  ojson modes = ojson::array();
+  if (const auto t = facts.text("fw.stack.modes")) {
+    std::istringstream in(*t);
+    std::string name;
+    double used = 0, size = 0;
+    while (in >> name >> used >> size)
+      modes.push_back({{"mode", name}, {"high_water_bytes", num(used)}, {"size_bytes", num(size)}});
+  }
   mem["stack"] = {{"high_water_bytes", number_or_null(facts, "fw.stack.used")},
                   {"size_bytes", number_or_null(facts, "fw.stack.size")},
                   {"measured_on", "zynq-qemu (qemu-system-arm -M xilinx-zynq-a9), SVC stack painted at reset"},
                   {"after", text_or_null(facts, "fw.stack.after")},
+                  {"modes", modes},
                   {"note", text_or_null(facts, "fw.stack.note")}};
   b["memory"] = mem;
   b["explore"] = {{"frame_evaluations_per_s", number_or_null(facts, "explore.rate")},
@@ -441,6 +451,13 @@ std::string format_table(const ojson& b) {
            s(st["after"]) + ")");
   else
     t.line("SVC stack high-water mark: n/a (" + s(st["note"]) + ")");
+  if (!st["modes"].empty()) {
+    std::string line = "other modes' stacks (painted too; they run only the fault report):";
+    for (const auto& m : st["modes"])
+      line += " " + m["mode"].get<std::string>() + " " + grouped(m["high_water_bytes"].get<double>()) + " of " +
+              grouped(m["size_bytes"].get<double>()) + (&m == &st["modes"].back() ? "" : ",");
+    t.line(line);
+  }
 
   t.section("EXPLORATION");
   const ojson& ex = b["explore"];
