@@ -2,6 +2,9 @@
 #   build/host/bench-host       timing, the OpenCV chain (where OpenCV 4 is installed), bench.json
 #   build/host/bench-count      one stage REPS times (host build of the ARM counter's program)
 #   build/arm-linux/bench-count the same, static arm-linux-gnueabihf, counted under qemu-arm
+#   build/arm-linux-fwpoints/bench-count  the same with the firmware's point layout
+#                               (-DLXG_WIDE_POINTS=0: 16-bit coordinates, point.h), so that the
+#                               ARM rows also count what the boards run
 #   build/host/icount-plugin.so the QEMU TCG plugin tools/arm-icount uses when given --plugin
 # Nothing in `make test` depends on these.
 BENCH_SRCS      := tools/bench-src/workload.cpp tools/bench-src/synth.cpp tools/bench-src/report.cpp
@@ -27,11 +30,16 @@ $(HOST)/bench-count: $(call objs,$(HOST),tools/bench-src/count_main.cpp tools/be
 # (The simulated HAL too, as the ARM unit tests: the core's node application calls hal::.)
 $(ARMT)/bench-count: $(call objs,$(ARMT),tools/bench-src/count_main.cpp tools/bench-src/workload.cpp $(CORE_SRCS) $(HOSTHAL_SRCS))
 	$(ARM_CXX) $(ARM_FLAGS) $(ARM_LD) $^ -o $@
+ARMF := $(BUILD)/arm-linux-fwpoints
+$(eval $(call flavour_rules,$(ARMF),$(ARM_CXX),$(ARM_FLAGS) -Wno-psabi -DLXG_WIDE_POINTS=0))
+$(ARMF)/bench-count: $(call objs,$(ARMF),tools/bench-src/count_main.cpp tools/bench-src/workload.cpp $(CORE_SRCS) $(HOSTHAL_SRCS))
+	$(ARM_CXX) $(ARM_FLAGS) $(ARM_LD) $^ -o $@
 $(HOST)/icount-plugin.so: tools/bench-src/icount_plugin.c
 	@mkdir -p $(@D)
 	$(CC) -O2 -Wall -Wextra -Werror -shared -fPIC $< -o $@
 
-bench-build: $(HOST)/lxguard $(HOST)/bench-host $(HOST)/bench-count $(ARMT)/bench-count $(HOST)/icount-plugin.so
+bench-build: $(HOST)/lxguard $(HOST)/bench-host $(HOST)/bench-count $(ARMT)/bench-count $(ARMF)/bench-count \
+             $(HOST)/icount-plugin.so
 .PHONY: bench-build
 
 # The same bench-host without OpenCV, for the bench-report suite of `make test` (which must not

@@ -96,6 +96,23 @@ ojson arm_figures(const std::string& name, const Facts& facts) {
   return arm;
 }
 
+// The whole-sweep figures of one dataset counted again on the build with the firmware's point
+// layout (-DLXG_WIDE_POINTS=0, tools/bench-src/bench.mk): "armfw.<name>.<stage> C0 CN N ITEMS
+// FRAMES" for the default, pipeline and message stages, or "armfw.<name>.note".
+ojson arm_fw_points_figures(const std::string& name, const Facts& facts) {
+  if (const auto note = facts.text("armfw." + name + ".note")) return {{"available", false}, {"note", *note}};
+  double per_frame[3] = {0, 0, 0};
+  const char* keys[3] = {"default", "pipeline", "message"};
+  for (int i = 0; i < 3; ++i) {
+    const auto v = facts.numbers(std::string("armfw.") + name + "." + keys[i]);
+    if (!v || v->size() != 5 || (*v)[2] <= 0 || (*v)[4] <= 0)
+      return {{"available", false}, {"note", std::string("n/a (no count for stage ") + keys[i] + ")"}};
+    per_frame[i] = ((*v)[1] - (*v)[0]) / ((*v)[2] * (*v)[4]);
+  }
+  return {{"available", true},
+          {"instructions_per_frame", {{"default", per_frame[0]}, {"total", per_frame[1] + per_frame[2]}}}};
+}
+
 // The emulated node's instructions per sweep, counted in place ("emu.<name> MEAN MAX SWEEPS",
 // or "emu.<name>.note" saying why not): the zynq-qemu image's node application under
 // qemu-system-arm -icount shift=0, fed the capture through GEM0 (tools/bench, step 5).
@@ -230,6 +247,7 @@ ojson build_report(const std::vector<ojson>& datasets, const Facts& facts) {
     ojson d = {{"available", true}};
     d.update(it->at("dataset"));
     d["arm"] = arm_figures(name, facts);
+    d["arm_fw_points"] = arm_fw_points_figures(name, facts);
     d["emulated"] = emulated_figures(name, facts);
     ds[name] = d;
   }
@@ -393,6 +411,10 @@ std::string format_table(const ojson& b) {
         "<= 1,500,000: " + verdict(ds, "/arm/instructions_per_frame/default", kTargetDefaultInstructions, true));
   t.row("golden mode (the paper's), whole sweep", cells(ds, "/arm/instructions_per_frame/total", g),
         "pipeline + message (rows below: its stages)");
+  t.row("  the same, the firmware's 16-bit points", cells(ds, "/arm_fw_points/instructions_per_frame/default", g),
+        "-DLXG_WIDE_POINTS=0 (point.h), as the boards");
+  t.row("golden mode, the firmware's 16-bit points", cells(ds, "/arm_fw_points/instructions_per_frame/total", g),
+        "-DLXG_WIDE_POINTS=0");
   t.row("decode per frame", cells(ds, "/arm/instructions_per_frame/decode", g));
   t.row("decode per packet (all packets)", cells(ds, "/arm/instructions_per_packet/decode", g));
   t.row("net per Ethernet frame", cells(ds, "/arm/instructions_per_packet/net", g));
