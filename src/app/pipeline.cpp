@@ -1,8 +1,15 @@
 #include "lxguard/app/pipeline.h"
 
+#include <cstddef>
+
 #include "lxguard/base/lidar_time.h"
 
 namespace lxg {
+
+// The segment lists carry from the segmenter's run() to make_objects() in the shared phase
+// storage; the guarded update's frame, written after both, must not reach them (segments.h).
+static_assert(offsetof(ForegroundScratch, segments) + offsetof(SegmenterScratch, segments) >= kMaxImagePixels,
+              "the guarded update's frame overlaps the segment lists");
 
 Status pipeline_settings(const Config& c, PipelineSettings* out) {
   LXG_TRY(validate(c));

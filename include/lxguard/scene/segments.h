@@ -75,7 +75,8 @@
 // kept; beyond either the frame is counted (overflow()) and the caller reports a fault (kOverload)
 // and falls back to the chain's own objects. Memory: about 108 KB, static (32 KB of per-return union-find
 // at kMaxSegmentPoints 8192, 17 KB of segments, 17 KB of residual groups, 31 KB of
-// make_objects' scratch, 9 KB of split_bodies' and 1 KB of shadow marks). Residual groups beyond kMaxSegments: the frame keeps the chain's objects.
+// make_objects' scratch, all in SegmenterScratch; 9 KB of split_bodies' and 1 KB of shadow marks
+// in the Segmenter). Residual groups beyond kMaxSegments: the frame keeps the chain's objects.
 #pragma once
 
 #include <array>
@@ -143,10 +144,15 @@ using SegmentList = StaticVector<Segment, kMaxSegments>;
 bool same_object(std::uint32_t range_a_mm, std::uint32_t range_b_mm, std::uint32_t psi_cdeg,
                  const SegmentParams& params);
 
-// The segmenter's per-return and make_objects scratch (60 KB), apart from it so that the Pipeline
-// can lend it from storage the calibration phases use while no calibration holds it (pipeline.h,
-// PhaseBuffers). run() and make_objects() write before they read; only the segment lists (in the
-// Segmenter) carry from run() to make_objects().
+// The segmenter's per-return and make_objects scratch and its segment lists (97 KB), apart from
+// it so that the Pipeline can lend it from storage the calibration phases use while no
+// calibration holds it (pipeline.h, PhaseBuffers). run() and make_objects() write before they
+// read. The lists carry from run() to make_objects() (and segments() is read between them, in
+// the same frame): storage that others share between frames never holds them across one,
+// because run() starts both empty (clear() sets the whole state a StaticVector's reads use,
+// size and drop count, whatever the bytes held before) and the Pipeline calls run() and
+// make_objects() in one monitoring frame, before the guarded update's use of the storage,
+// which overlaps only its first 25,600 bytes (the clusters' buffers: foreground.h).
 struct SegmenterScratch {
   std::uint16_t parent[kMaxSegmentPoints];
   std::uint16_t slot[kMaxSegmentPoints];  // per root: count while counting, then segment slot
@@ -156,6 +162,8 @@ struct SegmenterScratch {
   Component residual_box[kMaxSegments];
   std::uint16_t mine[kMaxSegments];
   Segment merged[kMaxSegments];
+  SegmentList segments;   // run()'s segments (segments())
+  SegmentList residuals;  // the groups under min_points (make_objects' residual returns)
 };
 
 class Segmenter {
@@ -184,11 +192,11 @@ class Segmenter {
   SegmenterScratch& scratch_;
   std::uint16_t (&parent_)[kMaxSegmentPoints] = scratch_.parent;
   std::uint16_t (&slot_)[kMaxSegmentPoints] = scratch_.slot;
-  SegmentList segments_;
+  SegmentList& segments_ = scratch_.segments;
   // make_objects' scratch (static storage, not the stack).
   bool (&taken_)[kMaxSegments] = scratch_.taken;
   Component (&box_)[kMaxSegments] = scratch_.box;
-  SegmentList residuals_;  // the groups under min_points (make_objects' residual returns)
+  SegmentList& residuals_ = scratch_.residuals;
   bool (&residual_taken_)[kMaxSegments] = scratch_.residual_taken;
   Component (&residual_box_)[kMaxSegments] = scratch_.residual_box;
   bool residual_overflow_ = false;
