@@ -267,8 +267,9 @@ class Pipeline {
   // step 5, which uses only the learner's first kRangeGateBandPhaseBytes: its sweeps lie behind
   // those, over the gate sweeps' own (nearest[1..]), which the learner is done with by then (its
   // envelopes are built in background_'s planes, which hold no model while it calibrates:
-  // calibrate.h). At the firmware's capacities the two phases are the same size (224,000 B), the
-  // front end's scratch 207,872 B (clusters 147,456, segmenter 60,416).
+  // calibrate.h). At the firmware's capacities the two calibration phases are the same size
+  // (224,000 B); the front end's scratch, 244,752 B (clusters 147,456, segmenter 97,296 with its
+  // segment lists), sets the storage's size.
   struct CalibrationBuffers {
     std::uint8_t gate_band_phase[kRangeGateBandPhaseBytes];  // the learner's step 5 (gate.table...)
     CalibratorBuffers band;
