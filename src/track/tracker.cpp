@@ -176,6 +176,10 @@ void Tracker::observe(Axis& a, const AxisObs& obs, std::uint32_t t_us) const {
   const std::int64_t size_change = have_prev ? (std::int64_t{obs.hi_mm} - obs.lo_mm) - (std::int64_t{obs.prev_hi_mm} - obs.prev_lo_mm) : 0;
   const bool cut = params_.schedule && params_.size_change_mm > 0 && have_prev &&
                    (size_change > params_.size_change_mm || size_change < -std::int64_t{params_.size_change_mm});
+  // Cut by the CR's side (tracker.h): the other edge is the object's; its displacement, in Q8.
+  const bool cr_cut = params_.schedule && have_prev && obs.lo_cut != obs.hi_cut;
+  const std::int64_t free_step_q8 =
+      (obs.lo_cut ? std::int64_t{obs.hi_mm} - obs.prev_hi_mm : std::int64_t{obs.lo_mm} - obs.prev_lo_mm) * (1 << kQ8);
   if (a.observations == 0 || dt == 0 || dt > params_.max_gap_us) {
     // First sight, or an interval that cannot give a velocity: restart from here.
     a.pos_q8 = z_q8;
@@ -183,7 +187,9 @@ void Tracker::observe(Axis& a, const AxisObs& obs, std::uint32_t t_us) const {
     a.observations = 1;
   } else if (a.observations == 1) {
     std::int64_t d_q8 = z_q8 - a.pos_q8;
-    if (cut) {
+    if (cr_cut) {
+      d_q8 = free_step_q8;
+    } else if (cut) {
       // No velocity yet: the edge that moved farther (the cut one stands still).
       const std::int64_t d_lo = std::int64_t{obs.lo_mm} - obs.prev_lo_mm, d_hi = std::int64_t{obs.hi_mm} - obs.prev_hi_mm;
       d_q8 = ((d_lo < 0 ? -d_lo : d_lo) > (d_hi < 0 ? -d_hi : d_hi) ? d_lo : d_hi) * (1 << kQ8);
@@ -195,7 +201,9 @@ void Tracker::observe(Axis& a, const AxisObs& obs, std::uint32_t t_us) const {
     const std::int64_t pred = predict_q8(a, t_us);
     std::int64_t residual = z_q8 - pred;
     std::int64_t alpha = params_.alpha_q15, beta = params_.beta_q15;
-    if (cut) {
+    if (cr_cut) {
+      residual = free_step_q8 - (pred - a.pos_q8);
+    } else if (cut) {
       // The edge whose displacement fits the prediction (or the one that moved farther while
       // the velocity is young); its displacement residual corrects the velocity.
       const std::int64_t step_q8 = pred - a.pos_q8;
@@ -219,13 +227,21 @@ void Tracker::observe(Axis& a, const AxisObs& obs, std::uint32_t t_us) const {
       if (alpha_k > alpha) alpha = alpha_k;
       if (beta_k > beta) beta = beta_k;
     }
-    a.pos_q8 = cut ? z_q8 : pred + round_shift_symmetric(residual * alpha, kQ15);
+    a.pos_q8 = cut || cr_cut ? z_q8 : pred + round_shift_symmetric(residual * alpha, kQ15);
     const std::int64_t dv = round_shift_symmetric(residual * beta, kQ15);
     a.vel_q8 = clamp_vel(a.vel_q8 + div_round(dv * kUsPerS, dt));
   }
   if (a.observations == 1) a.k = 1;
   if (a.observations == 2 && a.k < 2) a.k = 2;
   a.t_us = t_us;
+}
+
+void Tracker::mark_cr_cut(std::size_t a, AxisObs* obs) const {
+  if (!params_.schedule || !params_.cr_known || params_.cr_edge_mm == 0 || a > 1) return;  // x and y only
+  const std::int64_t lo = std::int64_t{params_.cr_mm[a]} + params_.cr_edge_mm;
+  const std::int64_t hi = std::int64_t{params_.cr_mm[a + 3]} - params_.cr_edge_mm;
+  obs->lo_cut = obs->lo_mm <= lo || obs->prev_lo_mm <= lo;
+  obs->hi_cut = obs->hi_mm >= hi || obs->prev_hi_mm >= hi;
 }
 
 void Tracker::assign(std::size_t n_tracks, std::size_t n_objects) {
@@ -334,8 +350,9 @@ Status Tracker::update_impl(Span<const Object> objects, ObjectList* editable, st
     for (std::size_t a = 0; a < 3; ++a) {
       if (a == 1 && o.points == 0) continue;  // no y without points
       const bool prev = st.box_known && (a != 1 || tr.y_known);
-      const AxisObs obs{o.centroid_mm[a], o.bbox_mm[a], o.bbox_mm[a + 3], prev ? st.bbox_mm[a] : 1,
-                        prev ? st.bbox_mm[a + 3] : 0};
+      AxisObs obs{o.centroid_mm[a], o.bbox_mm[a], o.bbox_mm[a + 3], prev ? st.bbox_mm[a] : 1,
+                  prev ? st.bbox_mm[a + 3] : 0};
+      if (prev) mark_cr_cut(a, &obs);
       observe(st.axis[a], obs, t_us);
     }
     remember_box_of(&st.bbox_mm, &st.box_known, o);

@@ -354,6 +354,8 @@ inline TrackerParams tracker_params(const Config& c) {
   p.size_change_mm = c.tracker.size_change_mm;
   p.fragment_slack_mm = c.tracker.fragment_slack_mm;
   p.size_gate_mm = c.tracker.size_gate_mm;
+  p.cr_mm = {c.cr.x.min_mm, c.cr.y.min_mm, c.cr.z.min_mm, c.cr.x.max_mm, c.cr.y.max_mm, c.cr.z.max_mm};
+  p.cr_known = true;
   return p;
 }
 inline SegmentParams segment_params(const Config& c) {

@@ -113,6 +113,14 @@ struct TrackerParams {
   // (x, y, z; x, z without points) do not match; below it, half the difference adds to the cost.
   // 0: extents ignored.
   std::uint32_t size_gate_mm = 0;
+  // The CR (objects.h box order: x, y, z minima then maxima), behind the schedule only: a box
+  // edge on x or y within cr_edge_mm of the CR's side, now or at the last observation, is where
+  // the CR cuts the object (a car entering or leaving), not where the object is; while exactly
+  // one edge of an axis is cut, that axis's velocity comes from the other edge (below). The
+  // Pipeline passes its CR; cr_known false (the default) or cr_edge_mm 0: never.
+  std::array<std::int32_t, 6> cr_mm{};
+  bool cr_known = false;
+  std::uint32_t cr_edge_mm = 100;
 };
 
 // Names the first invalid field in its reason ("tracker.gate_mm: ...").
@@ -176,13 +184,16 @@ class Tracker {
   };
   // One axis's view of an observed object: centroid, box edges, and the track's last edges
   // (lo > hi when there is no previous box on this axis).
+  // lo_cut / hi_cut: that edge is at the CR's side (TrackerParams::cr_mm), now or before.
   struct AxisObs {
     std::int32_t z_mm, lo_mm, hi_mm, prev_lo_mm, prev_hi_mm;
+    bool lo_cut = false, hi_cut = false;
   };
 
   Status update_impl(Span<const Object> objects, ObjectList* editable, std::uint32_t t_us, bool frame_ok);
   std::int64_t predict_q8(const Axis& a, std::uint32_t t_us) const;
   void observe(Axis& a, const AxisObs& obs, std::uint32_t t_us) const;
+  void mark_cr_cut(std::size_t a, AxisObs* obs) const;
   void merge_fragments(ObjectList* objects, std::size_t n_tracks, std::uint32_t t_us);
   void assign(std::size_t tracks, std::size_t objects);
   void publish(std::size_t k, std::uint32_t t_us);
