@@ -11,6 +11,9 @@ namespace {
 
 constexpr int kQ8 = 8;
 constexpr std::int64_t kUsPerS = 1'000'000;
+// A lone residual above manoeuvre_mm changes the velocity by at most this acceleration
+// (tracker.h): 3 m/s^2, a car braking firmly, a pedestrian breaking into a run.
+constexpr std::int64_t kOutlierAccelMmS2 = 3000;
 constexpr std::int64_t kMaxVelQ8 = std::int64_t{kMaxTrackSpeedMmS} << kQ8;
 
 // Worst cases of the fixed-point products below stay far inside int64:
@@ -96,6 +99,15 @@ constexpr std::uint32_t kFragmentHostFrames = 3;
 
 // Merges a fragment into its host object: union of the boxes (mm and pixels), point-weighted
 // centroid, summed points.
+// How far outside an object's box (in plan) a prediction may fall and still be in the object.
+constexpr std::int64_t kSplitSlackMm = 150;
+// A merge is split only when each half holds this many of its returns (by its share of the
+// length): a long object of a few returns (mixed pixels, a far sliver) is no pair of targets.
+constexpr std::uint32_t kSplitMinPoints = 8;
+// The track that lost its object must have been seen in this many frames: a piece of clutter
+// beside a stalled car, followed for a few frames, is not brought back as a target.
+constexpr std::uint32_t kSplitTrackFrames = 6;
+
 void absorb_object(Object* into, const Object& o) {
   const std::int64_t n = std::int64_t{into->points} + o.points;
   for (std::size_t a = 0; a < 3; ++a) {
@@ -201,6 +213,7 @@ void Tracker::observe(Axis& a, const AxisObs& obs, std::uint32_t t_us) const {
     const std::int64_t pred = predict_q8(a, t_us);
     std::int64_t residual = z_q8 - pred;
     std::int64_t alpha = params_.alpha_q15, beta = params_.beta_q15;
+    bool outlier = false;
     if (cr_cut) {
       residual = free_step_q8 - (pred - a.pos_q8);
     } else if (cut) {
@@ -219,7 +232,15 @@ void Tracker::observe(Axis& a, const AxisObs& obs, std::uint32_t t_us) const {
     }
     if (params_.schedule) {
       const std::int64_t limit = std::int64_t{params_.manoeuvre_mm} << kQ8;
-      if (params_.manoeuvre_mm > 0 && (residual > limit || residual < -limit) && a.k > 3) a.k = 2;
+      const std::int8_t sign = residual > limit ? 1 : (residual < -limit ? -1 : 0);
+      if (params_.manoeuvre_mm > 0 && sign != 0 && a.k > 3) {
+        if (sign == a.big) {
+          a.k = 2;  // the second in a row, the same way: a manoeuvre
+        } else {
+          outlier = true;  // one alone: an outlier until the next confirms it
+        }
+      }
+      a.big = params_.manoeuvre_mm > 0 ? sign : 0;
       if (a.k < 255) ++a.k;
       const std::int64_t k = a.k;
       const std::int64_t alpha_k = div_round(std::int64_t{kOneQ15} * 2 * (2 * k - 1), k * (k + 1));
@@ -229,7 +250,12 @@ void Tracker::observe(Axis& a, const AxisObs& obs, std::uint32_t t_us) const {
     }
     a.pos_q8 = cut || cr_cut ? z_q8 : pred + round_shift_symmetric(residual * alpha, kQ15);
     const std::int64_t dv = round_shift_symmetric(residual * beta, kQ15);
-    a.vel_q8 = clamp_vel(a.vel_q8 + div_round(dv * kUsPerS, dt));
+    std::int64_t dvel = div_round(dv * kUsPerS, dt);
+    if (outlier) {
+      const std::int64_t cap = div_round((std::int64_t{kOutlierAccelMmS2} << kQ8) * dt, kUsPerS);
+      dvel = dvel > cap ? cap : (dvel < -cap ? -cap : dvel);
+    }
+    a.vel_q8 = clamp_vel(a.vel_q8 + dvel);
   }
   if (a.observations == 1) a.k = 1;
   if (a.observations == 2 && a.k < 2) a.k = 2;
@@ -333,6 +359,12 @@ Status Tracker::update_impl(Span<const Object> objects, ObjectList* editable, st
     objects = editable->span();
     n_objects = objects.size() < kMaxObjects ? objects.size() : kMaxObjects;
   }
+  for (std::size_t j = 0; j < kMaxObjects; ++j) split_half_[j] = false;
+  if (editable != nullptr && params_.schedule && params_.split_min_sep_mm > 0) {
+    split_merges(editable, n_tracks, t_us);
+    objects = editable->span();
+    n_objects = objects.size() < kMaxObjects ? objects.size() : kMaxObjects;
+  }
   object_count_ = n_objects;
   untracked_ = static_cast<std::uint32_t>(objects.size() - n_objects);
   for (std::size_t j = 0; j < n_objects; ++j) object_ids_[j] = 0;
@@ -347,6 +379,9 @@ Status Tracker::update_impl(Span<const Object> objects, ObjectList* editable, st
     }
     const Object& o = objects[static_cast<std::size_t>(j)];
     State& st = state_[i];
+    if (split_half_[j]) {
+      coast_axes(i, t_us);  // half of a merge is no measurement of either target: both coast
+    } else {
     for (std::size_t a = 0; a < 3; ++a) {
       if (a == 1 && o.points == 0) continue;  // no y without points
       const bool prev = st.box_known && (a != 1 || tr.y_known);
@@ -356,6 +391,7 @@ Status Tracker::update_impl(Span<const Object> objects, ObjectList* editable, st
       observe(st.axis[a], obs, t_us);
     }
     remember_box_of(&st.bbox_mm, &st.box_known, o);
+    }
     tr.y_known = tr.y_known || o.points > 0;
     tr.object = j;
     tr.missed = 0;
@@ -461,5 +497,118 @@ void Tracker::merge_fragments(ObjectList* objects, std::size_t n_tracks, std::ui
   while (objects->size() > kept) objects->pop_back();
   for (std::size_t i = 0; i < n_tracks; ++i)
     if (match_of_track_[i] >= 0) match_of_track_[i] = new_index[match_of_track_[i]];
+}
+
+// A track's last box moved by its predicted displacement, and its predicted position (mm).
+void Tracker::predicted_box(std::size_t k, std::uint32_t t_us, std::int64_t box[6], std::int64_t centre[3]) const {
+  for (std::size_t a = 0; a < 3; ++a) {
+    const Axis& ax = state_[k].axis[a];
+    const std::int64_t pred = predict_q8(ax, t_us);
+    const std::int64_t shift = round_shift_symmetric(pred - ax.pos_q8, kQ8);
+    box[a] = state_[k].bbox_mm[a] + shift;
+    box[a + 3] = state_[k].bbox_mm[a + 3] + shift;
+    centre[a] = round_shift_symmetric(pred, kQ8);
+  }
+}
+
+// Matched to half of a split merge: position where predicted, velocity kept, box moved with it.
+void Tracker::coast_axes(std::size_t k, std::uint32_t t_us) {
+  State& st = state_[k];
+  for (std::size_t a = 0; a < 3; ++a) {
+    Axis& ax = st.axis[a];
+    if (ax.observations < 2) continue;
+    const std::int64_t pred = predict_q8(ax, t_us);
+    const std::int64_t shift = round_shift_symmetric(pred - ax.pos_q8, kQ8);
+    st.bbox_mm[a] = static_cast<std::int32_t>(st.bbox_mm[a] + shift);
+    st.bbox_mm[a + 3] = static_cast<std::int32_t>(st.bbox_mm[a + 3] + shift);
+    ax.pos_q8 = pred;
+    ax.t_us = t_us;
+  }
+}
+
+// Merges (tracker.h): each confirmed track that matched nothing looks for a matched object
+// holding its prediction and its owner's, and splits it between them.
+void Tracker::split_merges(ObjectList* objects, std::size_t n_tracks, std::uint32_t t_us) {
+  for (std::size_t m = 0; m < n_tracks; ++m) {
+    if (match_of_track_[m] >= 0 || tracks_[m].frames_seen < kFragmentHostFrames || !state_[m].box_known ||
+        !tracks_[m].y_known)
+      continue;
+    for (std::size_t i = 0; i < n_tracks && !objects->full(); ++i) {
+      if (i == m || match_of_track_[i] < 0 || tracks_[i].frames_seen < kFragmentHostFrames || !state_[i].box_known ||
+          !tracks_[i].y_known)
+        continue;
+      if (split_pair(objects, i, m, t_us)) break;
+    }
+  }
+}
+
+// Splits track i's object between i and the unmatched track m (seen in kSplitTrackFrames or
+// more) when it holds both predictions (within kSplitSlackMm in plan), they lie
+// split_min_sep_mm or more apart in plan, the object is longer on their axis of separation than
+// i's own box by half of m's (room for both), and each half keeps kSplitMinPoints. The cut
+// is halfway between the facing edges of their predicted boxes, kept between the predictions;
+// each half keeps the object's extent on the other axes, a share of its points by length, and
+// its track's prediction as centroid (clamped into the half).
+bool Tracker::split_pair(ObjectList* objects, std::size_t i, std::size_t m, std::uint32_t t_us) {
+  const std::size_t j = static_cast<std::size_t>(match_of_track_[i]);
+  Object& o = (*objects)[j];
+  if (tracks_[m].frames_seen < kSplitTrackFrames) return false;
+  if (o.points < 2 * kSplitMinPoints) return false;
+  std::int64_t bi[6], ci[3], bm[6], cm[3];
+  predicted_box(i, t_us, bi, ci);
+  predicted_box(m, t_us, bm, cm);
+  for (std::size_t a = 0; a < 2; ++a) {
+    const std::int64_t lo = std::int64_t{o.bbox_mm[a]} - kSplitSlackMm, hi = std::int64_t{o.bbox_mm[a + 3]} + kSplitSlackMm;
+    if (ci[a] < lo || ci[a] > hi || cm[a] < lo || cm[a] > hi) return false;
+  }
+  const std::int64_t dx = cm[0] - ci[0], dy = cm[1] - ci[1];
+  const std::int64_t sep = std::int64_t{params_.split_min_sep_mm};
+  if (dx * dx + dy * dy < sep * sep) return false;
+  const std::size_t a = (dx < 0 ? -dx : dx) >= (dy < 0 ? -dy : dy) ? 0 : 1;
+  const std::int64_t lo = o.bbox_mm[a], hi = o.bbox_mm[a + 3];
+  if (hi - lo < (bi[a + 3] - bi[a]) + (bm[a + 3] - bm[a]) / 2) return false;
+  const bool i_low = ci[a] < cm[a];
+  const std::int64_t* low_box = i_low ? bi : bm;
+  const std::int64_t* up_box = i_low ? bm : bi;
+  const std::int64_t c_low = i_low ? ci[a] : cm[a], c_up = i_low ? cm[a] : ci[a];
+  std::int64_t cut = (low_box[a + 3] + up_box[a]) / 2;
+  if (cut < c_low) cut = c_low;
+  if (cut > c_up) cut = c_up;
+  if (cut <= lo || cut >= hi) return false;
+  Object low = o, up = o;
+  low.bbox_mm[a + 3] = static_cast<std::int32_t>(cut);
+  up.bbox_mm[a] = static_cast<std::int32_t>(cut);
+  low.size_mm[a] = low.bbox_mm[a + 3] - low.bbox_mm[a];
+  up.size_mm[a] = up.bbox_mm[a + 3] - up.bbox_mm[a];
+  std::int64_t n_low = div_round(std::int64_t{o.points} * (cut - lo), hi - lo);
+  if (n_low < 1) n_low = 1;
+  if (n_low > std::int64_t{o.points} - 1) n_low = std::int64_t{o.points} - 1;
+  low.points = static_cast<std::uint32_t>(n_low);
+  if (low.points < kSplitMinPoints || o.points - low.points < kSplitMinPoints) return false;
+  up.points = o.points - low.points;
+  if (a == 0 && o.box_w >= 2) {
+    std::int64_t px = o.box_x + div_round(std::int64_t{o.box_w} * (cut - lo), hi - lo);
+    if (px < o.box_x + 1) px = o.box_x + 1;
+    if (px > o.box_x + o.box_w - 1) px = o.box_x + o.box_w - 1;
+    low.box_w = static_cast<std::uint16_t>(px - o.box_x);
+    up.box_x = static_cast<std::uint16_t>(px);
+    up.box_w = static_cast<std::uint16_t>(o.box_x + o.box_w - px);
+  }
+  const std::int64_t* c_of_low = i_low ? ci : cm;
+  const std::int64_t* c_of_up = i_low ? cm : ci;
+  for (std::size_t b = 0; b < 3; ++b) {
+    auto clamp_into = [b](std::int64_t v, const Object& h) {
+      return static_cast<std::int32_t>(v < h.bbox_mm[b] ? h.bbox_mm[b] : (v > h.bbox_mm[b + 3] ? h.bbox_mm[b + 3] : v));
+    };
+    low.centroid_mm[b] = clamp_into(c_of_low[b], low);
+    up.centroid_mm[b] = clamp_into(c_of_up[b], up);
+  }
+  o = i_low ? low : up;
+  objects->push_back(i_low ? up : low).ignore();  // not full: the caller checked
+  const std::size_t n = objects->size() - 1;
+  match_of_track_[m] = static_cast<std::int32_t>(n);
+  split_half_[j] = true;
+  split_half_[n] = true;
+  return true;
 }
 }  // namespace lxg

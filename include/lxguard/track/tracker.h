@@ -69,6 +69,34 @@
 // similar size is not merged (the smaller half must be the smaller in points too, and the pair
 // must fit the old box).
 //
+// Merges (update(ObjectList*), params.schedule and split_min_sep_mm > 0). Two targets close
+// together (people abreast, a car beside a pedestrian, two crossing) are often seen as one
+// object: one track takes it, the other finds nothing, dies after max_disappeared frames and
+// the target gets a new ID when it reappears; meanwhile the box and centroid of the merge drag
+// the velocity of the track that took it. After the assignment, a confirmed track (seen in >= 6
+// frames) left without an object whose prediction lies, with the prediction of the track that
+// matched it, inside one object (150 mm slack in plan), at least split_min_sep_mm from it in
+// plan, the object long enough on their axis of separation for both boxes and holding >= 8
+// returns for each half, splits that object in two: cut halfway between the two predicted
+// boxes' facing edges, each half keeping the other extents, its share of the returns and its
+// track's prediction as centroid; the new half is appended to the list. Neither half is a
+// measurement of its target, so both tracks coast through the merge: position where predicted,
+// velocity and box kept (constant velocity), until the object splits by itself and the
+// assignment takes them back by prediction.
+//
+// Outliers (params.schedule and manoeuvre_mm > 0). A residual above manoeuvre_mm on an axis of
+// a settled track (k > 3) is, alone, an outlier (a mixed pixel or a passing piece joining the
+// box): its velocity correction is limited to 3 m/s^2 x the interval. A second in a row the
+// same way is a manoeuvre: the schedule restarts at k = 3 (above).
+//
+// Cut by the CR (params.schedule, cr_known and cr_edge_mm > 0). On x and y, a box edge within
+// cr_edge_mm of the CR's side, now or at the last observation, is where the CR cuts the
+// object: while exactly one edge of the axis is cut, the velocity is corrected by the other
+// edge's displacement and the position is the centroid (as for the size change above), at any
+// size change: a car starting from the stop line with its rear outside the CR grows by only
+// 20..140 mm a sweep, under size_change_mm, and its returns crowd at its near side, so its
+// centroid hardly moves.
+//
 // Order. tracks() is in ascending ID (creation) order; new tracks are made in object order.
 #pragma once
 
@@ -118,6 +146,12 @@ struct TrackerParams {
   // the CR cuts the object (a car entering or leaving), not where the object is; while exactly
   // one edge of an axis is cut, that axis's velocity comes from the other edge (below). The
   // Pipeline passes its CR; cr_known false (the default) or cr_edge_mm 0: never.
+  // Merges (update(ObjectList*) only, behind the schedule): an object that a confirmed track
+  // matched and whose box also holds the prediction of another confirmed track that matched
+  // nothing, is two targets seen as one (people abreast, a car beside a pedestrian): it is
+  // split between the two (below). 0: never; else the least distance in plan between the two
+  // predictions for a split.
+  std::uint32_t split_min_sep_mm = 300;
   std::array<std::int32_t, 6> cr_mm{};
   bool cr_known = false;
   std::uint32_t cr_edge_mm = 100;
@@ -176,6 +210,7 @@ class Tracker {
     std::uint32_t t_us = 0;        // time of the last observation of this axis
     std::uint8_t observations = 0; // 0, 1, 2 (saturating)
     std::uint8_t k = 0;            // observations in the gain schedule (saturating at 255)
+    std::int8_t big = 0;           // sign of the last residual above manoeuvre_mm, 0: none
   };
   struct State {
     Axis axis[3];
@@ -195,6 +230,10 @@ class Tracker {
   void observe(Axis& a, const AxisObs& obs, std::uint32_t t_us) const;
   void mark_cr_cut(std::size_t a, AxisObs* obs) const;
   void merge_fragments(ObjectList* objects, std::size_t n_tracks, std::uint32_t t_us);
+  void split_merges(ObjectList* objects, std::size_t n_tracks, std::uint32_t t_us);
+  bool split_pair(ObjectList* objects, std::size_t i, std::size_t m, std::uint32_t t_us);
+  void predicted_box(std::size_t k, std::uint32_t t_us, std::int64_t box[6], std::int64_t centre[3]) const;
+  void coast_axes(std::size_t k, std::uint32_t t_us);
   void assign(std::size_t tracks, std::size_t objects);
   void publish(std::size_t k, std::uint32_t t_us);
 
@@ -212,6 +251,7 @@ class Tracker {
   // Assignment scratch (static storage inside the tracker, not the stack).
   std::int32_t cost_[kMaxTracks][kMaxObjects] = {};
   std::int32_t match_of_track_[kMaxTracks] = {};  // object index or -1
+  bool split_half_[kMaxObjects] = {};             // the object is half of a split merge
 };
 
 }  // namespace lxg
