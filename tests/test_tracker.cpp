@@ -661,3 +661,138 @@ TEST_CASE("tracker: a fragment inside a confirmed track's box joins its object; 
   }
   CHECK(t.object_ids().size() == 2);
 }
+
+TEST_CASE("tracker: two people merging into one object, then parting, keep their IDs (schedule)") {
+  // A and B walk +x at 1 m/s, abreast 0.7 m apart in y (boxes 0.4 m wide): seen apart for 8
+  // frames, as one object over both for 10 (longer than max_disappeared), then apart again.
+  auto box_at = [](int i, std::int32_t y) -> std::array<std::int32_t, 6> {
+    const std::int32_t x = 100 * i;
+    return {x, y, -1700, x + 500, y + 400, 0};
+  };
+  auto run = [&](std::uint32_t split_min_sep_mm, std::vector<std::size_t>* objects_in_merge) {
+    Tracker t;
+    TrackerParams p;
+    p.schedule = true;
+    p.split_min_sep_mm = split_min_sep_mm;
+    REQUIRE(t.configure(p).is_ok());
+    std::uint32_t id_a = 0, id_b = 0;
+    for (int i = 0; i < 26; ++i) {
+      ObjectList list;
+      const auto a = box_at(i, 8000), b = box_at(i, 8700);
+      const bool merged = i >= 8 && i < 18;
+      if (merged) {
+        list.push_back(box_obj({a[0], a[1], a[2], a[3], b[4], a[5]}, 200)).ignore();
+      } else {
+        list.push_back(box_obj(a, 100)).ignore();
+        list.push_back(box_obj(b, 100)).ignore();
+      }
+      REQUIRE(t.update(&list, static_cast<std::uint32_t>(i) * kFrameUs).is_ok());
+      REQUIRE(t.object_ids().size() == list.size());
+      if (merged) {
+        objects_in_merge->push_back(list.size());
+        for (const Track& tr : t.tracks()) {  // coasting through: the velocity is kept
+          CHECK(std::abs(tr.velocity_mm_s[0] - 1000) <= 150);
+          CHECK(std::abs(tr.velocity_mm_s[1]) <= 150);
+        }
+      }
+      if (i == 7) {
+        id_a = t.object_ids()[0];
+        id_b = t.object_ids()[1];
+      }
+    }
+    // After the merge: object 0 is A, object 1 is B.
+    return std::vector<std::uint32_t>{id_a, id_b, t.object_ids()[0], t.object_ids()[1]};
+  };
+  std::vector<std::size_t> sizes;
+  const std::vector<std::uint32_t> ids = run(300, &sizes);
+  CHECK(ids[0] != ids[1]);
+  CHECK(ids[2] == ids[0]);
+  CHECK(ids[3] == ids[1]);
+  for (std::size_t n : sizes) CHECK(n == 2);  // the merge is reported as two objects
+  std::vector<std::size_t> off_sizes;
+  const std::vector<std::uint32_t> off = run(0, &off_sizes);  // the rule off: B's track dies
+  CHECK(off[3] != off[1]);
+  for (std::size_t n : off_sizes) CHECK(n == 1);
+}
+
+TEST_CASE("tracker: a merge is not split for a young track or an object of few returns (schedule)") {
+  // As above, but B was seen in only 4 frames before the merge (a piece of clutter followed for
+  // a moment), or the merged object has only 12 returns: one object, no new one made up.
+  auto run = [](int first_b, std::uint32_t merged_points) {
+    Tracker t;
+    TrackerParams p;
+    p.schedule = true;
+    REQUIRE(t.configure(p).is_ok());
+    std::size_t most = 0;
+    for (int i = 0; i < 12; ++i) {
+      ObjectList list;
+      const std::int32_t x = 100 * i;
+      if (i >= 8) {
+        list.push_back(box_obj({x, 8000, -1700, x + 500, 9100, 0}, merged_points)).ignore();
+      } else {
+        list.push_back(box_obj({x, 8000, -1700, x + 500, 8400, 0}, 100)).ignore();
+        if (i >= first_b) list.push_back(box_obj({x, 8700, -1700, x + 500, 9100, 0}, 100)).ignore();
+      }
+      REQUIRE(t.update(&list, static_cast<std::uint32_t>(i) * kFrameUs).is_ok());
+      if (i >= 8 && list.size() > most) most = list.size();
+    }
+    return most;
+  };
+  CHECK(run(0, 200) == 2);  // the control: split
+  CHECK(run(4, 200) == 1);  // B seen in 4 frames only
+  CHECK(run(0, 12) == 1);   // too few returns for two
+}
+
+TEST_CASE("tracker: a car starting from the CR's edge takes its speed from its front (schedule)") {
+  // A car waits with its rear outside the CR (y_min = 3000), front at 4700, then drives off at
+  // 2 m/s^2 along +y for 1 s and on at 2 m/s: the box is [3000, front], growing 10..200 mm a
+  // sweep (under size_change_mm), and its returns crowd at its near side, so the centroid moves
+  // at a third of the front's speed.
+  auto run = [](bool cr_known) {
+    Tracker t;
+    TrackerParams p;
+    p.schedule = true;
+    p.cr_known = cr_known;
+    p.cr_mm = {-12500, 3000, -1700, 12500, 14000, 2300};
+    REQUIRE(t.configure(p).is_ok());
+    std::int32_t worst = 0;
+    for (int i = 0; i < 40; ++i) {
+      const int moving = i < 10 ? 0 : i - 10;  // sweeps since it started
+      const std::int32_t front = moving <= 10 ? 4700 + 10 * moving * moving : 5700 + 200 * (moving - 10);
+      Object o = box_obj({-900, 3000, -1700, 900, front, -300}, 300);
+      o.centroid_mm[1] = 3000 + (front - 3000) / 3;
+      ObjectList list;
+      list.push_back(o).ignore();
+      REQUIRE(t.update(&list, static_cast<std::uint32_t>(i) * kFrameUs).is_ok());
+      REQUIRE(t.tracks().size() == 1);
+      if (moving >= 20) worst = std::max(worst, std::abs(t.tracks()[0].velocity_mm_s[1] - 2000));
+    }
+    return worst;
+  };
+  CHECK(run(true) <= 300);  // from the front edge: within 0.3 m/s, 1 s after the acceleration
+  CHECK(run(false) > 800);  // from the centroid: a third of the speed
+}
+
+TEST_CASE("tracker: a lone large residual barely moves the velocity; two in a row are a manoeuvre (schedule)") {
+  // A person at 1 m/s along +x; in sweep 12 a mixed pixel drags the centroid 600 mm ahead.
+  auto run = [](bool stop) {
+    Tracker t;
+    TrackerParams p;
+    p.schedule = true;
+    REQUIRE(t.configure(p).is_ok());
+    std::vector<std::int32_t> vx;
+    for (int i = 0; i < 24; ++i) {
+      std::int32_t x = 100 * i;
+      if (stop && i >= 12) x = 1200;  // or it stops dead there
+      if (!stop && i == 12) x += 600;
+      step(t, {obj(x, 8000, -1000, 100)}, static_cast<std::uint32_t>(i) * kFrameUs);
+      REQUIRE(t.tracks().size() == 1);
+      vx.push_back(t.tracks()[0].velocity_mm_s[0]);
+    }
+    return vx;
+  };
+  const std::vector<std::int32_t> outlier = run(false);
+  for (int i = 12; i < 24; ++i) CHECK(std::abs(outlier[static_cast<std::size_t>(i)] - 1000) <= 450);
+  const std::vector<std::int32_t> stopped = run(true);
+  for (int i = 18; i < 24; ++i) CHECK(std::abs(stopped[static_cast<std::size_t>(i)]) <= 250);
+}

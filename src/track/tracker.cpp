@@ -104,7 +104,7 @@ constexpr std::int64_t kSplitSlackMm = 150;
 // A merge is split only when each half holds this many of its returns (by its share of the
 // length): a long object of a few returns (mixed pixels, a far sliver) is no pair of targets.
 constexpr std::uint32_t kSplitMinPoints = 8;
-// The track that lost its object must have been seen in this many frames: a piece of clutter
+// Both tracks of a split must have been seen in this many frames: a piece of clutter
 // beside a stalled car, followed for a few frames, is not brought back as a target.
 constexpr std::uint32_t kSplitTrackFrames = 6;
 
@@ -542,7 +542,7 @@ void Tracker::split_merges(ObjectList* objects, std::size_t n_tracks, std::uint3
   }
 }
 
-// Splits track i's object between i and the unmatched track m (seen in kSplitTrackFrames or
+// Splits track i's object between i and the unmatched track m (both seen in kSplitTrackFrames or
 // more) when it holds both predictions (within kSplitSlackMm in plan), they lie
 // split_min_sep_mm or more apart in plan, the object is longer on their axis of separation than
 // i's own box by half of m's (room for both), and each half keeps kSplitMinPoints. The cut
@@ -552,7 +552,7 @@ void Tracker::split_merges(ObjectList* objects, std::size_t n_tracks, std::uint3
 bool Tracker::split_pair(ObjectList* objects, std::size_t i, std::size_t m, std::uint32_t t_us) {
   const std::size_t j = static_cast<std::size_t>(match_of_track_[i]);
   Object& o = (*objects)[j];
-  if (tracks_[m].frames_seen < kSplitTrackFrames) return false;
+  if (tracks_[m].frames_seen < kSplitTrackFrames || tracks_[i].frames_seen < kSplitTrackFrames) return false;
   if (o.points < 2 * kSplitMinPoints) return false;
   std::int64_t bi[6], ci[3], bm[6], cm[3];
   predicted_box(i, t_us, bi, ci);

@@ -73,11 +73,11 @@
 // together (people abreast, a car beside a pedestrian, two crossing) are often seen as one
 // object: one track takes it, the other finds nothing, dies after max_disappeared frames and
 // the target gets a new ID when it reappears; meanwhile the box and centroid of the merge drag
-// the velocity of the track that took it. After the assignment, a confirmed track (seen in >= 6
-// frames) left without an object whose prediction lies, with the prediction of the track that
-// matched it, inside one object (150 mm slack in plan), at least split_min_sep_mm from it in
-// plan, the object long enough on their axis of separation for both boxes and holding >= 8
-// returns for each half, splits that object in two: cut halfway between the two predicted
+// the velocity of the track that took it. After the assignment, a track left without an
+// object whose prediction lies, with the prediction of the track that matched it, inside one
+// object (150 mm slack in plan), both tracks seen in >= 6 frames, at least split_min_sep_mm
+// apart in plan, the object long enough on their axis of separation for both boxes and holding
+// >= 8 returns for each half, splits that object in two: cut halfway between the two predicted
 // boxes' facing edges, each half keeping the other extents, its share of the returns and its
 // track's prediction as centroid; the new half is appended to the list. Neither half is a
 // measurement of its target, so both tracks coast through the merge: position where predicted,
