@@ -4,7 +4,8 @@
 
 namespace lxg::tools {
 
-LatencyMap first_detection_latency(const std::vector<LabelFrame>& labels, const std::vector<DetectionFrame>& dets) {
+LatencyMap first_detection_latency(const std::vector<LabelFrame>& labels, const std::vector<DetectionFrame>& dets,
+                                   std::vector<LateTarget>* late) {
   std::vector<std::uint32_t> times;
   times.reserve(dets.size());
   for (const auto& d : dets) times.push_back(d.t_us);
@@ -14,6 +15,7 @@ LatencyMap first_detection_latency(const std::vector<LabelFrame>& labels, const 
     bool counted = false;   // appeared while monitoring
     bool done = false;      // covered once (or left out)
     std::uint32_t sweeps = 0;
+    std::uint32_t first_frame = 0, first_points = 0, max_points = 0;
   };
   std::map<std::uint32_t, State> by_id;
   for (std::size_t li = 0; li < labels.size(); ++li) {
@@ -27,19 +29,27 @@ LatencyMap first_detection_latency(const std::vector<LabelFrame>& labels, const 
         s.cls = t.cls;
         s.counted = scored;
         s.done = !scored;
+        s.first_frame = labels[li].frame;
+        s.first_points = t.points;
       }
       if (s.done) continue;
       const BoxXZ box = target_box(t);
       bool covered = false;
       if (scored)
         for (const auto& det : d->detections) covered = covered || overlaps(box, det.box);
-      if (covered) s.done = true;
-      else ++s.sweeps;
+      if (covered) {
+        s.done = true;
+      } else {
+        ++s.sweeps;
+        if (t.points > s.max_points) s.max_points = t.points;
+      }
     }
   }
   LatencyMap out;
   for (const auto& [id, s] : by_id) {
     if (!s.counted) continue;
+    if (late != nullptr && (!s.done || s.sweeps >= kLateSweeps))
+      late->push_back({id, s.cls, s.first_frame, s.sweeps, !s.done, s.first_points, s.max_points});
     ClassLatency& c = out[s.cls];
     if (!s.done) {
       ++c.never;
@@ -77,6 +87,32 @@ std::string latency_table(const LatencyMap& m) {
     std::snprintf(b, sizeof b, "    %-14s targets %4llu  mean %.2f  max %u  never covered %llu\n", cls.c_str(),
                   static_cast<unsigned long long>(c.targets), c.mean(), c.max_sweeps,
                   static_cast<unsigned long long>(c.never));
+    s += b;
+  }
+  return s;
+}
+
+std::string late_targets_json(const std::vector<LateTarget>& late) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < late.size(); ++i) {
+    const LateTarget& t = late[i];
+    char b[200];
+    std::snprintf(b, sizeof b, "%s{\"id\":%u,\"class\":\"%s\",\"frame\":%u,\"sweeps\":%u,\"never\":%s,\"first_points\":%u,\"max_points\":%u}",
+                  i ? "," : "", t.id, t.cls.c_str(), t.first_frame, t.sweeps, t.never ? "true" : "false", t.first_points,
+                  t.max_points);
+    s += b;
+  }
+  return s + "]";
+}
+
+std::string late_targets_table(const std::vector<LateTarget>& late) {
+  if (late.empty()) return "";
+  std::string s = "  first detected late (" + std::to_string(kLateSweeps) + " sweeps or more) or never:\n";
+  for (const LateTarget& t : late) {
+    char b[200];
+    std::snprintf(b, sizeof b, "    target %u (%s) from frame %u: %s%s, %u returns at first, at most %u before\n", t.id,
+                  t.cls.c_str(), t.first_frame, t.never ? "never covered in " : "covered after ",
+                  (std::to_string(t.sweeps) + " sweeps").c_str(), t.first_points, t.max_points);
     s += b;
   }
   return s;

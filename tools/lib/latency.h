@@ -28,11 +28,30 @@ struct ClassLatency {
 };
 using LatencyMap = std::map<std::string, ClassLatency>;  // by class
 
-LatencyMap first_detection_latency(const std::vector<LabelFrame>& labels, const std::vector<DetectionFrame>& detections);
+// A target first covered kLateSweeps or more sweeps after it appeared, or never: listed one by
+// one so that a late detection can be looked at (which target, where, how well it was seen).
+inline constexpr std::uint32_t kLateSweeps = 3;
+struct LateTarget {
+  std::uint32_t id = 0;
+  std::string cls;
+  std::uint32_t first_frame = 0;   // its first labelled sweep (the label file's frame number)
+  std::uint32_t sweeps = 0;        // labelled sweeps before the first that covers it
+  bool never = false;              // never covered
+  std::uint32_t first_points = 0;  // returns on it in its first labelled sweep
+  std::uint32_t max_points = 0;    // the most returns on it in a sweep before it was covered
+};
+
+// `late` (optional) receives the late targets, in order of id.
+LatencyMap first_detection_latency(const std::vector<LabelFrame>& labels, const std::vector<DetectionFrame>& detections,
+                                   std::vector<LateTarget>* late = nullptr);
 
 // {"class":{"targets":n,"never":n,"mean_sweeps":x,"max_sweeps":n,"histogram":[...]},...}
 std::string latency_json(const LatencyMap& m);
 // One line per class, for the eval's table.
 std::string latency_table(const LatencyMap& m);
+// [{"id":n,"class":"c","frame":n,"sweeps":n,"never":b,"first_points":n,"max_points":n},...]
+std::string late_targets_json(const std::vector<LateTarget>& late);
+// One line per late target, for the eval's table.
+std::string late_targets_table(const std::vector<LateTarget>& late);
 
 }  // namespace lxg::tools

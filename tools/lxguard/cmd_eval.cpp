@@ -63,14 +63,17 @@ int cmd_eval(int argc, char** argv) {
     return 1;
   }
   const tools::Evaluation e = tools::evaluate(labels, dets);
-  const tools::LatencyMap latency = tools::first_detection_latency(labels, dets);
+  std::vector<tools::LateTarget> late;
+  const tools::LatencyMap latency = tools::first_detection_latency(labels, dets, &late);
   if (args->has("json")) {
     std::string j = tools::evaluation_json(e);
     j.pop_back();  // (its closing brace: the latency joins the object)
-    std::printf("%s,\"first_detection\":%s}\n", j.c_str(), tools::latency_json(latency).c_str());
+    std::printf("%s,\"first_detection\":%s,\"first_detection_late\":%s}\n", j.c_str(), tools::latency_json(latency).c_str(),
+                tools::late_targets_json(late).c_str());
   } else {
     std::fputs(tools::evaluation_table(e, "lxguard eval: " + args->get("pcap")).c_str(), stdout);
     std::fputs(tools::latency_table(latency).c_str(), stdout);
+    std::fputs(tools::late_targets_table(late).c_str(), stdout);
   }
   return 0;
 }
