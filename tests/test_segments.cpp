@@ -383,3 +383,70 @@ TEST_CASE("segments: two standing bodies are never merged; a vehicle's low piece
     CHECK(out.size() == (gap_cdeg == 200 ? 1u : 2u));
   }
 }
+
+namespace {
+
+// A patch of returns linked in the range image (lasers of elevation ranks [lo, hi], azimuths a0..a1
+// every 20 cdeg, all at 8 m), laid out in the ground plane over x0..x1, y0..y1 (x and y grow with
+// the azimuth: a diagonal, whose box is that rectangle) and in z over z0..z1 (with the rank).
+void patch(std::vector<Point>* frame, std::uint16_t a0, std::uint16_t a1, std::uint8_t lo, std::uint8_t hi, std::int32_t x0,
+           std::int32_t x1, std::int32_t y0, std::int32_t y1, std::int32_t z0, std::int32_t z1) {
+  for (std::uint16_t a = a0; a <= a1; a = static_cast<std::uint16_t>(a + 20))
+    for (int r = lo; r <= hi; ++r) {
+      Point p = ret(laser_at_rank(r), a, 8000);
+      p.x_mm = x0 + (x1 - x0) * (a - a0) / (a1 - a0);
+      p.y_mm = y0 + (y1 - y0) * (a - a0) / (a1 - a0);
+      p.z_mm = hi == lo ? z0 : z0 + (z1 - z0) * (r - lo) / (hi - lo);
+      frame->push_back(p);
+    }
+}
+
+}  // namespace
+
+TEST_CASE("segments: a low piece beside a cyclist joins the nearest object, and never carries it into its neighbour") {
+  const RasterMap map;
+  const SegmentParams p;  // merge_gap 250
+  const Object box = whole_image_box();
+  ObjectList out;
+  // Two cyclists riding abreast (cyclists-100, frame 275): A 1.3 m long and tall; the wheel of B,
+  // 520 mm beside A and touching B; then B, 330 mm beside A. The wheel is B's: two objects, one of
+  // them A as it was. (Taking the wheel into A first, within a vehicle's 800 mm, widened A onto B
+  // and made one object of the two riders.)
+  std::vector<Point> f;
+  patch(&f, 1000, 1400, 0, 5, 8200, 8650, 4400, 5700, -1600, -170);  // A
+  patch(&f, 1500, 1540, 0, 1, 7660, 7700, 3900, 4220, -1700, -1360);  // B's wheel, low
+  patch(&f, 1700, 2100, 0, 5, 7430, 7870, 3020, 4190, -1680, -150);  // B
+  sort_firing(&f);
+  g_seg.run(span(f), p);
+  REQUIRE(g_seg.segments().size() == 3);
+  REQUIRE(g_seg.make_objects(Span<const Object>(&box, 1), map, p, &out).is_ok());
+  REQUIRE(out.size() == 2);
+  CHECK(out[0].bbox_mm[0] == 8200);  // A, unwidened
+  CHECK(out[0].points == 21 * 6);
+  CHECK(out[1].bbox_mm[0] == 7430);  // B with its wheel
+  CHECK(out[1].bbox_mm[1] == 3020);
+  CHECK(out[1].points == 21 * 6 + 3 * 2);
+  // A car's body 1.7 m long and a strip of its roof 390 mm across from it (stalled-car, seed 1):
+  // still one object.
+  f.clear();
+  patch(&f, 1000, 1200, 0, 5, 6330, 7390, 3000, 4690, -1700, -620);
+  patch(&f, 1300, 1340, 0, 0, 7780, 7950, 3030, 3380, -447, -447);
+  sort_firing(&f);
+  g_seg.run(span(f), p);
+  REQUIRE(g_seg.segments().size() == 2);
+  REQUIRE(g_seg.make_objects(Span<const Object>(&box, 1), map, p, &out).is_ok());
+  CHECK(out.size() == 1);
+  // A low piece between two long vehicle pieces joins the nearer: 300 mm from the second, 700 mm
+  // from the first.
+  f.clear();
+  patch(&f, 1000, 1200, 0, 5, 3000, 3400, 3000, 5000, -1700, -300);  // car 1 (x 3000..3400)
+  patch(&f, 1300, 1340, 0, 1, 4100, 4200, 4000, 4300, -1700, -1400);  // the piece
+  patch(&f, 1500, 1700, 0, 5, 4500, 4900, 3000, 5000, -1700, -300);  // car 2 (x 4500..4900)
+  sort_firing(&f);
+  g_seg.run(span(f), p);
+  REQUIRE(g_seg.segments().size() == 3);
+  REQUIRE(g_seg.make_objects(Span<const Object>(&box, 1), map, p, &out).is_ok());
+  REQUIRE(out.size() == 2);
+  CHECK(out[0].bbox_mm[3] == 3400);
+  CHECK(out[1].bbox_mm[0] == 4100);
+}

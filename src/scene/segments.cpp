@@ -343,12 +343,6 @@ bool body(const Segment& s) {
 bool close_in_plan(const Segment& a, const Segment& b, std::uint16_t merge_gap_mm) {
   if (a.split_of != kNotSplit && a.split_of == b.split_of) return false;  // the halves of a split
   if (body(a) && body(b)) return false;
-  // A vehicle's low pieces (segments.h): wheels, windows and occluders cut it wider apart. (Two
-  // cyclists riding abreast are each long and tall: not merged.)
-  const bool low = a.bbox_mm[5] - a.bbox_mm[2] < kBodyMinHeightMm || b.bbox_mm[5] - b.bbox_mm[2] < kBodyMinHeightMm;
-  if ((plan_extent_mm(a) >= kVehicleMinLengthMm || plan_extent_mm(b) >= kVehicleMinLengthMm) && low && !body(a) &&
-      !body(b) && merge_gap_mm < kVehicleMergeGapMm)
-    merge_gap_mm = kVehicleMergeGapMm;
   return gap_mm(a.bbox_mm[0], a.bbox_mm[3], b.bbox_mm[0], b.bbox_mm[3]) <= merge_gap_mm &&
          gap_mm(a.bbox_mm[1], a.bbox_mm[4], b.bbox_mm[1], b.bbox_mm[4]) <= merge_gap_mm;
 }
@@ -358,6 +352,15 @@ std::int64_t plan_gap_mm(const Segment& a, const Segment& b) {
   const std::int64_t gx = gap_mm(a.bbox_mm[0], a.bbox_mm[3], b.bbox_mm[0], b.bbox_mm[3]);
   const std::int64_t gy = gap_mm(a.bbox_mm[1], a.bbox_mm[4], b.bbox_mm[1], b.bbox_mm[4]);
   return gx > gy ? gx : gy;
+}
+
+// Whether the low piece `piece` may join `host` as a piece of one vehicle (segments.h): one of
+// them as long as a vehicle, neither a standing body, at most kVehicleMergeGapMm apart. (Two
+// cyclists riding abreast are each long and tall: never pieces of each other.)
+bool vehicle_piece(const Segment& host, const Segment& piece) {
+  return piece.bbox_mm[5] - piece.bbox_mm[2] < kBodyMinHeightMm &&
+         (plan_extent_mm(host) >= kVehicleMinLengthMm || plan_extent_mm(piece) >= kVehicleMinLengthMm) && !body(host) &&
+         !body(piece) && plan_gap_mm(host, piece) <= kVehicleMergeGapMm;
 }
 
 void absorb(Segment* into, const Segment& s) {
@@ -425,16 +428,37 @@ Status Segmenter::make_objects(Span<const Object> kept, const RasterMap& map, co
     // that bridges two objects folds the later into the earlier (repeated until none changes).
     std::size_t m = 0;
     for (std::size_t i = 0; i < n; ++i) merged[m++] = segments[mine[i]];
+    auto remove = [&](std::size_t b) {
+      for (std::size_t c = b + 1; c < m; ++c) merged[c - 1] = merged[c];
+      --m;
+    };
     for (bool again = true; again;) {
       again = false;
       for (std::size_t a = 0; a < m && !again; ++a)
         for (std::size_t b = a + 1; b < m && !again; ++b) {
           if (!close_in_plan(merged[a], merged[b], params.merge_gap_mm)) continue;
           absorb(&merged[a], merged[b]);
-          for (std::size_t c = b + 1; c < m; ++c) merged[c - 1] = merged[c];
-          --m;
+          remove(b);
           again = true;
         }
+    }
+    // Then a vehicle's low pieces, farther apart (segments.h): each joins the nearest object it
+    // may be a piece of, and only after the close merges are done, so that a piece never widens
+    // an object towards a neighbour that the close rule would then take in (a cyclist's wheel
+    // seen beside the cyclist riding abreast, then that cyclist).
+    for (bool again = true; again;) {
+      again = false;
+      for (std::size_t b = 0; b < m && !again; ++b) {
+        std::size_t best = m;
+        for (std::size_t a = 0; a < m; ++a)
+          if (a != b && vehicle_piece(merged[a], merged[b]) &&
+              (best == m || plan_gap_mm(merged[a], merged[b]) < plan_gap_mm(merged[best], merged[b])))
+            best = a;
+        if (best == m) continue;
+        absorb(&merged[best], merged[b]);
+        remove(b);
+        again = true;
+      }
     }
     // The residual returns under this box (groups under min_points) each join the nearest object
     // of this box in plan. Why: the chain kept this box because of all its returns, and the frame

@@ -66,9 +66,14 @@
 // and, for a candidate's return, a projection.
 // Merging then (make_objects): the pieces of a split are never merged again, nor are two
 // segments both at least kBodyMinHeightMm tall and at most kBodyMaxWidthMm wide (two bodies
-// the range image kept apart, a walker in line behind another); and segments of which one is
-// at least kVehicleMinLengthMm long in plan, neither a body, merge up to kVehicleMergeGapMm
-// apart (a car's side cut by a dark wheel or by a nearer car in front of it). Tuned on seeds 1
+// the range image kept apart, a walker in line behind another). Then, once no two objects are
+// merge_gap_mm apart, a vehicle's pieces: a low piece (under kBodyMinHeightMm tall) joins the
+// nearest object up to kVehicleMergeGapMm away when one of the two is at least
+// kVehicleMinLengthMm long in plan and neither is a body (a car's side cut by a dark wheel or
+// by a nearer car in front of it, a strip of its roof). Nearest and last, because a piece that
+// joined the first object in reach widened it onto its neighbour, which the close rule then
+// took in: a cyclist's wheel seen beside the cyclist riding abreast made one object of the two
+// riders (held-out cyclists' recall 0.986 -> 0.917 when the rule came in). Tuned on seeds 1
 // and 2 (README, "Objects").
 //
 // Capacity: at most kMaxSegmentPoints returns per frame are segmented and kMaxSegments segments
