@@ -464,10 +464,13 @@ void Node::handle_report(const FrameReport& r, std::uint64_t now) {
 // Pipeline's front end filters them (check_model uses it when the model has a gate). In WARMUP
 // too: the first fully seen sweep is checked as it moves the node to CHECK, after its points
 // went by (without it, that check read the measure of no sweep and failed a matching scene).
-void Node::on_cr_points(void* node, Span<const Point> cr_points) {
+// A frame that filled the frame buffer comes in parts (pipeline.h): their measures add up.
+void Node::on_cr_points(void* node, Span<const Point> cr_points, bool frame_start) {
   Node& n = *static_cast<Node*>(node);
   if (n.mode_ != NodeMode::kCheck && n.mode_ != NodeMode::kWarmup) return;
-  n.range_scene_ = n.pipeline_.has_background() ? scene_match_range(n.pipeline_.range_gate(), cr_points) : SceneMatch{};
+  const SceneMatch part = n.pipeline_.has_background() ? scene_match_range(n.pipeline_.range_gate(), cr_points) : SceneMatch{};
+  if (frame_start) n.range_scene_ = part;
+  else n.range_scene_ += part;
 }
 
 void Node::check_model(const FrameReport& r) {

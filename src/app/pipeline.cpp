@@ -64,6 +64,8 @@ Status Pipeline::configure(const PipelineSettings& s) {
   LXG_TRY(validate(s.segments));
   LXG_TRY(validate(s.airborne));
   LXG_TRY(validate(s.objects));
+  if (s.frame_points > kMaxFramePoints)
+    return Status(StatusCode::kInvalidArgument, "frame_points: above the build's kMaxFramePoints (LXG_MAX_FRAME_POINTS)");
   if (s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned)
     LXG_TRY(validate_gate_sweeps(s.range_gate, s.calibration.frames));
   // The range gate's tables cover the FoV's window (range_gate.h): a FoV wider than they hold
@@ -72,7 +74,9 @@ Status Pipeline::configure(const PipelineSettings& s) {
   const Status window_fits = RangeGateWindow::for_fov(s.sweep.fov.start_cdeg, s.sweep.fov.width_cdeg(), &window);
   if (!window_fits.is_ok() && s.range_gate.enabled && s.calibration.mode == BackgroundMode::kLearned)
     return window_fits;
-  LXG_TRY(sweep_.configure(s.sweep, Span<Point>(points_, kMaxFramePoints)));
+  LXG_TRY(sweep_.configure(s.sweep, Span<Point>(frame_points(), s.frame_points == 0 ? kMaxFramePoints : s.frame_points)));
+  sweep_.set_room_maker(&Pipeline::make_room, this);
+  packing_ = Packing{};
   gate_.set_window(window);
   tracker_ = Tracker{};  // a new configuration is a new life: track IDs from 1 again
   LXG_TRY(tracker_.configure(s.tracker));
@@ -82,6 +86,7 @@ Status Pipeline::configure(const PipelineSettings& s) {
   net_counters_ = NetCounters{};
   frames_ = 0;
   last_points_ = {};
+  last_xyz_ = {};
   forget_model(s.background_frame);
   configured_ = true;
   return Status::ok();
@@ -133,6 +138,7 @@ void Pipeline::forget_model(std::uint32_t calibrate_from) {
 
 void Pipeline::restart_stream() {
   sweep_.reset();
+  packing_ = Packing{};  // (the frame it was packing is gone)
   tracker_.reset();
   alarm_.reset();
   persistence_.reset();
@@ -210,6 +216,16 @@ const FrameReport* Pipeline::process(const Frame& frame, bool from_sweep) {
   r.t_us = frame.stats.t_us;
   r.sweep = frame.stats;
   classify_faults(frame.stats, &r);
+  // A frame the sweep filled was packed as it came (pack()): for the state it was collected in.
+  // Should a model have come or gone since, it is not what this frame needs: a fault, never used.
+  const FrameForm packed = from_sweep ? packing_.form : FrameForm::kPoints;
+  const bool stale = packed != FrameForm::kPoints && packed != packing_form(r.frame);
+  if (stale) {
+    r.fault = FaultCode::kInternal;
+    r.fault_reason = "frame: packed for the model it was collected under, which changed";
+  } else if (packed == FrameForm::kForeground && r.fault == FaultCode::kOverload) {
+    r.fault_reason = "frame: more foreground points than the frame buffer holds";
+  }
   const bool had_model = background_.valid();
   // A frame partly decoded with the CR's crop before the model was dropped lacks guard-band
   // points (fit_sweep_crop): calibration starts with the next one.
@@ -221,10 +237,20 @@ const FrameReport* Pipeline::process(const Frame& frame, bool from_sweep) {
   if (calibrating && r.fault == FaultCode::kNone && gate_phase()) gate_sweep = add_gate_sweep(frame.points, r.frame);
   else if (calibrating && r.fault == FaultCode::kNone && gate_learner_.counting_band())
     gate_learner_.add_band_sweep(frame.points);  // how often each ray returns (range_gate.h step 5)
-  last_points_ = crop_to_cr(frame, from_sweep, &r);
-  if (cr_observer_ != nullptr) cr_observer_(cr_observer_context_, last_points_);
-  run_front_end(last_points_, &r);
-  const ImageView raw = rasterise();
+  last_xyz_ = {};
+  ImageView raw;
+  if (packed == FrameForm::kPoints) {
+    last_points_ = crop_to_cr(frame, from_sweep, &r);
+    if (cr_observer_ != nullptr) cr_observer_(cr_observer_context_, last_points_, true);
+    run_front_end(last_points_, &r);
+    raw = rasterise(front_.result().points);
+  } else {
+    last_points_ = finish_packing(frame, stale, &r);
+    run_front_end(last_points_, &r);
+    r.gated_points += packing_.gated;
+    raw = packed == FrameForm::kXyz && !stale ? rasterise(last_xyz_) : rasterise(front_.result().points);
+  }
+  if (from_sweep) packing_ = Packing{};
   if (!had_model) {
     if (calibrating) calibrate_step(gate_sweep, raw, &r);
   } else {
@@ -258,11 +284,11 @@ Span<const Point> Pipeline::crop_to_cr(const Frame& frame, bool from_sweep, Fram
   std::size_t overflow = 0;
   for (const Point& p : points) {
     if (!b.contains(p.x_mm, p.y_mm, p.z_mm)) continue;
-    if (n == kMaxFramePoints) {
+    if (n == frame_capacity()) {
       ++overflow;
       continue;
     }
-    points_[n++] = p;  // n <= the index read: in place, never ahead of the reader
+    frame_points()[n++] = p;  // n <= the index read: in place, never ahead of the reader
   }
   r->sweep.points = static_cast<std::uint32_t>(n);
   if (overflow > 0) {
@@ -272,7 +298,74 @@ Span<const Point> Pipeline::crop_to_cr(const Frame& frame, bool from_sweep, Fram
       r->fault_reason = "frame: more CR points than the frame buffer holds";
     }
   }
-  return Span<const Point>(points_, n);
+  return Span<const Point>(frame_points(), n);
+}
+
+// The form a frame is packed to should it fill the frame buffer: what process() will read of it
+// in the state the Pipeline is in. Behind a gate (a model with one, or the band calibration)
+// the foreground; the gate's calibration (either phase) reads every point of its crop (the
+// learner's nearest ranges, the band phase's return counts): nothing is packed, and a frame
+// beyond the buffer is an overload fault that restarts the phase; otherwise (golden mode,
+// learned mode without a gate, frames before a calibration) x, y and z.
+Pipeline::FrameForm Pipeline::packing_form(std::uint32_t frame) const {
+  const bool calibrating = !background_.valid() && !background_given_ && frame >= calibrate_from_;
+  if (calibrating && gate_wanted()) return FrameForm::kPoints;
+  return gate_.valid() ? FrameForm::kForeground : FrameForm::kXyz;
+}
+
+std::size_t Pipeline::make_room(void* pipeline, std::size_t count) { return static_cast<Pipeline*>(pipeline)->pack(count); }
+
+// The sweep's frame filled the buffer (sweep.h, set_room_maker): the points not yet packed, up
+// to `count`, are cropped to the CR and shown to the observer, then gated (the foreground stays,
+// in order, behind the packed part) or made XyzPoints (written after the packed ones: XyzPoint k
+// lies at or before Point k / 2, never ahead of the reader). Returns the first free slot.
+std::size_t Pipeline::pack(std::size_t count) {
+  if (packing_.form == FrameForm::kPoints) {
+    const FrameForm form = packing_form(frames_);  // (the frame being collected is the next one)
+    if (form == FrameForm::kPoints) return count;
+    packing_.form = form;
+  }
+  const auto unpacked = [&] { return packing_.form == FrameForm::kXyz ? (packing_.packed + 1) / 2 : packing_.packed; };
+  Point* const pts = frame_points();
+  const std::size_t from = unpacked();
+  std::size_t n = from;
+  for (std::size_t i = from; i < count; ++i)
+    if (settings_.cr.contains(pts[i].x_mm, pts[i].y_mm, pts[i].z_mm)) pts[n++] = pts[i];
+  const Span<const Point> cr(pts + from, n - from);
+  packing_.cr_points += static_cast<std::uint32_t>(cr.size());
+  if (cr_observer_ != nullptr) {
+    cr_observer_(cr_observer_context_, cr, !packing_.observed);
+    packing_.observed = true;
+  }
+  if (packing_.form == FrameForm::kForeground) {
+    const std::size_t kept = gate_.filter(cr, pts + packing_.packed);  // (writes at or before each read)
+    packing_.gated += static_cast<std::uint32_t>(cr.size() - kept);
+    packing_.packed += kept;
+  } else {
+    XyzPoint* const xyz = frame_xyz();
+    for (const Point& p : cr) {
+      const XyzPoint q{p.x_mm, p.y_mm, p.z_mm};
+      xyz[packing_.packed++] = q;
+    }
+  }
+  return unpacked();
+}
+
+// A packed frame at its end: the rest packed the same way, then its CR points as process() reads
+// them (the foreground behind a gate; none without one: last_xyz_ holds them). A stale one
+// (process()) is used for nothing.
+Span<const Point> Pipeline::finish_packing(const Frame& frame, bool stale, FrameReport* r) {
+  pack(frame.points.size());
+  r->sweep.points = packing_.cr_points;
+  if (stale) {
+    packing_.gated = 0;
+    return {};
+  }
+  if (packing_.form == FrameForm::kXyz) {
+    last_xyz_ = Span<const XyzPoint>(frame_xyz(), packing_.packed);
+    return {};
+  }
+  return Span<const Point>(frame_points(), packing_.packed);
 }
 
 // Learned mode's front end (foreground.h): the range gate, the isolated filter, the clusters.
@@ -280,7 +373,7 @@ void Pipeline::run_front_end(Span<const Point> cr_points, FrameReport* r) {
   // In place: behind a gate the foreground overwrites the CR points in the frame buffer.
   ForegroundParams params = foreground_params(settings_);
   params.clusters = phase_buffers_free(Phase::kFrontEnd).is_ok();  // not while calibrating
-  const Foreground& fg = front_.run(cr_points, Span<Point>(points_, kMaxFramePoints), &gate_, params, settings_.map);
+  const Foreground& fg = front_.run(cr_points, Span<Point>(frame_points(), frame_capacity()), &gate_, params, settings_.map);
   if (fg.gated) last_points_ = fg.points;
   r->range_gate = fg.gated;
   r->gated_points = fg.gated_points;
@@ -298,9 +391,10 @@ void Pipeline::classify_faults(const FrameStats& stats, FrameReport* r) const {
   }
 }
 
-ImageView Pipeline::rasterise() {
+template <typename P>
+ImageView Pipeline::rasterise(Span<const P> points) {
   const ImageView raw{raw_, settings_.map.width, settings_.map.height, settings_.map.width};
-  raster_points(front_.result().points, settings_.map, settings_.point_colour, raw).ignore();  // sizes checked in configure
+  raster_points(points, settings_.map, settings_.point_colour, raw).ignore();  // sizes checked in configure
   return raw;
 }
 
@@ -320,7 +414,9 @@ void Pipeline::detect_objects(ConstImageView raw, FrameReport* r) {
     r->fault = FaultCode::kOverload;
     r->fault_reason = "clusters: more components than kMaxComponents";
   }
-  const Status obj = measure_objects(components_.span(), fg.points, settings_.map, fg.objects, &objects_, fg.evidence);
+  // (A frame packed to x, y, z has no gate, so no evidence: the small-object rule is off.)
+  const Status obj = last_xyz_.empty() ? measure_objects(components_.span(), fg.points, settings_.map, fg.objects, &objects_, fg.evidence)
+                                       : measure_objects(components_.span(), last_xyz_, settings_.map, fg.objects, &objects_);
   if (!obj.is_ok() && obj.code() != StatusCode::kResourceExhausted && r->fault == FaultCode::kNone) {
     r->fault = FaultCode::kInternal;
     r->fault_reason = obj.reason();

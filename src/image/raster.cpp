@@ -6,9 +6,12 @@
 #include "lxguard/image/pixel_mapper.h"
 
 namespace lxg {
+namespace {
 
-Status raster_points(Span<const Point> points, const RasterMap& map, std::uint8_t colour,
-                     ImageView dst, RasterStats* stats) {
+// One body for both point forms (they read x_mm and z_mm alike).
+template <typename P>
+Status raster_points_of(Span<const P> points, const RasterMap& map, std::uint8_t colour, ImageView dst,
+                        RasterStats* stats) {
   LXG_TRY(check_view(dst, "raster: bad destination image"));
   if (!map.valid()) return Status(StatusCode::kInvalidArgument, "raster: invalid raster map");
   if (dst.width != map.width || dst.height != map.height)
@@ -45,7 +48,7 @@ Status raster_points(Span<const Point> points, const RasterMap& map, std::uint8_
     // The unclamped pixel: the far edges (col == width, row == height) are not interior, and
     // the border path clamps them as map_point does.
     const std::uint32_t span_x = mapper.span_x(), span_z = mapper.span_z();
-    for (const Point& p : points) {
+    for (const P& p : points) {
       const std::uint32_t ox = mapper.x_offset(p.x_mm), oz = mapper.z_offset(p.z_mm);
       if (ox > span_x || oz > span_z) {
         ++s.outside;
@@ -66,7 +69,7 @@ Status raster_points(Span<const Point> points, const RasterMap& map, std::uint8_
       raster_cross(dst, static_cast<std::uint16_t>(col), static_cast<std::uint16_t>(row), colour);
     }
   } else {
-    for (const Point& p : points) {
+    for (const P& p : points) {
       Pixel px{};
       if (!map_point(map, p.x_mm, p.z_mm, &px)) {
         ++s.outside;
@@ -78,6 +81,17 @@ Status raster_points(Span<const Point> points, const RasterMap& map, std::uint8_
   s.drawn = static_cast<std::uint32_t>(points.size()) - s.outside;
   if (stats) *stats = s;
   return Status::ok();
+}
+
+}  // namespace
+
+Status raster_points(Span<const Point> points, const RasterMap& map, std::uint8_t colour,
+                     ImageView dst, RasterStats* stats) {
+  return raster_points_of(points, map, colour, dst, stats);
+}
+Status raster_points(Span<const XyzPoint> points, const RasterMap& map, std::uint8_t colour,
+                     ImageView dst, RasterStats* stats) {
+  return raster_points_of(points, map, colour, dst, stats);
 }
 
 }  // namespace lxg

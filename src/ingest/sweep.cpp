@@ -385,6 +385,7 @@ __attribute__((always_inline)) inline Sweep::Continuity Sweep::follow_stream(con
 // frame buffer (or the spill, once this call emitted a frame), by the cheapest path that is exact.
 // (Out of line: inlined, the per-return paths get fewer registers: +1.5 % ARM instructions.)
 void Sweep::decode_in_window(const DataPacket& p, std::size_t b, std::int32_t lo, std::int32_t hi) {
+  if (!emitted_this_call_ && buffer_.size() - buffer_count_ < kMaxBlockReturns) make_room();
   const std::int32_t width = width_cdeg_;
   const bool edge = lo < 0 || hi > width;
   Point* base = emitted_this_call_ ? spill_ : buffer_.data();
@@ -414,6 +415,14 @@ void Sweep::decode_in_window(const DataPacket& p, std::size_t b, std::int32_t lo
     decode_block_plain<true>(p, b, terms_, delta, config_.crop, base, count, &cur_);
   else
     decode_block_plain<false>(p, b, terms_, delta, config_.crop, base, count, &cur_);
+}
+
+// A frame that fills the buffer: the owner packs it (set_room_maker), once per block at most.
+// (Out of line: rare, and off the per-block path.)
+__attribute__((noinline)) void Sweep::make_room() {
+  if (room_maker_ == nullptr) return;
+  const std::size_t n = room_maker_(room_context_, buffer_count_);
+  if (n <= buffer_count_) buffer_count_ = n;
 }
 
 // The packet's blocks in order: rotation advances, frames opened and closed, coverage, decode.

@@ -56,7 +56,8 @@ struct Accumulator {
     }
     points = 0;
   }
-  void add(const Point& p) {
+  template <typename P>
+  void add(const P& p) {
     const std::int32_t v[3] = {p.x_mm, p.y_mm, p.z_mm};
     for (int j = 0; j < 3; ++j) {
       if (v[j] < min[j]) min[j] = v[j];
@@ -89,9 +90,9 @@ struct BoxMasks {
 
 // The one pass over the points: each point's pixel (map_point's) goes to the boxes holding it,
 // acc[k] for box k. The mapping is a template parameter so that the hot loop holds no fallback.
-template <typename MaskOf>
-void scan_with(Span<const Point> points, Accumulator* acc, const MaskOf& mask_of) {
-  for (const Point& p : points) {
+template <typename P, typename MaskOf>
+void scan_with(Span<const P> points, Accumulator* acc, const MaskOf& mask_of) {
+  for (const P& p : points) {
     BoxMask mask = mask_of(p);
     if (mask == 0) continue;  // the common case: a point in no box
     do {
@@ -101,11 +102,12 @@ void scan_with(Span<const Point> points, Accumulator* acc, const MaskOf& mask_of
     } while (mask != 0);
   }
 }
-void scan_points(Span<const Point> points, const RasterMap& map, const BoxMasks& m, Accumulator* acc) {
+template <typename P>
+void scan_points(Span<const P> points, const RasterMap& map, const BoxMasks& m, Accumulator* acc) {
   const PixelMapper mapper(map);  // map_point's results without its 64-bit divisions
   if (mapper.fast()) {
     // Column first: most points lie in no box's columns and skip the row entirely.
-    scan_with(points, acc, [&](const Point& p) -> BoxMask {
+    scan_with(points, acc, [&](const P& p) -> BoxMask {
       const std::int32_t col = mapper.col_fast(p.x_mm);
       if (col < 0) return 0;
       const BoxMask c = m.col[col];
@@ -114,7 +116,7 @@ void scan_points(Span<const Point> points, const RasterMap& map, const BoxMasks&
       return row < 0 ? 0 : c & m.row[row];
     });
   } else {
-    scan_with(points, acc, [&](const Point& p) -> BoxMask {
+    scan_with(points, acc, [&](const P& p) -> BoxMask {
       Pixel px;
       return map_point(map, p.x_mm, p.z_mm, &px) ? m.col[px.col] & m.row[px.row] : 0;
     });
@@ -205,9 +207,12 @@ bool component_kept(const Component& c, const ObjectParams& params) {
   return area_x2(c, params.area_measure) > 2 * std::uint64_t{params.min_area};
 }
 
-Status measure_objects(Span<const Component> components, Span<const Point> points,
-                       const RasterMap& map, const ObjectParams& params, ObjectList* out,
-                       Span<const Point> evidence) {
+namespace {
+
+// One body for both point forms (the boxes read x, y and z alike).
+template <typename P>
+Status measure_objects_of(Span<const Component> components, Span<const P> points, const RasterMap& map,
+                          const ObjectParams& params, ObjectList* out, Span<const Point> evidence) {
   out->clear();
   if (!map.valid()) return Status(StatusCode::kInvalidArgument, "objects: invalid raster map");
   if (map.width > kMaxImageWidth || map.height > kMaxImageHeight)
@@ -270,6 +275,18 @@ Status measure_objects(Span<const Component> components, Span<const Point> point
   if (out->dropped() > 0)
     return Status(StatusCode::kResourceExhausted, "objects: more kept components than kMaxObjects");
   return Status::ok();
+}
+
+}  // namespace
+
+Status measure_objects(Span<const Component> components, Span<const Point> points,
+                       const RasterMap& map, const ObjectParams& params, ObjectList* out,
+                       Span<const Point> evidence) {
+  return measure_objects_of(components, points, map, params, out, evidence);
+}
+Status measure_objects(Span<const Component> components, Span<const XyzPoint> points,
+                       const RasterMap& map, const ObjectParams& params, ObjectList* out) {
+  return measure_objects_of(components, points, map, params, out, Span<const Point>{});
 }
 
 }  // namespace lxg

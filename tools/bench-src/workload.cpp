@@ -145,8 +145,10 @@ bool Workload::prepare(std::size_t max_frames, std::string* error) {
   if (!m.pipeline.configure(settings_)) return fail(error, "pipeline: configure failed");
   // Every CR point of each frame (the Pipeline filters a gated frame's in place).
   std::vector<Point> cr_now;
-  m.pipeline.set_cr_points_observer([](void* c, Span<const Point> pts) {
-    static_cast<std::vector<Point>*>(c)->assign(pts.begin(), pts.end());
+  m.pipeline.set_cr_points_observer([](void* c, Span<const Point> pts, bool frame_start) {
+    auto& v = *static_cast<std::vector<Point>*>(c);
+    if (frame_start) v.clear();
+    v.insert(v.end(), pts.begin(), pts.end());
   }, &cr_now);
   struct Unobserve {  // (the stages time the Pipeline without it)
     Pipeline& p;

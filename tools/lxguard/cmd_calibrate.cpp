@@ -197,8 +197,10 @@ int cmd_calibrate(int argc, char** argv) {
   Pipeline& pipeline = setup->pipeline();
   // Every CR point of each frame (the Pipeline filters a gated frame's in place).
   std::vector<Point> cr_now;
-  pipeline.set_cr_points_observer([](void* c, Span<const Point> pts) {
-    static_cast<std::vector<Point>*>(c)->assign(pts.begin(), pts.end());
+  pipeline.set_cr_points_observer([](void* c, Span<const Point> pts, bool frame_start) {
+    auto& v = *static_cast<std::vector<Point>*>(c);
+    if (frame_start) v.clear();
+    v.insert(v.end(), pts.begin(), pts.end());
   }, &cr_now);
   const std::string pcap = args->get("pcap");
   tools::CaptureFile file;

@@ -61,8 +61,10 @@ int cmd_render(int argc, char** argv) {
   Pipeline& p = setup->pipeline();
   // Every CR point of each frame (the Pipeline filters a gated frame's in place).
   std::vector<Point> cr_now;
-  p.set_cr_points_observer([](void* c, Span<const Point> pts) {
-    static_cast<std::vector<Point>*>(c)->assign(pts.begin(), pts.end());
+  p.set_cr_points_observer([](void* c, Span<const Point> pts, bool frame_start) {
+    auto& v = *static_cast<std::vector<Point>*>(c);
+    if (frame_start) v.clear();
+    v.insert(v.end(), pts.begin(), pts.end());
   }, &cr_now);
   tools::CaptureFile file;
   if (!file.open(args->get("pcap"), &error)) return fail(error);

@@ -105,8 +105,10 @@ bool Player::configure_pipeline(std::string* error) {
   if (!setup) return false;
   m.setup = std::move(setup);
   Pipeline& p = m.setup->pipeline();
-  p.set_cr_points_observer([](void* c, Span<const Point> pts) {
-    static_cast<std::vector<Point>*>(c)->assign(pts.begin(), pts.end());
+  p.set_cr_points_observer([](void* c, Span<const Point> pts, bool frame_start) {
+    auto& v = *static_cast<std::vector<Point>*>(c);
+    if (frame_start) v.clear();
+    v.insert(v.end(), pts.begin(), pts.end());
   }, &m.cr_now);
   SweepConfig sc = p.settings().sweep;
   sc.crop = CropBox::everything();

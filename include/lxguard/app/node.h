@@ -173,7 +173,7 @@ class Node {
   void check_lidar(std::uint64_t now);
   void handle_report(const FrameReport& r, std::uint64_t now);
   void check_model(const FrameReport& r);
-  static void on_cr_points(void* node, Span<const Point> cr_points);
+  static void on_cr_points(void* node, Span<const Point> cr_points, bool frame_start);
   void transitions(std::uint64_t now);
   void send(Alert& a, std::uint64_t now, bool heartbeat);
   bool queue(ByteSpan frame);

@@ -6,7 +6,10 @@
 // The Pipeline owns every buffer it needs, sized by the build's capacities (limits.h: about
 // 1.3 MB at the firmware's, 13 MB at the host's; `make bench` lists every buffer): make it a
 // static object. One frame buffer: the sweep collects into it, the CR crop and the front end
-// filter it in place (last_points()). Nothing allocates, nothing throws, nothing touches
+// filter it in place (last_points()). A frame that fills it is packed to what is read after the
+// crop (the frame area, limits.h): behind a range gate its foreground (gated in place, in
+// order), without one its x, y and z (XyzPoints in the same bytes: last_xyz_points()); the gate's
+// calibration reads every point and packs nothing. Nothing allocates, nothing throws, nothing touches
 // hardware; the node's state machine (app) and the host tools drive it.
 //
 // Background: either given (set_background_* or load_calibration: from a calibration file) or
@@ -89,6 +92,9 @@ struct PipelineSettings {
   PersistenceParams persistence;        // with the range gate only (persistence.h)
   AirborneParams airborne;              // with the range gate only (airborne.h)
   CalibrationGeometry geometry;         // what a calibration file must have been made for
+  // The frame buffer's capacity in points, 1..kMaxFramePoints (0: kMaxFramePoints); less only for
+  // tests that make frames fill it (the frame area's packing, its overload faults).
+  std::uint32_t frame_points = 0;
 };
 
 // The front end's settings (foreground.h) from the pipeline's.
@@ -201,14 +207,19 @@ class Pipeline {
   // The last frame's points as the frame buffer holds them: every CR point, unless a range gate
   // filtered the frame (FrameReport::range_gate), which it does in place: then the foreground
   // points (== foreground_points(), partly reordered). To see every CR point of a gated frame,
-  // set an observer.
+  // set an observer. A frame without a gate that filled the buffer was packed to x, y, z: then
+  // last_points() is empty and last_xyz_points() holds every CR point (else it is empty).
   Span<const Point> last_points() const { return last_points_; }
+  Span<const XyzPoint> last_xyz_points() const { return last_xyz_; }
   Span<const Point> foreground_points() const { return front_.result().points; }  // rasterised
   const RangeGate& range_gate() const { return gate_; }
   const RangeGateLearner& range_gate_learner() const { return gate_learner_; }
   // Called with every frame's CR points after the crop, before the front end filters them in
-  // place (for tools that show or collect them; null: none). Kept across configure().
-  using PointsObserver = void (*)(void* context, Span<const Point> cr_points);
+  // place (for tools that show or collect them; null: none). Kept across configure(). A frame
+  // that filled the frame buffer comes in several calls, its points in order, while it is
+  // collected (before each packing) and when it is processed; `frame_start` is true on a
+  // frame's first call.
+  using PointsObserver = void (*)(void* context, Span<const Point> cr_points, bool frame_start);
   void set_cr_points_observer(PointsObserver observer, void* context) {
     cr_observer_ = observer;
     cr_observer_context_ = context;
@@ -220,9 +231,20 @@ class Pipeline {
   const FrameReport* process(const Frame& frame, bool from_sweep);
   Span<const Point> crop_to_cr(const Frame& frame, bool from_sweep, FrameReport* r);
   void fit_sweep_crop();
+  // The frame area's packing (pipeline.cpp): the form a frame is packed to when it fills the
+  // buffer, the sweep's room maker, and the packing of one run of points.
+  enum class FrameForm : std::uint8_t { kPoints, kForeground, kXyz };
+  FrameForm packing_form(std::uint32_t frame) const;
+  static std::size_t make_room(void* pipeline, std::size_t count);
+  std::size_t pack(std::size_t count);
+  Point* frame_points() { return reinterpret_cast<Point*>(frame_area_); }
+  XyzPoint* frame_xyz() { return reinterpret_cast<XyzPoint*>(frame_area_); }
+  std::size_t frame_capacity() const { return settings_.frame_points == 0 ? kMaxFramePoints : settings_.frame_points; }
+  Span<const Point> finish_packing(const Frame& frame, bool stale, FrameReport* r);
   void run_front_end(Span<const Point> cr_points, FrameReport* r);
   void classify_faults(const FrameStats& stats, FrameReport* r) const;
-  ImageView rasterise();
+  template <typename P>
+  ImageView rasterise(Span<const P> points);
   Status add_gate_sweep(Span<const Point> with_guard_band, std::uint32_t frame);
   void calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport* r);
   void detect_objects(ConstImageView raw, FrameReport* r);
@@ -249,9 +271,22 @@ class Pipeline {
   Sweep sweep_;
   // The one frame buffer: the sweep's frame (while calibrating with the range gate: the crop with
   // its guard band, filtered in place to the CR's points by crop_to_cr; with a model the sweep
-  // crops to the CR itself: fit_sweep_crop).
-  Point points_[kMaxFramePoints];
+  // crops to the CR itself: fit_sweep_crop). Its bytes hold kMaxFramePoints Points, or, once a
+  // frame without a gate filled them, its first XyzPoints (the packed part) followed by the
+  // sweep's Points still to pack (limits.h). One frame's packing state: its form (kPoints:
+  // nothing packed), the packed points (Points behind a gate, XyzPoints without), the CR points
+  // and gated points counted in packing, whether the observer saw the frame.
+  alignas(Point) unsigned char frame_area_[kMaxFramePoints * sizeof(Point)];
+  struct Packing {
+    FrameForm form = FrameForm::kPoints;
+    std::size_t packed = 0;
+    std::uint32_t cr_points = 0;
+    std::uint32_t gated = 0;
+    bool observed = false;
+  };
+  Packing packing_;
   Span<const Point> last_points_;
+  Span<const XyzPoint> last_xyz_;
   PointsObserver cr_observer_ = nullptr;
   void* cr_observer_context_ = nullptr;
   // The range gate's learning holds its buffers from the first gate sweep until the band model

@@ -27,6 +27,13 @@ struct SceneMatch {
   bool by_range = false;      // the range-gate measure (else the image's)
   std::uint32_t expected = 0; // points with a static range / lit background pixels
   std::uint32_t matched = 0;  // of those, the ones where the scene is as the model has it
+  // Two parts of one sweep (its points seen in parts): one measure.
+  SceneMatch& operator+=(const SceneMatch& o) {
+    by_range = by_range || o.by_range;
+    expected += o.expected;
+    matched += o.matched;
+    return *this;
+  }
   std::uint32_t pct() const { return expected ? static_cast<std::uint32_t>(std::uint64_t{matched} * 100u / expected) : 0; }
   // The sweep shows the model's scene: enough of it, and at least min_pct of it.
   bool matches(std::uint32_t min_pct) const {

@@ -29,22 +29,38 @@ inline constexpr std::size_t kMaxFrameBytes = 1522;
 #define LXG_STRINGIFY_(x) #x
 #define LXG_STRINGIFY(x) LXG_STRINGIFY_(x)
 
-// Points of one frame, as the sweep keeps them: after the crop to the CR (grown by the range
-// gate's guard band when the gate is on), before anything else. Firmware: the whole field of view
-// of the paper's configuration may fall in the CR (a lorry next to the sensor, snow), so the
-// capacity is the FoV's worst case, not a typical CR: 180 deg at 300 rpm in single return is
-// 754 packets/s x 0.1 s = 75.4 packets = ~29,000 points; 80 packets (30,720 points) leave one
-// partial packet at each end and 5 % of rotation-speed drift. Dual return doubles it (a board
-// that runs dual return over 180 deg sets LXG_MAX_FRAME_POINTS=61440). Host: a full 360 deg turn
-// at 300 rpm in dual return is 1508 packets/s x 0.2 s x 384 = ~116k points.
+// Points of one frame, as the sweep keeps them (point.h's Point, 12 bytes on the firmware):
+// after the crop to the CR (grown by the range gate's guard band while the gate learns), before
+// anything else. The frame buffer holds its bytes in one of two forms (pipeline.h, the frame
+// area), so that what is kept after the crop is only what is read after it:
+//   - without a range gate (golden mode, the paper's chain; learned mode without a gate) only
+//     x, y and z are read after the crop: a frame that fills the buffer is packed into XyzPoints
+//     (half a Point), kMaxFrameXyzPoints of them. Firmware: the whole field of view of the
+//     paper's configuration may fall in the CR (a lorry next to the sensor, snow), so that
+//     capacity is the FoV's worst case: 180 deg at 300 rpm in single return is 754 packets/s x
+//     0.1 s = 75.4 packets = ~29,000 points; 80 packets (30,720 points) leave one partial packet
+//     at each end and 5 % of rotation-speed drift.
+//   - behind a range gate only its foreground is read after the crop: a frame that fills the
+//     buffer is gated in place (the static points are gone, the foreground kept in order), so
+//     any number of static CR points fit and kMaxFramePoints foreground points (15,360 on the
+//     firmware: half the FoV's worst case in front of the static scene, which is itself an
+//     alarm; more is a counted overload fault, the frame's detections still alarm).
+//   - the range gate's calibration reads every point of its crop (the learner's nearest
+//     ranges): kMaxFramePoints points of the CR with its guard band per sweep, more an overload
+//     fault that restarts the phase (an empty calibration scene holds a few thousand).
+// Dual return doubles the worst case (a board that runs dual return over 180 deg sets
+// LXG_MAX_FRAME_POINTS=30720). Host: a full 360 deg turn at 300 rpm in dual return is 1508
+// packets/s x 0.2 s x 384 = ~116k points.
 #ifndef LXG_MAX_FRAME_POINTS
 #if defined(LXG_FIRMWARE)
-#define LXG_MAX_FRAME_POINTS 30720
+#define LXG_MAX_FRAME_POINTS 15360
 #else
 #define LXG_MAX_FRAME_POINTS 131072
 #endif
 #endif
 inline constexpr std::size_t kMaxFramePoints = LXG_MAX_FRAME_POINTS;
+// The same bytes as XyzPoints (point.h: half a Point in every build).
+inline constexpr std::size_t kMaxFrameXyzPoints = 2 * kMaxFramePoints;
 // Packets of one frame (same worst case, with margin for slow rotation).
 inline constexpr std::size_t kMaxFramePackets = 400;
 

@@ -90,6 +90,17 @@ static_assert(make_compact_point(-3, 4, -5, 35999, 131070, 15, ReturnKind::kLast
               "make_compact_point's word matches the bit-fields");
 #endif
 
+// What the stages after the crop read of a point when no range gate is in front of them (golden
+// mode, the paper's chain, and learned mode without a gate: raster and box measures read x, y
+// and z only): half a Point in every build (6 bytes on the firmware, 12 on the host), so that the
+// frame buffer holds the field of view's worst case in these (limits.h, pipeline.h).
+struct XyzPoint {
+  PointCoord x_mm = 0;
+  PointCoord y_mm = 0;
+  PointCoord z_mm = 0;
+};
+static_assert(__has_unique_object_representations(XyzPoint), "no padding: points compare bytewise");
+
 #if LXG_WIDE_POINTS
 struct Point {
   PointCoord x_mm = 0;
@@ -105,5 +116,6 @@ static_assert(sizeof(Point) == 24, "the frame buffer's size is planned with thes
 #else
 using Point = CompactPoint;
 #endif
+static_assert(2 * sizeof(XyzPoint) == sizeof(Point), "two XyzPoints in a Point's bytes: the frame area's two forms");
 
 }  // namespace lxg

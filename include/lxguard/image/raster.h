@@ -40,5 +40,8 @@ inline void raster_cross(ImageView dst, std::uint16_t col, std::uint16_t row, st
 // valid, else kInvalidArgument and dst is untouched. `stats` may be null.
 Status raster_points(Span<const Point> points, const RasterMap& map, std::uint8_t colour,
                      ImageView dst, RasterStats* stats = nullptr);
+// The same from XyzPoints (a frame packed to x, y, z: pipeline.h).
+Status raster_points(Span<const XyzPoint> points, const RasterMap& map, std::uint8_t colour,
+                     ImageView dst, RasterStats* stats = nullptr);
 
 }  // namespace lxg

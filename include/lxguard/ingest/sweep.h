@@ -53,7 +53,7 @@ struct FrameStats {
   std::uint32_t t_us = 0;            // lidar timestamp of the frame's first packet
   std::uint32_t packets = 0;         // packets with at least one block in the window
   std::uint32_t returns = 0;         // non-zero returns in the window, before the crop
-  std::uint32_t points = 0;          // returns kept by the crop (== points.size())
+  std::uint32_t points = 0;          // returns kept by the crop (== points.size() unless the owner packed them: set_room_maker)
   std::uint32_t points_dropped = 0;  // kept returns that did not fit the frame buffer
   std::uint32_t covered_cdeg = 0;    // azimuth of the window actually seen
   std::uint16_t coverage_pct = 0;    // floor(100 * covered / width): 100 only when all was seen
@@ -106,6 +106,7 @@ static_assert(sizeof(LaserTerms) == 32, "a shift indexes the records");
 class Sweep {
  public:
   static constexpr std::size_t kSpillPoints = 2 * kPointsPerPacket;
+  static constexpr std::size_t kMaxBlockReturns = 2 * kChannelsPerBlock;  // a dual-return block pair
 
   Sweep() = default;
   Sweep(const Sweep&) = delete;
@@ -120,6 +121,18 @@ class Sweep {
   // the range gate has learned, widens it again to recalibrate). The frame being collected keeps
   // the points it has: its FrameStats::crop_changed says that they are of two crops.
   void set_crop(const CropBox& crop);
+
+  // The owner's packing of a frame that fills the buffer (the Pipeline's frame area): called,
+  // while a frame is collected, when the buffer cannot take another block's returns
+  // (kMaxBlockReturns) with the count of points the buffer holds, all of that frame; returns how
+  // many slots the buffer holds after packing them (at most `count`), and the sweep goes on
+  // writing after those. Null (the default): none, and what does not fit is dropped and counted
+  // (FrameStats::points_dropped). Kept across configure().
+  using RoomMaker = std::size_t (*)(void* context, std::size_t count);
+  void set_room_maker(RoomMaker maker, void* context) {
+    room_maker_ = maker;
+    room_context_ = context;
+  }
 
   // One UDP payload from the data port.
   FeedResult feed(ByteSpan payload);
@@ -157,11 +170,14 @@ class Sweep {
   void open_frame(const DataPacket& p);
   void account_coverage(std::int32_t lo, std::int32_t hi, std::int32_t step);
   void decode_known(const DataPacket& p);
+  void make_room();
 
   SweepConfig config_;
   std::int32_t width_cdeg_ = kFullTurnCdeg;
   Span<Point> buffer_;
   std::size_t buffer_count_ = 0;
+  RoomMaker room_maker_ = nullptr;
+  void* room_context_ = nullptr;
   Point spill_[kSpillPoints];
   std::size_t spill_count_ = 0;
   bool emitted_this_call_ = false;

@@ -109,5 +109,9 @@ std::uint64_t area_x2(const Component& c, AreaMeasure measure);
 Status measure_objects(Span<const Component> components, Span<const Point> points,
                        const RasterMap& map, const ObjectParams& params, ObjectList* out,
                        Span<const Point> evidence = {});
+// The same over XyzPoints (a frame packed to x, y, z, which has no gate and so no evidence:
+// pipeline.h).
+Status measure_objects(Span<const Component> components, Span<const XyzPoint> points,
+                       const RasterMap& map, const ObjectParams& params, ObjectList* out);
 
 }  // namespace lxg
