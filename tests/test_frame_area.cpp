@@ -7,6 +7,7 @@
 // is made small here (PipelineSettings::frame_points) so that the real captures fill it.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -45,7 +46,7 @@ struct Seen {
   std::vector<Object> objects;
   std::vector<std::uint32_t> ids;
   std::vector<std::uint8_t> raw;
-  std::uint32_t foreground = 0;  // CR points the gate let through (all of them without a gate)
+  std::uint32_t foreground = 0;  // CR points the gate let through (0: no gate)
 };
 
 Seen seen(const Pipeline& p, const FrameReport& r) {
@@ -55,7 +56,7 @@ Seen seen(const Pipeline& p, const FrameReport& r) {
   s.ids.assign(r.object_ids.begin(), r.object_ids.end());
   const ConstImageView raw = p.last_raw();
   for (std::size_t y = 0; y < raw.height; ++y) s.raw.insert(s.raw.end(), raw.row(y), raw.row(y) + raw.width);
-  s.foreground = r.sweep.points - r.gated_points;
+  s.foreground = r.range_gate ? r.sweep.points - r.gated_points : 0;
   return s;
 }
 
@@ -171,6 +172,27 @@ TEST_CASE("frame area: frames that fill the buffer, packed as they come, give th
     }
     CHECK(packed >= 3);
     CHECK(gated == static_cast<int>(ref.size()));
+    // Calibrating itself: the gate's sweeps fed to the learner as they come (their CR points
+    // packed to x, y, z), the band model's behind the new gate (foreground), then monitoring.
+    const std::vector<Seen> ref_cal = run(g_reference, settings_of(c, 0), path);
+    const std::uint32_t cap_cal = std::max(max_cr_points(ref_cal) / 2, max_of(ref_cal, &Seen::foreground)) + kBlock + 1;
+    REQUIRE(cap_cal < max_cr_points(ref_cal));
+    const std::vector<Seen> small_cal = run(g_small, settings_of(c, cap_cal), path);
+    REQUIRE(small_cal.size() == ref_cal.size());
+    int calibrating = 0, monitoring = 0;
+    for (std::size_t i = 0; i < ref_cal.size(); ++i) {
+      require_same(small_cal[i], ref_cal[i]);
+      calibrating += ref_cal[i].report.state == NodeState::kCalibrating && ref_cal[i].report.sweep.points > cap_cal;
+      monitoring += ref_cal[i].report.state == NodeState::kMonitor;
+    }
+    CHECK(calibrating >= 4);  // both phases packed
+    CHECK(monitoring >= 1);
+    REQUIRE(g_small.has_background());
+    CHECK(std::memcmp(g_small.background().smoothed, g_reference.background().smoothed, sizeof g_small.background().smoothed) == 0);
+    CHECK(std::memcmp(g_small.range_gate().table().data(), g_reference.range_gate().table().data(),
+                      g_small.range_gate().table().size() * sizeof(std::uint16_t)) == 0);
+    CHECK(std::memcmp(g_small.range_gate().unsteady().data(), g_reference.range_gate().unsteady().data(),
+                      g_small.range_gate().unsteady().size()) == 0);
   }
 }
 

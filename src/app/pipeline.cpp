@@ -219,7 +219,8 @@ const FrameReport* Pipeline::process(const Frame& frame, bool from_sweep) {
   // A frame the sweep filled was packed as it came (pack()): for the state it was collected in.
   // Should a model have come or gone since, it is not what this frame needs: a fault, never used.
   const FrameForm packed = from_sweep ? packing_.form : FrameForm::kPoints;
-  const bool stale = packed != FrameForm::kPoints && packed != packing_form(r.frame);
+  const bool stale = packed != FrameForm::kPoints &&
+                     (packed != packing_form() || packing_.fed_learner != feeds_learner(r.frame));
   if (stale) {
     r.fault = FaultCode::kInternal;
     r.fault_reason = "frame: packed for the model it was collected under, which changed";
@@ -233,9 +234,11 @@ const FrameReport* Pipeline::process(const Frame& frame, bool from_sweep) {
   const bool calibrating = !had_model && !background_given_ && r.frame >= calibrate_from_;
   // The range gate learns from the guard band's points too, which the crop drops in place: its
   // sweep is added first (its result is acted on in calibrate_step, after the front end).
+  // (A packed frame gave the learner its points as they came: its sweep is committed below.)
   Status gate_sweep = Status::ok();
-  if (calibrating && r.fault == FaultCode::kNone && gate_phase()) gate_sweep = add_gate_sweep(frame.points, r.frame);
-  else if (calibrating && r.fault == FaultCode::kNone && gate_learner_.counting_band())
+  const bool learns = calibrating && r.fault == FaultCode::kNone && (gate_phase() || gate_learner_.counting_band());
+  if (learns && packed == FrameForm::kPoints && gate_phase()) gate_sweep = add_gate_sweep(frame.points, r.frame);
+  else if (learns && packed == FrameForm::kPoints)
     gate_learner_.add_band_sweep(frame.points);  // how often each ray returns (range_gate.h step 5)
   last_xyz_ = {};
   ImageView raw;
@@ -246,6 +249,7 @@ const FrameReport* Pipeline::process(const Frame& frame, bool from_sweep) {
     raw = rasterise(front_.result().points);
   } else {
     last_points_ = finish_packing(frame, stale, &r);
+    if (learns) gate_sweep = packing_.learner.is_ok() ? gate_learner_.commit_sweep() : packing_.learner;
     run_front_end(last_points_, &r);
     r.gated_points += packing_.gated;
     raw = packed == FrameForm::kXyz && !stale ? rasterise(last_xyz_) : rasterise(front_.result().points);
@@ -301,16 +305,14 @@ Span<const Point> Pipeline::crop_to_cr(const Frame& frame, bool from_sweep, Fram
   return Span<const Point>(frame_points(), n);
 }
 
-// The form a frame is packed to should it fill the frame buffer: what process() will read of it
-// in the state the Pipeline is in. Behind a gate (a model with one, or the band calibration)
-// the foreground; the gate's calibration (either phase) reads every point of its crop (the
-// learner's nearest ranges, the band phase's return counts): nothing is packed, and a frame
-// beyond the buffer is an overload fault that restarts the phase; otherwise (golden mode,
-// learned mode without a gate, frames before a calibration) x, y and z.
-Pipeline::FrameForm Pipeline::packing_form(std::uint32_t frame) const {
-  const bool calibrating = !background_.valid() && !background_given_ && frame >= calibrate_from_;
-  if (calibrating && gate_wanted()) return FrameForm::kPoints;
-  return gate_.valid() ? FrameForm::kForeground : FrameForm::kXyz;
+// A frame that fills the frame buffer is packed to what process() will read of it in the state
+// the Pipeline is in (packing_form(), pipeline.h): behind a gate (a model with one, or the band
+// calibration) its foreground, otherwise (golden mode, learned mode without a gate, the gate's
+// first phase, frames before a calibration) its x, y and z. The gate's calibration reads every
+// point of its crop (the learner's nearest ranges, the band phase's return counts): a frame of
+// it gives the learner its points as they come, before they are packed.
+bool Pipeline::feeds_learner(std::uint32_t frame) const {
+  return gate_wanted() && !background_.valid() && !background_given_ && frame >= calibrate_from_;
 }
 
 std::size_t Pipeline::make_room(void* pipeline, std::size_t count) { return static_cast<Pipeline*>(pipeline)->pack(count); }
@@ -321,13 +323,19 @@ std::size_t Pipeline::make_room(void* pipeline, std::size_t count) { return stat
 // lies at or before Point k / 2, never ahead of the reader). Returns the first free slot.
 std::size_t Pipeline::pack(std::size_t count) {
   if (packing_.form == FrameForm::kPoints) {
-    const FrameForm form = packing_form(frames_);  // (the frame being collected is the next one)
-    if (form == FrameForm::kPoints) return count;
-    packing_.form = form;
+    packing_.form = packing_form();
+    // (The frame being collected is the next one: frames_.)
+    packing_.fed_learner = feeds_learner(frames_);
+    if (packing_.fed_learner) {
+      if (gate_phase() && !gate_learner_.started())
+        packing_.learner = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames, gate_.window());
+      if (packing_.learner.is_ok()) packing_.learner = gate_learner_.open_sweep(frames_);
+    }
   }
   const auto unpacked = [&] { return packing_.form == FrameForm::kXyz ? (packing_.packed + 1) / 2 : packing_.packed; };
   Point* const pts = frame_points();
   const std::size_t from = unpacked();
+  if (packing_.fed_learner && packing_.learner.is_ok()) gate_learner_.add_points(Span<const Point>(pts + from, count - from));
   std::size_t n = from;
   for (std::size_t i = from; i < count; ++i)
     if (settings_.cr.contains(pts[i].x_mm, pts[i].y_mm, pts[i].z_mm)) pts[n++] = pts[i];

@@ -217,25 +217,60 @@ Status RangeGateLearner::begin(const RangeGateParams& params, std::uint16_t swee
 }
 
 Status RangeGateLearner::add_sweep(Span<const Point> points, std::uint32_t frame) {
+  LXG_TRY(open_sweep(frame));
+  add_points(points);
+  return commit_sweep();
+}
+
+Status RangeGateLearner::open_sweep(std::uint32_t frame) {
+  open_ = Open::kNone;
+  if (band_) {  // step 5: one band sweep's nearest returns, in nearest_[0]
+    std::memset(nearest_[0], 0, sizeof nearest_[0]);
+    open_ = Open::kBand;
+    return Status::ok();
+  }
   if (!started()) return Status(StatusCode::kFailedPrecondition, "range gate: learning not started");
   if (complete()) return Status(StatusCode::kFailedPrecondition, "range gate: already has its sweeps");
   const std::uint16_t k = report_.sweeps;
-  std::uint16_t* near = nearest_[k];
-  std::memset(near, 0, sizeof nearest_[k]);
-  RangeGateSweep& s = report_.sweep[k];
-  s = RangeGateSweep{};
-  s.frame = frame;
-  s.points = static_cast<std::uint32_t>(points.size());
+  std::memset(nearest_[k], 0, sizeof nearest_[k]);
+  report_.sweep[k] = RangeGateSweep{};
+  report_.sweep[k].frame = frame;
+  open_ = Open::kGate;
+  return Status::ok();
+}
+
+void RangeGateLearner::add_points(Span<const Point> points) {
+  if (open_ == Open::kNone) return;
+  const bool gate = open_ == Open::kGate;
+  std::uint16_t* near = gate ? nearest_[report_.sweeps] : nearest_[0];
+  std::uint32_t cells = 0;
   for (const Point& p : points) {
     const std::int32_t c = window_.cell(p);
     if (c < 0) continue;
     std::uint16_t u = range_gate_units(p.distance_mm);
     if (u == 0) u = 1;  // (0 means "none"; a return at 0..1 mm is still a return)
     std::uint16_t& v = near[c];
-    if (v == 0) ++s.cells;
+    if (v == 0) ++cells;
     if (v == 0 || u < v) v = u;
   }
-  ++report_.sweeps;
+  if (gate) {
+    RangeGateSweep& s = report_.sweep[report_.sweeps];
+    s.points += static_cast<std::uint32_t>(points.size());
+    s.cells += cells;
+  }
+}
+
+Status RangeGateLearner::commit_sweep() {
+  const Open open = open_;
+  open_ = Open::kNone;
+  if (open == Open::kGate) {
+    ++report_.sweeps;
+  } else if (open == Open::kBand) {
+    count_sweep(nearest_[0], counts_.band_count, counts_.band_nearest);
+    ++band_sweeps_;
+  } else {
+    return Status(StatusCode::kFailedPrecondition, "range gate: no sweep open");
+  }
   return Status::ok();
 }
 
@@ -358,6 +393,7 @@ void RangeGateLearner::count_sweep(const std::uint16_t* near, std::uint8_t* coun
 
 void RangeGateLearner::restart_band() {
   // The band counts use counts_ and nearest_[0]: kRangeGateBandPhaseBytes, no more.
+  open_ = Open::kNone;
   if (!band_) return;
   band_sweeps_ = 0;
   std::memset(counts_.band_count, 0, sizeof counts_.band_count);
@@ -366,17 +402,9 @@ void RangeGateLearner::restart_band() {
 
 void RangeGateLearner::add_band_sweep(Span<const Point> points) {
   if (!band_) return;
-  std::uint16_t* near = nearest_[0];
-  std::memset(near, 0, sizeof nearest_[0]);
-  for (const Point& p : points) {
-    const std::int32_t c = window_.cell(p);
-    if (c < 0) continue;
-    std::uint16_t u = range_gate_units(p.distance_mm);
-    if (u == 0) u = 1;
-    if (near[c] == 0 || u < near[c]) near[c] = u;
-  }
-  count_sweep(near, counts_.band_count, counts_.band_nearest);
-  ++band_sweeps_;
+  open_sweep(0).ignore();  // (a band sweep always opens)
+  add_points(points);
+  commit_sweep().ignore();
 }
 
 Status RangeGateLearner::finish_unsteady(RangeGate* out) {

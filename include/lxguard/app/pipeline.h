@@ -234,7 +234,8 @@ class Pipeline {
   // The frame area's packing (pipeline.cpp): the form a frame is packed to when it fills the
   // buffer, the sweep's room maker, and the packing of one run of points.
   enum class FrameForm : std::uint8_t { kPoints, kForeground, kXyz };
-  FrameForm packing_form(std::uint32_t frame) const;
+  FrameForm packing_form() const { return gate_.valid() ? FrameForm::kForeground : FrameForm::kXyz; }
+  bool feeds_learner(std::uint32_t frame) const;
   static std::size_t make_room(void* pipeline, std::size_t count);
   std::size_t pack(std::size_t count);
   Point* frame_points() { return reinterpret_cast<Point*>(frame_area_); }
@@ -275,7 +276,9 @@ class Pipeline {
   // frame without a gate filled them, its first XyzPoints (the packed part) followed by the
   // sweep's Points still to pack (limits.h). One frame's packing state: its form (kPoints:
   // nothing packed), the packed points (Points behind a gate, XyzPoints without), the CR points
-  // and gated points counted in packing, whether the observer saw the frame.
+  // and gated points counted in packing, whether the observer saw the frame, whether the range
+  // gate's learner was given its points as they came (a calibration sweep: open_sweep()) and
+  // how opening it went.
   alignas(Point) unsigned char frame_area_[kMaxFramePoints * sizeof(Point)];
   struct Packing {
     FrameForm form = FrameForm::kPoints;
@@ -283,6 +286,8 @@ class Pipeline {
     std::uint32_t cr_points = 0;
     std::uint32_t gated = 0;
     bool observed = false;
+    bool fed_learner = false;
+    Status learner{};
   };
   Packing packing_;
   Span<const Point> last_points_;

@@ -45,9 +45,10 @@ inline constexpr std::size_t kMaxFrameBytes = 1522;
 //     any number of static CR points fit and kMaxFramePoints foreground points (15,360 on the
 //     firmware: half the FoV's worst case in front of the static scene, which is itself an
 //     alarm; more is a counted overload fault, the frame's detections still alarm).
-//   - the range gate's calibration reads every point of its crop (the learner's nearest
-//     ranges): kMaxFramePoints points of the CR with its guard band per sweep, more an overload
-//     fault that restarts the phase (an empty calibration scene holds a few thousand).
+//   - the range gate's calibration reads every point of its crop (the learner's nearest ranges,
+//     the band phase's return counts): a frame of it gives the learner its points as they come,
+//     before packing, so its phases hold the FoV's worst case too (the gate's first phase packs
+//     its CR points to x, y, z; the band phase, behind the new gate, to the foreground).
 // Dual return doubles the worst case (a board that runs dual return over 180 deg sets
 // LXG_MAX_FRAME_POINTS=30720). Host: a full 360 deg turn at 300 rpm in dual return is 1508
 // packets/s x 0.2 s x 384 = ~116k points.

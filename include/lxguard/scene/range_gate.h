@@ -359,10 +359,19 @@ class RangeGateLearner {
   void abort() {
     target_ = 0;
     band_ = false;
+    open_ = Open::kNone;
   }
 
-  // The CR points of one fully seen sweep (`frame` its number).
+  // The CR points of one fully seen sweep (`frame` its number): open_sweep(frame),
+  // add_points(points) and commit_sweep() at once.
   Status add_sweep(Span<const Point> points, std::uint32_t frame);
+  // One sweep in parts (a frame the Pipeline packs as it comes, pipeline.h): open_sweep() (a
+  // gate sweep, or while counting_band() a band sweep), add_points() for each part in any order
+  // (a nearest return per cell does not mind), commit_sweep() once the sweep proved fully seen.
+  // A sweep not committed is forgotten by the next open_sweep(), abort() or restart_band().
+  Status open_sweep(std::uint32_t frame);
+  void add_points(Span<const Point> points);
+  Status commit_sweep();
   // Writes the learned gate into *out (kFailedPrecondition unless complete()). The return
   // counts (step 5) go on over the band model's sweeps: add_band_sweep() each, restart_band()
   // when that phase restarts, finish_unsteady() when it completed.
@@ -394,6 +403,8 @@ class RangeGateLearner {
   RangeGateStep5Counts& counts_ = buffers_.tables.counts;
   bool band_ = false;
   std::uint16_t band_sweeps_ = 0;
+  enum class Open : std::uint8_t { kNone, kGate, kBand };  // the sweep open_sweep() opened
+  Open open_ = Open::kNone;
 };
 
 // A learner with buffers of its own (tools and tests; the Pipeline shares them).
