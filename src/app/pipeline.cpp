@@ -329,7 +329,8 @@ std::size_t Pipeline::pack(std::size_t count) {
     if (packing_.fed_learner) {
       if (gate_phase() && !gate_learner_.started())
         packing_.learner = gate_learner_.begin(settings_.range_gate, settings_.calibration.frames, gate_.window());
-      if (packing_.learner.is_ok()) packing_.learner = gate_learner_.open_sweep(frames_);
+      if (packing_.learner.is_ok())
+        packing_.learner = gate_phase() ? gate_learner_.open_sweep(frames_) : gate_learner_.open_band_sweep();
     }
   }
   const auto unpacked = [&] { return packing_.form == FrameForm::kXyz ? (packing_.packed + 1) / 2 : packing_.packed; };

@@ -222,13 +222,16 @@ Status RangeGateLearner::add_sweep(Span<const Point> points, std::uint32_t frame
   return commit_sweep();
 }
 
+Status RangeGateLearner::open_band_sweep() {
+  open_ = Open::kNone;
+  if (!band_) return Status(StatusCode::kFailedPrecondition, "range gate: not counting the band model's sweeps");
+  std::memset(nearest_[0], 0, sizeof nearest_[0]);  // step 5: one band sweep's nearest returns
+  open_ = Open::kBand;
+  return Status::ok();
+}
+
 Status RangeGateLearner::open_sweep(std::uint32_t frame) {
   open_ = Open::kNone;
-  if (band_) {  // step 5: one band sweep's nearest returns, in nearest_[0]
-    std::memset(nearest_[0], 0, sizeof nearest_[0]);
-    open_ = Open::kBand;
-    return Status::ok();
-  }
   if (!started()) return Status(StatusCode::kFailedPrecondition, "range gate: learning not started");
   if (complete()) return Status(StatusCode::kFailedPrecondition, "range gate: already has its sweeps");
   const std::uint16_t k = report_.sweeps;
@@ -402,7 +405,7 @@ void RangeGateLearner::restart_band() {
 
 void RangeGateLearner::add_band_sweep(Span<const Point> points) {
   if (!band_) return;
-  open_sweep(0).ignore();  // (a band sweep always opens)
+  open_band_sweep().ignore();  // (opens: band_)
   add_points(points);
   commit_sweep().ignore();
 }

@@ -366,10 +366,11 @@ class RangeGateLearner {
   // add_points(points) and commit_sweep() at once.
   Status add_sweep(Span<const Point> points, std::uint32_t frame);
   // One sweep in parts (a frame the Pipeline packs as it comes, pipeline.h): open_sweep() (a
-  // gate sweep, or while counting_band() a band sweep), add_points() for each part in any order
-  // (a nearest return per cell does not mind), commit_sweep() once the sweep proved fully seen.
-  // A sweep not committed is forgotten by the next open_sweep(), abort() or restart_band().
+  // gate sweep) or open_band_sweep() (while counting_band()), add_points() for each part in any
+  // order (a nearest return per cell does not mind), commit_sweep() once the sweep proved fully
+  // seen. A sweep not committed is forgotten by the next open, abort() or restart_band().
   Status open_sweep(std::uint32_t frame);
+  Status open_band_sweep();
   void add_points(Span<const Point> points);
   Status commit_sweep();
   // Writes the learned gate into *out (kFailedPrecondition unless complete()). The return
