@@ -237,12 +237,19 @@ Status Calibrator::check_sweep(const Envelope& e, int k, DetectScratch* scratch)
 
 bool Calibrator::leave_out_detecting() {
   const bool refused = report_.issue == CalibrationIssue::kNotEmpty || report_.issue == CalibrationIssue::kMoving;
-  const int n = report_.sweeps, failing = report_.detecting;
+  const int n = report_.sweeps;
+  // No sweep detected, yet too many pixels left the others' bands: the sweep that has most of them.
+  int worst = -1;
+  if (report_.detecting == 0)
+    for (int k = 0; k < n; ++k)
+      if (report_.sweep[k].outside_px > 0 && (worst < 0 || report_.sweep[k].outside_px > report_.sweep[worst].outside_px))
+        worst = k;
+  const int failing = report_.detecting > 0 ? report_.detecting : worst >= 0 ? 1 : 0;
   if (!started() || !refused || failing == 0 || 2 * failing >= n || report_.left_out + failing > params_.frames)
     return false;
   int kept = 0;
   for (int k = 0; k < n; ++k) {
-    if (report_.sweep[k].detections > 0) {
+    if (report_.sweep[k].detections > 0 || k == worst) {
       report_.left_out_frame[report_.left_out++] = report_.sweep[k].frame;
       continue;
     }

@@ -195,7 +195,9 @@ class Calibrator {
   Status finish(Background* out, DetectScratch* scratch);
 
   // After finish() refused the sweeps as not empty or moving while fewer than half of them raised
-  // a detection: leaves those out (report().left_out), so that as many new sweeps complete the
+  // a detection (none: the one with the most pixels outside the others' band, as in the snow
+  // behind the gate, where a few lit pixels make a clump below the area limit a large share of
+  // them): leaves those out (report().left_out), so that as many new sweeps complete the
   // calibration again, and returns true; false (nothing changed, the refusal stands) when no
   // sweep detected, half or more did, or more than `frames` sweeps would be left out in all.
   bool leave_out_detecting();
