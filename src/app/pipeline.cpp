@@ -1,6 +1,7 @@
 #include "lxguard/app/pipeline.h"
 
 #include "lxguard/base/lidar_time.h"
+#include "lxguard/scene/shadow.h"
 
 namespace lxg {
 
@@ -328,6 +329,9 @@ void Pipeline::detect_objects(ConstImageView raw, FrameReport* r) {
   r->objects_dropped = objects_.dropped();
   split_into_segments(r);
   drop_airborne_objects(r);
+  // Behind a gate, a small object on the rays just past a nearer one's silhouette joins it
+  // (shadow.h: mixed pixels at its edge, rays through its windows).
+  if (front_.result().gated) join_shadows(&objects_, front_.result().points);
   hold_weak_objects(r);
 }
 

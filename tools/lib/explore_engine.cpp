@@ -18,6 +18,7 @@
 #include "lxguard/scene/airborne.h"
 #include "lxguard/scene/persistence.h"
 #include "lxguard/scene/range_gate.h"
+#include "lxguard/scene/shadow.h"
 #include "lxguard/image/raster.h"
 #include "tools/lib/evaluation.h"
 #include "tools/lib/explore.h"
@@ -375,6 +376,7 @@ Status defer_objects(const ExploreInput& in, std::size_t setting, std::size_t k,
   // The airborne rule (airborne.h), as the Pipeline applies it: after the segments.
   ObjectList& list = fg.segments != nullptr && !fg.segments_overflow ? w->segment_objects : w->objects;
   if (gate != nullptr) drop_airborne(&list, fg.points, *gate, airborne_scene(in.settings), in.settings.airborne);
+  if (fg.gated) join_shadows(&list, fg.points);  // (shadow.h, as the Pipeline does)
   objects = list.span();
   Deferred d;
   d.setting = setting;
