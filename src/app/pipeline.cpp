@@ -2,6 +2,7 @@
 
 #include "lxguard/base/lidar_time.h"
 #include "lxguard/scene/shadow.h"
+#include "lxguard/scene/tilt.h"
 
 namespace lxg {
 
@@ -349,8 +350,10 @@ void Pipeline::drop_airborne_objects(FrameReport* r) {
 void Pipeline::hold_weak_objects(FrameReport* r) {
   if (!front_.result().gated || !persistence_.params().enabled()) return;
   bool alarm_now[kMaxObjects];
+  bool tilted[kMaxObjects];  // (tilt.h: what a shaken mast explains must persist too)
+  mark_tilt_explained(objects_.span(), front_.result().points, gate_, tilted);
   r->held_objects = static_cast<std::uint32_t>(
-      persistence_.step(objects_.span(), r->fault == FaultCode::kNone, alarm_now));
+      persistence_.step(objects_.span(), r->fault == FaultCode::kNone, alarm_now, tilted));
   if (r->held_objects == 0) return;
   std::size_t n = 0;
   for (std::size_t i = 0; i < objects_.size(); ++i)

@@ -58,7 +58,7 @@ int Persistence::nearest(const Object& o, const bool* taken) const {
   return at;
 }
 
-std::size_t Persistence::step(Span<const Object> objects, bool frame_ok, bool* alarm_now) {
+std::size_t Persistence::step(Span<const Object> objects, bool frame_ok, bool* alarm_now, const bool* weak_anyway) {
   if (!params_.enabled() || !frame_ok) {
     for (std::size_t i = 0; i < objects.size(); ++i) alarm_now[i] = true;
     return 0;
@@ -74,7 +74,7 @@ std::size_t Persistence::step(Span<const Object> objects, bool frame_ok, bool* a
       at = static_cast<int>(count_++);
       cand_[at] = Candidate{};
     }
-    const bool is_strong = strong(o);
+    const bool is_strong = (weak_anyway == nullptr || !weak_anyway[k]) && strong(o);
     if (at < 0) {  // table full: never held unremembered
       alarm_now[k] = true;
       if (!is_strong) ++table_full_;

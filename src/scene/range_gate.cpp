@@ -4,6 +4,7 @@
 
 #include "lxguard/base/byte_io.h"
 #include "lxguard/ingest/geom.h"
+#include "lxguard/scene/isolated.h"
 
 namespace lxg {
 
@@ -176,6 +177,27 @@ std::size_t RangeGate::filter(Span<const Point> in, Point* out) const {
   for (const Point& p : in)
     if (foreground(p)) out[n++] = p;
   return n;
+}
+
+bool RangeGate::tilt_explained(const Point& p, std::uint32_t edge_mm) const {
+  if (!valid_) return false;
+  const std::int32_t c = window_.cell(p);
+  if (c < 0 || static_[c] == 0) return false;
+  const std::size_t b = static_cast<std::size_t>(c) % kRangeGateBins;
+  const std::uint8_t rank = elevation_rank(static_cast<std::uint8_t>(p.laser));
+  std::uint32_t nearest = 0;  // 2 mm units, 0 = none
+  for (int d = -1; d <= 1; d += 2) {
+    if ((d < 0 && rank == 0) || (d > 0 && rank + 1u >= kLasers)) continue;
+    const std::size_t row = std::size_t{laser_of_rank(static_cast<std::uint8_t>(rank + d))} * kRangeGateBins;
+    for (std::size_t k = b == 0 ? 0 : b - 1; k <= b + 1 && k < kRangeGateBins; ++k) {
+      const std::uint32_t v = static_[row + k];
+      if (v != 0 && (nearest == 0 || v < nearest)) nearest = v;
+    }
+  }
+  if (nearest == 0) return false;
+  const std::uint64_t near_mm = std::uint64_t{nearest} * kRangeGateUnitMm;
+  if (std::uint64_t{static_[c]} * kRangeGateUnitMm <= near_mm + edge_mm) return false;
+  return std::uint64_t{p.distance_mm} + margin_mm_ >= near_mm;
 }
 
 std::size_t RangeGate::partition_deep(Point* points, std::size_t n, std::uint32_t depth_mm) const {

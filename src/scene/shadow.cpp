@@ -9,11 +9,6 @@ namespace {
 
 static_assert(kShadowMaxReturns <= 32, "a bit per return in a word");
 
-bool in_box(const Point& p, const Object& o) {
-  return p.x_mm >= o.bbox_mm[0] && p.x_mm <= o.bbox_mm[3] && p.y_mm >= o.bbox_mm[1] && p.y_mm <= o.bbox_mm[4] &&
-         p.z_mm >= o.bbox_mm[2] && p.z_mm <= o.bbox_mm[5];
-}
-
 // A small object's returns and, a bit per return, the evidence found for each so far.
 struct Candidate {
   std::size_t object = 0;
@@ -74,10 +69,10 @@ std::size_t find_candidates(const ObjectList& objects, Span<const Point> foregro
   if (n == 0) return 0;
   for (const Point& p : foreground) {
     for (std::size_t j = 0; j < objects.size(); ++j)
-      if (in_box(p, objects[j])) rows[j].add(elevation_rank(p.laser));
+      if (in_object_box(p, objects[j])) rows[j].add(elevation_rank(p.laser));
     for (std::size_t k = 0; k < n; ++k) {
       Candidate& ck = c[k];
-      if (ck.too_many || !in_box(p, objects[ck.object])) continue;
+      if (ck.too_many || !in_object_box(p, objects[ck.object])) continue;
       if (ck.n == kShadowMaxReturns) {
         ck.too_many = true;
         continue;
@@ -121,7 +116,7 @@ std::size_t join_shadows(ObjectList* objects, Span<const Point> foreground) {
   for (const Point& q : foreground) {
     for (std::size_t j = 0; j < count; ++j) {
       const Object& f = (*objects)[j];
-      if (!in_box(q, f)) continue;
+      if (!in_object_box(q, f)) continue;
       for (std::size_t k = 0; k < nc; ++k) {
         Candidate& ck = c[k];
         if (ck.too_many || ck.object == j || f.points <= (*objects)[ck.object].points || !weigh(q, rows[j], &ck)) continue;

@@ -19,6 +19,7 @@
 #include "lxguard/scene/persistence.h"
 #include "lxguard/scene/range_gate.h"
 #include "lxguard/scene/shadow.h"
+#include "lxguard/scene/tilt.h"
 #include "lxguard/image/raster.h"
 #include "tools/lib/evaluation.h"
 #include "tools/lib/explore.h"
@@ -35,6 +36,7 @@ struct Deferred {
   bool frame_ok = true;
   std::vector<Object> objects;  // the Pipeline's: the 3D segments under the kept boxes
   std::vector<BoxXZ> boxes;     // their boxes in the projection plane, as eval scores them
+  std::vector<std::uint8_t> tilted;  // per object: tilt-explained (tilt.h), weak for the rule
 };
 
 // Everything one worker thread needs (about 1.1 MB, most of it the labelling scratch).
@@ -383,7 +385,10 @@ Status defer_objects(const ExploreInput& in, std::size_t setting, std::size_t k,
   d.frame = k;
   d.frame_ok = frame_ok;
   d.objects.assign(objects.begin(), objects.end());
-  for (const Object& o : objects) d.boxes.push_back(pixel_box_to_mm(m, o.box_x, o.box_y, o.box_w, o.box_h));
+  for (const Object& o : objects) {
+    d.boxes.push_back(pixel_box_to_mm(m, o.box_x, o.box_y, o.box_w, o.box_h));
+    d.tilted.push_back(gate != nullptr && tilt_explained(o, fg.points, *gate) ? 1 : 0);
+  }
   w->deferred.push_back(std::move(d));
   return Status::ok();
 }
@@ -407,7 +412,9 @@ Status score_deferred(const ExploreInput& in, const std::vector<std::unique_ptr<
       LXG_TRY(rule.configure(in.settings.persistence, persistence_cr(in.settings)));
       setting = d->setting;
     }
-    rule.step(Span<const Object>(d->objects.data(), d->objects.size()), d->frame_ok, alarm_now);
+    bool tilted[kMaxObjects];
+    for (std::size_t i = 0; i < d->objects.size(); ++i) tilted[i] = d->tilted[i] != 0;
+    rule.step(Span<const Object>(d->objects.data(), d->objects.size()), d->frame_ok, alarm_now, tilted);
     detections.clear();
     for (std::size_t i = 0; i < d->objects.size(); ++i)
       if (alarm_now[i]) detections.push_back(d->boxes[i]);

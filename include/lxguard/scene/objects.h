@@ -92,6 +92,12 @@ struct Object {
 
 using ObjectList = StaticVector<Object, kMaxObjects>;
 
+// Whether p lies in o's 3D box (bounds included): an object's returns among the foreground.
+inline bool in_object_box(const Point& p, const Object& o) {
+  return p.x_mm >= o.bbox_mm[0] && p.x_mm <= o.bbox_mm[3] && p.y_mm >= o.bbox_mm[1] && p.y_mm <= o.bbox_mm[4] &&
+         p.z_mm >= o.bbox_mm[2] && p.z_mm <= o.bbox_mm[5];
+}
+
 // True when the component's area by params.area_measure exceeds params.min_area (the small-object
 // rule needs the points: measure_objects applies it).
 bool component_kept(const Component& c, const ObjectParams& params);

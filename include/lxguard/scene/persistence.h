@@ -77,7 +77,8 @@ class Persistence {
 
   // One sweep's objects: sets alarm_now[i] (objects.size() entries) for the objects that alarm
   // in this sweep and returns how many are held. With the rule off everything alarms.
-  std::size_t step(Span<const Object> objects, bool frame_ok, bool* alarm_now);
+  // weak_anyway (null: none), an entry per object: weak whatever its size or place (tilt.h).
+  std::size_t step(Span<const Object> objects, bool frame_ok, bool* alarm_now, const bool* weak_anyway = nullptr);
 
   std::size_t candidates() const { return count_; }
   std::uint64_t table_full_total() const { return table_full_; }  // weak objects let through unremembered

@@ -255,6 +255,12 @@ class RangeGate {
     return c >= 0 && (static_[c] != 0 || unsteady_[c] != 0);
   }
 
+  // Whether a tilt of the sensor may explain p (tilt.h): its cell's static range lies more than
+  // edge_mm behind the nearest static range of the lasers just above and below it in elevation
+  // (at p's bin and the two beside it), and p no nearer than that range less the margin. False
+  // for an invalid gate, a point outside the window or a cell without a static range.
+  bool tilt_explained(const Point& p, std::uint32_t edge_mm) const;
+
   // Moves the points of points[0, n) that are deep (above) to the front, in no particular order;
   // returns how many there are.
   std::size_t partition_deep(Point* points, std::size_t n, std::uint32_t depth_mm) const;
