@@ -9,22 +9,12 @@
 #include "lxguard/scene/isolated.h"
 #include "lxguard/scene/shadow.h"
 #include "tests/support/object_box.h"
-#include "tests/support/ray_point.h"
 
 using namespace lxg;
 
 namespace {
 
-// A return of the laser of `rank` at azimuth az, range r. Its coordinates only need to keep the
-// objects' boxes apart (the rule reads lasers, azimuths and ranges): x from the azimuth, y the
-// range, z from the rank.
-Point ret(std::uint8_t rank, std::uint32_t az, std::uint32_t r) {
-  Point p = lxgtest::ray_point(laser_of_rank(rank), static_cast<std::uint16_t>(az), r);
-  p.x_mm = static_cast<PointCoord>(az);
-  p.y_mm = static_cast<PointCoord>(r);
-  p.z_mm = static_cast<PointCoord>(100 * rank);
-  return p;
-}
+Point ret(std::uint8_t rank, std::uint32_t az, std::uint32_t r) { return lxgtest::row_return(rank, az, r); }
 
 // A car's side at 5 m: ranks lo..hi, azimuths from..to (every 0.2 deg).
 std::vector<Point> side(std::uint8_t lo, std::uint8_t hi, std::uint32_t from, std::uint32_t to, std::uint32_t r = 5000) {

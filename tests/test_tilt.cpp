@@ -9,7 +9,6 @@
 #include "lxguard/scene/persistence.h"
 #include "lxguard/scene/tilt.h"
 #include "tests/support/object_box.h"
-#include "tests/support/ray_point.h"
 
 using namespace lxg;
 
@@ -32,13 +31,7 @@ void set_gate(std::uint32_t below_mm) {
   REQUIRE(g_gate.set(Span<const std::uint16_t>(table.data(), table.size()), 200).is_ok());
 }
 
-Point ret(std::uint8_t rank, std::uint32_t az, std::uint32_t r) {
-  Point p = lxgtest::ray_point(laser_of_rank(rank), static_cast<std::uint16_t>(az), r);
-  p.x_mm = static_cast<PointCoord>(az);
-  p.y_mm = static_cast<PointCoord>(r);
-  p.z_mm = static_cast<PointCoord>(100 * rank);
-  return p;
-}
+Point ret(std::uint8_t rank, std::uint32_t az, std::uint32_t r) { return lxgtest::row_return(rank, az, r); }
 
 // The tilted ray on the rail top: 6 returns along it (strong by the persistence rule's count).
 std::vector<Point> rail_run(std::uint32_t r = kRailMm + 50) {

@@ -1,5 +1,5 @@
-// An object made of returns: its 3D box, size, centroid and count, as the segmenter measures one
-// (tests of the rules that read an object's returns back from the foreground by its box).
+// Objects made of returns (tests of the rules that read an object's returns back from the
+// foreground by its box: shadow.h, tilt.h).
 #pragma once
 
 #include <cstdint>
@@ -7,9 +7,24 @@
 
 #include "lxguard/base/fixed.h"
 #include "lxguard/base/point.h"
+#include "lxguard/scene/isolated.h"
 #include "lxguard/scene/objects.h"
+#include "tests/support/ray_point.h"
 
 namespace lxgtest {
+
+// A return of the laser of elevation `rank` at azimuth az (cdeg), range r (mm). Its coordinates
+// only keep objects' boxes apart (the rules read lasers, azimuths and ranges): x the azimuth,
+// y the range, z 100 per rank.
+inline lxg::Point row_return(std::uint8_t rank, std::uint32_t az, std::uint32_t r) {
+  lxg::Point p = ray_point(lxg::laser_of_rank(rank), static_cast<std::uint16_t>(az), r);
+  p.x_mm = static_cast<lxg::PointCoord>(az);
+  p.y_mm = static_cast<lxg::PointCoord>(r);
+  p.z_mm = static_cast<lxg::PointCoord>(100 * rank);
+  return p;
+}
+
+// Its 3D box, size, centroid and count, as the segmenter measures an object.
 
 inline lxg::Object object_of(const std::vector<lxg::Point>& f) {
   lxg::Object o;

@@ -8,7 +8,8 @@
 //
 // The rule, per object the XZ chain kept (before the 3D segments split it, so `lxguard explore`
 // applies it to the same objects):
-//   - weak: fewer than weak_points CR returns in its box. Strong objects alarm at once.
+//   - weak: fewer than weak_points CR returns in its box, or flagged by the caller (step's
+//     weak_anyway: an object a shaken mast explains, tilt.h). Strong objects alarm at once.
 //   - entering: its box comes within edge_mm of the CR's x or y side. It alarms at once: a
 //     target walking or driving in shows a few returns first (most of what a delay would cost
 //     on the simulator's traffic, seeds 1..20), and clutter rarely sits on the CR's side.
