@@ -94,26 +94,3 @@ TEST_CASE("tilt: a tilt-explained object waits for the persistence rule; it alar
   CHECK(plain.step(objects.span(), true, alarm) == 0);  // without the flag: strong, at once
   CHECK(alarm[0]);
 }
-
-TEST_CASE("tilt: the thin returns of a target that alarmed (its feet seen alone) alarm at once") {
-  set_gate(kRailMm);
-  const auto f = rail_run();
-  Object feet = lxgtest::object_of(f);
-  Object body = feet;  // the same target a sweep before: the whole body, centroid 0.8 m higher
-  body.points = 40;
-  body.centroid_mm[2] += 800;
-  const bool tilted[1] = {true};
-  Persistence rule;
-  REQUIRE(rule.configure({}, PlanBox{-30000, 30000, -30000, 30000}).is_ok());
-  bool alarm[kMaxObjects] = {};
-  CHECK(rule.step(Span<const Object>(&body, 1), true, alarm) == 0);
-  CHECK(rule.step(Span<const Object>(&feet, 1), true, alarm, tilted) == 0);
-  CHECK(alarm[0]);
-  Object elsewhere = feet;  // a rail top 1 m along the track from it: held
-  elsewhere.centroid_mm[0] += 1000;
-  Object both[2] = {feet, elsewhere};
-  const bool tilted2[2] = {true, true};
-  CHECK(rule.step(Span<const Object>(both, 2), true, alarm, tilted2) == 1);
-  CHECK(alarm[0]);
-  CHECK_FALSE(alarm[1]);
-}

@@ -37,18 +37,6 @@ bool Persistence::strong(const Object& o) const {
   return near_cr_side(o, cr_, params_.edge_mm);
 }
 
-// Whether a candidate that alarmed lies within radius_mm of o's centroid in plan (x, y).
-bool Persistence::confirmed_in_plan(const Object& o) const {
-  const std::int64_t r = params_.radius_mm;
-  for (std::size_t i = 0; i < count_; ++i) {
-    if (cand_[i].confirmed == 0) continue;
-    const std::int64_t dx = std::int64_t{o.centroid_mm[0]} - cand_[i].centroid_mm[0];
-    const std::int64_t dy = std::int64_t{o.centroid_mm[1]} - cand_[i].centroid_mm[1];
-    if (dx * dx + dy * dy <= r * r) return true;
-  }
-  return false;
-}
-
 // The candidate not yet taken this sweep nearest to the object's centroid within radius_mm
 // (ties: the first), -1 if none.
 int Persistence::nearest(const Object& o, const bool* taken) const {
@@ -81,12 +69,12 @@ std::size_t Persistence::step(Span<const Object> objects, bool frame_ok, bool* a
   std::size_t held = 0;
   for (std::size_t k = 0; k < objects.size(); ++k) {
     const Object& o = objects[k];
-    const bool is_strong = weak_anyway != nullptr && weak_anyway[k] ? confirmed_in_plan(o) : strong(o);
     int at = nearest(o, taken);
     if (at < 0 && count_ < kMaxPersistCandidates) {
       at = static_cast<int>(count_++);
       cand_[at] = Candidate{};
     }
+    const bool is_strong = (weak_anyway == nullptr || !weak_anyway[k]) && strong(o);
     if (at < 0) {  // table full: never held unremembered
       alarm_now[k] = true;
       if (!is_strong) ++table_full_;

@@ -9,9 +9,7 @@
 // The rule, per object the XZ chain kept (before the 3D segments split it, so `lxguard explore`
 // applies it to the same objects):
 //   - weak: fewer than weak_points CR returns in its box, or flagged by the caller (step's
-//     weak_anyway: an object a shaken mast explains, tilt.h; such an object alarms at once only
-//     when a confirmed candidate lies within radius_mm of it in plan, whatever the height: the
-//     feet of a target that alarmed, seen alone behind a car). Strong objects alarm at once.
+//     weak_anyway: an object a shaken mast explains, tilt.h). Strong objects alarm at once.
 //   - entering: its box comes within edge_mm of the CR's x or y side. It alarms at once: a
 //     target walking or driving in shows a few returns first (most of what a delay would cost
 //     on the simulator's traffic, seeds 1..20), and clutter rarely sits on the CR's side.
@@ -96,7 +94,6 @@ class Persistence {
   static_assert(sizeof(Candidate) == 16);
 
   bool strong(const Object& o) const;
-  bool confirmed_in_plan(const Object& o) const;
   int nearest(const Object& o, const bool* taken) const;
 
   PersistenceParams params_{};

@@ -17,9 +17,8 @@
 // (persistence.h), whatever its size: it alarms once it is seen in sweeps_m of the last sweeps_n
 // sweeps. A knock's swing (2.5 Hz) puts a ray on the edge for a sweep or two of each swing; a
 // thing lying there is seen in every sweep and alarms 2 sweeps later (the persistence rule's
-// latency), unless a candidate of the persistence rule that alarmed lies within its radius in
-// plan (the feet of a pedestrian who alarmed, seen alone behind a car). Anything with a return the
-// tilt cannot explain (a body above the rail's ring, a car) alarms at once as before. Tilt-explained (RangeGate::tilt_explained): the cell's static range
+// latency). Anything with a return the tilt cannot explain (a body above the rail's ring, a car)
+// alarms at once as before. Tilt-explained (RangeGate::tilt_explained): the cell's static range
 // is more than kTiltEdgeMm behind the nearest static range of the lasers just above and below it
 // in elevation (at the point's azimuth bin and the two beside it), and the return lies no nearer
 // than that range less the gate's margin.
