@@ -16,11 +16,18 @@ namespace {
 
 Point ret(std::uint8_t rank, std::uint32_t az, std::uint32_t r) { return lxgtest::row_return(rank, az, r); }
 
-// A car's side at 5 m: ranks lo..hi, azimuths from..to (every 0.2 deg).
-std::vector<Point> side(std::uint8_t lo, std::uint8_t hi, std::uint32_t from, std::uint32_t to, std::uint32_t r = 5000) {
+// A car's side at 5 m: ranks lo..hi, azimuths from..to (every 0.2 deg), 20 mm along it per
+// 0.01 deg (a vehicle's length in plan: kShadowMinLengthMm and more); `mm_per_cdeg` 1 makes a
+// body of a pedestrian's width instead.
+std::vector<Point> side(std::uint8_t lo, std::uint8_t hi, std::uint32_t from, std::uint32_t to, std::uint32_t r = 5000,
+                        std::int32_t mm_per_cdeg = 20) {
   std::vector<Point> f;
   for (std::uint8_t k = lo; k <= hi; ++k)
-    for (std::uint32_t az = from; az <= to; az += 20) f.push_back(ret(k, az, r));
+    for (std::uint32_t az = from; az <= to; az += 20) {
+      Point p = ret(k, az, r);
+      p.x_mm = static_cast<PointCoord>(static_cast<std::int32_t>(az) * mm_per_cdeg);
+      f.push_back(p);
+    }
   return f;
 }
 
@@ -46,7 +53,7 @@ TEST_CASE("shadow: in-between returns one firing past a car's edge join the car"
   REQUIRE(f.objects.size() == 1);
   const Object& o = f.objects[0];
   CHECK(o.points == car.size() + edge.size());
-  CHECK(o.bbox_mm[3] == 1040);  // the union of the boxes: the car's and its edge's
+  CHECK(o.bbox_mm[0] == 1010);  // the union of the boxes: the car's (x 18000..20000) and its edge's
   CHECK(o.bbox_mm[4] == 8400);
   CHECK(o.size_mm[1] == 8400 - 5000);
   const Object c = lxgtest::object_of(car);
@@ -54,6 +61,14 @@ TEST_CASE("shadow: in-between returns one firing past a car's edge join the car"
   const std::int64_t nc = static_cast<std::int64_t>(car.size()), ne = static_cast<std::int64_t>(edge.size());
   CHECK(o.centroid_mm[1] == div_round(c.centroid_mm[1] * nc + e.centroid_mm[1] * ne, nc + ne));  // weighted by returns
   CHECK(o.centroid_mm[1] != c.centroid_mm[1]);
+}
+
+TEST_CASE("shadow: a pedestrian casts no shadow: the one behind him in a group stays apart") {
+  Frame f;
+  f.add(side(3, 5, 900, 1000, 5000, 1));  // 18 returns, 100 mm wide
+  f.add({ret(4, 1010, 6000), ret(4, 1030, 6100), ret(5, 1040, 6050)});
+  CHECK(f.join() == 0);
+  CHECK(f.objects.size() == 2);
 }
 
 TEST_CASE("shadow: what lies less than kShadowDepthMm behind stays apart") {

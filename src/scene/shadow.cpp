@@ -83,6 +83,13 @@ std::size_t find_candidates(const ObjectList& objects, Span<const Point> foregro
   return n;
 }
 
+// Whether f may hold s in its shadow: larger than s, and as long in plan as a vehicle (a car, a
+// cyclist: what has windows, wheels and a long side to straddle); a pedestrian in front of
+// another is not one (groups, queues: the one behind is a target of its own).
+bool casts_shadows(const Object& f, const Object& s) {
+  return f.points > s.points && (f.size_mm[0] >= kShadowMinLengthMm || f.size_mm[1] >= kShadowMinLengthMm);
+}
+
 // F takes S: the boxes' union, the returns' sum, the centroid weighted by the returns.
 void join_into(Object* f, const Object& s) {
   const std::uint32_t n = f->points + s.points;
@@ -119,7 +126,7 @@ std::size_t join_shadows(ObjectList* objects, Span<const Point> foreground) {
       if (!in_object_box(q, f)) continue;
       for (std::size_t k = 0; k < nc; ++k) {
         Candidate& ck = c[k];
-        if (ck.too_many || ck.object == j || f.points <= (*objects)[ck.object].points || !weigh(q, rows[j], &ck)) continue;
+        if (ck.too_many || ck.object == j || !casts_shadows(f, (*objects)[ck.object]) || !weigh(q, rows[j], &ck)) continue;
         if (!ck.has_into || f.points > (*objects)[ck.into].points) ck.into = j;
         ck.has_into = true;
       }

@@ -17,7 +17,9 @@
 //
 // The rule, per object S of at most kShadowMaxPoints returns (the foreground points in its box,
 // at most kShadowMaxReturns of them; the first kMaxShadowCandidates such objects of a sweep):
-// every return p of S lies behind a larger object F (more returns than S): p's laser is, by
+// every return p of S lies behind a larger object F (more returns than S, at least
+// kShadowMinLengthMm long in plan: a vehicle, a cyclist; pedestrians in a group each stay
+// objects of their own, the object metrics' recall fell 0.936 -> 0.915 without it): p's laser is, by
 // elevation, between F's lowest and highest lasers (a target seen over a car's roof or under its
 // body has rows of its own and stays apart), and a return q of F is at least kShadowDepthMm
 // nearer than p and
@@ -50,6 +52,9 @@ inline constexpr std::size_t kMaxShadowCandidates = 8;
 inline constexpr std::uint32_t kShadowAzimuthCdeg = 50;
 inline constexpr std::uint32_t kShadowGapCdeg = 150;
 inline constexpr std::uint32_t kShadowDepthMm = 300;
+// The plan length (x or y extent) of an object that casts shadows: a vehicle's or a cyclist's
+// (segments.h's kVehicleMinLengthMm); a pedestrian in a group does not.
+inline constexpr std::int32_t kShadowMinLengthMm = 1200;
 
 // Joins every object in the shadow of larger ones (the rule above) into the largest of them
 // (order kept, the joined one removed); returns how many were joined.
