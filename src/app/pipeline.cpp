@@ -3,6 +3,8 @@
 #include <cstddef>
 
 #include "lxguard/base/lidar_time.h"
+#include "lxguard/scene/shadow.h"
+#include "lxguard/scene/tilt.h"
 
 namespace lxg {
 
@@ -440,6 +442,9 @@ void Pipeline::detect_objects(ConstImageView raw, FrameReport* r) {
   r->objects_dropped = objects_.dropped();
   split_into_segments(r);
   drop_airborne_objects(r);
+  // Behind a gate, a small object on the rays just past a nearer one's silhouette joins it
+  // (shadow.h: mixed pixels at its edge, rays through its windows).
+  if (front_.result().gated) join_shadows(&objects_, front_.result().points);
   hold_weak_objects(r);
 }
 
@@ -457,8 +462,10 @@ void Pipeline::drop_airborne_objects(FrameReport* r) {
 void Pipeline::hold_weak_objects(FrameReport* r) {
   if (!front_.result().gated || !persistence_.params().enabled()) return;
   bool alarm_now[kMaxObjects];
+  bool tilted[kMaxObjects];  // (tilt.h: what a shaken mast explains must persist too)
+  mark_tilt_explained(objects_.span(), front_.result().points, gate_, tilted);
   r->held_objects = static_cast<std::uint32_t>(
-      persistence_.step(objects_.span(), r->fault == FaultCode::kNone, alarm_now));
+      persistence_.step(objects_.span(), r->fault == FaultCode::kNone, alarm_now, tilted));
   if (r->held_objects == 0) return;
   std::size_t n = 0;
   for (std::size_t i = 0; i < objects_.size(); ++i)

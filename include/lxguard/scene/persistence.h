@@ -8,7 +8,8 @@
 //
 // The rule, per object the XZ chain kept (before the 3D segments split it, so `lxguard explore`
 // applies it to the same objects):
-//   - weak: fewer than weak_points CR returns in its box. Strong objects alarm at once.
+//   - weak: fewer than weak_points CR returns in its box, or flagged by the caller (step's
+//     weak_anyway: an object a shaken mast explains, tilt.h). Strong objects alarm at once.
 //   - entering: its box comes within edge_mm of the CR's x or y side. It alarms at once: a
 //     target walking or driving in shows a few returns first (most of what a delay would cost
 //     on the simulator's traffic, seeds 1..20), and clutter rarely sits on the CR's side.
@@ -77,7 +78,8 @@ class Persistence {
 
   // One sweep's objects: sets alarm_now[i] (objects.size() entries) for the objects that alarm
   // in this sweep and returns how many are held. With the rule off everything alarms.
-  std::size_t step(Span<const Object> objects, bool frame_ok, bool* alarm_now);
+  // weak_anyway (null: none), an entry per object: weak whatever its size or place (tilt.h).
+  std::size_t step(Span<const Object> objects, bool frame_ok, bool* alarm_now, const bool* weak_anyway = nullptr);
 
   std::size_t candidates() const { return count_; }
   std::uint64_t table_full_total() const { return table_full_; }  // weak objects let through unremembered
