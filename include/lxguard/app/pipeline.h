@@ -4,7 +4,7 @@
 //   absdiff vs the smoothed background, threshold, dilate, ccl) -> objects -> tracker -> alarm
 //
 // The Pipeline owns every buffer it needs, sized by the build's capacities (limits.h: about
-// 1.3 MB at the firmware's, 13 MB at the host's; `make bench` lists every buffer): make it a
+// 0.8 MB at the firmware's, 13 MB at the host's; `make bench` lists every buffer): make it a
 // static object. One frame buffer: the sweep collects into it, the CR crop and the front end
 // filter it in place (last_points()). A frame that fills it is packed to what is read after the
 // crop (the frame area, limits.h): behind a range gate its foreground (gated in place, in
