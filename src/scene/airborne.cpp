@@ -9,11 +9,6 @@ namespace {
 // 1 / sin(15 - 2 rank deg) x 1000 for the descending VLP-16 lasers (rank 0: -15 deg .. 7: -1 deg).
 constexpr std::uint32_t kInvSinX1000[8] = {3864, 4445, 5241, 6392, 8206, 11474, 19107, 57299};
 
-bool inside(const Point& p, const Object& o) {
-  return p.x_mm >= o.bbox_mm[0] && p.x_mm <= o.bbox_mm[3] && p.y_mm >= o.bbox_mm[1] && p.y_mm <= o.bbox_mm[4] &&
-         p.z_mm >= o.bbox_mm[2] && p.z_mm <= o.bbox_mm[5];
-}
-
 // The azimuth half-width (cdeg) that kSideClearMm spans at range_mm: 0.01 deg is 1/5730 m per m.
 std::uint32_t side_cdeg(std::uint32_t range_mm) {
   const std::uint64_t c = std::uint64_t{kSideClearMm} * 572958u / (std::uint64_t{range_mm} * 100u + 1u);
@@ -66,11 +61,11 @@ bool airborne(const Object& o, Span<const Point> foreground, const RangeGate& ga
   // Its bottom row: the lowest laser by elevation among its returns.
   std::uint8_t bottom = 0xFF;
   for (const Point& p : foreground)
-    if (inside(p, o) && elevation_rank(p.laser) < bottom) bottom = elevation_rank(p.laser);
+    if (in_object_box(p, o) && elevation_rank(p.laser) < bottom) bottom = elevation_rank(p.laser);
   if (bottom == 0xFF || bottom == 0) return false;  // no returns, or nothing below the lowest laser
   std::uint32_t row = 0, open = 0;
   for (const Point& p : foreground) {
-    if (!inside(p, o) || elevation_rank(p.laser) != bottom) continue;
+    if (!in_object_box(p, o) || elevation_rank(p.laser) != bottom) continue;
     ++row;
     // The two lasers below, where there are two: a torso's lowest row can lie over the gap
     // between the legs, which the next laser down meets.
