@@ -198,7 +198,7 @@ TEST_CASE("range gate: cells that never saw a return let everything through") {
   CHECK(g_learner.report().seen_cells == 1);
   CHECK(g_learner.report().static_cells == 3);
   CHECK(g_learner.report().nearest_static_mm == 5000);
-  CHECK(fg(0, 17000, 1));
+  CHECK(fg(0, 17000, 2));  // the nearest distance the decoder gives (2 mm units, raw >= 1)
   CHECK(fg(0, 17000, 131070));
   CHECK(fg(1, 18000, 5000));
   CHECK_FALSE(fg(0, 18000, 5000));
@@ -481,6 +481,8 @@ TEST_CASE("range gate: the 16-bit cut at its extremes (top range, margin past th
   REQUIRE(g_gate.set(Span<const std::uint16_t>(table.data(), table.size()), 0).is_ok());
   const std::uint16_t az = 2000;
   CHECK(fg(5, az, 131070));         // no static range: even the top distance is foreground
+  CHECK(fg(5, az, 2));              // and the nearest the decoder gives
+  CHECK_FALSE(fg(5, az, 0));        // raw 0 is "no return", never decoded: background everywhere
   CHECK_FALSE(fg(3, az, 131070));   // at the static range with no margin: background
   CHECK(fg(3, az, 131068));
   REQUIRE(g_gate.set(Span<const std::uint16_t>(table.data(), table.size()), 5000).is_ok());

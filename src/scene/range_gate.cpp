@@ -128,8 +128,10 @@ Status RangeGate::set_with(std::size_t cells_given, std::uint16_t margin_mm, Get
     std::uint32_t cut_mm = s_mm > margin_mm ? s_mm - margin_mm : 0;
     const std::uint32_t tol = cut_mm == 0 ? 0 : tilt_tolerance_mm(n, static_, i);
     cut_mm = cut_mm > tol ? cut_mm - tol : 0;
-    // Distances are even (2 mm units), so d < cut_mm exactly when d / 2 < ceil(cut_mm / 2).
-    cut_[i] = static_cast<std::uint16_t>((cut_mm + 1) / kRangeGateUnitMm);
+    // Distances are even (2 mm units), so d < cut_mm exactly when d / 2 < ceil(cut_mm / 2); stored
+    // minus 1 (at most 65,534, below kNoCut), and a cut of 0 as 1: no d >= 2 is below either.
+    const std::uint32_t cut_units = (cut_mm + 1) / kRangeGateUnitMm;
+    cut_[i] = static_cast<std::uint16_t>(cut_units == 0 ? 0 : cut_units - 1);
   }
   margin_mm_ = margin_mm;
   static_cells_ = cells;

@@ -221,10 +221,11 @@ class RangeGate {
     if (!valid_) return true;
     const std::int32_t c = window_.cell(p);
     if (c < 0) return true;
-    // In 2 mm units (distance_mm is even); a point at the top unit passes only a cell without a
-    // static range.
-    const std::uint32_t u = p.distance_mm >> 1;
-    return u < cut_[c] || (u == kNoCut && static_[c] == 0);
+    // In 2 mm units (distance_mm is even): d / 2 < cut is d / 2 - 1 < cut - 1 for the decoder's
+    // d >= 2 (raw 0 is "no return" and never decoded: geom.cpp's window starts at raw 1), and
+    // storing cut - 1 lets kNoCut pass even the top unit with one compare per point. A d of 0
+    // wraps to the top and is background.
+    return (p.distance_mm >> 1) - 1u < cut_[c];
   }
 
   // How far in front of its cell's static surface p lies is at least depth_mm (true too when the
@@ -277,9 +278,9 @@ class RangeGate {
   Status set_with(std::size_t cells, std::uint16_t margin_mm, Get get);
 
   // static_ in 2 mm units as stored; cut_ = static - margin - tilt tolerance, the first distance
-  // that is background, in 2 mm units rounded up (kNoCut where there is no static range: every
-  // point is foreground; 0 where the static range is within the margin of the sensor: every
-  // point is background). 16 bits: a cut is at most the static range.
+  // that is background, in 2 mm units rounded up, minus 1 (foreground() says why; kNoCut where
+  // there is no static range: every point is foreground; 0 where the static range is within the
+  // margin of the sensor: every point is background). 16 bits: a cut is at most the static range.
   static constexpr std::uint16_t kNoCut = 0xFFFF;
   std::uint16_t static_[kRangeGateCells]{};
   std::uint16_t cut_[kRangeGateCells]{};
