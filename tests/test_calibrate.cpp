@@ -243,60 +243,6 @@ TEST_CASE("calibrate: refusals name the sweep") {
   }
 }
 
-TEST_CASE("calibrate: the sweeps that held a detection are left out, and as many new ones complete the model") {
-  lxgtest::SyntheticSite site(3);
-  std::vector<Raw> cal = site_sweeps(site, 5);
-  std::vector<Point> walker = site.clutter();
-  site.box(&walker, 5000, 6800, -1600, -400, 70, 50, 8500);  // someone walking through
-  cal[1] = raster(walker);
-  REQUIRE(calibrate(cal).code() == StatusCode::kFailedPrecondition);
-  REQUIRE(g_cal.report().issue == CalibrationIssue::kNotEmpty);
-  CHECK(g_cal.report().detecting == 1);
-  REQUIRE(g_cal.leave_out_detecting());
-  CHECK(g_cal.report().left_out == 1);
-  CHECK(g_cal.report().left_out_frame[0] == 1);
-  CHECK(g_cal.report().sweeps == 4);
-  CHECK(g_cal.report().issue == CalibrationIssue::kNone);
-  CHECK_FALSE(g_cal.complete());
-  CHECK_FALSE(g_cal.leave_out_detecting());  // nothing refused now
-  REQUIRE(g_cal.add_sweep(view(raster(site.clutter())), stats(), 5, &g_gs).is_ok());
-  REQUIRE(g_cal.complete());
-  REQUIRE(g_cal.finish(&g_bg, &g_scratch).is_ok());
-  const CalibrationReport& rep = g_cal.report();
-  CHECK(rep.left_out == 1);
-  CHECK(rep.detecting == 0);
-  for (int k = 0; k < 5; ++k) CHECK(rep.sweep[k].frame != 1);
-  CHECK(rep.sweep[4].frame == 5);
-  // The walker was not learned: seen again, it is detected.
-  CHECK(detections(raster(walker), &g_bg) == 1);
-
-  SECTION("not when half the sweeps or more detect, nor beyond the budget") {
-    std::vector<Raw> two = site_sweeps(site, 4);
-    for (int k : {1, 3}) {  // someone walking: 2 of 4 sweeps
-      std::vector<Point> scene = site.clutter();
-      site.box(&scene, 2000 + 3000 * k, 3800 + 3000 * k, -1600, -400, 70, 50, 8500);
-      two[static_cast<std::size_t>(k)] = raster(scene);
-    }
-    REQUIRE_FALSE(calibrate(two).is_ok());
-    CHECK(g_cal.report().detecting == 2);
-    CHECK_FALSE(g_cal.leave_out_detecting());
-    CHECK(g_cal.report().left_out == 0);
-    // The budget: `frames` sweeps left out in all.
-    std::vector<Raw> five = site_sweeps(site, 5);
-    five[0] = raster(walker);
-    REQUIRE_FALSE(calibrate(five).is_ok());
-    for (int round = 0; round < 5; ++round) {
-      REQUIRE(g_cal.leave_out_detecting());
-      REQUIRE(g_cal.add_sweep(view(raster(walker)), stats(), static_cast<std::uint32_t>(10 + round), &g_gs).is_ok());
-      REQUIRE_FALSE(g_cal.finish(&g_bg, &g_scratch).is_ok());
-    }
-    CHECK(g_cal.report().left_out == 5);
-    CHECK_FALSE(g_cal.leave_out_detecting());  // the 6th would be one too many
-    CHECK(g_cal.report().issue == CalibrationIssue::kNotEmpty);
-    CHECK_FALSE(g_bg.valid());
-  }
-}
-
 TEST_CASE("calibrate: parameters are validated by their config names") {
   CalibrationParams p;
   CHECK(validate(p).is_ok());

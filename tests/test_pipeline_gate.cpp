@@ -272,7 +272,7 @@ TEST_CASE("pipeline gate: two calibration phases, gated frames, restarts, CALIBR
   CHECK(feed(false)->range_gate_learned != nullptr);
 }
 
-TEST_CASE("pipeline gate: a pedestrian in one band sweep is left out with it, and is not learned") {
+TEST_CASE("pipeline gate: the pedestrian during band calibration is refused, and both phases restart") {
   Config c;
   c.background.mode = BackgroundMode::kLearned;
   c.background.frame = 0;
@@ -283,48 +283,8 @@ TEST_CASE("pipeline gate: a pedestrian in one band sweep is left out with it, an
   for (int k = 0; k < 5; ++k) feed(false);
   REQUIRE(g_pipe.range_gate().valid());
   for (int k = 0; k < 4; ++k) feed(false);
-  // The 5th band sweep holds the pedestrian: without the leave-out the calibration is refused
-  // here and both phases restart (a fault frame).
-  const FrameReport* r = feed(true);
-  CHECK(r->state == NodeState::kCalibrating);
-  CHECK(r->calibration == nullptr);
-  CHECK(g_pipe.range_gate().valid());  // the gate is kept
-  r = feed(false);                     // one more empty sweep completes the band model
+  const FrameReport* r = feed(true);  // the 5th band sweep holds the pedestrian
   REQUIRE(r->calibration != nullptr);
-  CHECK(r->calibration->issue == CalibrationIssue::kNone);
-  CHECK(r->calibration->left_out == 1);
-  CHECK(r->calibration->left_out_frame[0] == 9);
-  CHECK(r->calibration->sweeps == 5);
-  for (int k = 0; k < 5; ++k) CHECK(r->calibration->sweep[k].frame != 9);
-  CHECK(r->state == NodeState::kCalibrating);
-  CHECK(feed(false)->objects.empty());
-  // The pedestrian the calibration saw is found where it stood: it was not learned.
-  r = feed(true);
-  CHECK(r->state == NodeState::kMonitor);
-  CHECK_FALSE(r->objects.empty());
-}
-
-TEST_CASE("pipeline gate: a band calibration that keeps seeing the pedestrian is refused, and both phases restart") {
-  Config c;
-  c.background.mode = BackgroundMode::kLearned;
-  c.background.frame = 0;
-  PipelineSettings s;
-  REQUIRE(pipeline_settings(c, &s).is_ok());
-  REQUIRE(g_pipe.configure(s).is_ok());
-  Feeder feed;
-  for (int k = 0; k < 5; ++k) feed(false);
-  REQUIRE(g_pipe.range_gate().valid());
-  // Someone steps in after 4 band sweeps and stays: each sweep with them is left out, until 5 were
-  // (the budget: at most 2 x 5 band sweeps).
-  const FrameReport* r = nullptr;
-  int sweeps = 0;
-  for (; sweeps < 40; ++sweeps) {
-    r = feed(sweeps >= 4);
-    if (r->calibration != nullptr || r->state != NodeState::kCalibrating) break;
-  }
-  REQUIRE(r->calibration != nullptr);
-  CHECK(sweeps == 9);  // the 6th sweep with them is one too many
-  CHECK(r->calibration->left_out == 5);
   // Refused: behind the gate few pixels are lit, so the pedestrian's are also a large share of
   // them (kMoving, "the sweeps disagree") besides a detection (kNotEmpty).
   CHECK((r->calibration->issue == CalibrationIssue::kNotEmpty || r->calibration->issue == CalibrationIssue::kMoving));

@@ -574,9 +574,6 @@ void Pipeline::calibrate_step(Status gate_sweep, ConstImageView raw, FrameReport
   Status st = calibrator_.add_sweep(raw, r->sweep, r->frame, &scratch_.gaussian);
   if (st.is_ok() && calibrator_.complete()) {
     st = calibrator_.finish(&background_, &scratch_);
-    // Behind the gate, what a few sweeps held and the others did not (snow, a passer-by) is left
-    // out with its sweeps, and new ones are collected (calibrate.h): still calibrating.
-    if (!st.is_ok() && gate_.valid() && calibrator_.leave_out_detecting()) return;
     r->calibration = &calibrator_.report();
     if (st.is_ok() && gate_learner_.counting_band()) {
       st = gate_learner_.finish_unsteady(&gate_);

@@ -235,46 +235,10 @@ Status Calibrator::check_sweep(const Envelope& e, int k, DetectScratch* scratch)
   return Status::ok();
 }
 
-bool Calibrator::leave_out_detecting() {
-  const bool refused = report_.issue == CalibrationIssue::kNotEmpty || report_.issue == CalibrationIssue::kMoving;
-  const int n = report_.sweeps;
-  // No sweep detected, yet too many pixels left the others' bands: the sweep that has most of them.
-  int worst = -1;
-  if (report_.detecting == 0)
-    for (int k = 0; k < n; ++k)
-      if (report_.sweep[k].outside_px > 0 && (worst < 0 || report_.sweep[k].outside_px > report_.sweep[worst].outside_px))
-        worst = k;
-  const int failing = report_.detecting > 0 ? report_.detecting : worst >= 0 ? 1 : 0;
-  if (!started() || !refused || failing == 0 || 2 * failing >= n || report_.left_out + failing > params_.frames)
-    return false;
-  int kept = 0;
-  for (int k = 0; k < n; ++k) {
-    if (report_.sweep[k].detections > 0 || k == worst) {
-      report_.left_out_frame[report_.left_out++] = report_.sweep[k].frame;
-      continue;
-    }
-    if (kept != k) {
-      std::memcpy(sweeps_[kept], sweeps_[k], pixels());
-      report_.sweep[kept] = report_.sweep[k];
-    }
-    ++kept;
-  }
-  report_.sweeps = static_cast<std::uint16_t>(kept);
-  report_.issue = CalibrationIssue::kNone;
-  report_.failed_sweep = -1;
-  return true;
-}
-
 Status Calibrator::finish(Background* out, DetectScratch* scratch) {
   if (!complete()) return Status(StatusCode::kFailedPrecondition, "calibration: not enough sweeps");
   if (out == nullptr || scratch == nullptr) return bad("calibration: no output or scratch");
   const int n_sweeps = report_.sweeps;
-  // (A calibration that left sweeps out runs this again: the margins are of the last run.)
-  report_.issue = CalibrationIssue::kNone;
-  report_.failed_sweep = -1;
-  report_.detecting = 0;
-  report_.worst_excess = INT16_MIN;
-  report_.worst_area_x2 = 0;
   // The envelopes live in out's planes (calibrate.h): out is no model until it is written whole.
   out->width = out->height = 0;
   const Envelope e{out->tolerance_down, out->tolerance_up, out->lower, out->upper};
@@ -316,7 +280,6 @@ Status Calibrator::finish(Background* out, DetectScratch* scratch) {
         if (first_failing < 0) first_failing = k;
       }
     }
-    report_.detecting = static_cast<std::uint16_t>(failing);
     const bool unstable = lit > 0 && outside_total * 100 > std::uint64_t{params_.max_unstable_pct} * lit * n_sweeps;
     if (2 * failing >= n_sweeps || unstable)
       return refuse(CalibrationIssue::kMoving, first_failing >= 0 ? first_failing : 0,

@@ -93,11 +93,6 @@ Status raster_frame(const ExploreInput& in, std::size_t k, const RasterMap& m, s
   return raster_points(fg.points, m, colour, view_of(w->raw, m));
 }
 
-// The first sweep of a band calibration: its first kept one, or the first it left out.
-std::uint32_t band_first_frame(const CalibrationReport& r) {
-  return r.left_out > 0 && r.left_out_frame[0] < r.sweep[0].frame ? r.left_out_frame[0] : r.sweep[0].frame;
-}
-
 // A background model as the Pipeline's calibration made it, for one geometry: the smoothed
 // reference, whether it learned a tolerance, and per threshold of the grid its band (band.h)
 // and "lower > 0" mask, where the engine needs them.
@@ -260,10 +255,9 @@ class GridPlan {
                                  &w->detect.gaussian);
       if (st.is_ok() && cal->complete()) {
         st = cal->finish(bg, &w->detect);
-        if (!st.is_ok() && gate >= 0 && cal->leave_out_detecting()) continue;  // (as the Pipeline)
         if (st.is_ok()) {
           out->model_set = static_cast<std::ptrdiff_t>(k);
-          *first_sweep = {gate < 0 ? -1 : gate_first_[static_cast<std::size_t>(gate)], band_first_frame(cal->report())};
+          *first_sweep = {gate < 0 ? -1 : gate_first_[static_cast<std::size_t>(gate)], cal->report().sweep[0].frame};
           // The Pipeline's gate counts the band model's sweeps too (range_gate.h step 5).
           if (gate >= 0) {
             gate = gate_with_band(gate, cal->report(), w);
@@ -303,8 +297,7 @@ class GridPlan {
   // same table) to have the gate sweeps' counts. -1 if the learner refused (never expected).
   int gate_with_band(int gate, const CalibrationReport& band, Worker* w) {
     const std::ptrdiff_t first = gate_first_[static_cast<std::size_t>(gate)];
-    // Every band sweep from the first, those left out too (consecutive frames: a fault restarts).
-    const std::ptrdiff_t band_first = band_first_frame(band);
+    const std::ptrdiff_t band_first = band.sweep[0].frame;
     for (std::size_t i = 0; i < band_first_.size(); ++i)
       if (band_first_[i] == band_first && gate_first_[i] == first && band_gates_[i]) return static_cast<int>(i);
     const std::uint16_t n = in_.settings.calibration.frames;
@@ -318,8 +311,8 @@ class GridPlan {
     }
     auto g = std::make_unique<RangeGate>();
     if (!learner_->finish(g.get()).is_ok()) return -1;
-    for (std::uint32_t f = static_cast<std::uint32_t>(band_first); f <= band.sweep[band.sweeps - 1].frame; ++f) {
-      load_points(in_, f, &w->points, true);
+    for (std::uint16_t j = 0; j < band.sweeps; ++j) {
+      load_points(in_, band.sweep[j].frame, &w->points, true);
       learner_->add_band_sweep(Span<const Point>(w->points.data(), w->points.size()));
     }
     const Status st = learner_->finish_unsteady(g.get());

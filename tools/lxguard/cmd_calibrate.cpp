@@ -96,11 +96,6 @@ nlohmann::ordered_json report_json(const CalibrationReport& r, const Config& c, 
                {"issue", calibration_issue_name(r.issue)}};
   if (g.report) out["range_gate"] = gate_json(g);
   if (r.failed_sweep >= 0) out["failed_sweep"] = r.failed_sweep;
-  if (r.left_out > 0) {
-    ojson frames = ojson::array();
-    for (int k = 0; k < r.left_out; ++k) frames.push_back(r.left_out_frame[k]);
-    out["left_out_frames"] = frames;
-  }
   if (r.issue == CalibrationIssue::kNone) {
     out["learned"] = {{"lit_px", r.lit_px}, {"tolerant_px", r.tolerant_px},
                       {"max_tolerance_up", r.max_tolerance_up}, {"max_tolerance_down", r.max_tolerance_down},
@@ -131,12 +126,6 @@ void print_text(const CalibrationReport& r, const Config& c, const GateSummary& 
       std::fprintf(out, "   %10u  %10s  %8.1f/%-8.1f  %u", s.outside_px, excess_text(s.max_excess).c_str(),
                    s.largest_area_x2 / 2.0, r.limit_area_x2 / 2.0, s.detections);
     std::fprintf(out, "%s\n", k == r.failed_sweep ? "   <- refused" : "");
-  }
-  if (r.left_out > 0) {
-    std::fprintf(out, "left out %u sweep%s that held a detection the others did not (frame%s", r.left_out,
-                 r.left_out == 1 ? "" : "s", r.left_out == 1 ? "" : "s");
-    for (int k = 0; k < r.left_out; ++k) std::fprintf(out, " %u", r.left_out_frame[k]);
-    std::fprintf(out, "; at most %u): not learned\n", c.background.calibration_frames);
   }
   if (r.issue != CalibrationIssue::kNone) return;
   std::fprintf(out, "learned: %u lit pixels, %u with a tolerance (up to +%u / -%u levels); mean band %.1f levels "

@@ -33,14 +33,6 @@
 //     detection holds something the others do not: "not empty". When at least half the sweeps
 //     do, or on average more than max_unstable_pct of the lit pixels leave the others' band,
 //     the scene itself was moving (wind in vegetation, a vibrating mount, a drifting sensor).
-//   - leave_out_detecting(): the caller may instead leave out the sweeps that raised a detection
-//     (fewer than half of them) and collect as many new ones, at most `frames` in all over the
-//     calibration (at most 2 x frames sweeps): behind the range gate the band model sees only what
-//     leaks through the gate, and in heavy snow a clump of flakes, seen in one sweep only, raises
-//     a detection in one sweep of every few (the snow-clumps scenario: 2 of 5). What one sweep
-//     held and the others did not is then not learned at all (the model is that of the sweeps
-//     that agree), so a passer-by is never absorbed; a scene that keeps changing still ends
-//     refused once the budget is spent.
 // The report gives the margin: how far the sweeps stayed below detection in the leave-one-out
 // test (the largest excess over the others' band, negative when every pixel stayed inside, and
 // the largest component against the area limit).
@@ -136,10 +128,6 @@ struct CalibrationReport {
   std::uint32_t limit_area_x2 = 0;        // 2 x min_area: what a detection must exceed
   CalibrationIssue issue = CalibrationIssue::kNone;
   std::int16_t failed_sweep = -1;   // index into sweep[] of the refused sweep
-  std::uint16_t detecting = 0;      // sweeps that raised a detection in the last leave-one-out
-  // Sweeps left out (leave_out_detecting), in order; sweep[] holds those kept.
-  std::uint16_t left_out = 0;
-  std::uint32_t left_out_frame[kMaxCalibrationFrames]{};
 };
 
 // The guarded slow update of the reference (vegetation, seasons): see Pipeline for the guard.
@@ -193,14 +181,6 @@ class Calibrator {
   // planes of its own): *out must not be a model in use, and a refusal leaves it invalid (no
   // half-written model is ever valid). `scratch` is borrowed for the leave-one-out detections.
   Status finish(Background* out, DetectScratch* scratch);
-
-  // After finish() refused the sweeps as not empty or moving while fewer than half of them raised
-  // a detection (none: the one with the most pixels outside the others' band, as in the snow
-  // behind the gate, where a few lit pixels make a clump below the area limit a large share of
-  // them): leaves those out (report().left_out), so that as many new sweeps complete the
-  // calibration again, and returns true; false (nothing changed, the refusal stands) when no
-  // sweep detected, half or more did, or more than `frames` sweeps would be left out in all.
-  bool leave_out_detecting();
 
   const CalibrationReport& report() const { return report_; }
   const CalibrationParams& params() const { return params_; }
